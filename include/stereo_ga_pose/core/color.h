@@ -1,0 +1,43 @@
+// Colour classes and the HSV colour test of the paper: a pixel matches a class when its hue lies in the
+// class's (possibly wrapping) window and its saturation and value reach the class's minimums.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace stereo_ga_pose
+{
+/// HSV with the standard definition: V = max, S = (max - min) / max, H in degrees [0, 360) from the
+/// max channel. Inputs are 8-bit channels; V and S are in [0, 1]. For grey pixels (max == min) the hue is
+/// undefined: `hue_defined` is false and such a pixel never matches any colour class.
+struct Hsv
+{
+  float h = 0.0f;
+  float s = 0.0f;
+  float v = 0.0f;
+  bool hue_defined = false;
+};
+
+Hsv hsvFromRgb(std::uint8_t r, std::uint8_t g, std::uint8_t b);
+
+/// True when `hue_deg` lies in [lo, hi] (inclusive); when lo > hi the window wraps through 0/360,
+/// e.g. [340, 20] holds 350 and 10.
+bool hueInWindow(float hue_deg, float lo_deg, float hi_deg);
+
+struct ColorClass
+{
+  std::string name;
+  float hue_lo_deg = 0.0f;
+  float hue_hi_deg = 360.0f;
+  float min_saturation = 0.0f;
+  float min_value = 0.0f;
+
+  bool matches(const Hsv& hsv) const
+  {
+    return hsv.hue_defined && hsv.s >= min_saturation && hsv.v >= min_value &&
+           hueInWindow(hsv.h, hue_lo_deg, hue_hi_deg);
+  }
+  bool matchesRgb(std::uint8_t r, std::uint8_t g, std::uint8_t b) const { return matches(hsvFromRgb(r, g, b)); }
+};
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,90 @@
+// The paper's fitness (Eq. 1-3): evaluation points inside each projected sphere (inner) and on a ring
+// around it (outer), hit counts per camera, and the fitness derived from those integer counts.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "stereo_ga_pose/core/label_image.h"
+#include "stereo_ga_pose/core/object_model.h"
+#include "stereo_ga_pose/core/pose.h"
+#include "stereo_ga_pose/core/stereo_rig.h"
+
+namespace stereo_ga_pose
+{
+/// Integer counts for one camera. `points` = N_inner + N_outer (all evaluation points of the model,
+/// including those that project outside the image, which score r = 0).
+struct CameraCounts
+{
+  std::int32_t inner_hits = 0;
+  std::int32_t outer_hits = 0;
+  std::int32_t points = 0;
+  bool operator==(const CameraCounts& o) const
+  {
+    return inner_hits == o.inner_hits && outer_hits == o.outer_hits && points == o.points;
+  }
+};
+
+struct StereoCounts
+{
+  CameraCounts cam[2];
+  bool operator==(const StereoCounts& o) const { return cam[0] == o.cam[0] && cam[1] == o.cam[1]; }
+  bool operator!=(const StereoCounts& o) const { return !(*this == o); }
+};
+
+/// F_cam = (sum r_in - sum r_out) / (N_in + N_out); fitness = (F_left + F_right) / 2, in [-0.5, 0.5].
+double cameraFitness(const CameraCounts& c);
+double fitnessFromCounts(const StereoCounts& c);
+
+/// Everything a backend needs besides the label images: the rig, the spheres (centre, radius, colour
+/// bit) and the evaluation pattern as unit offsets to be scaled by the projected radius.
+struct EvaluationSetup
+{
+  struct SphereTerm
+  {
+    Eigen::Vector3d center;
+    double radius;
+    std::uint8_t color_bit;
+  };
+  StereoRig rig;
+  std::vector<SphereTerm> spheres;
+  std::vector<Eigen::Vector2d> inner_offsets;  // unit offsets, multiplied by (rx, ry)
+  std::vector<Eigen::Vector2d> outer_offsets;
+
+  static EvaluationSetup build(const ObjectModel& model, const StereoRig& rig);
+  int pointsPerCamera() const
+  {
+    return static_cast<int>(spheres.size() * (inner_offsets.size() + outer_offsets.size()));
+  }
+};
+
+/// One evaluation point as the reference computes it: for drawing and for tests.
+struct EvaluationPoint
+{
+  int camera;
+  int sphere;
+  bool inner;
+  bool in_image;
+  int u, v;  // nearest pixel
+  bool hit;  // r
+};
+
+/// Nearest pixel of a continuous coordinate: floor(x + 0.5) (pixel centres at integers).
+inline int nearestPixel(double x) { return static_cast<int>(std::floor(x + 0.5)); }
+
+/// Where one sphere of a pose lands in camera `cam`: the projected centre and radii. Shared by every CPU
+/// path so that they compute bit-identical pixel coordinates. Returns false when not in front of the camera.
+inline bool projectTerm(const EvaluationSetup& setup, const Eigen::Matrix3d& R, const Pose& pose, std::size_t sphere,
+                        int cam, Eigen::Vector2d* uv, double* rx, double* ry)
+{
+  const auto& sp = setup.spheres[sphere];
+  const Eigen::Vector3d p = R * sp.center + pose.t;
+  return setup.rig.projectSphere(cam, p, sp.radius, uv, rx, ry);
+}
+
+/// The reference scoring of one pose: plainly correct, the yardstick for every backend.
+StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                       std::vector<EvaluationPoint>* points = nullptr);
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>stereo_ga_pose</name>
+  <version>0.1.0</version>
+  <description>
+    6-DoF pose of a known coloured object (default: a four-ball marker) from a synchronized stereo
+    pair, by model-based matching (hue tests on evaluation points) searched with a genetic algorithm.
+    A ROS-free core with pluggable fitness backends (CPU reference; OpenCL and XRT planned).
+  </description>
+  <maintainer email="dev@stereo-ga-pose.invalid">stereo_ga_pose developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>eigen</depend>
+  <depend>libopencv-dev</depend>
+  <depend>yaml-cpp</depend>
+  <build_depend>nlohmann-json-dev</build_depend>
+  <build_depend>cli11</build_depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>benchmark</test_depend>
+</package>

@@ -1,0 +1,188 @@
+#include "stereo_ga_pose/core/object_model.h"
+
+#include <map>
+
+#include "stereo_ga_pose/core/errors.h"
+#include "yaml_util.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+using yaml_util::as;
+using yaml_util::asFinite;
+using yaml_util::numbers;
+using yaml_util::require;
+
+float hueField(const YAML::Node& n, const std::string& src, const std::string& field)
+{
+  const double h = asFinite(n, src, field);
+  if (h < 0.0 || h > 360.0)
+  {
+    throw ConfigError(src + ": field '" + field + "' must be a hue in [0, 360] degrees, got " + n.Scalar());
+  }
+  return static_cast<float>(h);
+}
+
+float unitField(const YAML::Node& parent, const std::string& key, const std::string& src, const std::string& field,
+                float fallback)
+{
+  if (!parent[key])
+  {
+    return fallback;
+  }
+  const double v = asFinite(parent[key], src, field);
+  if (v < 0.0 || v > 1.0)
+  {
+    throw ConfigError(src + ": field '" + field + "' must be in [0, 1], got " + parent[key].Scalar());
+  }
+  return static_cast<float>(v);
+}
+
+std::vector<double> radii(const YAML::Node& n, const std::string& src, const std::string& field, double lo, double hi)
+{
+  std::vector<double> r = numbers(n, src, field, 0);
+  if (r.empty())
+  {
+    throw ConfigError(src + ": field '" + field + "' must list at least one radius");
+  }
+  for (double v : r)
+  {
+    if (!(v > lo && v < hi))
+    {
+      throw ConfigError(src + ": field '" + field + "' radii must lie in (" + std::to_string(lo) + ", " +
+                        std::to_string(hi) + ") projected radii");
+    }
+  }
+  return r;
+}
+}  // namespace
+
+ObjectModel ObjectModel::fromYamlString(const std::string& yaml_text, const std::string& src)
+{
+  const YAML::Node root = yaml_util::parse(yaml_text, src);
+  if (!root.IsMap())
+  {
+    throw ConfigError(src + ": the model must be a YAML map with 'colors' and 'spheres'");
+  }
+  ObjectModel m;
+  if (root["frame_id"])
+  {
+    m.frame_id = as<std::string>(root["frame_id"], src, "frame_id", "a string");
+    if (m.frame_id.empty())
+    {
+      throw ConfigError(src + ": field 'frame_id' must not be empty");
+    }
+  }
+
+  const YAML::Node colors = require(root, "colors", src, "");
+  if (!colors.IsMap() || colors.size() == 0)
+  {
+    throw ConfigError(src + ": field 'colors' must be a non-empty map of colour name -> {hue_deg, ...}");
+  }
+  if (colors.size() > static_cast<std::size_t>(kMaxColors))
+  {
+    throw ConfigError(src + ": field 'colors' has " + std::to_string(colors.size()) + " colours; at most " +
+                      std::to_string(kMaxColors) + " are supported");
+  }
+  std::map<std::string, int> color_index;
+  for (const auto& kv : colors)
+  {
+    ColorClass c;
+    c.name = kv.first.as<std::string>();
+    const std::string f = "colors." + c.name + ".";
+    const YAML::Node body = kv.second;
+    if (!body.IsMap())
+    {
+      throw ConfigError(src + ": field 'colors." + c.name + "' must be a map {hue_deg: [lo, hi], ...}");
+    }
+    const YAML::Node hue = require(body, "hue_deg", src, f);
+    if (!hue.IsSequence() || hue.size() != 2)
+    {
+      throw ConfigError(src + ": field '" + f + "hue_deg' must be [lo, hi] in degrees");
+    }
+    c.hue_lo_deg = hueField(hue[0], src, f + "hue_deg[0]");
+    c.hue_hi_deg = hueField(hue[1], src, f + "hue_deg[1]");
+    c.min_saturation = unitField(body, "min_saturation", src, f + "min_saturation", 0.0f);
+    c.min_value = unitField(body, "min_value", src, f + "min_value", 0.0f);
+    color_index[c.name] = static_cast<int>(m.colors.size());
+    m.colors.push_back(c);
+  }
+
+  const YAML::Node spheres = require(root, "spheres", src, "");
+  if (!spheres.IsSequence() || spheres.size() == 0)
+  {
+    throw ConfigError(src + ": field 'spheres' must be a non-empty list (the model is empty)");
+  }
+  for (std::size_t i = 0; i < spheres.size(); ++i)
+  {
+    const std::string f = "spheres[" + std::to_string(i) + "].";
+    const YAML::Node s = spheres[i];
+    if (!s.IsMap())
+    {
+      throw ConfigError(src + ": field 'spheres[" + std::to_string(i) + "]' must be a map");
+    }
+    Sphere sp;
+    sp.name = s["name"] ? as<std::string>(s["name"], src, f + "name", "a string") : "sphere" + std::to_string(i);
+    const std::string color = as<std::string>(require(s, "color", src, f), src, f + "color", "a colour name");
+    const auto it = color_index.find(color);
+    if (it == color_index.end())
+    {
+      std::string known;
+      for (const auto& c : m.colors)
+      {
+        known += (known.empty() ? "" : ", ") + c.name;
+      }
+      throw ConfigError(src + ": field '" + f + "color' names unknown colour '" + color + "' (known: " + known + ")");
+    }
+    sp.color = it->second;
+    const std::vector<double> c = numbers(require(s, "center", src, f), src, f + "center", 3);
+    sp.center = Eigen::Vector3d(c[0], c[1], c[2]);
+    sp.radius = asFinite(require(s, "radius", src, f), src, f + "radius");
+    if (!(sp.radius > 0.0))
+    {
+      throw ConfigError(src + ": field '" + f + "radius' must be positive (metres), got " + s["radius"].Scalar());
+    }
+    m.spheres.push_back(sp);
+  }
+
+  if (root["sampling"])
+  {
+    const YAML::Node s = root["sampling"];
+    if (!s.IsMap())
+    {
+      throw ConfigError(src + ": field 'sampling' must be a map {inner_points, outer_points}");
+    }
+    auto count = [&](const char* key, int fallback)
+    {
+      if (!s[key])
+      {
+        return fallback;
+      }
+      const int n = as<int>(s[key], src, std::string("sampling.") + key, "an integer");
+      if (n < 1 || n > 1024)
+      {
+        throw ConfigError(src + ": field 'sampling." + key + "' must be in [1, 1024], got " + s[key].Scalar());
+      }
+      return n;
+    };
+    m.sampling.inner_points = count("inner_points", m.sampling.inner_points);
+    m.sampling.outer_points = count("outer_points", m.sampling.outer_points);
+    if (s["inner_radii"])
+    {
+      m.sampling.inner_radii = radii(s["inner_radii"], src, "sampling.inner_radii", 0.0, 1.0);
+    }
+    if (s["outer_radii"])
+    {
+      m.sampling.outer_radii = radii(s["outer_radii"], src, "sampling.outer_radii", 1.0, 10.0);
+    }
+  }
+  return m;
+}
+
+ObjectModel ObjectModel::loadFile(const std::string& path)
+{
+  return fromYamlString(yaml_util::readFile(path, "model file"), path);
+}
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,31 @@
+#include "stereo_ga_pose/core/pose.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stereo_ga_pose
+{
+Eigen::Quaterniond Pose::quaternionFromVectorPart(const Eigen::Vector3d& n)
+{
+  const double n2 = n.squaredNorm();
+  if (n2 >= 1.0)
+  {
+    const Eigen::Vector3d u = n / std::sqrt(n2);
+    return Eigen::Quaterniond(0.0, u.x(), u.y(), u.z());
+  }
+  return Eigen::Quaterniond(std::sqrt(1.0 - n2), n.x(), n.y(), n.z());
+}
+
+Eigen::Vector3d Pose::vectorPart(const Eigen::Quaterniond& q)
+{
+  const Eigen::Quaterniond u = q.normalized();
+  return u.w() < 0.0 ? Eigen::Vector3d(-u.vec()) : Eigen::Vector3d(u.vec());
+}
+
+double rotationDistance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b)
+{
+  const double d = std::abs(a.normalized().dot(b.normalized()));
+  return 2.0 * std::acos(std::min(1.0, d));
+}
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,471 @@
+#include "stereo_ga_pose/core/pose_estimator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "stereo_ga_pose/core/errors.h"
+#include "yaml_util.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Reads the keys of one section, rejecting unknown ones so a typo cannot silently keep a default.
+class Section
+{
+ public:
+  Section(const YAML::Node& root, const std::string& name, const std::string& src, std::set<std::string> known)
+      : src_(src), name_(name)
+  {
+    if (!root[name])
+    {
+      return;
+    }
+    node_.reset(root[name]);
+    if (!node_.IsMap())
+    {
+      throw ConfigError(src + ": field '" + name + "' must be a map");
+    }
+    for (const auto& kv : node_)
+    {
+      const std::string key = kv.first.as<std::string>();
+      if (!known.count(key))
+      {
+        std::string list;
+        for (const auto& k : known)
+        {
+          list += (list.empty() ? "" : ", ") + k;
+        }
+        throw ConfigError(src + ": unknown field '" + name + "." + key + "' (known: " + list + ")");
+      }
+    }
+  }
+  std::string field(const std::string& key) const { return name_ + "." + key; }
+  void get(const std::string& key, int* v) const
+  {
+    if (node_ && node_[key])
+    {
+      *v = yaml_util::as<int>(node_[key], src_, field(key), "an integer");
+    }
+  }
+  void get(const std::string& key, double* v) const
+  {
+    if (node_ && node_[key])
+    {
+      *v = yaml_util::asFinite(node_[key], src_, field(key));
+    }
+  }
+  void get(const std::string& key, bool* v) const
+  {
+    if (node_ && node_[key])
+    {
+      *v = yaml_util::as<bool>(node_[key], src_, field(key), "true or false");
+    }
+  }
+  void get(const std::string& key, std::uint64_t* v) const
+  {
+    if (node_ && node_[key])
+    {
+      *v = yaml_util::as<std::uint64_t>(node_[key], src_, field(key), "a non-negative integer");
+    }
+  }
+  void get(const std::string& key, std::string* v) const
+  {
+    if (node_ && node_[key])
+    {
+      *v = yaml_util::as<std::string>(node_[key], src_, field(key), "a string");
+    }
+  }
+  void list(const std::string& key, std::vector<int>* out) const
+  {
+    if (node_ && node_[key])
+    {
+      if (!node_[key].IsSequence() || node_[key].size() == 0)
+      {
+        throw ConfigError(src_ + ": field '" + field(key) + "' must be a non-empty list of integers");
+      }
+      out->clear();
+      for (std::size_t i = 0; i < node_[key].size(); ++i)
+      {
+        out->push_back(
+            yaml_util::as<int>(node_[key][i], src_, field(key) + "[" + std::to_string(i) + "]", "an integer (pixels)"));
+      }
+    }
+  }
+  void range(const std::string& key, double* lo, double* hi) const
+  {
+    if (node_ && node_[key])
+    {
+      const auto r = yaml_util::numbers(node_[key], src_, field(key), 2);
+      if (!(r[0] < r[1]))
+      {
+        throw ConfigError(src_ + ": field '" + field(key) + "' must be [min, max] with min < max");
+      }
+      *lo = r[0];
+      *hi = r[1];
+    }
+  }
+
+ private:
+  YAML::Node node_;
+  std::string src_, name_;
+};
+}  // namespace
+
+EstimatorParams EstimatorParams::paperPreset()
+{
+  EstimatorParams p;
+  p.ga = GaParams::paperPreset();
+  p.refine.enabled = false;
+  p.dilation_px = {0};
+  return p;
+}
+
+EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const std::string& src)
+{
+  const YAML::Node root = yaml_util::parse(text, src);
+  if (root.IsNull())
+  {
+    return EstimatorParams();
+  }
+  if (!root.IsMap())
+  {
+    throw ConfigError(src + ": the parameter file must be a YAML map");
+  }
+  EstimatorParams p;
+  if (root["preset"])
+  {
+    const std::string preset = yaml_util::as<std::string>(root["preset"], src, "preset", "'default' or 'paper'");
+    if (preset == "paper")
+    {
+      p = paperPreset();
+    }
+    else if (preset != "default")
+    {
+      throw ConfigError(src + ": field 'preset' must be 'default' or 'paper', got '" + preset + "'");
+    }
+  }
+  if (root["backend"])
+  {
+    p.backend = yaml_util::as<std::string>(root["backend"], src, "backend", "a backend name");
+  }
+  if (root["min_fitness"])
+  {
+    p.min_fitness = yaml_util::asFinite(root["min_fitness"], src, "min_fitness");
+  }
+  const Section ga(root, "ga", src,
+                   {"population", "generations", "elite", "bits_per_gene", "crossover_rate", "mutation_rate",
+                    "random_fraction", "anchor_rate", "anchor_max_angle_deg", "stop_fitness", "max_restarts", "seed"});
+  ga.get("population", &p.ga.population);
+  ga.get("generations", &p.ga.generations);
+  ga.get("elite", &p.ga.elite);
+  ga.get("bits_per_gene", &p.ga.bits_per_gene);
+  ga.get("crossover_rate", &p.ga.crossover_rate);
+  ga.get("mutation_rate", &p.ga.mutation_rate);
+  ga.get("random_fraction", &p.ga.random_fraction);
+  ga.get("anchor_rate", &p.ga.anchor_rate);
+  ga.get("anchor_max_angle_deg", &p.ga.anchor_max_angle_deg);
+  ga.get("stop_fitness", &p.ga.stop_fitness);
+  ga.get("max_restarts", &p.ga.max_restarts);
+  ga.get("seed", &p.ga.seed);
+
+  const Section search(root, "search", src, {"mode", "z_range", "x_range", "y_range", "max_n", "dilation_px"});
+  std::string mode = p.search_mode == SearchSpace::Mode::Box ? "box" : "frustum";
+  search.get("mode", &mode);
+  if (mode == "box")
+  {
+    p.search_mode = SearchSpace::Mode::Box;
+  }
+  else if (mode == "frustum")
+  {
+    p.search_mode = SearchSpace::Mode::Frustum;
+  }
+  else
+  {
+    throw ConfigError(src + ": field 'search.mode' must be 'frustum' or 'box', got '" + mode + "'");
+  }
+  search.range("z_range", &p.z_min, &p.z_max);
+  search.range("x_range", &p.x_min, &p.x_max);
+  search.range("y_range", &p.y_min, &p.y_max);
+  search.get("max_n", &p.n_max);
+  search.list("dilation_px", &p.dilation_px);
+
+  const Section tr(root, "tracking", src, {"enabled", "generations", "position_window_m", "rotation_window"});
+  tr.get("enabled", &p.tracking.enabled);
+  tr.get("generations", &p.tracking.generations);
+  tr.get("position_window_m", &p.tracking.position_window_m);
+  tr.get("rotation_window", &p.tracking.rotation_window);
+
+  const Section rf(root, "refine", src,
+                   {"enabled", "iterations", "window_scale", "min_area_ratio", "max_area_ratio", "fitness_tolerance"});
+  rf.get("enabled", &p.refine.enabled);
+  rf.get("iterations", &p.refine.iterations);
+  rf.get("window_scale", &p.refine.window_scale);
+  rf.get("min_area_ratio", &p.refine.min_area_ratio);
+  rf.get("max_area_ratio", &p.refine.max_area_ratio);
+  rf.get("fitness_tolerance", &p.refine.fitness_tolerance);
+  p.validate(src);
+  return p;
+}
+
+EstimatorParams EstimatorParams::loadFile(const std::string& path)
+{
+  return fromYamlString(yaml_util::readFile(path, "parameter file"), path);
+}
+
+void EstimatorParams::validate(const std::string& src) const
+{
+  ga.validate(src);
+  const auto fail = [&](const std::string& m) { throw ConfigError(src + ": " + m); };
+  if (!(min_fitness >= -0.5 && min_fitness <= 0.5))
+  {
+    fail("min_fitness must be in [-0.5, 0.5] (the fitness range)");
+  }
+  if (!(z_min > 0.0 && z_min < z_max))
+  {
+    fail("search.z_range must satisfy 0 < min < max");
+  }
+  if (!(n_max > 0.0 && n_max <= 1.0))
+  {
+    fail("search.max_n must be in (0, 1]");
+  }
+  if (dilation_px.empty() || dilation_px.back() != 0 ||
+      std::any_of(dilation_px.begin(), dilation_px.end(), [](int d) { return d < 0 || d > 100; }))
+  {
+    fail("search.dilation_px must list pixel radii in [0, 100] ending with 0, e.g. [12, 4, 0]");
+  }
+  if (ga.generations < static_cast<int>(dilation_px.size()) - 1)
+  {
+    fail("ga.generations must be at least one per coarse level of search.dilation_px");
+  }
+  if (tracking.generations < 1)
+  {
+    fail("tracking.generations must be >= 1");
+  }
+  if (!(tracking.position_window_m > 0.0) || !(tracking.rotation_window > 0.0))
+  {
+    fail("tracking.position_window_m and tracking.rotation_window must be positive");
+  }
+  if (refine.iterations < 1 || !(refine.window_scale > 1.0) || !(refine.min_area_ratio < refine.max_area_ratio))
+  {
+    fail("refine: iterations >= 1, window_scale > 1 and min_area_ratio < max_area_ratio are required");
+  }
+}
+
+PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, const EstimatorParams& params,
+                             std::unique_ptr<FitnessBackend> backend)
+    : model_(model), rig_(rig), params_(params), backend_(std::move(backend))
+{
+  params_.validate("estimator parameters");
+  if (model_.spheres.empty())
+  {
+    throw ConfigError("object model has no spheres");
+  }
+  if (!backend_)
+  {
+    backend_ = makeBackend(params_.backend);
+  }
+  setup_ = EvaluationSetup::build(model_, rig_);
+  backend_->configure(setup_);
+  search_ = std::make_unique<GeneticSearch>(params_.ga, *backend_);
+  std::vector<Eigen::Vector3d> anchors;
+  for (const auto& s : model_.spheres)
+  {
+    anchors.push_back(s.center);
+  }
+  search_->setAnchors(anchors);
+}
+
+void PoseEstimator::reset()
+{
+  have_track_ = false;
+  search_->reset();
+}
+
+void PoseEstimator::setRig(const StereoRig& rig)
+{
+  rig_ = rig;
+  setup_ = EvaluationSetup::build(model_, rig_);
+  backend_->configure(setup_);
+  have_track_ = false;
+}
+
+SearchSpace PoseEstimator::coldSpace() const
+{
+  SearchSpace s;
+  s.mode = params_.search_mode;
+  const CameraCalibration& c = rig_.camera(0);
+  if (s.mode == SearchSpace::Mode::Frustum)
+  {
+    // Normalized image coordinates of the left image's border: every position decodes into view.
+    s.lo[0] = (-0.5 - c.cx()) / c.fx();
+    s.hi[0] = (c.width - 0.5 - c.cx()) / c.fx();
+    s.lo[1] = (-0.5 - c.cy()) / c.fy();
+    s.hi[1] = (c.height - 0.5 - c.cy()) / c.fy();
+  }
+  else
+  {
+    s.lo[0] = params_.x_min;
+    s.hi[0] = params_.x_max;
+    s.lo[1] = params_.y_min;
+    s.hi[1] = params_.y_max;
+  }
+  s.lo[2] = params_.z_min;
+  s.hi[2] = params_.z_max;
+  for (int i = 3; i < 6; ++i)
+  {
+    s.lo[i] = -params_.n_max;
+    s.hi[i] = params_.n_max;
+  }
+  return s;
+}
+
+void PoseEstimator::checkImage(const cv::Mat& img, int cam) const
+{
+  const char* name = cam == 0 ? "left image" : "right image";
+  const CameraCalibration& c = rig_.camera(cam);
+  if (img.empty())
+  {
+    throw InputError(std::string(name) + " is empty");
+  }
+  if (img.cols != c.width || img.rows != c.height)
+  {
+    throw InputError(std::string(name) + " is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                     " but its calibration says " + std::to_string(c.width) + "x" + std::to_string(c.height));
+  }
+}
+
+PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order)
+{
+  const auto t0 = Clock::now();
+  checkImage(left, 0);
+  checkImage(right, 1);
+  const LabelImage l = classify(left, order, model_.colors, "left image");
+  const LabelImage r = classify(right, order, model_.colors, "right image");
+  const double classify_ms = msSince(t0);
+  PoseEstimate e = estimateFromLabels(l, r);
+  e.timing.classify_ms = classify_ms;
+  e.timing.total_ms = msSince(t0);
+  return e;
+}
+
+PoseEstimate PoseEstimator::finishCandidate(const GeneticSearch::Result& r, const LabelImage& left,
+                                            const LabelImage& right, double* refine_ms)
+{
+  PoseEstimate e;
+  e.pose = r.best;
+  e.fitness = r.fitness;
+  e.counts = r.counts;
+  if (!params_.refine.enabled)
+  {
+    return e;
+  }
+  const auto t1 = Clock::now();
+  const LabelImage labels[2] = {left, right};
+  const RefineResult rr = refineByCentroids(setup_, labels, r.best, params_.refine);
+  if (rr.ok)
+  {
+    std::vector<StereoCounts> c;
+    backend_->evaluate({rr.pose}, c);  // the exact labels are on the backend when this runs
+    const double f = fitnessFromCounts(c[0]);
+    if (f >= r.fitness - params_.refine.fitness_tolerance)
+    {
+      e.pose = rr.pose;
+      e.fitness = f;
+      e.counts = c[0];
+      e.refined = true;
+    }
+  }
+  *refine_ms += msSince(t1);
+  return e;
+}
+
+PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const LabelImage& right)
+{
+  const auto t0 = Clock::now();
+  PoseEstimate e;
+  double refine_ms = 0.0;
+  int generations = 0;
+  bool tracked = false;
+  if (params_.tracking.enabled && have_track_)
+  {
+    SearchSpace s;
+    s.mode = SearchSpace::Mode::Box;
+    const Eigen::Vector3d n = Pose::vectorPart(last_pose_.q);
+    const double w = params_.tracking.position_window_m;
+    const double rw = params_.tracking.rotation_window;
+    for (int i = 0; i < 3; ++i)
+    {
+      s.lo[i] = last_pose_.t[i] - w;
+      s.hi[i] = last_pose_.t[i] + w;
+      s.lo[i + 3] = std::max(-1.0, n[i] - rw);
+      s.hi[i + 3] = std::min(1.0, n[i] + rw);
+    }
+    backend_->upload(left, right);
+    std::vector<Pose> seeds;
+    seeds.push_back(last_pose_);
+    seeds.insert(seeds.end(), search_->population().begin(), search_->population().end());
+    const GeneticSearch::Result r = search_->run(s, params_.tracking.generations, &seeds);
+    generations = r.generations;
+    e = finishCandidate(r, left, right, &refine_ms);
+    tracked = true;
+  }
+  else
+  {
+    // Coarse to fine: the same population climbs dilated labels first, then the exact ones. A run that
+    // ends (after refinement) below stop_fitness is restarted from a fresh population; the best run wins.
+    const SearchSpace space = coldSpace();
+    const int levels = static_cast<int>(params_.dilation_px.size());
+    const int nc = static_cast<int>(model_.colors.size());
+    std::vector<std::pair<LabelImage, LabelImage>> pyramid;
+    for (int level = 0; level + 1 < levels; ++level)
+    {
+      const int d = params_.dilation_px[level];
+      pyramid.emplace_back(dilateLabels(left, d, nc), dilateLabels(right, d, nc));
+    }
+    pyramid.emplace_back(left, right);
+    for (int attempt = 0; attempt <= params_.ga.max_restarts; ++attempt)
+    {
+      GeneticSearch::Result r;
+      for (int level = 0; level < levels; ++level)
+      {
+        const int g = level + 1 < levels ? params_.ga.generations / levels
+                                         : params_.ga.generations - (levels - 1) * (params_.ga.generations / levels);
+        backend_->upload(pyramid[level].first, pyramid[level].second);
+        const std::vector<Pose> carried = level > 0 ? search_->population() : std::vector<Pose>();
+        r = search_->run(space, g, level > 0 ? &carried : nullptr, params_.ga.stop_fitness);
+        generations += r.generations;
+      }
+      const PoseEstimate candidate = finishCandidate(r, left, right, &refine_ms);
+      if (attempt == 0 || candidate.fitness > e.fitness)
+      {
+        e = candidate;
+      }
+      if (e.fitness >= params_.ga.stop_fitness)
+      {
+        break;
+      }
+    }
+  }
+  e.backend = backend_->name();
+  e.tracked = tracked;
+  e.generations = generations;
+  e.timing.refine_ms = refine_ms;
+  e.timing.search_ms = msSince(t0) - refine_ms;
+  e.valid = std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() &&
+            e.fitness >= params_.min_fitness;
+  have_track_ = params_.tracking.enabled && e.valid;
+  if (have_track_)
+  {
+    last_pose_ = e.pose;
+  }
+  e.timing.total_ms = msSince(t0);
+  return e;
+}
+
+}  // namespace stereo_ga_pose

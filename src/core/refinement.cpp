@@ -1,0 +1,100 @@
+#include "stereo_ga_pose/core/refinement.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace stereo_ga_pose
+{
+namespace
+{
+// Centroid of the pixels carrying `bit` inside the ellipse (u, v, wx, wy); returns the pixel count.
+int blobCentroid(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& uv, double wx, double wy,
+                 Eigen::Vector2d* centroid)
+{
+  const int u0 = std::max(0, static_cast<int>(std::floor(uv.x() - wx)));
+  const int u1 = std::min(bits.cols - 1, static_cast<int>(std::ceil(uv.x() + wx)));
+  const int v0 = std::max(0, static_cast<int>(std::floor(uv.y() - wy)));
+  const int v1 = std::min(bits.rows - 1, static_cast<int>(std::ceil(uv.y() + wy)));
+  double su = 0.0, sv = 0.0;
+  int n = 0;
+  for (int v = v0; v <= v1; ++v)
+  {
+    const std::uint8_t* row = bits.ptr<std::uint8_t>(v);
+    const double dv = (v - uv.y()) / wy;
+    for (int u = u0; u <= u1; ++u)
+    {
+      const double du = (u - uv.x()) / wx;
+      if ((row[u] & bit) && du * du + dv * dv <= 1.0)
+      {
+        su += u;
+        sv += v;
+        ++n;
+      }
+    }
+  }
+  if (n > 0)
+  {
+    *centroid = Eigen::Vector2d(su / n, sv / n);
+  }
+  return n;
+}
+}  // namespace
+
+RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& start,
+                               const RefineParams& params)
+{
+  RefineResult res;
+  res.pose = start;
+  Pose pose = start;
+  for (int it = 0; it < params.iterations; ++it)
+  {
+    Eigen::Matrix3Xd src(3, setup.spheres.size()), dst(3, setup.spheres.size());
+    int used = 0;
+    for (const auto& sp : setup.spheres)
+    {
+      const Eigen::Vector3d p = pose.apply(sp.center);
+      Eigen::Vector2d centroid[2];
+      bool ok = true;
+      for (int cam = 0; cam < 2 && ok; ++cam)
+      {
+        Eigen::Vector2d uv;
+        double rx, ry;
+        if (!setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry) || rx < 1.0 || ry < 1.0)
+        {
+          ok = false;
+          break;
+        }
+        const int n = blobCentroid(labels[cam].bits, sp.color_bit, uv, params.window_scale * rx,
+                                   params.window_scale * ry, &centroid[cam]);
+        const double ratio = n / (M_PI * rx * ry);
+        ok = ratio >= params.min_area_ratio && ratio <= params.max_area_ratio;
+      }
+      if (ok)
+      {
+        src.col(used) = sp.center;
+        dst.col(used) = setup.rig.triangulate(centroid[0], centroid[1]);
+        ++used;
+      }
+    }
+    if (used < 3)
+    {
+      return res;  // too few spheres seen cleanly: the rigid fit would be ill-posed
+    }
+    const Eigen::Matrix4d T = Eigen::umeyama(src.leftCols(used), dst.leftCols(used), false);
+    if (!T.allFinite())
+    {
+      return res;
+    }
+    pose.q = Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized();
+    pose.t = T.topRightCorner<3, 1>();
+    const Eigen::Matrix3Xd moved = (T.topLeftCorner<3, 3>() * src.leftCols(used)).colwise() + pose.t;
+    res.rms_m = std::sqrt((moved - dst.leftCols(used)).colwise().squaredNorm().mean());
+    res.spheres_used = used;
+  }
+  res.pose = pose;
+  res.ok = true;
+  return res;
+}
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,284 @@
+#include "stereo_ga_pose/render/stereo_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stereo_ga_pose
+{
+namespace
+{
+double hash2(int x, int y)
+{
+  std::uint32_t h = static_cast<std::uint32_t>(x) * 374761393u + static_cast<std::uint32_t>(y) * 668265263u;
+  h = (h ^ (h >> 13)) * 1274126177u;
+  return static_cast<double>(h ^ (h >> 16)) / 4294967295.0;
+}
+
+// Smooth value noise in [0, 1].
+double valueNoise(double x, double y)
+{
+  const int xi = static_cast<int>(std::floor(x)), yi = static_cast<int>(std::floor(y));
+  const double fx = x - xi, fy = y - yi;
+  const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
+  const double a = hash2(xi, yi), b = hash2(xi + 1, yi), c = hash2(xi, yi + 1), d = hash2(xi + 1, yi + 1);
+  return (a * (1 - sx) + b * sx) * (1 - sy) + (c * (1 - sx) + d * sx) * sy;
+}
+
+double windowCentre(const ColorClass& c)
+{
+  double hi = c.hue_hi_deg;
+  if (c.hue_lo_deg > hi)
+  {
+    hi += 360.0;
+  }
+  return std::fmod(0.5 * (c.hue_lo_deg + hi), 360.0);
+}
+}  // namespace
+
+cv::Vec3b bgrFromHsv(double h, double s, double v)
+{
+  h = std::fmod(std::fmod(h, 360.0) + 360.0, 360.0);
+  const double c = v * s;
+  const double x = c * (1 - std::abs(std::fmod(h / 60.0, 2.0) - 1));
+  const double m = v - c;
+  double r = 0, g = 0, b = 0;
+  switch (static_cast<int>(h / 60.0))
+  {
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
+  }
+  const auto to8 = [](double f) { return cv::saturate_cast<std::uint8_t>(std::lround(255.0 * f)); };
+  return cv::Vec3b(to8(b + m), to8(g + m), to8(r + m));
+}
+
+StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o) : model_(model), opt_(o)
+{
+  const double cx = (o.width - 1) / 2.0, cy = (o.height - 1) / 2.0;
+  for (CameraCalibration* c : {&left_, &right_})
+  {
+    c->width = o.width;
+    c->height = o.height;
+    c->K = {o.focal_px, 0, cx, 0, o.focal_px, cy, 0, 0, 1};
+    c->D = {0, 0, 0, 0, 0};
+    c->R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    c->P = {o.focal_px, 0, cx, 0, 0, o.focal_px, cy, 0, 0, 0, 1, 0};
+    c->has_P = true;
+  }
+  left_.camera_name = "left";
+  right_.camera_name = "right";
+  right_.P[3] = -o.focal_px * o.baseline_m;
+  rig_ = StereoRig(left_, right_);
+  for (const auto& s : model_.spheres)
+  {
+    sphere_hue_.push_back(windowCentre(model_.colors[s.color]));
+  }
+}
+
+cv::Vec3b StereoRenderer::shade(int cam, double u, double v, const Pose& pose, const Eigen::Matrix3d& R,
+                                const SceneExtras& extras) const
+{
+  const Eigen::Vector3d C = rig_.centre(cam);
+  const Eigen::Vector3d d((u - left_.cx()) / left_.fx(), (v - left_.cy()) / left_.fy(), 1.0);
+  double best_t = opt_.background_depth_m;
+  int hit_sphere = -1;
+  for (std::size_t i = 0; i < model_.spheres.size(); ++i)
+  {
+    const Eigen::Vector3d S = R * model_.spheres[i].center + pose.t;
+    const Eigen::Vector3d oc = C - S;
+    const double a = d.squaredNorm(), b = 2 * d.dot(oc), c = oc.squaredNorm() - std::pow(model_.spheres[i].radius, 2);
+    const double disc = b * b - 4 * a * c;
+    if (disc < 0)
+    {
+      continue;
+    }
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    if (t > 0 && t < best_t)
+    {
+      best_t = t;
+      hit_sphere = static_cast<int>(i);
+    }
+  }
+  for (const auto& bd : extras.occluders)
+  {
+    const double t = bd.z;  // d.z == 1 and C.z == 0
+    const double x = C.x() + t * d.x(), y = C.y() + t * d.y();
+    if (t < best_t && x >= bd.x0 && x <= bd.x1 && y >= bd.y0 && y <= bd.y1)
+    {
+      const double g = 0.35 + 0.1 * valueNoise(x * 60, y * 60);
+      return bgrFromHsv(30.0, 0.05, g * opt_.light_level);
+    }
+  }
+  const Eigen::Vector3d L = Eigen::Vector3d(-0.4, -0.6, -1.0).normalized();  // towards the light
+  if (hit_sphere >= 0)
+  {
+    const Eigen::Vector3d S = R * model_.spheres[hit_sphere].center + pose.t;
+    const Eigen::Vector3d n = (C + best_t * d - S).normalized();
+    const double diffuse = std::max(0.0, n.dot(L));
+    const double value = std::min(1.0, (0.5 + 0.5 * diffuse) * opt_.light_level);
+    return bgrFromHsv(sphere_hue_[hit_sphere], 0.8, value);
+  }
+  const Eigen::Vector3d P = C + opt_.background_depth_m * d;
+  for (const auto& ds : extras.distractors)
+  {
+    if ((P - ds.center).head<2>().norm() <= ds.radius)
+    {
+      return bgrFromHsv(ds.hue_deg, 0.8, 0.8 * opt_.light_level);
+    }
+  }
+  const double g = 0.25 + 0.35 * valueNoise(P.x() * 8, P.y() * 8) + 0.2 * valueNoise(P.x() * 40, P.y() * 40);
+  const double hue = 360.0 * valueNoise(P.x() * 2 + 17, P.y() * 2 + 5);
+  return bgrFromHsv(hue, opt_.background_saturation, std::min(1.0, g * opt_.light_level));
+}
+
+void StereoRenderer::render(const Pose& pose, const SceneExtras& extras, std::uint64_t noise_seed, cv::Mat* left,
+                            cv::Mat* right) const
+{
+  const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  const int ss = std::max(1, opt_.supersample);
+  cv::RNG noise(noise_seed);
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    cv::Mat img(opt_.height, opt_.width, CV_8UC3);
+    for (int y = 0; y < opt_.height; ++y)
+    {
+      for (int x = 0; x < opt_.width; ++x)
+      {
+        cv::Vec3i acc(0, 0, 0);
+        for (int sy = 0; sy < ss; ++sy)
+        {
+          for (int sx = 0; sx < ss; ++sx)
+          {
+            const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
+            const cv::Vec3b c = shade(cam, u, v, pose, R, extras);
+            acc += cv::Vec3i(c[0], c[1], c[2]);
+          }
+        }
+        const int n = ss * ss;
+        img.at<cv::Vec3b>(y, x) =
+            cv::Vec3b(static_cast<std::uint8_t>((acc[0] + n / 2) / n), static_cast<std::uint8_t>((acc[1] + n / 2) / n),
+                      static_cast<std::uint8_t>((acc[2] + n / 2) / n));
+      }
+    }
+    if (opt_.noise_sigma > 0)
+    {
+      cv::Mat n(img.size(), CV_16SC3);
+      noise.fill(n, cv::RNG::NORMAL, 0, opt_.noise_sigma);
+      cv::Mat sum;
+      img.convertTo(sum, CV_16SC3);
+      sum += n;
+      sum.convertTo(img, CV_8UC3);
+    }
+    *(cam == 0 ? left : right) = img;
+  }
+}
+
+SceneExtras StereoRenderer::randomExtras(const Pose& pose, std::mt19937_64& rng) const
+{
+  SceneExtras ex;
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double zb = opt_.background_depth_m;
+  const double hx = zb * opt_.width / (2 * opt_.focal_px), hy = zb * opt_.height / (2 * opt_.focal_px);
+  for (int i = 0; i < opt_.distractors; ++i)
+  {
+    const auto& s = model_.spheres[i % model_.spheres.size()];
+    ex.distractors.push_back({Eigen::Vector3d((2 * U(rng) - 1) * hx, (2 * U(rng) - 1) * hy, zb), 0.03 + 0.03 * U(rng),
+                              sphere_hue_[&s - &model_.spheres[0]]});
+  }
+  for (int i = 0; i < opt_.occluders; ++i)
+  {
+    // A board in front of the object that hides part of one sphere.
+    const auto& s = model_.spheres[static_cast<std::size_t>(U(rng) * model_.spheres.size()) % model_.spheres.size()];
+    const Eigen::Vector3d c = pose.apply(s.center);
+    const double z = 0.6 * c.z();
+    const double cx = c.x() * z / c.z() + (U(rng) > 0.5 ? 1 : -1) * s.radius * z / c.z() * 1.2;
+    const double cy = c.y() * z / c.z();
+    const double half = 0.04 * z;
+    ex.occluders.push_back({z, cx - half, cx + half, cy - half, cy + half});
+  }
+  return ex;
+}
+
+bool StereoRenderer::inView(const Pose& pose, double margin) const
+{
+  for (const auto& s : model_.spheres)
+  {
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      Eigen::Vector2d uv;
+      double rx, ry;
+      if (!rig_.projectSphere(cam, pose.apply(s.center), s.radius, &uv, &rx, &ry))
+      {
+        return false;
+      }
+      if (uv.x() - margin * rx < 0 || uv.y() - margin * ry < 0 || uv.x() + margin * rx > opt_.width - 1 ||
+          uv.y() + margin * ry > opt_.height - 1)
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+Pose StereoRenderer::randomPose(std::mt19937_64& rng, double z_min, double z_max, double max_angle_deg,
+                                double margin) const
+{
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int attempt = 0; attempt < 10000; ++attempt)
+  {
+    Pose p;
+    const double z = z_min + (z_max - z_min) * U(rng);
+    const double ax = (2 * U(rng) - 1) * left_.cx() / left_.fx(), ay = (2 * U(rng) - 1) * left_.cy() / left_.fy();
+    p.t = Eigen::Vector3d(ax * z, ay * z, z);
+    const Eigen::Vector3d axis = Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
+    const double angle = max_angle_deg * M_PI / 180.0 * U(rng);
+    p.q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis));
+    if (inView(p, margin))
+    {
+      return p;
+    }
+  }
+  Pose p;
+  p.t = Eigen::Vector3d(0, 0, 0.5 * (z_min + z_max));
+  return p;
+}
+
+std::vector<Pose> StereoRenderer::movingSequence(int count, double fps, std::uint64_t seed) const
+{
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double ph[6] = {U(rng) * 6.28, U(rng) * 6.28, U(rng) * 6.28, U(rng) * 6.28, U(rng) * 6.28, U(rng) * 6.28};
+  std::vector<Pose> out;
+  for (int k = 0; k < count; ++k)
+  {
+    const double t = k / fps;
+    Pose p;
+    // About 0.15 m/s and 40 deg/s peak: a hand-held marker moving briskly.
+    p.t = Eigen::Vector3d(0.06 * std::sin(1.1 * t + ph[0]), 0.04 * std::sin(1.3 * t + ph[1]),
+                          0.75 + 0.12 * std::sin(0.9 * t + ph[2]));
+    const Eigen::Vector3d rv(0.35 * std::sin(0.8 * t + ph[3]), 0.35 * std::sin(1.0 * t + ph[4]),
+                             0.5 * std::sin(0.7 * t + ph[5]));
+    p.q = Eigen::Quaterniond(Eigen::AngleAxisd(rv.norm(), rv.normalized()));
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace stereo_ga_pose

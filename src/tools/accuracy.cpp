@@ -1,0 +1,81 @@
+// accuracy: renders random stereo pairs and reports the success rate and median errors of the estimator
+// against ground truth, for the paper preset and the project defaults (or a given params file).
+#include "stereo_ga_pose/render/accuracy.h"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "common.h"
+
+using namespace stereo_ga_pose;
+
+int main(int argc, char** argv)
+{
+  CLI::App app{"Accuracy of the estimator on rendered stereo pairs at random poses."};
+  AccuracyOptions o;
+  std::string model_path, params_path;
+  bool json = false, verbose = false;
+  app.add_flag("-v,--verbose", verbose, "one line per pair");
+  app.add_option("--model", model_path, "object model YAML (default: the package's 4-ball marker)");
+  app.add_option("--params", params_path, "parameter YAML; without it both the paper preset and the defaults run");
+  app.add_option("--pairs", o.pairs, "number of rendered pairs")->capture_default_str();
+  app.add_option("--seed", o.seed, "scene seed")->capture_default_str();
+  app.add_option("--max-angle", o.max_angle_deg, "largest tilt from facing the camera, degrees")->capture_default_str();
+  app.add_option("--distractors", o.render.distractors, "same-hue discs per frame")->capture_default_str();
+  app.add_option("--occluders", o.render.occluders, "occluding boards per frame")->capture_default_str();
+  app.add_option("--noise", o.render.noise_sigma, "pixel noise sigma")->capture_default_str();
+  app.add_option("--light", o.render.light_level, "light level")->capture_default_str();
+  app.add_flag("--json", json, "one JSON object per configuration instead of text");
+  CLI11_PARSE(app, argc, argv);
+  try
+  {
+    const ObjectModel model = tools::loadModelOrDefault(model_path);
+    std::vector<std::pair<std::string, EstimatorParams>> configs;
+    if (params_path.empty())
+    {
+      configs = {{"paper_preset", EstimatorParams::paperPreset()}, {"defaults", EstimatorParams()}};
+    }
+    else
+    {
+      configs = {{params_path, EstimatorParams::loadFile(params_path)}};
+    }
+    for (const auto& [name, params] : configs)
+    {
+      const AccuracyReport r = measureAccuracy(model, params, o);
+      if (verbose)
+      {
+        for (std::size_t i = 0; i < r.frames.size(); ++i)
+        {
+          const auto& f = r.frames[i];
+          std::printf("  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms\n", i,
+                      f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness,
+                      f.ms);
+        }
+      }
+      if (json)
+      {
+        std::cout << nlohmann::json{{"config", name},
+                                    {"pairs", o.pairs},
+                                    {"success_rate", r.success_rate},
+                                    {"median_translation_mm", 1000 * r.median_translation_m},
+                                    {"median_rotation_deg", r.median_rotation_deg},
+                                    {"median_ms", r.median_ms}}
+                         .dump()
+                  << std::endl;
+      }
+      else
+      {
+        std::printf(
+            "%-14s pairs %d  success %.1f %% (<= %.0f mm, <= %.0f deg)  median %.2f mm  %.2f deg  %.1f ms/frame\n",
+            name.c_str(), o.pairs, 100 * r.success_rate, 1000 * o.success_translation_m, o.success_rotation_deg,
+            1000 * r.median_translation_m, r.median_rotation_deg, r.median_ms);
+      }
+    }
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "accuracy: error: " << e.what() << std::endl;
+    return tools::kBadInput;
+  }
+  return 0;
+}

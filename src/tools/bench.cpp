@@ -1,0 +1,194 @@
+// bench: speed of the stages on the paper workload (40 individuals, 4 spheres, 24 + 24 points, 2 cameras)
+// and whole frames. Google Benchmark by default; `bench --summary` prints one `name: value` line per
+// headline figure (a contract: scripts read it) and the paper's figures beside ours.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+
+#include "common.h"
+#include "stereo_ga_pose/render/stereo_renderer.h"
+
+using namespace stereo_ga_pose;
+
+namespace
+{
+constexpr double kPaperCpuMsPerGeneration = 125.0;
+constexpr double kPaperFpgaMsPerGeneration = 0.159;
+
+struct Scene
+{
+  ObjectModel model;
+  std::unique_ptr<StereoRenderer> renderer;
+  Pose truth;
+  cv::Mat left, right;
+  LabelImage labels[2];
+  std::vector<Pose> population;  // a paper-sized population around and away from the truth
+
+  Scene()
+  {
+    model = tools::loadModelOrDefault("");
+    renderer = std::make_unique<StereoRenderer>(model, RenderOptions());
+    std::mt19937_64 rng(11);
+    truth = renderer->randomPose(rng, 0.5, 1.0, 45.0);
+    renderer->render(truth, SceneExtras(), 5, &left, &right);
+    labels[0] = classify(left, PixelOrder::BGR, model.colors);
+    labels[1] = classify(right, PixelOrder::BGR, model.colors);
+    population = randomPopulation(40, rng);
+  }
+
+  std::vector<Pose> randomPopulation(int n, std::mt19937_64& rng) const
+  {
+    std::normal_distribution<double> N(0.0, 1.0);
+    std::vector<Pose> pop;
+    for (int i = 0; i < n; ++i)
+    {
+      Pose p = truth;
+      const double s = (i % 4 == 0) ? 0.003 : 0.05;  // a quarter near the optimum, as late generations are
+      p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      p.q = (Eigen::Quaterniond(Eigen::AngleAxisd(10 * s * N(rng), Eigen::Vector3d::UnitX())) * p.q).normalized();
+      pop.push_back(p);
+    }
+    return pop;
+  }
+};
+
+Scene& scene()
+{
+  static Scene s;
+  return s;
+}
+
+StereoRig rig() { return scene().renderer->rig(); }
+
+void BM_Classify640x480(benchmark::State& st)
+{
+  Scene& s = scene();
+  for (auto _ : st)
+  {
+    benchmark::DoNotOptimize(classify(s.left, PixelOrder::BGR, s.model.colors));
+  }
+  st.counters["pixels_per_s"] = benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Classify640x480)->Unit(benchmark::kMillisecond);
+
+void BM_FitnessGeneration(benchmark::State& st, const std::string& backend_name, int population)
+{
+  Scene& s = scene();
+  auto backend = makeBackend(backend_name);
+  const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
+  backend->configure(setup);
+  backend->upload(s.labels[0], s.labels[1]);
+  std::mt19937_64 rng(3);
+  const std::vector<Pose> pop = s.randomPopulation(population, rng);
+  std::vector<StereoCounts> counts;
+  for (auto _ : st)
+  {
+    backend->evaluate(pop, counts);
+    benchmark::DoNotOptimize(counts.data());
+  }
+  st.counters["points_per_s"] = benchmark::Counter(static_cast<double>(population) * 2 * setup.pointsPerCamera(),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Frame(benchmark::State& st, const EstimatorParams& params)
+{
+  Scene& s = scene();
+  PoseEstimator est(s.model, rig(), params);
+  for (auto _ : st)
+  {
+    est.reset();
+    benchmark::DoNotOptimize(est.estimate(s.left, s.right, PixelOrder::BGR));
+  }
+}
+
+double msPerCall(const std::function<void()>& f, double min_seconds)
+{
+  using C = std::chrono::steady_clock;
+  f();  // warm-up
+  int n = 0;
+  const auto t0 = C::now();
+  double el = 0.0;
+  do
+  {
+    f();
+    ++n;
+    el = std::chrono::duration<double>(C::now() - t0).count();
+  } while (el < min_seconds);
+  return 1000.0 * el / n;
+}
+
+int summary()
+{
+  Scene& s = scene();
+  const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
+  std::printf("classify_ms_640x480: %.4f\n",
+              msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
+  for (const std::string& name : availableBackends())
+  {
+    auto backend = makeBackend(name);
+    backend->configure(setup);
+    backend->upload(s.labels[0], s.labels[1]);
+    std::vector<StereoCounts> counts;
+    const double ms = msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0);
+    const std::string suffix = name == "cpu" ? "" : "_" + name;
+    std::printf("fitness_us_per_generation_paper%s: %.3f\n", suffix.c_str(), 1000.0 * ms);
+    std::printf("points_per_s_per_core%s: %.4g\n", suffix.c_str(),
+                s.population.size() * 2.0 * setup.pointsPerCamera() / (ms / 1000.0));
+    std::printf("speedup_vs_paper_cpu%s: %.1f\n", suffix.c_str(), kPaperCpuMsPerGeneration / ms);
+    std::printf("speedup_vs_paper_fpga%s: %.2f\n", suffix.c_str(), kPaperFpgaMsPerGeneration / ms);
+  }
+  const auto frame = [&](const EstimatorParams& p)
+  {
+    PoseEstimator est(s.model, rig(), p);
+    return msPerCall(
+        [&]
+        {
+          est.reset();
+          est.estimate(s.left, s.right, PixelOrder::BGR);
+        },
+        3.0);
+  };
+  std::printf("frame_ms_paper_preset: %.3f\n", frame(EstimatorParams::paperPreset()));
+  std::printf("frame_ms_defaults: %.3f\n", frame(EstimatorParams()));
+  std::printf("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
+  std::printf("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
+  return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  for (int i = 1; i < argc; ++i)
+  {
+    if (std::strcmp(argv[i], "--summary") == 0)
+    {
+      try
+      {
+        return summary();
+      }
+      catch (const std::exception& e)
+      {
+        std::cerr << "bench: error: " << e.what() << std::endl;
+        return tools::kBadInput;
+      }
+    }
+  }
+  for (const std::string& name : availableBackends())
+  {
+    for (int pop : {40, 400, 4000})
+    {
+      benchmark::RegisterBenchmark(("BM_FitnessGeneration/" + name + "/" + std::to_string(pop)).c_str(),
+                                   BM_FitnessGeneration, name, pop)
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
+  benchmark::RegisterBenchmark("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset())
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_Frame/defaults", BM_Frame, EstimatorParams())->Unit(benchmark::kMillisecond);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

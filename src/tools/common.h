@@ -1,0 +1,25 @@
+// Helpers shared by the command-line tools: one-line errors with exit status 2, the JSON form of an
+// estimate, and the loading of the files every tool takes.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "stereo_ga_pose/core/pose_estimator.h"
+
+namespace stereo_ga_pose
+{
+namespace tools
+{
+/// Exit status for a bad argument or file (the CLI contract).
+constexpr int kBadInput = 2;
+
+nlohmann::json poseJson(const Pose& p);
+nlohmann::json estimateJson(int frame, const PoseEstimate& e);
+
+/// The model at `path`, or the package's config/model_4ball.yaml when `path` is empty.
+ObjectModel loadModelOrDefault(const std::string& path);
+std::string defaultModelPath();
+
+}  // namespace tools
+}  // namespace stereo_ga_pose

@@ -1,0 +1,109 @@
+// estimate: the offline CLI. One JSON object per stereo pair on stdout; logs on stderr; a bad argument or
+// file gives a one-line error naming it and exit status 2.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "common.h"
+#include "stereo_ga_pose/core/errors.h"
+
+using namespace stereo_ga_pose;
+
+int main(int argc, char** argv)
+{
+  CLI::App app{"Estimate the pose of a known object in rectified stereo pairs (one JSON line per pair)."};
+  std::string left_info, right_info, model_path, params_path, backend;
+  std::uint64_t seed = 0;
+  bool track = false;
+  std::vector<std::string> images;
+  app.add_option("--left-info", left_info, "left camera calibration YAML (camera_calibration format)")->required();
+  app.add_option("--right-info", right_info, "right camera calibration YAML")->required();
+  app.add_option("--model", model_path, "object model YAML")->required();
+  app.add_option("--params", params_path, "parameter YAML (same file as the ROS node's)");
+  auto* backend_opt = app.add_option("--backend", backend, "fitness backend (overrides the params file)");
+  auto* seed_opt = app.add_option("--seed", seed, "GA random seed (overrides the params file)");
+  app.add_flag("--track", track, "treat the pairs as consecutive video frames (tracking mode)");
+  app.add_option("images", images, "LEFT1 RIGHT1 [LEFT2 RIGHT2 ...]")->required();
+  try
+  {
+    app.parse(argc, argv);
+  }
+  catch (const CLI::CallForHelp& e)
+  {
+    return app.exit(e);
+  }
+  catch (const CLI::ParseError& e)
+  {
+    std::cerr << "estimate: error: " << e.what() << " (see --help)" << std::endl;
+    return tools::kBadInput;
+  }
+  if (images.size() % 2 != 0)
+  {
+    std::cerr << "estimate: error: images must come in LEFT RIGHT pairs, got " << images.size() << " path(s)"
+              << std::endl;
+    return tools::kBadInput;
+  }
+
+  std::unique_ptr<PoseEstimator> estimator;
+  try
+  {
+    const CameraCalibration l = CameraCalibration::loadYamlFile(left_info);
+    const CameraCalibration r = CameraCalibration::loadYamlFile(right_info);
+    const StereoRig rig(l, r);
+    const ObjectModel model = ObjectModel::loadFile(model_path);
+    EstimatorParams params = params_path.empty() ? EstimatorParams() : EstimatorParams::loadFile(params_path);
+    if (*backend_opt)
+    {
+      params.backend = backend;
+    }
+    if (*seed_opt)
+    {
+      params.ga.seed = seed;
+    }
+    if (track)
+    {
+      params.tracking.enabled = true;
+    }
+    estimator = std::make_unique<PoseEstimator>(model, rig, params);
+    std::cerr << "estimate: backend " << estimator->backend().name() << ", " << params.ga.population
+              << " individuals x " << params.ga.generations << " generations"
+              << (params.tracking.enabled ? ", tracking" : "") << std::endl;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "estimate: error: " << e.what() << std::endl;
+    return tools::kBadInput;
+  }
+
+  for (std::size_t i = 0; i + 1 < images.size(); i += 2)
+  {
+    const int frame = static_cast<int>(i / 2);
+    if (!estimator->params().tracking.enabled)
+    {
+      estimator->reset();  // pairs are independent: the same pair and seed give the same pose
+    }
+    cv::Mat left = cv::imread(images[i], cv::IMREAD_COLOR);
+    cv::Mat right = cv::imread(images[i + 1], cv::IMREAD_COLOR);
+    for (int k = 0; k < 2; ++k)
+    {
+      if ((k == 0 ? left : right).empty())
+      {
+        std::cerr << "estimate: error: cannot read image '" << images[i + k] << "' (missing or not an image)"
+                  << std::endl;
+        return tools::kBadInput;
+      }
+    }
+    try
+    {
+      const PoseEstimate e = estimator->estimate(left, right, PixelOrder::BGR);
+      std::cout << tools::estimateJson(frame, e).dump() << std::endl;
+    }
+    catch (const InputError& e)
+    {
+      std::cerr << "estimate: error: pair " << frame << " ('" << images[i] << "', '" << images[i + 1]
+                << "'): " << e.what() << std::endl;
+      return tools::kBadInput;
+    }
+  }
+  return 0;
+}

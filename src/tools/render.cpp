@@ -1,0 +1,108 @@
+// render: the synthetic stereo renderer as a tool. Writes PNG pairs, the two calibration YAMLs and a
+// ground-truth JSON for random poses or a moving sequence. Deterministic by seed.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "common.h"
+#include "stereo_ga_pose/render/stereo_renderer.h"
+
+using namespace stereo_ga_pose;
+
+int main(int argc, char** argv)
+{
+  CLI::App app{"Render a model at random poses (or a moving sequence) as rectified stereo PNG pairs."};
+  RenderOptions ro;
+  std::string model_path, out_dir;
+  int count = 5;
+  std::uint64_t seed = 1;
+  std::vector<double> z_range{0.5, 1.0};
+  double max_angle = 45.0, fps = 30.0;
+  bool sequence = false;
+  app.add_option("--model", model_path, "object model YAML (default: the package's 4-ball marker)");
+  app.add_option("--out", out_dir, "output folder (created)")->required();
+  app.add_option("--count", count, "number of pairs")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "seed for poses, scene and noise")->capture_default_str();
+  app.add_option("--z-range", z_range, "depth range of random poses, metres")->expected(2)->capture_default_str();
+  app.add_option("--max-angle", max_angle, "largest tilt from facing the camera, degrees")->capture_default_str();
+  app.add_flag("--sequence", sequence, "a smooth moving sequence instead of independent random poses");
+  app.add_option("--fps", fps, "frame rate of --sequence")->capture_default_str();
+  app.add_option("--width", ro.width, "image width")->capture_default_str();
+  app.add_option("--height", ro.height, "image height")->capture_default_str();
+  app.add_option("--focal", ro.focal_px, "focal length, pixels")->capture_default_str();
+  app.add_option("--baseline", ro.baseline_m, "stereo baseline, metres")->capture_default_str();
+  app.add_option("--distractors", ro.distractors, "same-hue discs on the background")->capture_default_str();
+  app.add_option("--occluders", ro.occluders, "boards hiding part of a sphere")->capture_default_str();
+  app.add_option("--noise", ro.noise_sigma, "pixel noise sigma (8-bit units)")->capture_default_str();
+  app.add_option("--light", ro.light_level, "light level (1 = normal)")->capture_default_str();
+  try
+  {
+    app.parse(argc, argv);
+  }
+  catch (const CLI::CallForHelp& e)
+  {
+    return app.exit(e);
+  }
+  catch (const CLI::ParseError& e)
+  {
+    std::cerr << "render: error: " << e.what() << std::endl;
+    return tools::kBadInput;
+  }
+  try
+  {
+    const ObjectModel model = tools::loadModelOrDefault(model_path);
+    const StereoRenderer renderer(model, ro);
+    std::filesystem::create_directories(out_dir);
+    const std::filesystem::path dir(out_dir);
+    std::ofstream(dir / "left.yaml") << renderer.left().toYamlString();
+    std::ofstream(dir / "right.yaml") << renderer.right().toYamlString();
+    std::mt19937_64 rng(seed);
+    std::vector<Pose> poses;
+    if (sequence)
+    {
+      poses = renderer.movingSequence(count, fps, seed);
+    }
+    else
+    {
+      for (int i = 0; i < count; ++i)
+      {
+        poses.push_back(renderer.randomPose(rng, z_range[0], z_range[1], max_angle));
+      }
+    }
+    nlohmann::json gt;
+    gt["frame_id"] = model.frame_id;
+    gt["seed"] = seed;
+    gt["fps"] = fps;
+    gt["frames"] = nlohmann::json::array();
+    for (int i = 0; i < count; ++i)
+    {
+      char name[64];
+      cv::Mat l, r;
+      renderer.render(poses[i], renderer.randomExtras(poses[i], rng), seed * 100003 + i, &l, &r);
+      std::snprintf(name, sizeof(name), "left_%04d.png", i);
+      const std::string ln = name;
+      std::snprintf(name, sizeof(name), "right_%04d.png", i);
+      const std::string rn = name;
+      if (!cv::imwrite((dir / ln).string(), l) || !cv::imwrite((dir / rn).string(), r))
+      {
+        throw std::runtime_error("cannot write images into '" + out_dir + "'");
+      }
+      nlohmann::json f = tools::poseJson(poses[i]);
+      f["frame"] = i;
+      f["left"] = ln;
+      f["right"] = rn;
+      gt["frames"].push_back(f);
+    }
+    std::ofstream(dir / "ground_truth.json") << gt.dump(2) << "\n";
+    std::cerr << "render: wrote " << count << " pairs, left.yaml, right.yaml, ground_truth.json to " << out_dir
+              << std::endl;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "render: error: " << e.what() << std::endl;
+    return tools::kBadInput;
+  }
+  return 0;
+}
