@@ -25,6 +25,8 @@ set(SGP_WARNINGS -Wall -Wextra -Werror)
 
 # The method: no ROS header may be included here (see DESIGN.md).
 add_library(stereo_ga_pose_core
+  src/backends/cpu_fast.cpp
+  src/backends/cpu_reference.cpp
   src/core/color.cpp
   src/core/evaluation.cpp
   src/core/fitness_backend.cpp
@@ -36,15 +38,13 @@ add_library(stereo_ga_pose_core
   src/core/refinement.cpp
   src/core/stereo_rig.cpp
   src/core/yaml_util.cpp
-  src/backends/cpu_fast.cpp
-  src/backends/cpu_reference.cpp
 )
 target_include_directories(stereo_ga_pose_core PUBLIC include)
 target_include_directories(stereo_ga_pose_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
 target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS})
 
-add_library(stereo_ga_pose_render src/render/stereo_renderer.cpp src/render/accuracy.cpp)
+add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)
 target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_core)
 target_compile_options(stereo_ga_pose_render PRIVATE ${SGP_WARNINGS})
 
@@ -53,7 +53,7 @@ target_link_libraries(stereo_ga_pose_tools_common PUBLIC stereo_ga_pose_render n
 target_compile_options(stereo_ga_pose_tools_common PRIVATE ${SGP_WARNINGS})
 target_compile_definitions(stereo_ga_pose_tools_common PRIVATE SGP_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/config/model_4ball.yaml")
 
-foreach(tool render estimate accuracy)
+foreach(tool accuracy estimate render)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} stereo_ga_pose_tools_common CLI11::CLI11)
   target_compile_options(${tool} PRIVATE ${SGP_WARNINGS})
@@ -63,30 +63,30 @@ add_executable(bench src/tools/bench.cpp)
 target_link_libraries(bench stereo_ga_pose_tools_common benchmark::benchmark)
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 
-install(TARGETS stereo_ga_pose_core stereo_ga_pose_render
+install(TARGETS stereo_ga_pose_core stereo_ga_pose_render stereo_ga_pose_tools_common
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS render estimate accuracy bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS accuracy bench estimate render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/test_color.cpp
-    test/test_model.cpp
-    test/test_stereo_rig.cpp
     test/test_fitness.cpp
     test/test_genetic_search.cpp
-    test/test_pose_recovery.cpp
+    test/test_model.cpp
     test/test_params.cpp
+    test/test_pose_recovery.cpp
+    test/test_stereo_rig.cpp
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  target_link_libraries(test_core stereo_ga_pose_render)
+  target_link_libraries(test_core stereo_ga_pose_render gtest_main)
   target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(test_core PRIVATE ${SGP_WARNINGS})
 
   catkin_add_gtest(test_cli test/test_cli.cpp WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  target_link_libraries(test_cli stereo_ga_pose_tools_common)
+  target_link_libraries(test_cli stereo_ga_pose_tools_common gtest_main)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
     SGP_BENCH_BIN="$<TARGET_FILE:bench>")

@@ -18,5 +18,5 @@
   <build_depend>nlohmann-json-dev</build_depend>
   <build_depend>cli11</build_depend>
   <test_depend>gtest</test_depend>
-  <test_depend>benchmark</test_depend>
+  <build_depend>benchmark</build_depend>
 </package>

@@ -1,1 +1,173 @@
+// The CLI contracts: estimate's JSON lines and exit status 2 on bad input; render's outputs; bench --summary.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace
+{
+struct CmdResult
+{
+  int status;
+  std::string out;
+  std::string err;
+};
+
+CmdResult run(const std::string& cmd)
+{
+  const std::string err_file = std::filesystem::temp_directory_path() / ("sgp_cli_err_" + std::to_string(::getpid()));
+  FILE* p = ::popen((cmd + " 2>" + err_file).c_str(), "r");
+  CmdResult r{-1, "", ""};
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0)
+  {
+    r.out.append(buf.data(), n);
+  }
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(err_file);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+std::vector<std::string> lines(const std::string& s)
+{
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);)
+  {
+    if (!l.empty())
+    {
+      out.push_back(l);
+    }
+  }
+  return out;
+}
+
+class Cli : public ::testing::Test
+{
+ protected:
+  static void SetUpTestSuite()
+  {
+    dir_ = std::filesystem::temp_directory_path() / ("sgp_cli_" + std::to_string(::getpid()));
+    const CmdResult r = run(std::string(SGP_RENDER_BIN) + " --out " + dir_ + " --count 3 --seed 4");
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+  static std::string base()
+  {
+    return std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
+           "/right.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml ";
+  }
+  static std::string pair(int i)
+  {
+    char b[64];
+    std::snprintf(b, sizeof b, "left_%04d.png", i);
+    std::string s = dir_ + "/" + b + " ";
+    std::snprintf(b, sizeof b, "right_%04d.png", i);
+    return s + dir_ + "/" + b + " ";
+  }
+  static std::string dir_;
+};
+std::string Cli::dir_;
+}  // namespace
+
+TEST_F(Cli, EstimatePrintsOneJsonObjectPerPair)
+{
+  const CmdResult r = run(base() + pair(0) + pair(1) + pair(2));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto ls = lines(r.out);
+  ASSERT_EQ(ls.size(), 3u) << r.out;
+  std::ifstream gtf(dir_ + "/ground_truth.json");
+  const nlohmann::json gt = nlohmann::json::parse(gtf);
+  for (int i = 0; i < 3; ++i)
+  {
+    const nlohmann::json j = nlohmann::json::parse(ls[i]);
+    EXPECT_EQ(j["frame"], i);
+    EXPECT_TRUE(j["ok"].get<bool>());
+    ASSERT_EQ(j["t_m"].size(), 3u);
+    ASSERT_EQ(j["q_xyzw"].size(), 4u);
+    for (const char* k : {"fitness", "generations", "ms"})
+    {
+      EXPECT_TRUE(j.contains(k)) << k;
+    }
+    double err = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      err += std::pow(j["t_m"][a].get<double>() - gt["frames"][i]["t_m"][a].get<double>(), 2);
+    }
+    EXPECT_LT(std::sqrt(err), 0.005) << ls[i];
+  }
+  EXPECT_NE(r.err.find("backend cpu"), std::string::npos) << "logs go to stderr";
+}
+
+TEST_F(Cli, TrackAndBackendOptions)
+{
+  const CmdResult r = run(base() + "--track --backend cpu_reference " + pair(0) + pair(0));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto ls = lines(r.out);
+  ASSERT_EQ(ls.size(), 2u);
+  EXPECT_EQ(nlohmann::json::parse(ls[1])["generations"], 8) << "the second frame is tracked";
+}
+
+TEST_F(Cli, BadInputExitsTwoWithOneLineNamingIt)
+{
+  const auto expect_bad = [](const std::string& cmd, const std::string& needle)
+  {
+    const CmdResult r = run(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
+    int error_lines = 0;
+    for (const auto& l : lines(r.err))
+    {
+      error_lines += l.rfind("estimate: error: ", 0) == 0;
+    }
+    EXPECT_EQ(error_lines, 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty());
+  };
+  expect_bad(base() + pair(0) + dir_ + "/left_0000.png", "pairs");
+  expect_bad(base() + dir_ + "/nope.png " + dir_ + "/right_0000.png", "nope.png");
+  expect_bad(std::string(SGP_ESTIMATE_BIN) + " --left-info /nonexistent.yaml --right-info " + dir_ +
+                 "/right.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml " + pair(0),
+             "/nonexistent.yaml");
+  expect_bad(base() + "--backend warp " + pair(0), "warp");
+  expect_bad(base() + "--seed -x " + pair(0), "seed");
+  expect_bad(base() + "--params /nonexistent_params.yaml " + pair(0), "/nonexistent_params.yaml");
+  expect_bad(std::string(SGP_ESTIMATE_BIN) + " " + pair(0), "--left-info");
+}
+
+TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)
+{
+  for (const char* f : {"left.yaml", "right.yaml", "ground_truth.json", "left_0002.png", "right_0002.png"})
+  {
+    EXPECT_TRUE(std::filesystem::exists(dir_ + "/" + f)) << f;
+  }
+  std::ifstream gtf(dir_ + "/ground_truth.json");
+  const nlohmann::json gt = nlohmann::json::parse(gtf);
+  EXPECT_EQ(gt["frames"].size(), 3u);
+  EXPECT_EQ(gt["frame_id"], "marker");
+}
+
+TEST(BenchSummary, PrintsTheHeadlineFigures)
+{
+  const CmdResult r = run(std::string(SGP_BENCH_BIN) + " --summary");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* k : {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ",
+                        "frame_ms_defaults: ", "fitness_us_per_generation_paper_cpu_reference: "})
+  {
+    const auto pos = r.out.find(k);
+    ASSERT_NE(pos, std::string::npos) << k << "\n" << r.out;
+    EXPECT_GT(std::stod(r.out.substr(pos + std::strlen(k))), 0.0) << k;
+  }
+}

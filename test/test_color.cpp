@@ -1,1 +1,115 @@
 #include <gtest/gtest.h>
+
+#include "stereo_ga_pose/core/color.h"
+#include "stereo_ga_pose/core/label_image.h"
+#include "test_util.h"
+
+using namespace stereo_ga_pose;
+
+TEST(Hsv, PrimariesAndSecondaries)
+{
+  const Hsv red = hsvFromRgb(255, 0, 0);
+  EXPECT_TRUE(red.hue_defined);
+  EXPECT_FLOAT_EQ(red.h, 0.0f);
+  EXPECT_FLOAT_EQ(red.s, 1.0f);
+  EXPECT_FLOAT_EQ(red.v, 1.0f);
+  EXPECT_FLOAT_EQ(hsvFromRgb(0, 255, 0).h, 120.0f);
+  EXPECT_FLOAT_EQ(hsvFromRgb(0, 0, 255).h, 240.0f);
+  EXPECT_FLOAT_EQ(hsvFromRgb(255, 255, 0).h, 60.0f);
+  EXPECT_FLOAT_EQ(hsvFromRgb(0, 255, 255).h, 180.0f);
+  EXPECT_FLOAT_EQ(hsvFromRgb(255, 0, 255).h, 300.0f);
+  // Red with a little blue wraps below 360, not to a negative hue.
+  EXPECT_NEAR(hsvFromRgb(255, 0, 51).h, 348.0f, 1e-4);
+  const Hsv mid = hsvFromRgb(100, 50, 0);
+  EXPECT_NEAR(mid.h, 30.0f, 1e-4);
+  EXPECT_NEAR(mid.s, 1.0f, 1e-6);
+  EXPECT_NEAR(mid.v, 100.0f / 255.0f, 1e-6);
+  EXPECT_NEAR(hsvFromRgb(200, 100, 100).s, 0.5f, 1e-6);
+}
+
+TEST(Hsv, GreyAndBlackHaveNoHue)
+{
+  EXPECT_FALSE(hsvFromRgb(128, 128, 128).hue_defined);
+  EXPECT_FLOAT_EQ(hsvFromRgb(128, 128, 128).s, 0.0f);
+  EXPECT_FALSE(hsvFromRgb(0, 0, 0).hue_defined);
+  EXPECT_FLOAT_EQ(hsvFromRgb(0, 0, 0).v, 0.0f);
+}
+
+TEST(HueWindow, PlainIsInclusive)
+{
+  EXPECT_TRUE(hueInWindow(90.0f, 90.0f, 150.0f));
+  EXPECT_TRUE(hueInWindow(150.0f, 90.0f, 150.0f));
+  EXPECT_TRUE(hueInWindow(120.0f, 90.0f, 150.0f));
+  EXPECT_FALSE(hueInWindow(89.9f, 90.0f, 150.0f));
+  EXPECT_FALSE(hueInWindow(150.1f, 90.0f, 150.0f));
+}
+
+TEST(HueWindow, WrapsThroughZero)
+{
+  EXPECT_TRUE(hueInWindow(350.0f, 340.0f, 20.0f));
+  EXPECT_TRUE(hueInWindow(0.0f, 340.0f, 20.0f));
+  EXPECT_TRUE(hueInWindow(20.0f, 340.0f, 20.0f));
+  EXPECT_TRUE(hueInWindow(340.0f, 340.0f, 20.0f));
+  EXPECT_FALSE(hueInWindow(21.0f, 340.0f, 20.0f));
+  EXPECT_FALSE(hueInWindow(339.0f, 340.0f, 20.0f));
+  EXPECT_FALSE(hueInWindow(180.0f, 340.0f, 20.0f));
+}
+
+TEST(ColorClass, SaturationAndValueGates)
+{
+  ColorClass red{"red", 340.0f, 20.0f, 0.35f, 0.15f};
+  EXPECT_TRUE(red.matchesRgb(200, 20, 20));
+  EXPECT_FALSE(red.matchesRgb(200, 150, 150));  // S = 0.25 < 0.35
+  EXPECT_FALSE(red.matchesRgb(30, 0, 0));       // V = 0.118 < 0.15
+  EXPECT_TRUE(red.matchesRgb(39, 0, 0));        // V = 0.153
+  EXPECT_FALSE(red.matchesRgb(20, 200, 20));    // green hue
+  ColorClass any{"any", 0.0f, 360.0f, 0.0f, 0.0f};
+  EXPECT_FALSE(any.matchesRgb(90, 90, 90)) << "grey has no hue and matches no window";
+  EXPECT_TRUE(any.matchesRgb(90, 91, 90));
+}
+
+TEST(Classify, BitsPerColourAndPixelOrders)
+{
+  const ObjectModel m = defaultModel();  // red, green, blue, yellow in file order
+  cv::Mat bgr(1, 5, CV_8UC3);
+  bgr.at<cv::Vec3b>(0, 0) = {20, 20, 220};   // red
+  bgr.at<cv::Vec3b>(0, 1) = {20, 220, 20};   // green
+  bgr.at<cv::Vec3b>(0, 2) = {220, 60, 20};   // blue (h = 228)
+  bgr.at<cv::Vec3b>(0, 3) = {20, 220, 220};  // yellow (h = 60)
+  bgr.at<cv::Vec3b>(0, 4) = {128, 128, 128};
+  const LabelImage l = classify(bgr, PixelOrder::BGR, m.colors);
+  ASSERT_EQ(m.colors[0].name, "red");
+  EXPECT_EQ(l.bits.at<std::uint8_t>(0, 0), 1);
+  EXPECT_EQ(l.bits.at<std::uint8_t>(0, 1), 2);
+  EXPECT_EQ(l.bits.at<std::uint8_t>(0, 2), 4);
+  EXPECT_EQ(l.bits.at<std::uint8_t>(0, 3), 8);
+  EXPECT_EQ(l.bits.at<std::uint8_t>(0, 4), 0);
+  cv::Mat rgba(1, 1, CV_8UC4, cv::Scalar(220, 20, 20, 255));  // red in RGBA
+  EXPECT_EQ(classify(rgba, PixelOrder::RGBA, m.colors).bits.at<std::uint8_t>(0, 0), 1);
+  EXPECT_EQ(classify(rgba, PixelOrder::BGRA, m.colors).bits.at<std::uint8_t>(0, 0), 4);  // read as blue
+}
+
+TEST(Classify, RejectsBadImages)
+{
+  const ObjectModel m = defaultModel();
+  expectError<InputError>([&] { classify(cv::Mat(), PixelOrder::BGR, m.colors, "left image"); },
+                          {"left image", "empty"});
+  expectError<InputError>([&] { classify(cv::Mat(4, 4, CV_8UC1), PixelOrder::BGR, m.colors, "left image"); },
+                          {"left image", "3 channels"});
+  expectError<InputError>([] { pixelOrderFromEncoding("mono8"); }, {"mono8", "bgr8"});
+  EXPECT_EQ(pixelOrderFromEncoding("rgba8"), PixelOrder::RGBA);
+}
+
+TEST(Classify, DilationGrowsEachColourSeparately)
+{
+  LabelImage l;
+  l.bits = cv::Mat::zeros(9, 9, CV_8UC1);
+  l.bits.at<std::uint8_t>(4, 4) = 1;
+  l.bits.at<std::uint8_t>(4, 6) = 2;
+  const LabelImage d = dilateLabels(l, 1, 2);
+  EXPECT_EQ(d.bits.at<std::uint8_t>(3, 3), 1);
+  EXPECT_EQ(d.bits.at<std::uint8_t>(4, 5), 3);  // both colours reach the pixel between them
+  EXPECT_EQ(d.bits.at<std::uint8_t>(5, 7), 2);
+  EXPECT_EQ(d.bits.at<std::uint8_t>(0, 0), 0);
+  EXPECT_EQ(cv::countNonZero(d.bits), 9 + 9 - 3);
+}

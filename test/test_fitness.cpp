@@ -1,1 +1,198 @@
 #include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "stereo_ga_pose/backends/cpu_fast.h"
+#include "stereo_ga_pose/core/evaluation.h"
+#include "stereo_ga_pose/core/fitness_backend.h"
+#include "test_util.h"
+
+using namespace stereo_ga_pose;
+
+namespace
+{
+struct Fixture : ::testing::Test
+{
+  ObjectModel model = defaultModel();
+  StereoRenderer renderer{model, RenderOptions()};
+  EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  Pose pose;
+  LabelImage labels[2];
+
+  Fixture()
+  {
+    pose.t = Eigen::Vector3d(0.02, -0.01, 0.7);
+    for (auto& l : labels)
+    {
+      l.bits = cv::Mat::zeros(480, 640, CV_8UC1);
+    }
+  }
+
+  // Paints the projected disc (scale * radius) of sphere s in camera cam with that sphere's colour bit.
+  void paintDisc(int cam, std::size_t s, double scale_lo, double scale_hi)
+  {
+    Eigen::Vector2d uv;
+    double rx, ry;
+    ASSERT_TRUE(
+        setup.rig.projectSphere(cam, pose.apply(model.spheres[s].center), model.spheres[s].radius, &uv, &rx, &ry));
+    cv::Mat& img = labels[cam].bits;
+    for (int v = 0; v < img.rows; ++v)
+    {
+      for (int u = 0; u < img.cols; ++u)
+      {
+        const double d = std::hypot((u - uv.x()) / rx, (v - uv.y()) / ry);
+        if (d >= scale_lo && d <= scale_hi)
+        {
+          img.at<std::uint8_t>(v, u) |= setup.spheres[s].color_bit;
+        }
+      }
+    }
+  }
+
+  StereoCounts counts() const { return countPose(setup, labels, pose); }
+};
+using Fitness = Fixture;
+}  // namespace
+
+TEST_F(Fitness, PatternRadiiAreDocumented)
+{
+  ASSERT_EQ(setup.inner_offsets.size(), 24u);
+  ASSERT_EQ(setup.outer_offsets.size(), 24u);
+  EXPECT_NEAR(setup.inner_offsets[0].norm(), 0.45, 1e-12);
+  EXPECT_NEAR(setup.inner_offsets[1].norm(), 0.8, 1e-12);
+  EXPECT_NEAR(setup.outer_offsets[0].norm(), 1.25, 1e-12);
+  EXPECT_NEAR(setup.outer_offsets[1].norm(), 1.7, 1e-12);
+}
+
+TEST_F(Fitness, EmptyLabelsScoreZero)
+{
+  const StereoCounts c = counts();
+  for (const auto& cc : c.cam)
+  {
+    EXPECT_EQ(cc.inner_hits, 0);
+    EXPECT_EQ(cc.outer_hits, 0);
+    EXPECT_EQ(cc.points, 192);
+  }
+  EXPECT_DOUBLE_EQ(fitnessFromCounts(c), 0.0);
+}
+
+TEST_F(Fitness, OneDiscInOneCamera)
+{
+  paintDisc(0, 0, 0.0, 1.0);  // the red ball, left only
+  const StereoCounts c = counts();
+  EXPECT_EQ(c.cam[0].inner_hits, 24);
+  EXPECT_EQ(c.cam[0].outer_hits, 0);
+  EXPECT_EQ(c.cam[1].inner_hits, 0);
+  EXPECT_DOUBLE_EQ(fitnessFromCounts(c), 0.5 * 24.0 / 192.0);
+}
+
+TEST_F(Fitness, PerfectMatchIsHalf)
+{
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    for (std::size_t s = 0; s < 4; ++s)
+    {
+      paintDisc(cam, s, 0.0, 1.0);
+    }
+  }
+  const StereoCounts c = counts();
+  EXPECT_EQ(c.cam[0].inner_hits, 96);
+  EXPECT_EQ(c.cam[1].inner_hits, 96);
+  EXPECT_EQ(c.cam[0].outer_hits, 0);
+  EXPECT_DOUBLE_EQ(fitnessFromCounts(c), 0.5);  // (96 - 0) / 192 per camera, averaged (Eq. 3)
+}
+
+TEST_F(Fitness, ColourInTheRingIsPenalized)
+{
+  paintDisc(1, 2, 1.1, 2.0);  // blue around the blue ball in the right image
+  const StereoCounts c = counts();
+  EXPECT_EQ(c.cam[1].inner_hits, 0);
+  EXPECT_EQ(c.cam[1].outer_hits, 24);
+  EXPECT_DOUBLE_EQ(fitnessFromCounts(c), 0.5 * -24.0 / 192.0);
+}
+
+TEST_F(Fitness, OtherColoursDoNotCount)
+{
+  labels[0].bits.setTo(cv::Scalar(0xF0));  // bits of colours the model does not have
+  const StereoCounts c = counts();
+  EXPECT_EQ(c.cam[0].inner_hits, 0);
+  EXPECT_EQ(c.cam[0].outer_hits, 0);
+}
+
+TEST_F(Fitness, FullImageOfAColourCancels)
+{
+  labels[0].bits.setTo(cv::Scalar(0x01));  // red everywhere
+  const StereoCounts c = counts();
+  EXPECT_EQ(c.cam[0].inner_hits, 24);
+  EXPECT_EQ(c.cam[0].outer_hits, 24);
+  EXPECT_DOUBLE_EQ(cameraFitness(c.cam[0]), 0.0);
+}
+
+TEST_F(Fitness, PointsOutsideTheImageScoreZero)
+{
+  labels[0].bits.setTo(cv::Scalar(0x0F));
+  labels[1].bits.setTo(cv::Scalar(0x0F));
+  pose.t = Eigen::Vector3d(-0.52, 0.0, 1.0);  // left edge: the red ball is in view, the others are not
+  std::vector<EvaluationPoint> pts;
+  const StereoCounts c = countPose(setup, labels, pose, &pts);
+  int outside = 0, hits = 0;
+  for (const auto& p : pts)
+  {
+    outside += p.camera == 0 && !p.in_image;
+    hits += p.camera == 0 && p.hit;
+    EXPECT_TRUE(!p.hit || p.in_image);
+  }
+  EXPECT_GT(outside, 0);
+  EXPECT_EQ(hits, c.cam[0].inner_hits + c.cam[0].outer_hits);
+  EXPECT_EQ(c.cam[0].points, 192);
+  EXPECT_EQ(c.cam[0].inner_hits + c.cam[0].outer_hits + outside, 192);
+  pose.t = Eigen::Vector3d(0.0, 0.0, -1.0);  // behind the camera
+  EXPECT_EQ(countPose(setup, labels, pose).cam[0].inner_hits, 0);
+}
+
+TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
+{
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int frame = 0; frame < 4; ++frame)
+  {
+    RenderOptions ro;
+    ro.distractors = frame;  // same-hue clutter too
+    StereoRenderer r(model, ro);
+    const Pose truth = r.randomPose(rng, 0.5, 1.0, 45.0);
+    cv::Mat l, rr;
+    r.render(truth, r.randomExtras(truth, rng), frame, &l, &rr);
+    const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
+    std::vector<Pose> poses;
+    for (int i = 0; i < 300; ++i)
+    {
+      Pose p = truth;
+      const double s = i < 100 ? 0.005 : (i < 200 ? 0.05 : 0.6);  // near, around, and far (off-image) poses
+      p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + s * Eigen::Vector3d(N(rng), N(rng), N(rng)));
+      poses.push_back(p);
+    }
+    for (const std::string& name : availableBackends())
+    {
+      auto backend = makeBackend(name);
+      backend->configure(setup);
+      backend->upload(lab[0], lab[1]);
+      std::vector<StereoCounts> got;
+      backend->evaluate(poses, got);
+      ASSERT_EQ(got.size(), poses.size());
+      int nonzero = 0;
+      for (std::size_t i = 0; i < poses.size(); ++i)
+      {
+        const StereoCounts want = countPose(setup, lab, poses[i]);
+        ASSERT_EQ(got[i], want) << name << " frame " << frame << " pose " << i;
+        nonzero += want.cam[0].inner_hits > 0;
+      }
+      EXPECT_GT(nonzero, 50) << "the comparison must cover poses that score";
+    }
+  }
+}
+
+TEST(Backends, UnknownNameListsKnownOnes)
+{
+  expectError<ConfigError>([] { makeBackend("fpga9000"); }, {"fpga9000", "cpu"});
+}

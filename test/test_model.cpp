@@ -1,1 +1,92 @@
 #include <gtest/gtest.h>
+
+#include "stereo_ga_pose/core/object_model.h"
+#include "test_util.h"
+
+using namespace stereo_ga_pose;
+
+namespace
+{
+const char* kGood = R"(
+frame_id: marker
+colors:
+  red:  {hue_deg: [340, 20], min_saturation: 0.35, min_value: 0.15}
+  blue: {hue_deg: [205, 250]}
+spheres:
+  - {name: a, color: red,  center: [0.06, 0, 0], radius: 0.015}
+  - {name: b, color: blue, center: [0, 0.05, 0], radius: 0.02}
+)";
+
+std::string replaced(const std::string& from, const std::string& to)
+{
+  std::string s = kGood;
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+void expectModelError(const std::string& text, std::initializer_list<const char*> parts)
+{
+  expectError<ConfigError>([&] { ObjectModel::fromYamlString(text, "m.yaml"); }, parts);
+}
+}  // namespace
+
+TEST(ObjectModel, DefaultMarkerLoads)
+{
+  const ObjectModel m = defaultModel();
+  EXPECT_EQ(m.frame_id, "marker");
+  ASSERT_EQ(m.colors.size(), 4u);
+  ASSERT_EQ(m.spheres.size(), 4u);
+  EXPECT_EQ(m.colors[0].name, "red");
+  EXPECT_FLOAT_EQ(m.colors[0].hue_lo_deg, 340.0f);
+  EXPECT_FLOAT_EQ(m.colors[0].hue_hi_deg, 20.0f);
+  EXPECT_EQ(m.spheres[3].name, "yellow_ball");
+  EXPECT_EQ(m.colors[m.spheres[3].color].name, "yellow");
+  EXPECT_DOUBLE_EQ(m.spheres[3].center.z(), -0.045);
+  EXPECT_DOUBLE_EQ(m.spheres[0].radius, 0.015);
+  EXPECT_EQ(m.sampling.inner_points, 24);
+  EXPECT_EQ(m.sampling.outer_points, 24);
+  EXPECT_EQ(m.pointsPerCamera(), 192);
+}
+
+TEST(ObjectModel, OptionalFieldsDefault)
+{
+  const ObjectModel m = ObjectModel::fromYamlString(kGood, "m.yaml");
+  EXPECT_FLOAT_EQ(m.colors[1].min_saturation, 0.0f);
+  EXPECT_EQ(m.sampling.inner_points, 24);
+  EXPECT_EQ(m.spheres[1].color, 1);
+}
+
+TEST(ObjectModel, ErrorsNameTheField)
+{
+  expectModelError(replaced("spheres:", "balls:"), {"m.yaml", "missing field 'spheres'"});
+  expectModelError(replaced("radius: 0.015", "radius: big"), {"m.yaml", "spheres[0].radius", "number"});
+  expectModelError(replaced("color: blue", "color: purple"), {"spheres[1].color", "unknown colour 'purple'", "red"});
+  expectModelError(replaced("radius: 0.02", "radius: 0"), {"spheres[1].radius", "positive"});
+  expectModelError(replaced("radius: 0.02", "radius: -1"), {"spheres[1].radius", "positive"});
+  expectModelError(replaced("[205, 250]", "[205, 400]"), {"colors.blue.hue_deg[1]", "[0, 360]"});
+  expectModelError(replaced("[340, 20]", "[-5, 20]"), {"colors.red.hue_deg[0]", "[0, 360]"});
+  expectModelError(replaced("center: [0.06, 0, 0]", "center: [0.06, 0]"), {"spheres[0].center", "3 numbers"});
+  expectModelError(replaced("{hue_deg: [205, 250]}", "{hue: [205, 250]}"), {"colors.blue.hue_deg"});
+  expectModelError(replaced("min_saturation: 0.35", "min_saturation: 1.5"), {"colors.red.min_saturation"});
+  expectModelError("colors: {red: {hue_deg: [0, 10]}}\nspheres: []\n", {"spheres", "empty"});
+  expectModelError("", {"m.yaml"});
+  expectModelError("spheres: [\n", {"m.yaml", "YAML"});
+}
+
+TEST(ObjectModel, AtMostEightColours)
+{
+  std::string text = "colors:\n";
+  for (int i = 0; i < 9; ++i)
+  {
+    text += "  c" + std::to_string(i) + ": {hue_deg: [" + std::to_string(i * 10) + ", " + std::to_string(i * 10 + 5) +
+            "]}\n";
+  }
+  text += "spheres:\n  - {color: c0, center: [0, 0, 0], radius: 0.01}\n";
+  expectModelError(text, {"at most 8"});
+}
+
+TEST(ObjectModel, MissingFileIsNamed)
+{
+  expectError<ConfigError>([] { ObjectModel::loadFile("/nonexistent/model.yaml"); }, {"/nonexistent/model.yaml"});
+}

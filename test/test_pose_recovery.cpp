@@ -1,1 +1,167 @@
 #include <gtest/gtest.h>
+
+#include "stereo_ga_pose/core/pose_estimator.h"
+#include "stereo_ga_pose/render/accuracy.h"
+#include "test_util.h"
+
+using namespace stereo_ga_pose;
+
+namespace
+{
+Pose makePose(double x, double y, double z, double ax, double ay, double az, double deg)
+{
+  Pose p;
+  p.t = Eigen::Vector3d(x, y, z);
+  p.q = Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d(ax, ay, az).normalized()));
+  return p;
+}
+
+double degBetween(const Pose& a, const Pose& b) { return rotationDistance(a.q, b.q) * 180.0 / M_PI; }
+}  // namespace
+
+// Tolerances: 3 mm and 2 degrees at 0.5-1.0 m (the defaults reach about 0.5 mm and 0.5 degree median).
+TEST(PoseRecovery, SeveralPosesWithTheDefaults)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  const Pose poses[] = {makePose(0.0, 0.0, 0.6, 1, 0, 0, 0), makePose(0.1, -0.05, 0.9, 0, 1, 0, 30),
+                        makePose(-0.15, 0.08, 0.75, 1, 1, 0, 40), makePose(0.05, 0.1, 0.5, 0, 0, 1, 90),
+                        makePose(-0.05, -0.1, 1.0, 1, -1, 1, 35)};
+  int i = 0;
+  for (const Pose& truth : poses)
+  {
+    cv::Mat l, r;
+    renderer.render(truth, SceneExtras(), i++, &l, &r);
+    est.reset();
+    const PoseEstimate e = est.estimate(l, r, PixelOrder::BGR);
+    EXPECT_TRUE(e.valid) << "pose " << i;
+    EXPECT_LT((e.pose.t - truth.t).norm(), 0.003) << "pose " << i;
+    EXPECT_LT(degBetween(e.pose, truth), 2.0) << "pose " << i;
+    EXPECT_GT(e.fitness, 0.4);
+    EXPECT_EQ(e.backend, "cpu");
+    EXPECT_GT(e.generations, 0);
+    EXPECT_GE(e.timing.total_ms, e.timing.search_ms);
+  }
+}
+
+TEST(PoseRecovery, RandomPosesMeetTheTarget)
+{
+  AccuracyOptions o;  // 30 pairs, 0.5-1.0 m, up to 45 degrees, 640x480, f = 600 px, baseline 0.1 m
+  const AccuracyReport r = measureAccuracy(defaultModel(), EstimatorParams(), o);
+  EXPECT_GE(r.success_rate, 0.9);
+  EXPECT_LE(r.median_translation_m, 0.002);
+  EXPECT_LE(r.median_rotation_deg, 1.0);
+}
+
+// Occluded spheres, and clutter combined with dim light, are known weak points (see README, "Accuracy").
+TEST(PoseRecovery, SameHueDistractors)
+{
+  AccuracyOptions o;
+  o.pairs = 10;
+  o.seed = 3;
+  o.render.distractors = 3;
+  const AccuracyReport r = measureAccuracy(defaultModel(), EstimatorParams(), o);
+  EXPECT_GE(r.success_rate, 0.9);
+  for (const auto& f : r.frames)
+  {
+    EXPECT_TRUE(!f.valid || f.fitness >= EstimatorParams().min_fitness);
+  }
+}
+
+TEST(PoseRecovery, DimLightAndNoise)
+{
+  AccuracyOptions o;
+  o.pairs = 10;
+  o.seed = 3;
+  o.render.light_level = 0.6;
+  o.render.noise_sigma = 4.0;
+  const AccuracyReport r = measureAccuracy(defaultModel(), EstimatorParams(), o);
+  EXPECT_GE(r.success_rate, 0.7);  // measured 7 of 10 here; clean scenes reach 95 % and more
+}
+
+TEST(PoseRecovery, NothingToSeeIsNotValid)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  Pose away;
+  away.t = Eigen::Vector3d(0, 0, -1.0);  // behind the camera: only background is rendered
+  cv::Mat l, r;
+  renderer.render(away, SceneExtras(), 1, &l, &r);
+  const PoseEstimate e = est.estimate(l, r, PixelOrder::BGR);
+  EXPECT_FALSE(e.valid);
+  EXPECT_LT(e.fitness, EstimatorParams().min_fitness);
+  EXPECT_TRUE(e.pose.t.allFinite());
+}
+
+TEST(Tracking, FollowsAMovingSequence)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  EstimatorParams params;
+  params.tracking.enabled = true;
+  PoseEstimator est(model, renderer.rig(), params);
+  const std::vector<Pose> seq = renderer.movingSequence(40, 30.0, 4);
+  int good = 0, tracked = 0;
+  for (std::size_t i = 0; i < seq.size(); ++i)
+  {
+    cv::Mat l, r;
+    renderer.render(seq[i], SceneExtras(), i, &l, &r);
+    const PoseEstimate e = est.estimate(l, r, PixelOrder::BGR);
+    if (i == 0)
+    {
+      EXPECT_FALSE(e.tracked) << "the first frame is a cold search";
+    }
+    else
+    {
+      tracked += e.tracked;
+      if (e.tracked)
+      {
+        EXPECT_EQ(e.generations, params.tracking.generations);
+      }
+    }
+    good += e.valid && (e.pose.t - seq[i].t).norm() < 0.003 && degBetween(e.pose, seq[i]) < 2.0;
+  }
+  EXPECT_GE(good, 38);
+  EXPECT_GE(tracked, 38);
+}
+
+TEST(Tracking, LostTargetWidensTheSearchAgain)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  EstimatorParams params;
+  params.tracking.enabled = true;
+  PoseEstimator est(model, renderer.rig(), params);
+  const Pose a = makePose(0.0, 0.0, 0.7, 0, 1, 0, 20);
+  const Pose b = makePose(-0.2, 0.1, 0.9, 1, 0, 0, 30);  // a jump far outside the tracking window
+  Pose gone;
+  gone.t = Eigen::Vector3d(0, 0, -1);
+  cv::Mat l, r;
+  renderer.render(a, SceneExtras(), 1, &l, &r);
+  EXPECT_TRUE(est.estimate(l, r, PixelOrder::BGR).valid);
+  renderer.render(gone, SceneExtras(), 2, &l, &r);
+  const PoseEstimate lost = est.estimate(l, r, PixelOrder::BGR);
+  EXPECT_TRUE(lost.tracked);
+  EXPECT_FALSE(lost.valid);
+  renderer.render(b, SceneExtras(), 3, &l, &r);
+  const PoseEstimate found = est.estimate(l, r, PixelOrder::BGR);
+  EXPECT_FALSE(found.tracked) << "after a loss the next frame searches the whole space";
+  EXPECT_TRUE(found.valid);
+  EXPECT_LT((found.pose.t - b.t).norm(), 0.003);
+}
+
+TEST(PoseEstimator, RejectsBadImages)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  const cv::Mat good(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  expectError<InputError>([&] { est.estimate(cv::Mat(), good, PixelOrder::BGR); }, {"left image", "empty"});
+  expectError<InputError>([&] { est.estimate(good, cv::Mat(), PixelOrder::BGR); }, {"right image", "empty"});
+  expectError<InputError>([&] { est.estimate(good, cv::Mat(240, 320, CV_8UC3), PixelOrder::BGR); },
+                          {"right image", "320x240", "640x480"});
+  expectError<InputError>([&] { est.estimate(cv::Mat(480, 640, CV_8UC1), good, PixelOrder::BGR); },
+                          {"left image", "3 channels"});
+}

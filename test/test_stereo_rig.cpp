@@ -1,1 +1,105 @@
 #include <gtest/gtest.h>
+
+#include "stereo_ga_pose/core/stereo_rig.h"
+#include "test_util.h"
+
+using namespace stereo_ga_pose;
+
+namespace
+{
+std::string calib(const std::string& p = "[600, 0, 319.5, -60, 0, 600, 239.5, 0, 0, 0, 1, 0]")
+{
+  return "image_width: 640\nimage_height: 480\ncamera_name: right\n"
+         "camera_matrix: {rows: 3, cols: 3, data: [600, 0, 319.5, 0, 600, 239.5, 0, 0, 1]}\n"
+         "distortion_model: plumb_bob\ndistortion_coefficients: {rows: 1, cols: 5, data: [0, 0, 0, 0, 0]}\n"
+         "rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n" +
+         (p.empty() ? std::string() : "projection_matrix: {rows: 3, cols: 4, data: " + p + "}\n");
+}
+
+StereoRig rig()
+{
+  return StereoRig(CameraCalibration::fromYamlString(calib("[600, 0, 319.5, 0, 0, 600, 239.5, 0, 0, 0, 1, 0]")),
+                   CameraCalibration::fromYamlString(calib()));
+}
+}  // namespace
+
+TEST(StereoRig, ProjectsByHand)
+{
+  const StereoRig r = rig();
+  EXPECT_NEAR(r.baseline(), 0.1, 1e-12);
+  EXPECT_TRUE(r.centre(1).isApprox(Eigen::Vector3d(0.1, 0, 0)));
+  double depth = 0;
+  const Eigen::Vector2d l = r.project(0, Eigen::Vector3d(0.1, -0.05, 1.0), &depth);
+  EXPECT_DOUBLE_EQ(l.x(), 379.5);  // 600 * 0.1 / 1 + 319.5
+  EXPECT_DOUBLE_EQ(l.y(), 209.5);  // 600 * -0.05 + 239.5
+  EXPECT_DOUBLE_EQ(depth, 1.0);
+  const Eigen::Vector2d rr = r.project(1, Eigen::Vector3d(0.1, -0.05, 1.0));
+  EXPECT_DOUBLE_EQ(rr.x(), 319.5);  // (60 - 60) / 1 + 319.5: disparity f * B / z = 60 px
+  EXPECT_DOUBLE_EQ(rr.y(), 209.5);
+  const Eigen::Vector2d far = r.project(0, Eigen::Vector3d(-0.4, 0.2, 2.0));
+  EXPECT_DOUBLE_EQ(far.x(), 199.5);
+  EXPECT_DOUBLE_EQ(far.y(), 299.5);
+}
+
+TEST(StereoRig, SphereRadiusFromAngularSize)
+{
+  const StereoRig r = rig();
+  Eigen::Vector2d uv;
+  double rx, ry;
+  ASSERT_TRUE(r.projectSphere(0, Eigen::Vector3d(0, 0, 1.0), 0.015, &uv, &rx, &ry));
+  EXPECT_NEAR(rx, 600 * 0.015 / std::sqrt(1.0 - 0.015 * 0.015), 1e-12);  // 9.00101 px
+  EXPECT_DOUBLE_EQ(rx, ry);
+  EXPECT_DOUBLE_EQ(uv.x(), 319.5);
+  // The right camera sees the same sphere from 0.1 m aside: farther, so slightly smaller.
+  ASSERT_TRUE(r.projectSphere(1, Eigen::Vector3d(0, 0, 1.0), 0.015, &uv, &rx, &ry));
+  EXPECT_NEAR(rx, 600 * 0.015 / std::sqrt(1.01 - 0.015 * 0.015), 1e-12);
+  EXPECT_DOUBLE_EQ(uv.x(), 259.5);
+  EXPECT_FALSE(r.projectSphere(0, Eigen::Vector3d(0, 0, -1.0), 0.015, &uv, &rx, &ry)) << "behind the camera";
+  EXPECT_FALSE(r.projectSphere(0, Eigen::Vector3d(0, 0, 0.01), 0.015, &uv, &rx, &ry)) << "camera inside";
+}
+
+TEST(StereoRig, TriangulationInvertsProjection)
+{
+  const StereoRig r = rig();
+  const Eigen::Vector3d p(0.12, -0.07, 0.83);
+  const Eigen::Vector3d q = r.triangulate(r.project(0, p), r.project(1, p));
+  EXPECT_LT((p - q).norm(), 1e-9);
+}
+
+TEST(CameraCalibration, RoundTripsThroughYaml)
+{
+  const CameraCalibration c = CameraCalibration::fromYamlString(calib());
+  const CameraCalibration d = CameraCalibration::fromYamlString(c.toYamlString());
+  EXPECT_EQ(d.width, 640);
+  EXPECT_EQ(d.P, c.P);
+  EXPECT_EQ(d.K, c.K);
+}
+
+TEST(CameraCalibration, ErrorsNameTheField)
+{
+  expectError<ConfigError>([] { CameraCalibration::fromYamlString(calib(""), "right.yaml"); },
+                           {"right.yaml", "projection_matrix"});
+  expectError<ConfigError>(
+      [] { CameraCalibration::fromYamlString(calib("[0, 0, 319.5, -60, 0, 600, 239.5, 0, 0, 0, 1, 0]"), "r.yaml"); },
+      {"r.yaml", "fx and fy must be positive"});
+  expectError<ConfigError>(
+      [] { CameraCalibration::fromYamlString(calib("[-600, 0, 319.5, -60, 0, 600, 239.5, 0, 0, 0, 1, 0]"), "r.yaml"); },
+      {"fx"});
+  expectError<ConfigError>(
+      [] { CameraCalibration::fromYamlString(calib("[.nan, 0, 319.5, -60, 0, 600, 239.5, 0, 0, 0, 1, 0]"), "r.yaml"); },
+      {"r.yaml", "projection_matrix.data[0]", "finite"});
+  expectError<ConfigError>(
+      [] { CameraCalibration::fromYamlString(calib("[600, 0, 319.5, -60, 0, 600, 239.5, 0]"), "r.yaml"); },
+      {"projection_matrix.data", "12 numbers"});
+  expectError<ConfigError>([] { CameraCalibration::fromYamlString("image_width: 640\n", "r.yaml"); },
+                           {"r.yaml", "image_height"});
+  expectError<ConfigError>([] { CameraCalibration::loadYamlFile("/nonexistent/left.yaml"); },
+                           {"/nonexistent/left.yaml"});
+}
+
+TEST(StereoRig, RejectsAPairWithoutBaseline)
+{
+  const CameraCalibration left =
+      CameraCalibration::fromYamlString(calib("[600, 0, 319.5, 0, 0, 600, 239.5, 0, 0, 0, 1, 0]"));
+  expectError<ConfigError>([&] { StereoRig(left, left); }, {"right camera", "baseline"});
+}

@@ -202,13 +202,15 @@ EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const s
   tr.get("rotation_window", &p.tracking.rotation_window);
 
   const Section rf(root, "refine", src,
-                   {"enabled", "iterations", "window_scale", "min_area_ratio", "max_area_ratio", "fitness_tolerance"});
+                   {"enabled", "iterations", "window_scale", "min_area_ratio", "max_area_ratio", "max_residual_m",
+                    "fitness_tolerance"});
   rf.get("enabled", &p.refine.enabled);
   rf.get("iterations", &p.refine.iterations);
   rf.get("window_scale", &p.refine.window_scale);
   rf.get("min_area_ratio", &p.refine.min_area_ratio);
   rf.get("max_area_ratio", &p.refine.max_area_ratio);
   rf.get("fitness_tolerance", &p.refine.fitness_tolerance);
+  rf.get("max_residual_m", &p.refine.max_residual_m);
   p.validate(src);
   return p;
 }

@@ -77,19 +77,34 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
         ++used;
       }
     }
-    if (used < 3)
+    Eigen::Matrix4d T;
+    for (;;)
     {
-      return res;  // too few spheres seen cleanly: the rigid fit would be ill-posed
-    }
-    const Eigen::Matrix4d T = Eigen::umeyama(src.leftCols(used), dst.leftCols(used), false);
-    if (!T.allFinite())
-    {
-      return res;
+      if (used < 3)
+      {
+        return res;  // too few spheres seen cleanly: the rigid fit would be ill-posed
+      }
+      T = Eigen::umeyama(src.leftCols(used), dst.leftCols(used), false);
+      if (!T.allFinite())
+      {
+        return res;
+      }
+      const Eigen::Matrix3Xd moved =
+          (T.topLeftCorner<3, 3>() * src.leftCols(used)).colwise() + T.topRightCorner<3, 1>();
+      const Eigen::VectorXd residual = (moved - dst.leftCols(used)).colwise().norm();
+      Eigen::Index worst;
+      if (residual.maxCoeff(&worst) <= params.max_residual_m)
+      {
+        res.rms_m = std::sqrt(residual.squaredNorm() / used);
+        break;
+      }
+      // Drop the worst sphere (swap it to the end) and fit again.
+      src.col(worst).swap(src.col(used - 1));
+      dst.col(worst).swap(dst.col(used - 1));
+      --used;
     }
     pose.q = Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized();
     pose.t = T.topRightCorner<3, 1>();
-    const Eigen::Matrix3Xd moved = (T.topLeftCorner<3, 3>() * src.leftCols(used)).colwise() + pose.t;
-    res.rms_m = std::sqrt((moved - dst.leftCols(used)).colwise().squaredNorm().mean());
     res.spheres_used = used;
   }
   res.pose = pose;

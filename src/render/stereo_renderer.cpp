@@ -208,7 +208,7 @@ SceneExtras StereoRenderer::randomExtras(const Pose& pose, std::mt19937_64& rng)
     const double z = 0.6 * c.z();
     const double cx = c.x() * z / c.z() + (U(rng) > 0.5 ? 1 : -1) * s.radius * z / c.z() * 1.2;
     const double cy = c.y() * z / c.z();
-    const double half = 0.04 * z;
+    const double half = 0.02 * z;
     ex.occluders.push_back({z, cx - half, cx + half, cy - half, cy + half});
   }
   return ex;

@@ -26,7 +26,7 @@ struct TrackingParams
 struct EstimatorParams
 {
   std::string backend = "cpu";
-  double min_fitness = 0.25;
+  double min_fitness = 0.35;
   GaParams ga;
   SearchSpace::Mode search_mode = SearchSpace::Mode::Frustum;
   double z_min = 0.3, z_max = 1.5;

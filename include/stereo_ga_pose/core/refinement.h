@@ -13,6 +13,9 @@ struct RefineParams
   double window_scale = 1.6;    // blob search window radius, in projected sphere radii
   double min_area_ratio = 0.5;  // blob pixel count / projected disc area accepted for a sphere
   double max_area_ratio = 1.5;
+  /// A sphere whose triangulated centre misses the rigid fit by more than this (a partly occluded blob
+  /// has a shifted centroid) is dropped and the fit redone, as long as three spheres remain.
+  double max_residual_m = 0.002;
   double fitness_tolerance = 0.02;  // refined pose kept unless its fitness drops by more than this
 };
 

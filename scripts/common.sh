@@ -1,0 +1,49 @@
+# Shared by the scripts: install what is missing (Debian 12, as root or with sudo), then build the
+# catkin workspace in _ws/ (its src/ links to this repository). Sourced, not run.
+set -eo pipefail
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+WS="$REPO/_ws"
+export PATH="/usr/bin:$PATH"  # catkin needs Debian's python3 first (a pyenv python3 lacks catkin_pkg)
+export ROS_HOME="${ROS_HOME:-$WS/ros_home}"
+
+PACKAGES=(
+  build-essential cmake pkg-config ccache clang-format python3
+  catkin libnodeletlib-dev libnodeletlib-tools libcv-bridge-dev libimage-transport-dev
+  libtf2-ros-dev libtf2-geometry-msgs-dev librosbag-dev python3-rostest
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  libdiagnostic-updater-dev rosbash python3-rosnode python3-rosmsg python3-sensor-msgs python3-tf2-msgs
+  libgtest-dev libbenchmark-dev libyaml-cpp-dev libeigen3-dev libopencv-dev libcli11-dev nlohmann-json3-dev
+  libcamera-calibration-parsers-dev libvisualization-msgs-dev libdiagnostic-msgs-dev catkin-lint python3-nose
+)
+
+install_deps() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    return 0
+  fi
+  echo ">> installing ${#missing[@]} missing Debian packages: ${missing[*]}" >&2
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+build() {
+  mkdir -p "$WS/src" "$ROS_HOME"
+  touch "$WS/CATKIN_IGNORE"  # keeps catkin_lint and package crawlers out of the build tree
+  ln -sfn ../.. "$WS/src/stereo_ga_pose"
+  local launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  (cd "$WS" && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >"$WS/build.log" 2>&1) || {
+    tail -n 60 "$WS/build.log" >&2
+    echo "!! build failed; full log: $WS/build.log" >&2
+    return 1
+  }
+  set +u
+  # shellcheck disable=SC1091
+  source "$WS/devel/setup.bash"
+  BIN="$WS/devel/lib/stereo_ga_pose"
+}

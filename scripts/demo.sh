@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The demo from a fresh clone: installs what is missing, builds, renders a few stereo pairs of the default
+# marker, estimates their poses with the offline CLI and prints each result against ground truth.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+install_deps
+build
+OUT="$WS/demo"
+rm -rf "$OUT"
+"$BIN/render" --model "$REPO/config/model_4ball.yaml" --out "$OUT" --count "${COUNT:-8}" --seed "${SEED:-1}"
+pairs=()
+for i in $(seq 0 $(( ${COUNT:-8} - 1 ))); do
+  pairs+=("$(printf '%s/left_%04d.png' "$OUT" "$i")" "$(printf '%s/right_%04d.png' "$OUT" "$i")")
+done
+"$BIN/estimate" --left-info "$OUT/left.yaml" --right-info "$OUT/right.yaml" --model "$REPO/config/model_4ball.yaml" \
+  --params "$REPO/config/stereo_ga_pose.yaml" "${pairs[@]}" >"$OUT/estimates.jsonl"
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, math, sys
+out = sys.argv[1]
+gt = json.load(open(out + "/ground_truth.json"))["frames"]
+est = [json.loads(l) for l in open(out + "/estimates.jsonl")]
+def angle(a, b):
+    d = abs(sum(x * y for x, y in zip(a, b)))
+    return math.degrees(2 * math.acos(min(1.0, d)))
+print("frame  ok   error_mm  error_deg  fitness   ms")
+errs = []
+for e, g in zip(est, gt):
+    t = math.dist(e["t_m"], g["t_m"]) * 1000
+    r = angle(e["q_xyzw"], g["q_xyzw"])
+    errs.append((t, r, e["ok"], e["ms"]))
+    print(f"{e['frame']:5d}  {'yes' if e['ok'] else 'no ':3s}  {t:8.2f}  {r:9.2f}  {e['fitness']:7.3f}  {e['ms']:5.1f}")
+ok = sum(1 for t, r, v, _ in errs if v and t <= 10 and r <= 5)
+ms = sorted(x[3] for x in errs)
+print(f"{ok}/{len(errs)} pairs within 10 mm and 5 deg; median {ms[len(ms)//2]:.1f} ms per pair")
+PY
