@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "stereo_ga_pose/core/color.h"
 #include "stereo_ga_pose/core/label_image.h"
 #include "test_util.h"
@@ -98,6 +100,52 @@ TEST(Classify, RejectsBadImages)
                           {"left image", "3 channels"});
   expectError<InputError>([] { pixelOrderFromEncoding("mono8"); }, {"mono8", "bgr8"});
   EXPECT_EQ(pixelOrderFromEncoding("rgba8"), PixelOrder::RGBA);
+}
+
+TEST(Classify, FastTablesEqualTheReferenceForEveryColour)
+{
+  const ObjectModel m = defaultModel();
+  std::vector<ColorClass> colors = m.colors;
+  colors.push_back({"any", 0.0f, 360.0f, 0.0f, 0.0f});      // no gates at all
+  colors.push_back({"odd", 12.5f, 12.75f, 0.501f, 0.999f});  // a narrow window and tight gates
+  const LabelClassifier fast(colors);
+  long mismatches = 0;
+  for (int r = 0; r < 256; ++r)
+  {
+    for (int g = 0; g < 256; ++g)
+    {
+      for (int b = 0; b < 256; ++b)
+      {
+        const Hsv hsv = hsvFromRgb(r, g, b);
+        std::uint8_t want = 0;
+        for (std::size_t c = 0; c < colors.size(); ++c)
+        {
+          want |= colors[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
+        }
+        mismatches += fast.bitsOf(r, g, b) != want;
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST(Classify, FastImageEqualsReferenceImage)
+{
+  const ObjectModel m = defaultModel();
+  cv::Mat img(48, 64, CV_8UC4);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+  const LabelClassifier fast(m.colors);
+  for (PixelOrder o : {PixelOrder::BGRA, PixelOrder::RGBA})
+  {
+    EXPECT_EQ(cv::countNonZero(fast.classify(img, o).bits != classify(img, o, m.colors).bits), 0);
+  }
+  cv::Mat bgr;
+  cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
+  for (PixelOrder o : {PixelOrder::BGR, PixelOrder::RGB})
+  {
+    EXPECT_EQ(cv::countNonZero(fast.classify(bgr, o).bits != classify(bgr, o, m.colors).bits), 0);
+  }
+  expectError<InputError>([&] { fast.classify(cv::Mat(), PixelOrder::BGR, "right image"); }, {"right image", "empty"});
 }
 
 TEST(Classify, DilationGrowsEachColourSeparately)

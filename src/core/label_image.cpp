@@ -29,8 +29,9 @@ PixelOrder pixelOrderFromEncoding(const std::string& encoding)
                    "' is not supported: expected bgr8, rgb8, bgra8 or rgba8 (the hue test needs colour)");
 }
 
-LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<ColorClass>& colors,
-                    const std::string& what)
+namespace
+{
+void checkImage(const cv::Mat& image, PixelOrder order, const std::string& what)
 {
   if (image.empty())
   {
@@ -44,6 +45,14 @@ LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<Co
                      " channels for its pixel order, got " + std::to_string(image.channels()) +
                      " channel(s) of depth code " + std::to_string(image.depth()));
   }
+}
+}  // namespace
+
+LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<ColorClass>& colors,
+                    const std::string& what)
+{
+  checkImage(image, order, what);
+  const bool four = order == PixelOrder::BGRA || order == PixelOrder::RGBA;
   if (colors.size() > static_cast<std::size_t>(kMaxColors))
   {
     throw InputError("at most 8 colour classes fit a label image");
@@ -71,6 +80,89 @@ LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<Co
         }
       }
       dst[x] = bits;
+    }
+  }
+  return out;
+}
+
+LabelClassifier::LabelClassifier(const std::vector<ColorClass>& colors)
+    : hue_bits_(3 * 256 * 511, 0), sv_bits_(256 * 256, 0)
+{
+  if (colors.size() > static_cast<std::size_t>(kMaxColors))
+  {
+    throw InputError("at most 8 colour classes fit a label image");
+  }
+  // One representative colour per table cell, scored by the reference functions themselves.
+  for (int ch = 0; ch < 3; ++ch)
+  {
+    for (int d = 1; d < 256; ++d)
+    {
+      const int mn = 255 - d;
+      for (int num = -d; num <= d; ++num)
+      {
+        int c[3];  // r, g, b
+        const int hi = num >= 0 ? mn + num : mn, lo = num >= 0 ? mn : mn - num;
+        if (ch == 0)
+        {
+          c[0] = 255, c[1] = hi, c[2] = lo;  // num = g - b
+        }
+        else if (ch == 1)
+        {
+          c[1] = 255, c[2] = hi, c[0] = lo;  // num = b - r
+        }
+        else
+        {
+          c[2] = 255, c[0] = hi, c[1] = lo;  // num = r - g
+        }
+        const Hsv hsv = hsvFromRgb(static_cast<std::uint8_t>(c[0]), static_cast<std::uint8_t>(c[1]),
+                                   static_cast<std::uint8_t>(c[2]));
+        std::uint8_t bits = 0;
+        for (std::size_t k = 0; k < colors.size(); ++k)
+        {
+          if (hsv.hue_defined && hueInWindow(hsv.h, colors[k].hue_lo_deg, colors[k].hue_hi_deg))
+          {
+            bits |= static_cast<std::uint8_t>(1u << k);
+          }
+        }
+        hue_bits_[(ch * 256 + d) * 511 + num + 255] = bits;
+      }
+    }
+  }
+  for (int mx = 1; mx < 256; ++mx)
+  {
+    for (int d = 1; d <= mx; ++d)
+    {
+      const Hsv hsv = hsvFromRgb(static_cast<std::uint8_t>(mx), static_cast<std::uint8_t>(mx - d),
+                                 static_cast<std::uint8_t>(mx - d));
+      std::uint8_t bits = 0;
+      for (std::size_t k = 0; k < colors.size(); ++k)
+      {
+        if (hsv.s >= colors[k].min_saturation && hsv.v >= colors[k].min_value)
+        {
+          bits |= static_cast<std::uint8_t>(1u << k);
+        }
+      }
+      sv_bits_[mx * 256 + d] = bits;
+    }
+  }
+}
+
+LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const std::string& what) const
+{
+  checkImage(image, order, what);
+  const bool four = order == PixelOrder::BGRA || order == PixelOrder::RGBA;
+  const bool rgb_first = order == PixelOrder::RGB || order == PixelOrder::RGBA;
+  const int step = four ? 4 : 3;
+  const int ri = rgb_first ? 0 : 2, bi = rgb_first ? 2 : 0;
+  LabelImage out;
+  out.bits.create(image.rows, image.cols, CV_8UC1);
+  for (int y = 0; y < image.rows; ++y)
+  {
+    const std::uint8_t* px = image.ptr<std::uint8_t>(y);
+    std::uint8_t* dst = out.bits.ptr<std::uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x, px += step)
+    {
+      dst[x] = bitsOf(px[ri], px[1], px[bi]);
     }
   }
   return out;

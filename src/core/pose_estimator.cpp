@@ -261,7 +261,7 @@ void EstimatorParams::validate(const std::string& src) const
 
 PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, const EstimatorParams& params,
                              std::unique_ptr<FitnessBackend> backend)
-    : model_(model), rig_(rig), params_(params), backend_(std::move(backend))
+    : model_(model), classifier_(model.colors), rig_(rig), params_(params), backend_(std::move(backend))
 {
   params_.validate("estimator parameters");
   if (model_.spheres.empty())
@@ -347,8 +347,8 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   const auto t0 = Clock::now();
   checkImage(left, 0);
   checkImage(right, 1);
-  const LabelImage l = classify(left, order, model_.colors, "left image");
-  const LabelImage r = classify(right, order, model_.colors, "right image");
+  const LabelImage l = classifier_.classify(left, order, "left image");
+  const LabelImage r = classifier_.classify(right, order, "right image");
   const double classify_ms = msSince(t0);
   PoseEstimate e = estimateFromLabels(l, r);
   e.timing.classify_ms = classify_ms;

@@ -65,13 +65,25 @@ StereoRig rig() { return scene().renderer->rig(); }
 void BM_Classify640x480(benchmark::State& st)
 {
   Scene& s = scene();
+  const LabelClassifier classifier(s.model.colors);
+  for (auto _ : st)
+  {
+    benchmark::DoNotOptimize(classifier.classify(s.left, PixelOrder::BGR));
+  }
+  st.counters["pixels_per_s"] = benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Classify640x480)->Unit(benchmark::kMillisecond);
+
+void BM_Classify640x480Reference(benchmark::State& st)
+{
+  Scene& s = scene();
   for (auto _ : st)
   {
     benchmark::DoNotOptimize(classify(s.left, PixelOrder::BGR, s.model.colors));
   }
   st.counters["pixels_per_s"] = benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Classify640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Classify640x480Reference)->Unit(benchmark::kMillisecond);
 
 void BM_FitnessGeneration(benchmark::State& st, const std::string& backend_name, int population)
 {
@@ -123,7 +135,9 @@ int summary()
 {
   Scene& s = scene();
   const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
-  std::printf("classify_ms_640x480: %.4f\n",
+  const LabelClassifier classifier(s.model.colors);
+  std::printf("classify_ms_640x480: %.4f\n", msPerCall([&] { classifier.classify(s.left, PixelOrder::BGR); }, 1.0));
+  std::printf("classify_ms_640x480_reference: %.4f\n",
               msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
   for (const std::string& name : availableBackends())
   {

@@ -2,6 +2,8 @@
 // colour, so the fitness (evaluated thousands of times per frame) only reads bytes.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -33,6 +35,28 @@ struct LabelImage
 /// `order`; throws InputError (naming `what`) for an empty image or a wrong type.
 LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<ColorClass>& colors,
                     const std::string& what = "image");
+
+/// The fast classifier: the HSV test factored into two small tables built from the reference functions
+/// (hue bits by max channel, max - min and the hue numerator; S/V bits by max and max - min), so its labels
+/// equal the reference's for every one of the 2^24 colours (a test checks all of them).
+class LabelClassifier
+{
+public:
+  explicit LabelClassifier(const std::vector<ColorClass>& colors);
+  LabelImage classify(const cv::Mat& image, PixelOrder order, const std::string& what = "image") const;
+  std::uint8_t bitsOf(std::uint8_t r, std::uint8_t g, std::uint8_t b) const
+  {
+    const int mx = std::max(r, std::max(g, b));
+    const int d = mx - std::min(r, std::min(g, b));
+    const int ch = mx == r ? 0 : (mx == g ? 1 : 2);
+    const int num = ch == 0 ? g - b : (ch == 1 ? b - r : r - g);
+    return static_cast<std::uint8_t>(hue_bits_[(ch * 256 + d) * 511 + num + 255] & sv_bits_[mx * 256 + d]);
+  }
+
+private:
+  std::vector<std::uint8_t> hue_bits_;  // [3][256][511]
+  std::vector<std::uint8_t> sv_bits_;   // [256][256]
+};
 
 /// Each colour bit grown by `radius_px` (square neighbourhood), colour by colour. The coarse levels of the
 /// search use it: a sphere projected near, not on, its blob already scores, which widens the basin.

@@ -99,6 +99,7 @@ class PoseEstimator
                                double* refine_ms);
 
   ObjectModel model_;
+  LabelClassifier classifier_;
   StereoRig rig_;
   EstimatorParams params_;
   EvaluationSetup setup_;
