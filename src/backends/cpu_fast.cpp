@@ -1,5 +1,8 @@
 #include "stereo_ga_pose/backends/cpu_fast.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace stereo_ga_pose
 {
 namespace
@@ -7,9 +10,21 @@ namespace
 // Hits among `n` points at centre + (rx, ry) * offset, with the reference's nearest-pixel rule
 // floor(x + 0.5) and r = 0 outside the image; the range test comes first so the cast is exact.
 inline int countHits(const std::uint8_t* img, int w, int h, std::uint8_t bit, double cx, double cy, double rx,
-                     double ry, const double* ox, const double* oy, std::size_t n)
+                     double ry, const double* ox, const double* oy, std::size_t n, double max_ox, double max_oy)
 {
   int hits = 0;
+  // When the whole pattern is inside the image (rounding is monotone, so the extreme offsets bound every
+  // point, and a pixel of margin covers the 0.5 shift), the per-point range test is skipped.
+  if (cx - rx * max_ox >= 1.0 && cy - ry * max_oy >= 1.0 && cx + rx * max_ox < w - 2.0 && cy + ry * max_oy < h - 2.0)
+  {
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const int u = static_cast<int>(cx + rx * ox[k] + 0.5);
+      const int v = static_cast<int>(cy + ry * oy[k] + 0.5);
+      hits += (img[v * w + u] & bit) != 0;
+    }
+    return hits;
+  }
   const double wd = w, hd = h;
   for (std::size_t k = 0; k < n; ++k)
   {
@@ -40,6 +55,21 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
   {
     out_x_.push_back(o.x());
     out_y_.push_back(o.y());
+  }
+  max_ox_ = max_oy_ = 0.0;
+  for (const auto* v : {&in_x_, &out_x_})
+  {
+    for (double x : *v)
+    {
+      max_ox_ = std::max(max_ox_, std::abs(x));
+    }
+  }
+  for (const auto* v : {&in_y_, &out_y_})
+  {
+    for (double y : *v)
+    {
+      max_oy_ = std::max(max_oy_, std::abs(y));
+    }
   }
 }
 
@@ -72,9 +102,9 @@ StereoCounts CpuFastBackend::countOne(const Pose& pose) const
       }
       const std::uint8_t bit = setup_.spheres[s].color_bit;
       cc.inner_hits += countHits(img.data, img.cols, img.rows, bit, uv.x(), uv.y(), rx, ry, in_x_.data(), in_y_.data(),
-                                 in_x_.size());
+                                 in_x_.size(), max_ox_, max_oy_);
       cc.outer_hits += countHits(img.data, img.cols, img.rows, bit, uv.x(), uv.y(), rx, ry, out_x_.data(),
-                                 out_y_.data(), out_x_.size());
+                                 out_y_.data(), out_x_.size(), max_ox_, max_oy_);
     }
   }
   return c;

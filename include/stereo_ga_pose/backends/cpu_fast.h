@@ -22,7 +22,8 @@ class CpuFastBackend : public FitnessBackend
  private:
   EvaluationSetup setup_;
   std::vector<double> in_x_, in_y_, out_x_, out_y_;
-  cv::Mat labels_[2];  // continuous CV_8UC1
+  double max_ox_ = 0.0, max_oy_ = 0.0;  // largest |offset| of any point, for the in-image shortcut
+  cv::Mat labels_[2];                   // continuous CV_8UC1
 };
 
 }  // namespace stereo_ga_pose
