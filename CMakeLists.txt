@@ -7,7 +7,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED)
+set(SGP_ROS_DEPS roscpp roslib nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
+  diagnostic_updater dynamic_reconfigure image_transport cv_bridge message_filters tf2_ros rosbag)
+find_package(catkin REQUIRED COMPONENTS ${SGP_ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
@@ -15,9 +17,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 
+add_message_files(FILES Estimate.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES stereo_ga_pose_core
+  CATKIN_DEPENDS ${SGP_ROS_DEPS} message_runtime
   DEPENDS EIGEN3 OpenCV YAML_CPP
 )
 
@@ -62,6 +69,44 @@ endforeach()
 add_executable(bench src/tools/bench.cpp)
 target_link_libraries(bench stereo_ga_pose_tools_common benchmark::benchmark)
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
+
+# The ROS shells: nodelet, standalone node, compressed transport, sample bag writer.
+add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/stereo_ga_pose_nodelet.cpp)
+target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
+add_dependencies(stereo_ga_pose_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+target_compile_options(stereo_ga_pose_nodelet PRIVATE ${SGP_WARNINGS})
+
+add_library(stereo_ga_pose_transport src/ros/compressed_subscriber.cpp)
+target_include_directories(stereo_ga_pose_transport SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(stereo_ga_pose_transport ${catkin_LIBRARIES} ${OpenCV_LIBS})
+target_compile_options(stereo_ga_pose_transport PRIVATE ${SGP_WARNINGS})
+
+add_executable(stereo_ga_pose_node src/ros/stereo_ga_pose_node.cpp)
+target_include_directories(stereo_ga_pose_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(stereo_ga_pose_node ${catkin_LIBRARIES})
+target_compile_options(stereo_ga_pose_node PRIVATE ${SGP_WARNINGS})
+
+add_executable(make_sample_bag src/ros/make_sample_bag.cpp)
+target_include_directories(make_sample_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(make_sample_bag stereo_ga_pose_nodelet CLI11::CLI11)
+target_compile_definitions(make_sample_bag PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(make_sample_bag PRIVATE ${SGP_WARNINGS})
+
+install(TARGETS stereo_ga_pose_nodelet stereo_ga_pose_transport
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+add_executable(pose_evaluator src/ros/pose_evaluator.cpp)
+target_include_directories(pose_evaluator PRIVATE include)
+target_include_directories(pose_evaluator SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(pose_evaluator ${catkin_LIBRARIES})
+add_dependencies(pose_evaluator ${PROJECT_NAME}_generate_messages_cpp)
+target_compile_options(pose_evaluator PRIVATE ${SGP_WARNINGS})
+
+install(TARGETS make_sample_bag pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 install(TARGETS stereo_ga_pose_core stereo_ga_pose_render stereo_ga_pose_tools_common
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -12,11 +12,36 @@
 
   <buildtool_depend>catkin</buildtool_depend>
 
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+
+  <depend>roscpp</depend>
+  <depend>roslib</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
+  <depend>std_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>dynamic_reconfigure</depend>
+  <depend>image_transport</depend>
+  <depend>cv_bridge</depend>
+  <depend>message_filters</depend>
+  <depend>tf2_ros</depend>
+  <depend>rosbag</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>
   <build_depend>nlohmann-json-dev</build_depend>
   <build_depend>cli11</build_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <exec_depend>rviz</exec_depend>
   <build_depend>benchmark</build_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+    <image_transport plugin="${prefix}/transport_plugins.xml"/>
+  </export>
 </package>

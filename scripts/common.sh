@@ -1,8 +1,9 @@
 # Shared by the scripts: install what is missing (Debian 12, as root or with sudo), then build the
-# catkin workspace in _ws/ (its src/ links to this repository). Sourced, not run.
+# catkin workspace beside the repository, ../stereo_ga_pose_ws (its src/ links here; override with
+# SGP_WORKSPACE). Sourced, not run.
 set -eo pipefail
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="$REPO/_ws"
+WS="${SGP_WORKSPACE:-$(dirname "$REPO")/stereo_ga_pose_ws}"  # outside the repo: roslaunch walks package folders
 export PATH="/usr/bin:$PATH"  # catkin needs Debian's python3 first (a pyenv python3 lacks catkin_pkg)
 export ROS_HOME="${ROS_HOME:-$WS/ros_home}"
 
@@ -14,6 +15,7 @@ PACKAGES=(
   libdiagnostic-updater-dev rosbash python3-rosnode python3-rosmsg python3-sensor-msgs python3-tf2-msgs
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libeigen3-dev libopencv-dev libcli11-dev nlohmann-json3-dev
   libcamera-calibration-parsers-dev libvisualization-msgs-dev libdiagnostic-msgs-dev catkin-lint python3-nose
+  ros-std-msgs ros-geometry-msgs ros-message-generation python3-genmsg python3-gencpp python3-genpy
 )
 
 install_deps() {
@@ -33,8 +35,7 @@ install_deps() {
 
 build() {
   mkdir -p "$WS/src" "$ROS_HOME"
-  touch "$WS/CATKIN_IGNORE"  # keeps catkin_lint and package crawlers out of the build tree
-  ln -sfn ../.. "$WS/src/stereo_ga_pose"
+  ln -sfn "$REPO" "$WS/src/stereo_ga_pose"
   local launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   (cd "$WS" && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >"$WS/build.log" 2>&1) || {

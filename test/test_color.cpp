@@ -106,7 +106,7 @@ TEST(Classify, FastTablesEqualTheReferenceForEveryColour)
 {
   const ObjectModel m = defaultModel();
   std::vector<ColorClass> colors = m.colors;
-  colors.push_back({"any", 0.0f, 360.0f, 0.0f, 0.0f});      // no gates at all
+  colors.push_back({"any", 0.0f, 360.0f, 0.0f, 0.0f});       // no gates at all
   colors.push_back({"odd", 12.5f, 12.75f, 0.501f, 0.999f});  // a narrow window and tight gates
   const LabelClassifier fast(colors);
   long mismatches = 0;

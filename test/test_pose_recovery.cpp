@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "stereo_ga_pose/core/pose_estimator.h"
 #include "stereo_ga_pose/render/accuracy.h"
 #include "test_util.h"
@@ -42,6 +44,11 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
     EXPECT_EQ(e.backend, "cpu");
     EXPECT_GT(e.generations, 0);
     EXPECT_GE(e.timing.total_ms, e.timing.search_ms);
+    // The covariance is a real estimate: positive definite, at least the quarter-pixel floor, and not absurd.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(e.covariance);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+    EXPECT_GT(e.covariance(2, 2), e.covariance(0, 0)) << "depth is less certain than lateral position";
+    EXPECT_LT(std::sqrt(e.covariance(2, 2)), 0.05);
   }
 }
 

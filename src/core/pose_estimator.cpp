@@ -356,6 +356,47 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   return e;
 }
 
+Eigen::Matrix<double, 6, 6> PoseEstimator::covariance(const Pose& est) const
+{
+  Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
+  const auto& pop = search_->population();
+  const auto& fit = search_->populationFitness();
+  const std::size_t k = std::min(pop.size(), std::max<std::size_t>(5, pop.size() / 10));
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < k; ++i)
+  {
+    if (fit[i] < fit[0] - 0.1)
+    {
+      break;  // only individuals near the optimum say how well it is determined
+    }
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = pop[i].t - est.t;
+    const Eigen::AngleAxisd aa((pop[i].q * est.q.conjugate()).normalized());
+    d.tail<3>() = aa.angle() * aa.axis();
+    C += d * d.transpose();
+    ++used;
+  }
+  if (used > 0)
+  {
+    C /= static_cast<double>(used);
+  }
+  // Floor: a quarter pixel of image error, turned into metres and radians at this depth.
+  double extent = 0.0;
+  for (const auto& s : model_.spheres)
+  {
+    extent = std::max(extent, s.center.norm());
+  }
+  const double f = rig_.camera(0).fx(), z = std::max(est.t.z(), 1e-3), px = 0.25;
+  const double s_xy = px * z / f, s_z = px * z * z / (f * std::abs(rig_.baseline()));
+  const double s_rot = px * z / (f * std::max(extent, 1e-3));
+  const double floor[6] = {s_xy, s_xy, s_z, s_rot, s_rot, s_rot};
+  for (int i = 0; i < 6; ++i)
+  {
+    C(i, i) += floor[i] * floor[i];
+  }
+  return C;
+}
+
 PoseEstimate PoseEstimator::finishCandidate(const GeneticSearch::Result& r, const LabelImage& left,
                                             const LabelImage& right, double* refine_ms)
 {
@@ -459,6 +500,7 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
   e.generations = generations;
   e.timing.refine_ms = refine_ms;
   e.timing.search_ms = msSince(t0) - refine_ms;
+  e.covariance = covariance(e.pose);
   e.valid = std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() &&
             e.fitness >= params_.min_fitness;
   have_track_ = params_.tracking.enabled && e.valid;

@@ -41,7 +41,7 @@ LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<Co
 /// equal the reference's for every one of the 2^24 colours (a test checks all of them).
 class LabelClassifier
 {
-public:
+ public:
   explicit LabelClassifier(const std::vector<ColorClass>& colors);
   LabelImage classify(const cv::Mat& image, PixelOrder order, const std::string& what = "image") const;
   std::uint8_t bitsOf(std::uint8_t r, std::uint8_t g, std::uint8_t b) const
@@ -53,7 +53,7 @@ public:
     return static_cast<std::uint8_t>(hue_bits_[(ch * 256 + d) * 511 + num + 255] & sv_bits_[mx * 256 + d]);
   }
 
-private:
+ private:
   std::vector<std::uint8_t> hue_bits_;  // [3][256][511]
   std::vector<std::uint8_t> sv_bits_;   // [256][256]
 };

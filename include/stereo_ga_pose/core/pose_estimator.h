@@ -66,6 +66,9 @@ struct PoseEstimate
   StereoCounts counts;
   StageTiming timing;
   std::string backend;
+  /// Covariance of (x, y, z, rotation about x, y, z) in the left optical frame (m^2, rad^2): the spread of the
+  /// final population's best individuals about the estimate, plus a floor of a quarter pixel (see README).
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
 class PoseEstimator
@@ -94,6 +97,7 @@ class PoseEstimator
 
  private:
   void checkImage(const cv::Mat& img, int cam) const;
+  Eigen::Matrix<double, 6, 6> covariance(const Pose& estimate) const;
   /// Refines a search result (when enabled) and keeps the refinement unless it loses fitness.
   PoseEstimate finishCandidate(const GeneticSearch::Result& r, const LabelImage& left, const LabelImage& right,
                                double* refine_ms);

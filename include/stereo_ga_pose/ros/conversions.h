@@ -1,0 +1,27 @@
+// Conversions between ROS messages/parameters and the ROS-free core: CameraInfo to CameraCalibration, and
+// a parameter tree (XmlRpc) to the YAML text the core parses, so the node and the CLI share one parser.
+#pragma once
+
+#include <XmlRpcValue.h>
+#include <geometry_msgs/Pose.h>
+#include <sensor_msgs/CameraInfo.h>
+
+#include <string>
+
+#include "stereo_ga_pose/core/pose.h"
+#include "stereo_ga_pose/core/stereo_rig.h"
+
+namespace stereo_ga_pose
+{
+namespace ros_conversions
+{
+/// Copies size, K, D, R and P; P counts as missing when all its entries are zero (an unset CameraInfo).
+CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info);
+
+/// The YAML text of a parameter tree (maps, lists, scalars), for EstimatorParams::fromYamlString.
+std::string toYaml(const XmlRpc::XmlRpcValue& value);
+
+geometry_msgs::Pose toPoseMsg(const Pose& p);
+
+}  // namespace ros_conversions
+}  // namespace stereo_ga_pose

@@ -1,0 +1,14 @@
+<!-- The README demo: replays the bundled bag through the nodelet headless and prints a summary. -->
+<launch>
+  <arg name="rviz" default="false"/>
+  <arg name="rate" default="1.0"/>
+  <include file="$(find stereo_ga_pose)/launch/replay.launch">
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="player_required" value="false"/>
+  </include>
+  <node pkg="stereo_ga_pose" type="pose_evaluator" name="pose_evaluator" output="screen" required="true">
+    <remap from="pose" to="/stereo_ga_pose/pose"/>
+    <remap from="estimate" to="/stereo_ga_pose/estimate"/>
+  </node>
+</launch>

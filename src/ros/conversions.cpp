@@ -1,0 +1,85 @@
+#include "stereo_ga_pose/ros/conversions.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+
+namespace stereo_ga_pose
+{
+namespace ros_conversions
+{
+CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info)
+{
+  CameraCalibration c;
+  c.width = static_cast<int>(info.width);
+  c.height = static_cast<int>(info.height);
+  std::copy(info.K.begin(), info.K.end(), c.K.begin());
+  std::copy(info.R.begin(), info.R.end(), c.R.begin());
+  std::copy(info.P.begin(), info.P.end(), c.P.begin());
+  c.D = info.D;
+  c.has_P = std::any_of(info.P.begin(), info.P.end(), [](double v) { return v != 0.0; });
+  return c;
+}
+
+namespace
+{
+YAML::Node toNode(const XmlRpc::XmlRpcValue& v)
+{
+  XmlRpc::XmlRpcValue& m = const_cast<XmlRpc::XmlRpcValue&>(v);  // XmlRpc's accessors are not const
+  switch (v.getType())
+  {
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return YAML::Node(static_cast<bool>(m));
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return YAML::Node(static_cast<int>(m));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return YAML::Node(static_cast<double>(m));
+    case XmlRpc::XmlRpcValue::TypeString:
+      return YAML::Node(static_cast<std::string>(m));
+    case XmlRpc::XmlRpcValue::TypeArray:
+    {
+      YAML::Node n(YAML::NodeType::Sequence);
+      for (int i = 0; i < m.size(); ++i)
+      {
+        n.push_back(toNode(m[i]));
+      }
+      return n;
+    }
+    case XmlRpc::XmlRpcValue::TypeStruct:
+    {
+      YAML::Node n(YAML::NodeType::Map);
+      for (auto it = m.begin(); it != m.end(); ++it)
+      {
+        n[it->first] = toNode(it->second);
+      }
+      return n;
+    }
+    default:
+      return YAML::Node();
+  }
+}
+}  // namespace
+
+std::string toYaml(const XmlRpc::XmlRpcValue& value)
+{
+  YAML::Emitter out;
+  out << toNode(value);
+  return out.c_str();
+}
+
+geometry_msgs::Pose toPoseMsg(const Pose& p)
+{
+  geometry_msgs::Pose m;
+  m.position.x = p.t.x();
+  m.position.y = p.t.y();
+  m.position.z = p.t.z();
+  const Eigen::Quaterniond q = p.q.normalized();
+  m.orientation.x = q.x();
+  m.orientation.y = q.y();
+  m.orientation.z = q.z();
+  m.orientation.w = q.w();
+  return m;
+}
+
+}  // namespace ros_conversions
+}  // namespace stereo_ga_pose

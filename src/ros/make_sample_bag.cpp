@@ -1,0 +1,99 @@
+// make_sample_bag: renders the default marker moving at 30 Hz and writes a rosbag like a real rectified stereo
+// camera would: JPEG compressed images, camera_info, and the ground truth on /ground_truth/pose.
+#include <geometry_msgs/PoseStamped.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "stereo_ga_pose/render/stereo_renderer.h"
+#include "stereo_ga_pose/ros/conversions.h"
+
+using namespace stereo_ga_pose;
+
+namespace
+{
+sensor_msgs::CameraInfo toInfo(const CameraCalibration& c, const std_msgs::Header& h)
+{
+  sensor_msgs::CameraInfo m;
+  m.header = h;
+  m.width = c.width;
+  m.height = c.height;
+  m.distortion_model = "plumb_bob";
+  m.D = c.D;
+  std::copy(c.K.begin(), c.K.end(), m.K.begin());
+  std::copy(c.R.begin(), c.R.end(), m.R.begin());
+  std::copy(c.P.begin(), c.P.end(), m.P.begin());
+  return m;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  CLI::App app{"Write the sample stereo bag of the default marker (compressed images, camera_info, ground truth)."};
+  std::string model_path = std::string(SGP_SOURCE_DIR) + "/config/model_4ball.yaml", out = "sample.bag";
+  std::string ns = "/stereo", frame = "stereo_left_optical";
+  int frames = 90, quality = 85;
+  double fps = 30.0;
+  std::uint64_t seed = 4;
+  RenderOptions ro;
+  ro.noise_sigma = 1.5;
+  app.add_option("--model", model_path, "object model YAML")->capture_default_str();
+  app.add_option("--out", out, "bag file to write")->capture_default_str();
+  app.add_option("--frames", frames, "stereo pairs")->capture_default_str();
+  app.add_option("--fps", fps, "frame rate")->capture_default_str();
+  app.add_option("--seed", seed, "motion seed")->capture_default_str();
+  app.add_option("--jpeg-quality", quality, "JPEG quality")->capture_default_str();
+  app.add_option("--namespace", ns, "camera namespace")->capture_default_str();
+  app.add_option("--frame-id", frame, "left optical frame")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try
+  {
+    const ObjectModel model = ObjectModel::loadFile(model_path);
+    const StereoRenderer renderer(model, ro);
+    const std::vector<Pose> poses = renderer.movingSequence(frames, fps, seed);
+    rosbag::Bag bag(out, rosbag::bagmode::Write);
+    const ros::Time t0(1700000000, 0);
+    std::mt19937_64 rng(seed);
+    for (int i = 0; i < frames; ++i)
+    {
+      std_msgs::Header h;
+      h.seq = i;
+      h.stamp = t0 + ros::Duration(i / fps);
+      h.frame_id = frame;
+      cv::Mat l, r;
+      renderer.render(poses[i], SceneExtras(), seed * 1000 + i, &l, &r);
+      const cv::Mat* imgs[2] = {&l, &r};
+      const char* side[2] = {"left", "right"};
+      const CameraCalibration* cal[2] = {&renderer.left(), &renderer.right()};
+      for (int c = 0; c < 2; ++c)
+      {
+        sensor_msgs::CompressedImage ci;
+        ci.header = h;
+        if (c == 1)
+        {
+          ci.header.frame_id = "stereo_right_optical";
+        }
+        ci.format = "bgr8; jpeg compressed bgr8";
+        cv::imencode(".jpg", *imgs[c], ci.data, {cv::IMWRITE_JPEG_QUALITY, quality});
+        bag.write(ns + "/" + side[c] + "/image_rect_color/compressed", h.stamp, ci);
+        bag.write(ns + "/" + side[c] + "/camera_info", h.stamp, toInfo(*cal[c], ci.header));
+      }
+      geometry_msgs::PoseStamped gt;
+      gt.header = h;
+      gt.pose = ros_conversions::toPoseMsg(poses[i]);
+      bag.write("/ground_truth/pose", h.stamp, gt);
+    }
+    bag.close();
+    std::cerr << "make_sample_bag: wrote " << frames << " stereo pairs at " << fps << " Hz to " << out << std::endl;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "make_sample_bag: error: " << e.what() << std::endl;
+    return 2;
+  }
+  return 0;
+}
