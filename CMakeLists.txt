@@ -136,5 +136,16 @@ if(CATKIN_ENABLE_TESTING)
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
     SGP_BENCH_BIN="$<TARGET_FILE:bench>")
   add_dependencies(test_cli estimate render bench)
+
+  find_package(rostest REQUIRED)
+  foreach(t replay interface bad_input)
+    add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
+    target_include_directories(test_${t} PRIVATE include)
+    target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(test_${t} stereo_ga_pose_render ${catkin_LIBRARIES} gtest)
+    add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_nodelet stereo_ga_pose_node
+      stereo_ga_pose_transport)
+    target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})
+  endforeach()
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 endif()

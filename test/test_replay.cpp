@@ -1,0 +1,62 @@
+// Bag replay through the nodelet (rostest): poses for >= 90 % of frames within 5 mm and 3 deg of ground
+// truth, stamps equal to the image stamps, frame ids from the images, and tf from the left optical frame to
+// the marker.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "ros_test_util.h"
+#include "stereo_ga_pose/ros/replay_stats.h"
+
+using namespace stereo_ga_pose;
+
+TEST(Replay, SampleBagThroughTheNodelet)
+{
+  ros::NodeHandle nh;
+  ReplayStats stats;
+  tf2_ros::Buffer tf_buffer(ros::Duration(30.0));
+  tf2_ros::TransformListener tf_listener(tf_buffer);
+  std::vector<ros::Time> pose_stamps;
+  ros::WallTime last_msg = ros::WallTime::now();
+  bool started = false;
+  ros::Subscriber gt = nh.subscribe<geometry_msgs::PoseStamped>(
+      "/ground_truth/pose", 200, [&](const geometry_msgs::PoseStampedConstPtr& m) { stats.addGroundTruth(*m); });
+  ros::Subscriber pose = nh.subscribe<geometry_msgs::PoseStamped>("/stereo_ga_pose/pose", 200,
+                                                                  [&](const geometry_msgs::PoseStampedConstPtr& m)
+                                                                  {
+                                                                    stats.addPose(*m);
+                                                                    pose_stamps.push_back(m->header.stamp);
+                                                                    last_msg = ros::WallTime::now();
+                                                                    started = true;
+                                                                  });
+  ros::Subscriber est = nh.subscribe<stereo_ga_pose::Estimate>(
+      "/stereo_ga_pose/estimate", 200, [&](const stereo_ga_pose::EstimateConstPtr& m) { stats.addEstimate(*m); });
+  // The bag (3 s) starts after a short delay; wait for poses to begin, then for them to stop.
+  rostest_util::spinUntil([&] { return started && (ros::WallTime::now() - last_msg).toSec() > 3.0; }, 60.0);
+
+  const auto s = stats.summarize(5.0, 3.0);
+  ASSERT_EQ(s.truth_frames, 90u) << "the whole bag must have been played";
+  EXPECT_GE(s.within, 81u) << "poses within 5 mm and 3 deg for >= 90 % of frames; median " << s.median_t_mm << " mm "
+                           << s.median_r_deg << " deg";
+  EXPECT_EQ(s.matched, s.poses) << "every pose stamp equals an image stamp";
+  EXPECT_LT(s.median_t_mm, 3.0);
+  for (const auto& f : stats.frameIds())
+  {
+    ASSERT_EQ(f, "stereo_left_optical");
+  }
+  ASSERT_FALSE(pose_stamps.empty());
+  const ros::Time probe = pose_stamps[pose_stamps.size() / 2];
+  std::string err;
+  ASSERT_TRUE(tf_buffer.canTransform("stereo_left_optical", "marker", probe, &err)) << err;
+  const auto tf = tf_buffer.lookupTransform("stereo_left_optical", "marker", probe);
+  EXPECT_GT(tf.transform.translation.z, 0.3);
+  EXPECT_EQ(tf.child_frame_id, "marker");
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_replay");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
