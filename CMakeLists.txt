@@ -104,7 +104,12 @@ target_link_libraries(pose_evaluator ${catkin_LIBRARIES})
 add_dependencies(pose_evaluator ${PROJECT_NAME}_generate_messages_cpp)
 target_compile_options(pose_evaluator PRIVATE ${SGP_WARNINGS})
 
-install(TARGETS make_sample_bag pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(node_bench src/ros/node_bench.cpp)
+target_include_directories(node_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(node_bench stereo_ga_pose_render ${catkin_LIBRARIES})
+target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
+
+install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -1,4 +1,4 @@
-# stereo_ga_pose parameters: one file for the `estimate` CLI (--params) and, later, the ROS node.
+# stereo_ga_pose parameters: one file for the `estimate` CLI (--params) and the ROS node (rosparam load).
 # Every key is optional; a key left out keeps the default shown here. Units: metres, degrees only
 # where a name says _deg. Unknown keys inside ga/search/tracking/refine are an error (typos never
 # silently keep a default); unknown top-level keys are left to the ROS node.

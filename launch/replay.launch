@@ -3,12 +3,13 @@
   <arg name="bag" default="$(find stereo_ga_pose)/rosbag/sample.bag"/>
   <arg name="rate" default="1.0" doc="playback rate"/>
   <arg name="rviz" default="false"/>
+  <arg name="loop" default="false" doc="replay the bag again and again (for watching in rviz)"/>
   <arg name="params" default="$(find stereo_ga_pose)/config/stereo_ga_pose.yaml"/>
   <arg name="backend" default="cpu"/>
 
   <param name="use_sim_time" value="true"/>
   <arg name="player_required" default="true" doc="end the launch when the bag ends"/>
-  <node pkg="rosbag" type="play" name="player" args="--clock --quiet -d 1 -r $(arg rate) $(arg bag)" required="$(arg player_required)"/>
+  <node pkg="rosbag" type="play" name="player" args="--clock --quiet -d 1 -r $(arg rate) $(eval '-l' if arg('loop') else '') $(arg bag)" required="$(arg player_required)"/>
   <include file="$(find stereo_ga_pose)/launch/stereo_ga_pose.launch">
     <arg name="camera" value="stereo"/>
     <arg name="image_transport" value="compressed"/>

@@ -1,19 +1,31 @@
 #!/usr/bin/env bash
-# The demo from a fresh clone: installs what is missing, builds, renders a few stereo pairs of the default
-# marker, estimates their poses with the offline CLI and prints each result against ground truth.
+# The demo from a fresh clone: installs what is missing, builds, replays the bundled sample bag through the
+# nodelet (headless) and prints a summary against ground truth. `--rviz` also opens rviz (installs it when
+# missing; needs a display). `--offline` runs the ROS-free CLI on rendered pairs instead.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+mode=bag
+for a in "$@"; do
+  case "$a" in
+    --rviz) mode=rviz ;;
+    --offline) mode=offline ;;
+    *) echo "usage: $0 [--rviz|--offline]" >&2; exit 2 ;;
+  esac
+done
+[ "$mode" = rviz ] && PACKAGES+=(rviz)
 install_deps
 build
-OUT="$WS/demo"
-rm -rf "$OUT"
-"$BIN/render" --model "$REPO/config/model_4ball.yaml" --out "$OUT" --count "${COUNT:-8}" --seed "${SEED:-1}"
-pairs=()
-for i in $(seq 0 $(( ${COUNT:-8} - 1 ))); do
-  pairs+=("$(printf '%s/left_%04d.png' "$OUT" "$i")" "$(printf '%s/right_%04d.png' "$OUT" "$i")")
-done
-"$BIN/estimate" --left-info "$OUT/left.yaml" --right-info "$OUT/right.yaml" --model "$REPO/config/model_4ball.yaml" \
-  --params "$REPO/config/stereo_ga_pose.yaml" "${pairs[@]}" >"$OUT/estimates.jsonl"
-/usr/bin/python3 - "$OUT" <<'PY'
+
+if [ "$mode" = offline ]; then
+  OUT="$WS/demo"
+  rm -rf "$OUT"
+  "$BIN/render" --model "$REPO/config/model_4ball.yaml" --out "$OUT" --count "${COUNT:-8}" --seed "${SEED:-1}"
+  pairs=()
+  for i in $(seq 0 $(( ${COUNT:-8} - 1 ))); do
+    pairs+=("$(printf '%s/left_%04d.png' "$OUT" "$i")" "$(printf '%s/right_%04d.png' "$OUT" "$i")")
+  done
+  "$BIN/estimate" --left-info "$OUT/left.yaml" --right-info "$OUT/right.yaml" --model "$REPO/config/model_4ball.yaml" \
+    --params "$REPO/config/stereo_ga_pose.yaml" "${pairs[@]}" >"$OUT/estimates.jsonl"
+  /usr/bin/python3 - "$OUT" <<'PY'
 import json, math, sys
 out = sys.argv[1]
 gt = json.load(open(out + "/ground_truth.json"))["frames"]
@@ -32,3 +44,13 @@ ok = sum(1 for t, r, v, _ in errs if v and t <= 10 and r <= 5)
 ms = sorted(x[3] for x in errs)
 print(f"{ok}/{len(errs)} pairs within 10 mm and 5 deg; median {ms[len(ms)//2]:.1f} ms per pair")
 PY
+  exit 0
+fi
+
+if [ "$mode" = rviz ]; then
+  echo ">> replaying the sample bag in a loop with rviz (Ctrl-C to stop)" >&2
+  exec roslaunch stereo_ga_pose replay.launch rviz:=true loop:=true
+fi
+echo ">> replaying $REPO/rosbag/sample.bag through the stereo_ga_pose nodelet" >&2
+roslaunch stereo_ga_pose demo.launch 2>&1 | tee "$WS/demo.log" | sed -n '/=== stereo_ga_pose replay summary ===/,/compute time/p'
+grep -q "=== stereo_ga_pose replay summary ===" "$WS/demo.log" || { tail -n 40 "$WS/demo.log" >&2; exit 1; }

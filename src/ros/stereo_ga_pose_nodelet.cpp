@@ -169,13 +169,16 @@ void StereoGaPoseNodelet::onInit()
     reconfigure_->setCallback([this](Config& cfg, uint32_t level) { configure(cfg, level); });
   }
 
-  const image_transport::TransportHints hints(pnh_.param<std::string>("image_transport", "raw"), ros::TransportHints(),
-                                              pnh_, "image_transport");
+  // TCP_NODELAY: without it the small camera_info messages wait for Nagle's timer, a frame of latency.
+  const ros::TransportHints ros_hints =
+      pnh_.param("tcp_nodelay", true) ? ros::TransportHints().tcpNoDelay() : ros::TransportHints();
+  const image_transport::TransportHints hints(pnh_.param<std::string>("image_transport", "raw"), ros_hints, pnh_,
+                                              "image_transport");
   // Resolved here: this image_transport does not apply remappings to the transport's sub-topic.
   left_image_.subscribe(*it_, nh_.resolveName("left/image_rect_color"), queue_size, hints);
   right_image_.subscribe(*it_, nh_.resolveName("right/image_rect_color"), queue_size, hints);
-  left_info_.subscribe(nh_, "left/camera_info", queue_size);
-  right_info_.subscribe(nh_, "right/camera_info", queue_size);
+  left_info_.subscribe(nh_, "left/camera_info", queue_size, ros_hints);
+  right_info_.subscribe(nh_, "right/camera_info", queue_size, ros_hints);
   left_image_.registerCallback(boost::function<void(const ImageConstPtr&)>(
       [this](const ImageConstPtr&)
       {
