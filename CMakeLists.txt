@@ -44,11 +44,13 @@ add_library(stereo_ga_pose_core
   src/core/pose_estimator.cpp
   src/core/refinement.cpp
   src/core/stereo_rig.cpp
+  src/core/thread_pool.cpp
   src/core/yaml_util.cpp
 )
 target_include_directories(stereo_ga_pose_core PUBLIC include)
 target_include_directories(stereo_ga_pose_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp Threads::Threads)
 target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS})
 
 add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)

@@ -10,6 +10,9 @@ preset: default
 # Fitness backend: cpu (fast CPU path) | cpu_reference (the plainly correct yardstick).
 backend: cpu
 
+# CPU threads scoring a population (0 = all cores; populations under 1024 stay on one thread).
+threads: 0
+
 # An estimate whose fitness (paper Eq. 3, range [-0.5, 0.5], 0.5 = perfect) is below this is
 # reported not valid; in tracking mode the target is then lost and the next frame searches widely.
 min_fitness: 0.35

@@ -163,8 +163,9 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
 {
   const CmdResult r = run(std::string(SGP_BENCH_BIN) + " --summary");
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* k : {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ",
-                        "frame_ms_defaults: ", "fitness_us_per_generation_paper_cpu_reference: "})
+  for (const char* k :
+       {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ", "frame_ms_defaults: ",
+        "frame_ms_tracking: ", "fitness_us_per_generation_paper_cpu_reference: "})
   {
     const auto pos = r.out.find(k);
     ASSERT_NE(pos, std::string::npos) << k << "\n" << r.out;

@@ -5,6 +5,7 @@
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/core/evaluation.h"
 #include "stereo_ga_pose/core/fitness_backend.h"
+#include "stereo_ga_pose/core/thread_pool.h"
 #include "test_util.h"
 
 using namespace stereo_ga_pose;
@@ -188,6 +189,57 @@ TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
         nonzero += want.cam[0].inner_hits > 0;
       }
       EXPECT_GT(nonzero, 50) << "the comparison must cover poses that score";
+    }
+  }
+}
+
+TEST_F(Fitness, ThreadedFastBackendMatchesSingleThreaded)
+{
+  labels[0].bits.setTo(cv::Scalar(0x05));
+  labels[1].bits.setTo(cv::Scalar(0x0A));
+  paintDisc(0, 1, 0.0, 1.0);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<Pose> poses;
+  for (int i = 0; i < 3000; ++i)
+  {
+    Pose p = pose;
+    p.t += 0.05 * Eigen::Vector3d(N(rng), N(rng), N(rng));
+    poses.push_back(p);
+  }
+  CpuFastBackend one(1), many(4);
+  std::vector<StereoCounts> a, b;
+  for (CpuFastBackend* be : {&one, &many})
+  {
+    be->configure(setup);
+    be->upload(labels[0], labels[1]);
+  }
+  one.evaluate(poses, a);
+  many.evaluate(poses, b);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+  {
+    ASSERT_EQ(a[i], b[i]) << i;
+  }
+}
+
+TEST(ThreadPool, CoversTheRangeOnce)
+{
+  ThreadPool pool(3);
+  for (std::size_t n : {1u, 2u, 5u, 100u, 1001u})
+  {
+    std::vector<std::atomic<int>> hits(n);
+    pool.parallelFor(n,
+                     [&](std::size_t b, std::size_t e)
+                     {
+                       for (std::size_t i = b; i < e; ++i)
+                       {
+                         ++hits[i];
+                       }
+                     });
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      ASSERT_EQ(hits[i].load(), 1) << n << " " << i;
     }
   }
 }

@@ -134,6 +134,34 @@ TEST(Tracking, FollowsAMovingSequence)
   EXPECT_GE(tracked, 38);
 }
 
+TEST(Tracking, RegionOfInterestChangesNothingButTheWork)
+{
+  // The tracked search with the ROI must give exactly what it gives on fully classified images.
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  EstimatorParams params;
+  params.tracking.enabled = true;
+  PoseEstimator with_roi(model, renderer.rig(), params);
+  PoseEstimator full(model, renderer.rig(), params);
+  const LabelClassifier classifier(model.colors);
+  const std::vector<Pose> seq = renderer.movingSequence(12, 30.0, 6);
+  for (std::size_t i = 0; i < seq.size(); ++i)
+  {
+    cv::Mat l, r;
+    renderer.render(seq[i], SceneExtras(), i, &l, &r);
+    const PoseEstimate a = with_roi.estimate(l, r, PixelOrder::BGR);
+    const PoseEstimate b =
+        full.estimateFromLabels(classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR));
+    EXPECT_EQ(a.pose.t, b.pose.t) << "frame " << i;
+    EXPECT_EQ(a.fitness, b.fitness) << "frame " << i;
+    if (i > 0)
+    {
+      EXPECT_TRUE(a.tracked);
+      EXPECT_LT(a.classified_fraction, 0.5) << "the ROI should be a small part of the images";
+    }
+  }
+}
+
 TEST(Tracking, LostTargetWidensTheSearchAgain)
 {
   const ObjectModel model = defaultModel();

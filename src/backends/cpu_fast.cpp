@@ -113,9 +113,20 @@ StereoCounts CpuFastBackend::countOne(const Pose& pose) const
 void CpuFastBackend::evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts)
 {
   counts.resize(poses.size());
-  for (std::size_t i = 0; i < poses.size(); ++i)
+  const auto score = [&](std::size_t b, std::size_t e)
   {
-    counts[i] = countOne(poses[i]);
+    for (std::size_t i = b; i < e; ++i)
+    {
+      counts[i] = countOne(poses[i]);
+    }
+  };
+  if (poses.size() < kMinParallel)
+  {
+    score(0, poses.size());
+  }
+  else
+  {
+    pool_.parallelFor(poses.size(), score);
   }
 }
 

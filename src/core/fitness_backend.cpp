@@ -8,11 +8,11 @@ namespace stereo_ga_pose
 {
 std::vector<std::string> availableBackends() { return {"cpu", "cpu_reference"}; }
 
-std::unique_ptr<FitnessBackend> makeBackend(const std::string& name)
+std::unique_ptr<FitnessBackend> makeBackend(const std::string& name, int threads)
 {
   if (name == "cpu")
   {
-    return std::make_unique<CpuFastBackend>();
+    return std::make_unique<CpuFastBackend>(threads);
   }
   if (name == "cpu_reference")
   {

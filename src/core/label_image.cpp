@@ -149,18 +149,32 @@ LabelClassifier::LabelClassifier(const std::vector<ColorClass>& colors)
 
 LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const std::string& what) const
 {
+  return classify(image, order, cv::Rect(0, 0, image.cols, image.rows), what);
+}
+
+LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const cv::Rect& region,
+                                     const std::string& what) const
+{
   checkImage(image, order, what);
+  const cv::Rect roi = region & cv::Rect(0, 0, image.cols, image.rows);
   const bool four = order == PixelOrder::BGRA || order == PixelOrder::RGBA;
   const bool rgb_first = order == PixelOrder::RGB || order == PixelOrder::RGBA;
   const int step = four ? 4 : 3;
   const int ri = rgb_first ? 0 : 2, bi = rgb_first ? 2 : 0;
   LabelImage out;
-  out.bits.create(image.rows, image.cols, CV_8UC1);
-  for (int y = 0; y < image.rows; ++y)
+  if (roi.area() == image.rows * image.cols)
   {
-    const std::uint8_t* px = image.ptr<std::uint8_t>(y);
+    out.bits.create(image.rows, image.cols, CV_8UC1);
+  }
+  else
+  {
+    out.bits = cv::Mat::zeros(image.rows, image.cols, CV_8UC1);
+  }
+  for (int y = roi.y; y < roi.y + roi.height; ++y)
+  {
+    const std::uint8_t* px = image.ptr<std::uint8_t>(y) + roi.x * step;
     std::uint8_t* dst = out.bits.ptr<std::uint8_t>(y);
-    for (int x = 0; x < image.cols; ++x, px += step)
+    for (int x = roi.x; x < roi.x + roi.width; ++x, px += step)
     {
       dst[x] = bitsOf(px[ri], px[1], px[bi]);
     }

@@ -154,6 +154,10 @@ EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const s
   {
     p.backend = yaml_util::as<std::string>(root["backend"], src, "backend", "a backend name");
   }
+  if (root["threads"])
+  {
+    p.threads = yaml_util::as<int>(root["threads"], src, "threads", "an integer (0 = all cores)");
+  }
   if (root["min_fitness"])
   {
     p.min_fitness = yaml_util::asFinite(root["min_fitness"], src, "min_fitness");
@@ -224,6 +228,10 @@ void EstimatorParams::validate(const std::string& src) const
 {
   ga.validate(src);
   const auto fail = [&](const std::string& m) { throw ConfigError(src + ": " + m); };
+  if (threads < 0 || threads > 256)
+  {
+    fail("threads must be in [0, 256] (0 = all cores)");
+  }
   if (!(min_fitness >= -0.5 && min_fitness <= 0.5))
   {
     fail("min_fitness must be in [-0.5, 0.5] (the fitness range)");
@@ -270,7 +278,7 @@ PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, con
   }
   if (!backend_)
   {
-    backend_ = makeBackend(params_.backend);
+    backend_ = makeBackend(params_.backend, params_.threads);
   }
   setup_ = EvaluationSetup::build(model_, rig_);
   backend_->configure(setup_);
@@ -347,13 +355,68 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   const auto t0 = Clock::now();
   checkImage(left, 0);
   checkImage(right, 1);
-  const LabelImage l = classifier_.classify(left, order, "left image");
-  const LabelImage r = classifier_.classify(right, order, "right image");
+  // A tracked frame can only look near the last pose: classify just that region of each image.
+  const bool roi = params_.tracking.enabled && have_track_;
+  const cv::Rect lr = roi ? trackingRegion(0) : cv::Rect(0, 0, left.cols, left.rows);
+  const cv::Rect rr = roi ? trackingRegion(1) : cv::Rect(0, 0, right.cols, right.rows);
+  const LabelImage l = classifier_.classify(left, order, lr, "left image");
+  const LabelImage r = classifier_.classify(right, order, rr, "right image");
   const double classify_ms = msSince(t0);
   PoseEstimate e = estimateFromLabels(l, r);
   e.timing.classify_ms = classify_ms;
+  e.classified_fraction = static_cast<double>((lr & cv::Rect(0, 0, left.cols, left.rows)).area() +
+                                              (rr & cv::Rect(0, 0, right.cols, right.rows)).area()) /
+                          (static_cast<double>(left.total()) + static_cast<double>(right.total()));
   e.timing.total_ms = msSince(t0);
   return e;
+}
+
+cv::Rect PoseEstimator::trackingRegion(int cam) const
+{
+  const CameraCalibration& c = rig_.camera(cam);
+  const cv::Rect full(0, 0, c.width, c.height);
+  // Every evaluation point of a tracked pose lies within `reach` of the last position: the origin moves at
+  // most w * sqrt(3) (the box corner), and a point sits at most |centre| + outer radius * R_px from the
+  // origin, where the outer radius in metres is at most outer_radius * R * d / sqrt(d^2 - R^2) <= 2 R *
+  // outer_radius whenever d >= 1.16 R (nearer, the sphere fills the view and no bound helps).
+  double max_outer = params_.refine.window_scale;
+  for (double r : model_.sampling.outer_radii)
+  {
+    max_outer = std::max(max_outer, r);
+  }
+  double reach = 0.0;
+  for (const auto& s : model_.spheres)
+  {
+    reach = std::max(reach, s.center.norm() + 2.0 * max_outer * s.radius);
+  }
+  reach += params_.tracking.position_window_m * std::sqrt(3.0);
+  // The image of that ball, axis by axis: u depends on x/z only, so the ball's u-range is bounded by the
+  // tangents from the optical centre to its disc in the x-z plane (likewise v with y-z).
+  const Eigen::Vector3d C = last_pose_.t - rig_.centre(cam);
+  const auto range = [&](double a, double z, double f, double c, double* lo, double* hi)
+  {
+    const double d = std::hypot(a, z);
+    if (!(d > reach * 1.01) || !(z > 0.0))
+    {
+      return false;
+    }
+    const double mid = std::atan2(a, z), half = std::asin(reach / d);
+    if (mid - half <= -M_PI / 2 + 1e-3 || mid + half >= M_PI / 2 - 1e-3)
+    {
+      return false;
+    }
+    *lo = c + f * std::tan(mid - half);
+    *hi = c + f * std::tan(mid + half);
+    return true;
+  };
+  double u0, u1, v0, v1;
+  if (!range(C.x(), C.z(), c.fx(), c.cx(), &u0, &u1) || !range(C.y(), C.z(), c.fy(), c.cy(), &v0, &v1))
+  {
+    return full;  // the region reaches beside or behind the camera: no useful bound
+  }
+  const cv::Rect box(static_cast<int>(std::floor(u0)) - 2, static_cast<int>(std::floor(v0)) - 2,
+                     static_cast<int>(std::ceil(u1 - u0)) + 5, static_cast<int>(std::ceil(v1 - v0)) + 5);
+  return box & full;
 }
 
 Eigen::Matrix<double, 6, 6> PoseEstimator::covariance(const Pose& est) const

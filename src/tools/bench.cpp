@@ -3,6 +3,7 @@
 // headline figure (a contract: scripts read it) and the paper's figures beside ours.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <iostream>
@@ -152,6 +153,60 @@ int summary()
                 s.population.size() * 2.0 * setup.pointsPerCamera() / (ms / 1000.0));
     std::printf("speedup_vs_paper_cpu%s: %.1f\n", suffix.c_str(), kPaperCpuMsPerGeneration / ms);
     std::printf("speedup_vs_paper_fpga%s: %.2f\n", suffix.c_str(), kPaperFpgaMsPerGeneration / ms);
+  }
+  // Growth with population and with points per area (fast backend).
+  for (int pop : {400, 4000})
+  {
+    auto backend = makeBackend("cpu");
+    backend->configure(setup);
+    backend->upload(s.labels[0], s.labels[1]);
+    std::mt19937_64 rng(4);
+    const std::vector<Pose> poses = s.randomPopulation(pop, rng);
+    std::vector<StereoCounts> counts;
+    std::printf("fitness_us_per_generation_pop%d: %.3f\n", pop,
+                1000.0 * msPerCall([&] { backend->evaluate(poses, counts); }, 1.0));
+  }
+  {
+    ObjectModel dense = s.model;
+    dense.sampling.inner_points = dense.sampling.outer_points = 96;
+    auto backend = makeBackend("cpu");
+    backend->configure(EvaluationSetup::build(dense, rig()));
+    backend->upload(s.labels[0], s.labels[1]);
+    std::vector<StereoCounts> counts;
+    std::printf("fitness_us_per_generation_paper_96_points: %.3f\n",
+                1000.0 * msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0));
+  }
+  {
+    // Tracked frames: a moving sequence played forth and back (no jumps), the population carried over.
+    EstimatorParams p;
+    p.tracking.enabled = true;
+    PoseEstimator est(s.model, rig(), p);
+    const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
+    std::vector<cv::Mat> ls, rs;
+    for (const Pose& pose : seq)
+    {
+      cv::Mat l, r;
+      s.renderer->render(pose, SceneExtras(), 1, &l, &r);
+      ls.push_back(l);
+      rs.push_back(r);
+    }
+    std::vector<double> ms;
+    int valid = 0;
+    const int n = static_cast<int>(seq.size()), period = 2 * n - 2;
+    for (int k = 0; k < 300; ++k)
+    {
+      const int i = k % period < n ? k % period : period - k % period;
+      const PoseEstimate e = est.estimate(ls[i], rs[i], PixelOrder::BGR);
+      if (k > 0)
+      {
+        ms.push_back(e.timing.total_ms);
+        valid += e.valid;
+      }
+    }
+    std::sort(ms.begin(), ms.end());
+    std::printf("frame_ms_tracking: %.3f\n", ms[ms.size() / 2]);
+    std::printf("frame_ms_tracking_p99: %.3f\n", ms[static_cast<std::size_t>(0.99 * (ms.size() - 1))]);
+    std::printf("tracking_valid_fraction: %.3f\n", static_cast<double>(valid) / ms.size());
   }
   const auto frame = [&](const EstimatorParams& p)
   {

@@ -28,6 +28,7 @@ std::vector<std::string> availableBackends();
 
 /// Creates a backend by name: "cpu" (fast CPU path), "cpu_reference" (the yardstick). Throws ConfigError for an unknown
 /// name, listing the known ones.
-std::unique_ptr<FitnessBackend> makeBackend(const std::string& name);
+/// `threads` is for backends that use CPU threads (0 = all cores).
+std::unique_ptr<FitnessBackend> makeBackend(const std::string& name, int threads = 0);
 
 }  // namespace stereo_ga_pose

@@ -44,6 +44,8 @@ class LabelClassifier
  public:
   explicit LabelClassifier(const std::vector<ColorClass>& colors);
   LabelImage classify(const cv::Mat& image, PixelOrder order, const std::string& what = "image") const;
+  /// Classifies only the pixels inside `roi` (clipped to the image); the rest of the label image is 0.
+  LabelImage classify(const cv::Mat& image, PixelOrder order, const cv::Rect& roi, const std::string& what) const;
   std::uint8_t bitsOf(std::uint8_t r, std::uint8_t g, std::uint8_t b) const
   {
     const int mx = std::max(r, std::max(g, b));

@@ -26,6 +26,7 @@ struct TrackingParams
 struct EstimatorParams
 {
   std::string backend = "cpu";
+  int threads = 0;  // CPU threads for the fitness (0 = all cores); results do not depend on it
   double min_fitness = 0.35;
   GaParams ga;
   SearchSpace::Mode search_mode = SearchSpace::Mode::Frustum;
@@ -57,11 +58,12 @@ struct StageTiming
 
 struct PoseEstimate
 {
-  Pose pose;              // T_camera_object, left optical frame
-  double fitness = -1.0;  // paper Eq. 3 at `pose`
-  bool valid = false;     // fitness >= min_fitness
-  bool tracked = false;   // this frame ran the tracking search
-  bool refined = false;   // the centroid refinement was applied
+  Pose pose;                         // T_camera_object, left optical frame
+  double fitness = -1.0;             // paper Eq. 3 at `pose`
+  bool valid = false;                // fitness >= min_fitness
+  bool tracked = false;              // this frame ran the tracking search
+  bool refined = false;              // the centroid refinement was applied
+  double classified_fraction = 1.0;  // share of image pixels classified (below 1 with the tracking ROI)
   int generations = 0;
   StereoCounts counts;
   StageTiming timing;
@@ -98,6 +100,9 @@ class PoseEstimator
  private:
   void checkImage(const cv::Mat& img, int cam) const;
   Eigen::Matrix<double, 6, 6> covariance(const Pose& estimate) const;
+  /// The image region a tracked search can touch in camera `cam` (see README, "Tracking ROI"); the whole
+  /// image when it cannot be bounded.
+  cv::Rect trackingRegion(int cam) const;
   /// Refines a search result (when enabled) and keeps the refinement unless it loses fitness.
   PoseEstimate finishCandidate(const GeneticSearch::Result& r, const LabelImage& left, const LabelImage& right,
                                double* refine_ms);
