@@ -108,7 +108,7 @@ target_compile_options(pose_evaluator PRIVATE ${SGP_WARNINGS})
 
 add_executable(node_bench src/ros/node_bench.cpp)
 target_include_directories(node_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(node_bench stereo_ga_pose_render ${catkin_LIBRARIES})
+target_link_libraries(node_bench stereo_ga_pose_nodelet ${catkin_LIBRARIES})
 target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
 
 install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -149,7 +149,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
     target_include_directories(test_${t} PRIVATE include)
     target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-    target_link_libraries(test_${t} stereo_ga_pose_render ${catkin_LIBRARIES} gtest)
+    target_link_libraries(test_${t} stereo_ga_pose_nodelet ${catkin_LIBRARIES} gtest)
     add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_nodelet stereo_ga_pose_node
       stereo_ga_pose_transport)
     target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})

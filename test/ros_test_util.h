@@ -16,24 +16,12 @@
 
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
+#include "stereo_ga_pose/ros/conversions.h"
 
 namespace stereo_ga_pose
 {
 namespace rostest_util
 {
-inline sensor_msgs::CameraInfo toInfo(const CameraCalibration& c)
-{
-  sensor_msgs::CameraInfo m;
-  m.width = c.width;
-  m.height = c.height;
-  m.distortion_model = "plumb_bob";
-  m.D = c.D;
-  std::copy(c.K.begin(), c.K.end(), m.K.begin());
-  std::copy(c.R.begin(), c.R.end(), m.R.begin());
-  std::copy(c.P.begin(), c.P.end(), m.P.begin());
-  return m;
-}
-
 /// A few rendered frames of the default marker and their ground truth.
 struct Frames
 {
@@ -76,7 +64,7 @@ class StereoPublisher
     h.frame_id = "cam_left_optical";
     sensor_msgs::Image lm = *cv_bridge::CvImage(h, "bgr8", l).toImageMsg();
     sensor_msgs::Image rm = *cv_bridge::CvImage(h, "bgr8", r).toImageMsg();
-    sensor_msgs::CameraInfo lci = toInfo(cl), rci = toInfo(cr);
+    sensor_msgs::CameraInfo lci = ros_conversions::toCameraInfo(cl), rci = ros_conversions::toCameraInfo(cr);
     lci.header = h;
     rci.header = h;
     if (edit)

@@ -21,6 +21,19 @@ CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info)
   return c;
 }
 
+sensor_msgs::CameraInfo toCameraInfo(const CameraCalibration& c)
+{
+  sensor_msgs::CameraInfo m;
+  m.width = c.width;
+  m.height = c.height;
+  m.distortion_model = "plumb_bob";
+  m.D = c.D;
+  std::copy(c.K.begin(), c.K.end(), m.K.begin());
+  std::copy(c.R.begin(), c.R.end(), m.R.begin());
+  std::copy(c.P.begin(), c.P.end(), m.P.begin());
+  return m;
+}
+
 namespace
 {
 YAML::Node toNode(const XmlRpc::XmlRpcValue& v)

@@ -14,23 +14,6 @@
 
 using namespace stereo_ga_pose;
 
-namespace
-{
-sensor_msgs::CameraInfo toInfo(const CameraCalibration& c, const std_msgs::Header& h)
-{
-  sensor_msgs::CameraInfo m;
-  m.header = h;
-  m.width = c.width;
-  m.height = c.height;
-  m.distortion_model = "plumb_bob";
-  m.D = c.D;
-  std::copy(c.K.begin(), c.K.end(), m.K.begin());
-  std::copy(c.R.begin(), c.R.end(), m.R.begin());
-  std::copy(c.P.begin(), c.P.end(), m.P.begin());
-  return m;
-}
-}  // namespace
-
 int main(int argc, char** argv)
 {
   CLI::App app{"Write the sample stereo bag of the default marker (compressed images, camera_info, ground truth)."};
@@ -80,7 +63,9 @@ int main(int argc, char** argv)
         ci.format = "bgr8; jpeg compressed bgr8";
         cv::imencode(".jpg", *imgs[c], ci.data, {cv::IMWRITE_JPEG_QUALITY, quality});
         bag.write(ns + "/" + side[c] + "/image_rect_color/compressed", h.stamp, ci);
-        bag.write(ns + "/" + side[c] + "/camera_info", h.stamp, toInfo(*cal[c], ci.header));
+        sensor_msgs::CameraInfo info = ros_conversions::toCameraInfo(*cal[c]);
+        info.header = ci.header;
+        bag.write(ns + "/" + side[c] + "/camera_info", h.stamp, info);
       }
       geometry_msgs::PoseStamped gt;
       gt.header = h;

@@ -13,6 +13,7 @@
 #include <mutex>
 
 #include "stereo_ga_pose/render/stereo_renderer.h"
+#include "stereo_ga_pose/ros/conversions.h"
 
 using namespace stereo_ga_pose;
 
@@ -33,16 +34,8 @@ int main(int argc, char** argv)
     left.push_back(cv_bridge::CvImage(std_msgs::Header(), "bgr8", l).toImageMsg());
     right.push_back(cv_bridge::CvImage(std_msgs::Header(), "bgr8", r).toImageMsg());
   }
-  auto info = [](const CameraCalibration& c)
-  {
-    sensor_msgs::CameraInfo m;
-    m.width = c.width;
-    m.height = c.height;
-    std::copy(c.P.begin(), c.P.end(), m.P.begin());
-    std::copy(c.K.begin(), c.K.end(), m.K.begin());
-    return m;
-  };
-  sensor_msgs::CameraInfo li = info(renderer.left()), ri = info(renderer.right());
+  sensor_msgs::CameraInfo li = ros_conversions::toCameraInfo(renderer.left()),
+                          ri = ros_conversions::toCameraInfo(renderer.right());
   ros::Publisher pl = nh.advertise<sensor_msgs::Image>(ns + "/left/image_rect_color", 10);
   ros::Publisher pr = nh.advertise<sensor_msgs::Image>(ns + "/right/image_rect_color", 10);
   ros::Publisher cl = nh.advertise<sensor_msgs::CameraInfo>(ns + "/left/camera_info", 10);

@@ -17,6 +17,8 @@ namespace ros_conversions
 {
 /// Copies size, K, D, R and P; P counts as missing when all its entries are zero (an unset CameraInfo).
 CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info);
+/// The CameraInfo of a calibration (header left empty), as a driver would publish it.
+sensor_msgs::CameraInfo toCameraInfo(const CameraCalibration& c);
 
 /// The YAML text of a parameter tree (maps, lists, scalars), for EstimatorParams::fromYamlString.
 std::string toYaml(const XmlRpc::XmlRpcValue& value);
