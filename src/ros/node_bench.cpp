@@ -71,7 +71,10 @@ int main(int argc, char** argv)
   for (std::size_t i = 0; ros::ok() && i < total; ++i)
   {
     measuring = i >= warm;
-    const std::size_t k = (i / 3) % left.size();  // hold each pose for 3 frames: about 30 Hz of motion at 100 Hz
+    // Each pose held for 3 frames (about 30 Hz of motion at 100 Hz), the sequence played forth and back so
+    // the marker never jumps: what is measured is tracking, as on a robot.
+    const std::size_t n = left.size(), period = 2 * n - 2, step = (i / 3) % period;
+    const std::size_t k = step < n ? step : period - step;
     std_msgs::Header h;
     h.stamp = ros::Time::now();
     h.frame_id = "bench_left_optical";
