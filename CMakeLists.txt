@@ -30,10 +30,21 @@ catkin_package(
 
 set(SGP_WARNINGS -Wall -Wextra -Werror)
 
+# The FPGA kernel's C++, compiled for the host as Vitis HLS C simulation does (kernel/README.md).
+add_library(stereo_ga_pose_kernel_csim STATIC kernel/sgp_fitness_hls.cpp)
+target_include_directories(stereo_ga_pose_kernel_csim PUBLIC kernel PRIVATE kernel/host)
+target_compile_options(stereo_ga_pose_kernel_csim PRIVATE ${SGP_WARNINGS} -Wno-unknown-pragmas -Wno-unused-label)
+set_property(TARGET stereo_ga_pose_kernel_csim PROPERTY POSITION_INDEPENDENT_CODE ON)
+
 # The method: no ROS header may be included here (see DESIGN.md).
 add_library(stereo_ga_pose_core
   src/backends/cpu_fast.cpp
   src/backends/cpu_reference.cpp
+  src/backends/device_backends.cpp
+  src/backends/device_buffers.cpp
+  src/backends/hls_csim.cpp
+  src/backends/opencl_backend.cpp
+  src/backends/xrt_backend.cpp
   src/core/color.cpp
   src/core/evaluation.cpp
   src/core/fitness_backend.cpp
@@ -50,7 +61,14 @@ add_library(stereo_ga_pose_core
 target_include_directories(stereo_ga_pose_core PUBLIC include)
 target_include_directories(stereo_ga_pose_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 find_package(Threads REQUIRED)
-target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp Threads::Threads)
+find_package(OpenCL REQUIRED)
+# Debian's libxrt-dev has no CMake config and a broken xrt.pc: headers under /usr/include/xrt, link by name.
+find_path(XRT_INCLUDE_DIR xrt/xrt_device.h PATHS /usr/include/xrt /opt/xilinx/xrt/include REQUIRED)
+find_library(XRT_COREUTIL_LIBRARY xrt_coreutil PATHS /opt/xilinx/xrt/lib REQUIRED)
+target_include_directories(stereo_ga_pose_core SYSTEM PRIVATE ${XRT_INCLUDE_DIR})
+target_compile_definitions(stereo_ga_pose_core PRIVATE SGP_KERNEL_DIR="${PROJECT_SOURCE_DIR}/kernel")
+target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp Threads::Threads
+  PRIVATE stereo_ga_pose_kernel_csim OpenCL::OpenCL ${XRT_COREUTIL_LIBRARY} uuid)
 target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS})
 
 add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)
@@ -115,7 +133,7 @@ install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RU
 install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
-install(TARGETS stereo_ga_pose_core stereo_ga_pose_render stereo_ga_pose_tools_common
+install(TARGETS stereo_ga_pose_core stereo_ga_pose_kernel_csim stereo_ga_pose_render stereo_ga_pose_tools_common
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -126,6 +144,7 @@ install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/test_color.cpp
+    test/test_devices.cpp
     test/test_fitness.cpp
     test/test_genetic_search.cpp
     test/test_model.cpp

@@ -35,6 +35,8 @@
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>
   <build_depend>nlohmann-json-dev</build_depend>
+  <depend>ocl-icd-opencl-dev</depend>
+  <depend>libxrt-dev</depend>
   <build_depend>cli11</build_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

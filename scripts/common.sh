@@ -6,6 +6,7 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 WS="${SGP_WORKSPACE:-$(dirname "$REPO")/stereo_ga_pose_ws}"  # outside the repo: roslaunch walks package folders
 export PATH="/usr/bin:$PATH"  # catkin needs Debian's python3 first (a pyenv python3 lacks catkin_pkg)
 export ROS_HOME="${ROS_HOME:-$WS/ros_home}"
+export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$WS/pocl_cache}"  # PoCL compiles kernels into a cache
 
 PACKAGES=(
   build-essential cmake pkg-config ccache clang-format python3
@@ -15,6 +16,7 @@ PACKAGES=(
   libdiagnostic-updater-dev rosbash python3-rosnode python3-rosmsg python3-sensor-msgs python3-tf2-msgs
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libeigen3-dev libopencv-dev libcli11-dev nlohmann-json3-dev
   libcamera-calibration-parsers-dev libvisualization-msgs-dev libdiagnostic-msgs-dev catkin-lint python3-nose
+  libxrt-dev libxrt-utils pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
   python3-diagnostic-msgs python3-geometry-msgs ros-std-msgs ros-geometry-msgs ros-message-generation python3-genmsg python3-gencpp python3-genpy
 )
 

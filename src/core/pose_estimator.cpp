@@ -162,6 +162,15 @@ EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const s
   {
     p.min_fitness = yaml_util::asFinite(root["min_fitness"], src, "min_fitness");
   }
+  const Section ocl(root, "opencl", src, {"platform", "device_type", "kernel_dir"});
+  ocl.get("platform", &p.opencl.platform);
+  ocl.get("device_type", &p.opencl.device_type);
+  ocl.get("kernel_dir", &p.opencl.kernel_dir);
+  const Section xrt(root, "xrt", src, {"device", "xclbin", "kernel", "timeout_ms"});
+  xrt.get("device", &p.xrt.device);
+  xrt.get("xclbin", &p.xrt.xclbin);
+  xrt.get("kernel", &p.xrt.kernel);
+  xrt.get("timeout_ms", &p.xrt.timeout_ms);
   const Section ga(root, "ga", src,
                    {"population", "generations", "elite", "bits_per_gene", "crossover_rate", "mutation_rate",
                     "random_fraction", "anchor_rate", "anchor_max_angle_deg", "stop_fitness", "max_restarts", "seed"});
@@ -278,7 +287,18 @@ PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, con
   }
   if (!backend_)
   {
-    backend_ = makeBackend(params_.backend, params_.threads);
+    BackendOptions bo;
+    bo.name = params_.backend;
+    bo.threads = params_.threads;
+    bo.opencl = params_.opencl;
+    bo.xrt = params_.xrt;
+    BackendChoice choice = selectBackend(bo);
+    backend_ = std::move(choice.backend);
+    backend_reason_ = choice.reason;
+  }
+  else
+  {
+    backend_reason_ = "backend " + backend_->name() + " (given by the caller)";
   }
   setup_ = EvaluationSetup::build(model_, rig_);
   backend_->configure(setup_);
@@ -289,6 +309,12 @@ PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, con
     anchors.push_back(s.center);
   }
   search_->setAnchors(anchors);
+}
+
+std::string PoseEstimator::backendReason() const
+{
+  const std::string failure = backendFailure(*backend_);
+  return failure.empty() ? backend_reason_ : "backend cpu: the device failed while running, fell back: " + failure;
 }
 
 void PoseEstimator::reset()

@@ -172,7 +172,8 @@ bool StereoRig::projectSphere(int i, const Eigen::Vector3d& p, double radius, Ei
 {
   double depth = 0.0;
   const Eigen::Vector2d c = project(i, p, &depth);
-  const double d2 = (p - centres_[i]).squaredNorm();
+  const double dx = p.x() - centres_[i].x(), dy = p.y() - centres_[i].y(), dz = p.z() - centres_[i].z();
+  const double d2 = dx * dx + dy * dy + dz * dz;  // scalar order, mirrored by the device kernels
   const double r2 = radius * radius;
   if (!(depth > radius) || !(d2 > r2))
   {

@@ -91,6 +91,7 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   bool publish_tf_ = true;
   std::string frame_override_, child_frame_;
   std::string init_error_;
+  std::string backend_reason_;
   std::vector<double> sphere_hue_;
 
   // Diagnostics state.
@@ -259,6 +260,11 @@ void StereoGaPoseNodelet::updateRig(const CameraInfo& li, const CameraInfo& ri)
     else
     {
       estimator_ = std::make_unique<PoseEstimator>(model_, rig, params_);
+      if (estimator_->backendReason() != backend_reason_)
+      {
+        backend_reason_ = estimator_->backendReason();
+        NODELET_INFO("%s: %s", getName().c_str(), backend_reason_.c_str());
+      }
     }
   }
   catch (const ConfigError& e)
@@ -520,6 +526,7 @@ void StereoGaPoseNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
   stat.add("fitness", last_estimate_.fitness);
   stat.add("tracking", params_.tracking.enabled ? (last_estimate_.tracked ? "locked" : "searching") : "off");
   stat.add("backend", estimator_ ? estimator_->backend().name() : params_.backend);
+  stat.add("backend reason", estimator_ ? estimator_->backendReason() : backend_reason_);
   stat.add("debug image", debug_active_ ? "on" : "off");
   stat.add("last error", last_error_);
 }

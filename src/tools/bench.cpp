@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
 using namespace stereo_ga_pose;
@@ -153,6 +154,24 @@ int summary()
                 s.population.size() * 2.0 * setup.pointsPerCamera() / (ms / 1000.0));
     std::printf("speedup_vs_paper_cpu%s: %.1f\n", suffix.c_str(), kPaperCpuMsPerGeneration / ms);
     std::printf("speedup_vs_paper_fpga%s: %.2f\n", suffix.c_str(), kPaperFpgaMsPerGeneration / ms);
+  }
+  // OpenCL (PoCL on this machine's CPU): per generation, split into transfer and kernel time.
+  try
+  {
+    auto ocl = makeOpenClBackend(OpenClOptions());
+    ocl->configure(setup);
+    ocl->upload(s.labels[0], s.labels[1]);
+    std::vector<StereoCounts> counts;
+    const double ms = msPerCall([&] { ocl->evaluate(s.population, counts); }, 1.0);
+    DeviceTiming t;
+    deviceTiming(*ocl, &t);
+    std::printf("fitness_us_per_generation_paper_opencl: %.3f\n", 1000.0 * ms);
+    std::printf("opencl_transfer_us: %.3f\nopencl_compute_us: %.3f\n", 1000.0 * t.transfer_ms, 1000.0 * t.compute_ms);
+  }
+  catch (const std::exception& e)
+  {
+    std::printf("fitness_us_per_generation_paper_opencl: nan\n");
+    std::fprintf(stderr, "bench: opencl not measured: %s\n", e.what());
   }
   // Growth with population and with points per area (fast backend).
   for (int pop : {400, 4000})

@@ -65,6 +65,7 @@ int main(int argc, char** argv)
       params.tracking.enabled = true;
     }
     estimator = std::make_unique<PoseEstimator>(model, rig, params);
+    std::cerr << "estimate: " << estimator->backendReason() << std::endl;
     std::cerr << "estimate: backend " << estimator->backend().name() << ", " << params.ga.population
               << " individuals x " << params.ga.generations << " generations"
               << (params.tracking.enabled ? ", tracking" : "") << std::endl;

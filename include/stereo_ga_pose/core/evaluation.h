@@ -78,8 +78,13 @@ inline int nearestPixel(double x) { return static_cast<int>(std::floor(x + 0.5))
 inline bool projectTerm(const EvaluationSetup& setup, const Eigen::Matrix3d& R, const Pose& pose, std::size_t sphere,
                         int cam, Eigen::Vector2d* uv, double* rx, double* ry)
 {
+  // Spelled out in scalar order (no library reductions, no FMA on the default x86-64 target), so the device
+  // kernels, which repeat these exact operations in double, produce bit-identical coordinates.
   const auto& sp = setup.spheres[sphere];
-  const Eigen::Vector3d p = R * sp.center + pose.t;
+  const Eigen::Vector3d& c = sp.center;
+  const Eigen::Vector3d p(R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z() + pose.t.x(),
+                          R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z() + pose.t.y(),
+                          R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z() + pose.t.z());
   return setup.rig.projectSphere(cam, p, sp.radius, uv, rx, ry);
 }
 

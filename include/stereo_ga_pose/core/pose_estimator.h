@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/core/fitness_backend.h"
 #include "stereo_ga_pose/core/genetic_search.h"
 #include "stereo_ga_pose/core/label_image.h"
@@ -27,6 +28,8 @@ struct EstimatorParams
 {
   std::string backend = "cpu";
   int threads = 0;  // CPU threads for the fitness (0 = all cores); results do not depend on it
+  OpenClOptions opencl;
+  XrtOptions xrt;
   double min_fitness = 0.35;
   GaParams ga;
   SearchSpace::Mode search_mode = SearchSpace::Mode::Frustum;
@@ -94,6 +97,8 @@ class PoseEstimator
   const EstimatorParams& params() const { return params_; }
   const EvaluationSetup& setup() const { return setup_; }
   FitnessBackend& backend() { return *backend_; }
+  /// Which backend runs and why (one line, for logs and diagnostics); says so when a device failed.
+  std::string backendReason() const;
   /// The search space of a cold start for the current rig and parameters.
   SearchSpace coldSpace() const;
 
@@ -113,6 +118,7 @@ class PoseEstimator
   EstimatorParams params_;
   EvaluationSetup setup_;
   std::unique_ptr<FitnessBackend> backend_;
+  std::string backend_reason_;
   std::unique_ptr<GeneticSearch> search_;
   bool have_track_ = false;
   Pose last_pose_;

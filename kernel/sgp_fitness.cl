@@ -1,0 +1,70 @@
+/* OpenCL fitness kernel: one work-item per individual. Same counts as the CPU reference: the arithmetic is
+ * the reference's, in double, in the same order, with contraction into FMA switched off. Layout: sgp_fitness.h. */
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#pragma OPENCL FP_CONTRACT OFF
+
+#include "sgp_fitness.h"
+
+__kernel void sgp_fitness(__global const double* cfg, __global const uchar* labels, __global const double* poses,
+                          __global int* counts, const int num_poses)
+{
+  const int p = get_global_id(0);
+  if (p >= num_poses)
+  {
+    return;
+  }
+  __global const double* w = poses + p * SGP_POSE_SIZE;
+  const int num_spheres = (int)cfg[SGP_CFG_NUM_SPHERES];
+  const int n_inner = (int)cfg[SGP_CFG_N_INNER];
+  const int n_outer = (int)cfg[SGP_CFG_N_OUTER];
+  int label_offset = 0;
+  for (int k = 0; k < 2; ++k)
+  {
+    __global const double* cam = cfg + SGP_CFG_CAM0 + k * SGP_CFG_CAM_SIZE;
+    const int width = (int)cam[15], height = (int)cam[16];
+    __global const uchar* img = labels + label_offset;
+    int inner_hits = 0, outer_hits = 0;
+    for (int s = 0; s < num_spheres; ++s)
+    {
+      __global const double* sp = cfg + SGP_CFG_SPHERES + s * SGP_CFG_SPHERE_SIZE;
+      const double px = w[0] * sp[0] + w[1] * sp[1] + w[2] * sp[2] + w[9];
+      const double py = w[3] * sp[0] + w[4] * sp[1] + w[5] * sp[2] + w[10];
+      const double pz = w[6] * sp[0] + w[7] * sp[1] + w[8] * sp[2] + w[11];
+      const double x = cam[0] * px + cam[1] * py + cam[2] * pz + cam[3];
+      const double y = cam[4] * px + cam[5] * py + cam[6] * pz + cam[7];
+      const double z = cam[8] * px + cam[9] * py + cam[10] * pz + cam[11];
+      const double dx = px - cam[12], dy = py - cam[13], dz = pz - cam[14];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      const double r2 = sp[3] * sp[3];
+      if (!(z > sp[3]) || !(d2 > r2))
+      {
+        continue;
+      }
+      const double u = x / z, v = y / z;
+      const double kk = sp[3] / sqrt(d2 - r2);
+      const double rx = cam[0] * kk, ry = cam[5] * kk;
+      const uchar bit = (uchar)sp[4];
+      for (int i = 0; i < n_inner + n_outer; ++i)
+      {
+        const int inner = i < n_inner;
+        const int j = inner ? i : i - n_inner;
+        const double uu = u + rx * cfg[(inner ? SGP_CFG_INNER_X : SGP_CFG_OUTER_X) + j] + 0.5;
+        const double vv = v + ry * cfg[(inner ? SGP_CFG_INNER_Y : SGP_CFG_OUTER_Y) + j] + 0.5;
+        if (uu >= 0.0 && vv >= 0.0 && uu < width && vv < height && (img[(int)vv * width + (int)uu] & bit) != 0)
+        {
+          if (inner)
+          {
+            ++inner_hits;
+          }
+          else
+          {
+            ++outer_hits;
+          }
+        }
+      }
+    }
+    counts[p * SGP_COUNTS_SIZE + 2 * k] = inner_hits;
+    counts[p * SGP_COUNTS_SIZE + 2 * k + 1] = outer_hits;
+    label_offset += width * height;
+  }
+}
