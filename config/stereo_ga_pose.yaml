@@ -7,8 +7,21 @@
 # search level, no restarts, no refinement); keys below still override it.
 preset: default
 
-# Fitness backend: cpu (fast CPU path) | cpu_reference (the plainly correct yardstick).
+# Fitness backend: cpu (fast CPU path) | cpu_reference (the plainly correct yardstick) | hls_csim (the FPGA
+# kernel's C++ on the host) | opencl | xrt | auto (XRT, else an OpenCL GPU/accelerator, else the CPU).
+# A device that cannot start or fails while running falls back to cpu, with the reason logged once.
 backend: cpu
+
+opencl:
+  platform: -1           # -1: the first platform with a matching device
+  device_type: any       # any | gpu | accelerator | cpu
+  kernel_dir: ""         # folder of sgp_fitness.cl; empty: the package's kernel/
+
+xrt:
+  device: 0              # XRT device index
+  xclbin: ""             # built by kernel/Makefile (needs Vitis)
+  kernel: sgp_fitness
+  timeout_ms: 1000       # a run that takes longer is abandoned and the CPU takes over
 
 # CPU threads scoring a population (0 = all cores; populations under 1024 stay on one thread).
 threads: 0

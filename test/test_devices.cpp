@@ -199,6 +199,33 @@ TEST(Xrt, EstimatorKeepsProducingPosesOnTheFallback)
   EXPECT_LT((e.pose.t - truth.t).norm(), 0.003);
 }
 
+TEST(Fallback, ADeviceFailingWhileRunningHandsOverToTheCpu)
+{
+  Scene s;
+  BackendOptions o;
+  o.name = "opencl";
+  BackendChoice c = selectBackend(o);
+  ASSERT_EQ(c.backend->name(), "opencl") << c.reason;
+  c.backend->configure(s.setup);
+  // A real failure of the device path: label images that do not match the calibration are refused by the
+  // device buffers (the estimator itself never sends such images).
+  LabelImage small;
+  small.bits = cv::Mat::zeros(240, 320, CV_8UC1);
+  c.backend->upload(small, small);
+  EXPECT_EQ(c.backend->name(), "cpu");
+  EXPECT_NE(backendFailure(*c.backend).find("label image"), std::string::npos) << backendFailure(*c.backend);
+  // From now on the CPU answers, with its counts.
+  LabelImage full;
+  full.bits = cv::Mat(480, 640, CV_8UC1, cv::Scalar(0x0F));
+  c.backend->upload(full, full);
+  Pose p;
+  p.t = Eigen::Vector3d(0, 0, 0.7);
+  std::vector<StereoCounts> counts;
+  c.backend->evaluate({p}, counts);
+  const LabelImage both[2] = {full, full};
+  EXPECT_EQ(counts.at(0), countPose(s.setup, both, p));
+}
+
 TEST(Selection, AutoNeverPicksOpenClOnTheCpu)
 {
   BackendOptions o;

@@ -252,6 +252,19 @@ void StereoGaPoseNodelet::updateRig(const CameraInfo& li, const CameraInfo& ri)
   {
     cl.validate(left_info_.getTopic());
     cr.validate(right_info_.getTopic());
+    // Only P is used, which is right for rectified images whatever D says; raw images with distortion would
+    // give wrong poses, so a raw topic with non-zero D is refused rather than silently mis-measured.
+    for (const auto* side : {&left_image_, &right_image_})
+    {
+      const CameraInfo& info = side == &left_image_ ? li : ri;
+      const bool distorted = std::any_of(info.D.begin(), info.D.end(), [](double d) { return d != 0.0; });
+      if (distorted && side->getTopic().find("image_raw") != std::string::npos)
+      {
+        throw ConfigError(side->getTopic() +
+                          " is a raw image with non-zero distortion: stereo_ga_pose needs "
+                          "rectified images (remap to image_rect_color from stereo_image_proc)");
+      }
+    }
     const StereoRig rig(cl, cr);
     if (estimator_ && have_rig_)
     {
