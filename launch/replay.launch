@@ -9,7 +9,10 @@
 
   <param name="use_sim_time" value="true"/>
   <arg name="player_required" default="true" doc="end the launch when the bag ends"/>
-  <node pkg="rosbag" type="play" name="player" args="--clock --quiet -d 1 -r $(arg rate) $(eval '-l' if arg('loop') else '') $(arg bag)" required="$(arg player_required)"/>
+  <arg name="delay" default="1" doc="seconds before playback starts (subscribers connect)"/>
+  <node unless="$(arg loop)" pkg="rosbag" type="play" name="player" required="$(arg player_required)"
+        args="--clock --quiet -d $(arg delay) -r $(arg rate) $(arg bag)"/>
+  <node if="$(arg loop)" pkg="rosbag" type="play" name="player" args="--clock --quiet -l -d $(arg delay) -r $(arg rate) $(arg bag)"/>
   <include file="$(find stereo_ga_pose)/launch/stereo_ga_pose.launch">
     <arg name="camera" value="stereo"/>
     <arg name="image_transport" value="compressed"/>

@@ -18,4 +18,7 @@ echo ">> tests" >&2
 rm -rf "$WS/build/test_results"
 (cd "$WS" && catkin_make run_tests -j2 >"$WS/test.log" 2>&1) || true
 grep -E "^\[( +OK|  FAILED|  PASSED|==========)" "$WS/test.log" | grep -v "^\[       OK" >&2 || true
+echo ">> demo smoke test (README command 1)" >&2
+"$REPO/scripts/demo.sh" >"$WS/demo_smoke.log" 2>&1 || { tail -n 40 "$WS/demo_smoke.log" >&2; echo "!! demo failed" >&2; exit 1; }
+grep -q "poses published: [1-9]" "$WS/demo_smoke.log" || { cat "$WS/demo_smoke.log" >&2; echo "!! demo published no pose" >&2; exit 1; }
 catkin_test_results --verbose "$WS/build/test_results"
