@@ -57,6 +57,14 @@ TEST(HueWindow, WrapsThroughZero)
   EXPECT_FALSE(hueInWindow(180.0f, 340.0f, 20.0f));
 }
 
+TEST(ColorClass, HueCentreOfPlainAndWrappingWindows)
+{
+  EXPECT_DOUBLE_EQ((ColorClass{"g", 90.0f, 150.0f, 0, 0}).hueCentreDeg(), 120.0);
+  EXPECT_DOUBLE_EQ((ColorClass{"r", 340.0f, 20.0f, 0, 0}).hueCentreDeg(), 0.0);
+  EXPECT_DOUBLE_EQ((ColorClass{"m", 300.0f, 40.0f, 0, 0}).hueCentreDeg(), 350.0);
+  EXPECT_DOUBLE_EQ((ColorClass{"o", 350.0f, 30.0f, 0, 0}).hueCentreDeg(), 10.0);
+}
+
 TEST(ColorClass, SaturationAndValueGates)
 {
   ColorClass red{"red", 340.0f, 20.0f, 0.35f, 0.15f};

@@ -23,16 +23,6 @@ double valueNoise(double x, double y)
   const double a = hash2(xi, yi), b = hash2(xi + 1, yi), c = hash2(xi, yi + 1), d = hash2(xi + 1, yi + 1);
   return (a * (1 - sx) + b * sx) * (1 - sy) + (c * (1 - sx) + d * sx) * sy;
 }
-
-double windowCentre(const ColorClass& c)
-{
-  double hi = c.hue_hi_deg;
-  if (c.hue_lo_deg > hi)
-  {
-    hi += 360.0;
-  }
-  return std::fmod(0.5 * (c.hue_lo_deg + hi), 360.0);
-}
 }  // namespace
 
 cv::Vec3b bgrFromHsv(double h, double s, double v)
@@ -86,7 +76,7 @@ StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o)
   rig_ = StereoRig(left_, right_);
   for (const auto& s : model_.spheres)
   {
-    sphere_hue_.push_back(windowCentre(model_.colors[s.color]));
+    sphere_hue_.push_back(model_.colors[s.color].hueCentreDeg());
   }
 }
 

@@ -139,9 +139,7 @@ void StereoGaPoseNodelet::onInit()
   child_frame_ = pnh_.param<std::string>("child_frame_id", model_.frame_id);
   for (const auto& s : model_.spheres)
   {
-    const ColorClass& c = model_.colors[s.color];
-    const double hi = c.hue_lo_deg > c.hue_hi_deg ? c.hue_hi_deg + 360.0 : c.hue_hi_deg;
-    sphere_hue_.push_back(std::fmod(0.5 * (c.hue_lo_deg + hi), 360.0));
+    sphere_hue_.push_back(model_.colors[s.color].hueCentreDeg());
   }
 
   pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("pose", 5);

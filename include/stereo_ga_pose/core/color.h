@@ -38,6 +38,13 @@ struct ColorClass
            hueInWindow(hsv.h, hue_lo_deg, hue_hi_deg);
   }
   bool matchesRgb(std::uint8_t r, std::uint8_t g, std::uint8_t b) const { return matches(hsvFromRgb(r, g, b)); }
+  /// The middle of the hue window in degrees, [0, 360) (through 0 for a wrapping window): the colour to draw.
+  double hueCentreDeg() const
+  {
+    const double hi = hue_lo_deg > hue_hi_deg ? hue_hi_deg + 360.0 : hue_hi_deg;
+    const double c = 0.5 * (hue_lo_deg + hi);
+    return c >= 360.0 ? c - 360.0 : c;
+  }
 };
 
 }  // namespace stereo_ga_pose
