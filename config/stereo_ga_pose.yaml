@@ -41,7 +41,7 @@ ga:
   anchor_rate: 0.5       # chance a child is its parent turned about one of the model's spheres
   anchor_max_angle_deg: 45.0  # largest such turn
   stop_fitness: 0.47     # a run stops once its best reaches this
-  max_restarts: 3        # cold runs ending below stop_fitness start again (best run wins)
+  max_restarts: 6        # cold runs ending below stop_fitness start again (best run wins)
   seed: 1                # same inputs + same seed = same pose
 
 search:

@@ -211,6 +211,17 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
   const std::size_t elite = static_cast<std::size_t>(params_.elite);
   const std::size_t immigrants = static_cast<std::size_t>(params_.random_fraction * static_cast<double>(n));
   const std::uint32_t parents = static_cast<std::uint32_t>(std::max<std::size_t>(2, n / 2));
+  const int total_bits = 6 * params_.bits_per_gene;
+  const double log_keep = std::log1p(-std::min(params_.mutation_rate, 1.0 - 1e-12));
+  const auto nextFlip = [&]() -> int
+  {
+    if (params_.mutation_rate <= 0.0)
+    {
+      return total_bits;
+    }
+    const double gap = std::floor(std::log1p(-uniform()) / log_keep);
+    return gap < total_bits ? static_cast<int>(gap) : total_bits;
+  };
   for (int gen = 0; gen < generations && fit[order[0]] < stop_fitness; ++gen)
   {
     for (std::size_t i = 0; i < elite; ++i)
@@ -251,15 +262,11 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
           }
         }
       }
-      for (int g = 0; g < 6; ++g)
+      // Each bit flips with probability mutation_rate, independently: drawn as geometric gaps between flips
+      // (the same distribution as one draw per bit, at about two draws per child instead of 84).
+      for (int pos = nextFlip(); pos < total_bits; pos += 1 + nextFlip())
       {
-        for (int b = 0; b < params_.bits_per_gene; ++b)
-        {
-          if (uniform() < params_.mutation_rate)
-          {
-            child[g] ^= 1u << b;
-          }
-        }
+        child[pos / params_.bits_per_gene] ^= 1u << (pos % params_.bits_per_gene);
       }
       next[i] = child;
     }

@@ -1,5 +1,6 @@
 #include "stereo_ga_pose/core/pose_estimator.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -445,6 +446,31 @@ cv::Rect PoseEstimator::trackingRegion(int cam) const
   return box & full;
 }
 
+Eigen::Matrix<double, 6, 6> PoseEstimator::refinedCovariance(const Pose& est) const
+{
+  // The refined pose is a least-squares rigid fit to triangulated sphere centres. Each centre is a blob
+  // centroid seen with about kCentroidPx of error per image axis, i.e. sigma_x = sigma_y = s z / f and
+  // sigma_z = s z^2 / (f b) in metres; linearizing p' = p + dt + dtheta x (R c) gives J = [I, -[R c]x] and
+  // the pose covariance (sum J^T W J)^-1 over the spheres.
+  constexpr double kCentroidPx = 0.15;
+  const double f = rig_.camera(0).fx(), b = std::abs(rig_.baseline());
+  const Eigen::Matrix3d R = est.q.normalized().toRotationMatrix();
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& s : model_.spheres)
+  {
+    const Eigen::Vector3d q = R * s.center;
+    const double z = std::max((q + est.t).z(), 1e-3);
+    const double sxy = kCentroidPx * z / f, sz = kCentroidPx * z * z / (f * b);
+    const Eigen::Vector3d w(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (sz * sz));
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>().setIdentity();
+    J.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
+    H += J.transpose() * w.asDiagonal() * J;
+  }
+  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(H);
+  return lu.isInvertible() ? Eigen::Matrix<double, 6, 6>(lu.inverse()) : covariance(est);
+}
+
 Eigen::Matrix<double, 6, 6> PoseEstimator::covariance(const Pose& est) const
 {
   Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
@@ -589,7 +615,7 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
   e.generations = generations;
   e.timing.refine_ms = refine_ms;
   e.timing.search_ms = msSince(t0) - refine_ms;
-  e.covariance = covariance(e.pose);
+  e.covariance = e.refined ? refinedCovariance(e.pose) : covariance(e.pose);
   e.valid = std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() &&
             e.fitness >= params_.min_fitness;
   have_track_ = params_.tracking.enabled && e.valid;

@@ -31,7 +31,7 @@ struct GaParams
   double stop_fitness = 0.47;
   /// Cold searches that end below stop_fitness start again from a fresh random population (the search
   /// either locks on or stalls on a plateau, so a new draw beats more generations); the best run wins.
-  int max_restarts = 3;
+  int max_restarts = 6;
   std::uint64_t seed = 1;
 
   /// The paper's settings: 40 individuals, 50 generations.

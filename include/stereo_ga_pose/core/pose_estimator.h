@@ -71,8 +71,9 @@ struct PoseEstimate
   StereoCounts counts;
   StageTiming timing;
   std::string backend;
-  /// Covariance of (x, y, z, rotation about x, y, z) in the left optical frame (m^2, rad^2): the spread of the
-  /// final population's best individuals about the estimate, plus a floor of a quarter pixel (see README).
+  /// Covariance of (x, y, z, rotation about x, y, z) in the left optical frame (m^2, rad^2). Refined poses:
+  /// propagated from 0.15 px of centroid error through the triangulation and the rigid fit; otherwise the
+  /// spread of the final population's best individuals plus a quarter-pixel floor (see README).
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
@@ -105,6 +106,7 @@ class PoseEstimator
  private:
   void checkImage(const cv::Mat& img, int cam) const;
   Eigen::Matrix<double, 6, 6> covariance(const Pose& estimate) const;
+  Eigen::Matrix<double, 6, 6> refinedCovariance(const Pose& estimate) const;
   /// The image region a tracked search can touch in camera `cam` (see README, "Tracking ROI"); the whole
   /// image when it cannot be bounded.
   cv::Rect trackingRegion(int cam) const;
