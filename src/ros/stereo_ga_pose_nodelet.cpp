@@ -93,6 +93,7 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   std::string init_error_;
   std::string backend_reason_;
   std::vector<double> sphere_hue_;
+  std::unique_ptr<LabelClassifier> debug_classifier_;
 
   // Diagnostics state.
   std::string last_error_;
@@ -454,7 +455,11 @@ void StereoGaPoseNodelet::publishDebug(const PoseEstimate* e, const std_msgs::He
   if (e && estimator_)
   {
     LabelImage labels[2];
-    labels[0] = LabelClassifier(model_.colors).classify(left, order);
+    if (!debug_classifier_)
+    {
+      debug_classifier_ = std::make_unique<LabelClassifier>(model_.colors);  // tables built once, on first use
+    }
+    labels[0] = debug_classifier_->classify(left, order);
     labels[1] = labels[0];
     std::vector<EvaluationPoint> points;
     countPose(estimator_->setup(), labels, e->pose, &points);
