@@ -10,8 +10,9 @@ bool xrtTiming(const FitnessBackend& b, DeviceTiming* t);
 
 namespace
 {
-// Runs a device backend and, the first time it throws, switches for good to the CPU backend: the label
-// images and setup it was given are replayed, so the estimate in progress completes with the same counts.
+// Runs a device backend and, the first time it throws, switches for good to the CPU backend. The CPU backend
+// is configured and given the label images alongside the device (for the CPU backend that is a header copy),
+// so it can take over in the middle of an estimate with the same counts.
 class FallbackBackend : public FitnessBackend
 {
  public:
@@ -22,14 +23,11 @@ class FallbackBackend : public FitnessBackend
   std::string name() const override { return failed_ ? cpu_->name() : device_->name(); }
   void configure(const EvaluationSetup& setup) override
   {
-    setup_ = setup;
     cpu_->configure(setup);
     guarded([&] { device_->configure(setup); });
   }
   void upload(const LabelImage& left, const LabelImage& right) override
   {
-    left_ = left;
-    right_ = right;
     cpu_->upload(left, right);
     guarded([&] { device_->upload(left, right); });
   }
@@ -66,8 +64,6 @@ class FallbackBackend : public FitnessBackend
     }
   }
   std::unique_ptr<FitnessBackend> device_, cpu_;
-  EvaluationSetup setup_;
-  LabelImage left_, right_;
   bool failed_ = false;
   std::string failure_;
 };

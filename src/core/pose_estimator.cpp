@@ -391,8 +391,7 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   const double classify_ms = msSince(t0);
   PoseEstimate e = estimateFromLabels(l, r);
   e.timing.classify_ms = classify_ms;
-  e.classified_fraction = static_cast<double>((lr & cv::Rect(0, 0, left.cols, left.rows)).area() +
-                                              (rr & cv::Rect(0, 0, right.cols, right.rows)).area()) /
+  e.classified_fraction = static_cast<double>(lr.area() + rr.area()) /  // both already clipped to the image
                           (static_cast<double>(left.total()) + static_cast<double>(right.total()));
   e.timing.total_ms = msSince(t0);
   return e;

@@ -66,7 +66,6 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   void publishDebug(const PoseEstimate* e, const std_msgs::Header& header, const cv::Mat& left, PixelOrder order);
   void reportError(const std::string& what, const std_msgs::Header& header);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
-  void rebuildEstimator();
 
   std::mutex mutex_;  // frame callback, reconfigure and diagnostics
   ros::NodeHandle nh_, pnh_;
@@ -230,13 +229,6 @@ void StereoGaPoseNodelet::configure(Config& c, uint32_t)
   estimator_.reset();  // rebuilt with the new settings on the next frame
 }
 
-void StereoGaPoseNodelet::rebuildEstimator()
-{
-  const StereoRig rig(ros_conversions::fromCameraInfo(last_left_info_),
-                      ros_conversions::fromCameraInfo(last_right_info_));
-  estimator_ = std::make_unique<PoseEstimator>(model_, rig, params_);
-}
-
 void StereoGaPoseNodelet::updateRig(const CameraInfo& li, const CameraInfo& ri)
 {
   const bool same = have_rig_ && li.P == last_left_info_.P && ri.P == last_right_info_.P &&
@@ -279,7 +271,7 @@ void StereoGaPoseNodelet::updateRig(const CameraInfo& li, const CameraInfo& ri)
       }
     }
   }
-  catch (const ConfigError& e)
+  catch (const ConfigError&)
   {
     have_rig_ = false;
     estimator_.reset();
