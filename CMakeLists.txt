@@ -39,6 +39,7 @@ set_property(TARGET stereo_ga_pose_kernel_csim PROPERTY POSITION_INDEPENDENT_COD
 # The method: no ROS header may be included here (see DESIGN.md).
 add_library(stereo_ga_pose_core
   src/backends/cpu_fast.cpp
+  src/backends/cpu_fast_simd.cpp
   src/backends/cpu_reference.cpp
   src/backends/device_backends.cpp
   src/backends/device_buffers.cpp
@@ -69,7 +70,10 @@ target_include_directories(stereo_ga_pose_core SYSTEM PRIVATE ${XRT_INCLUDE_DIR}
 target_compile_definitions(stereo_ga_pose_core PRIVATE SGP_KERNEL_DIR="${PROJECT_SOURCE_DIR}/kernel")
 target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp Threads::Threads
   PRIVATE stereo_ga_pose_kernel_csim OpenCL::OpenCL ${XRT_COREUTIL_LIBRARY} uuid)
-target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS})
+# No fused multiply-add anywhere in the core: every backend (scalar, SIMD, kernel C-sim, device) repeats the
+# same double operations in the same order, which is what makes their counts bit-identical on any target.
+target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS} -ffp-contract=off)
+target_compile_options(stereo_ga_pose_kernel_csim PRIVATE -ffp-contract=off)
 
 add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)
 target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_core)

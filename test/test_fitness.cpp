@@ -193,6 +193,58 @@ TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
   }
 }
 
+// Every point loop of the fast backend this CPU can run, on patterns that fill no whole SIMD step (10 + 7
+// points) and a five-sphere model (one full group of four and one short group), against the reference.
+TEST_F(Fitness, EveryCpuKernelMatchesTheReference)
+{
+  ObjectModel odd = model;
+  odd.sampling.inner_points = 10;
+  odd.sampling.outer_points = 7;
+  odd.spheres.push_back(odd.spheres[0]);
+  odd.spheres.back().center = Eigen::Vector3d(0.02, 0.03, 0.04);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> N(0.0, 1.0);
+  StereoRenderer r(model, RenderOptions());
+  for (const ObjectModel* m : {&model, &odd})
+  {
+    const EvaluationSetup es = EvaluationSetup::build(*m, r.rig());
+    const Pose truth = r.randomPose(rng, 0.5, 1.0, 45.0);
+    cv::Mat l, rr;
+    r.render(truth, r.randomExtras(truth, rng), 2, &l, &rr);
+    const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
+    std::vector<Pose> poses;
+    for (int i = 0; i < 400; ++i)
+    {
+      Pose p = truth;
+      const double sd = i < 150 ? 0.004 : (i < 300 ? 0.05 : 0.5);
+      p.t += sd * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + sd * Eigen::Vector3d(N(rng), N(rng), N(rng)));
+      poses.push_back(p);
+    }
+    for (CpuKernel k : {CpuKernel::kScalar, CpuKernel::kAvx2, CpuKernel::kAvx512})
+    {
+      CpuFastBackend be(1, k);
+      if (be.kernel() != k)
+      {
+        std::printf("[   INFO   ] this CPU has no %s: %s tested in its place\n", cpuKernelName(k),
+                    cpuKernelName(be.kernel()));
+      }
+      be.configure(es);
+      be.upload(lab[0], lab[1]);
+      std::vector<StereoCounts> got;
+      be.evaluate(poses, got);
+      int scoring = 0;
+      for (std::size_t i = 0; i < poses.size(); ++i)
+      {
+        const StereoCounts want = countPose(es, lab, poses[i]);
+        ASSERT_EQ(got[i], want) << cpuKernelName(k) << " pose " << i << " spheres " << m->spheres.size();
+        scoring += want.cam[0].inner_hits > 0;
+      }
+      EXPECT_GT(scoring, 100);
+    }
+  }
+}
+
 TEST_F(Fitness, ThreadedFastBackendMatchesSingleThreaded)
 {
   labels[0].bits.setTo(cv::Scalar(0x05));

@@ -3,28 +3,20 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cpu_fast_simd.h"
+
 namespace stereo_ga_pose
 {
 namespace
 {
+constexpr std::size_t kBlock = 16;  // offsets are padded to whole AVX-512 steps
+
 // Hits among `n` points at centre + (rx, ry) * offset, with the reference's nearest-pixel rule
-// floor(x + 0.5) and r = 0 outside the image; the range test comes first so the cast is exact.
-inline int countHits(const std::uint8_t* img, int w, int h, std::uint8_t bit, double cx, double cy, double rx,
-                     double ry, const double* ox, const double* oy, std::size_t n, double max_ox, double max_oy)
+// floor(x + 0.5) and r = 0 outside the image.
+inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t bit, double cx, double cy, double rx,
+                            double ry, const double* ox, const double* oy, std::size_t n)
 {
   int hits = 0;
-  // When the whole pattern is inside the image (rounding is monotone, so the extreme offsets bound every
-  // point, and a pixel of margin covers the 0.5 shift), the per-point range test is skipped.
-  if (cx - rx * max_ox >= 1.0 && cy - ry * max_oy >= 1.0 && cx + rx * max_ox < w - 2.0 && cy + ry * max_oy < h - 2.0)
-  {
-    for (std::size_t k = 0; k < n; ++k)
-    {
-      const int u = static_cast<int>(cx + rx * ox[k] + 0.5);
-      const int v = static_cast<int>(cy + ry * oy[k] + 0.5);
-      hits += (img[v * w + u] & bit) != 0;
-    }
-    return hits;
-  }
   const double wd = w, hd = h;
   for (std::size_t k = 0; k < n; ++k)
   {
@@ -37,38 +29,74 @@ inline int countHits(const std::uint8_t* img, int w, int h, std::uint8_t bit, do
   }
   return hits;
 }
+
+// The same for a pattern known to lie inside the image: no range test, truncation equals floor.
+inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,
+                           const double* ox, const double* oy, std::size_t n)
+{
+  int hits = 0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const int u = static_cast<int>(cx + rx * ox[k] + 0.5);
+    const int v = static_cast<int>(cy + ry * oy[k] + 0.5);
+    hits += (img[v * w + u] & bit) != 0;
+  }
+  return hits;
+}
 }  // namespace
+
+CpuFastBackend::CpuFastBackend(int threads, CpuKernel kernel) : pool_(threads)
+{
+  const CpuKernel best = simd::detect();
+  kernel_ = kernel == CpuKernel::kBest ? best : std::min(kernel, best);
+}
 
 void CpuFastBackend::configure(const EvaluationSetup& setup)
 {
   setup_ = setup;
-  in_x_.clear();
-  in_y_.clear();
-  out_x_.clear();
-  out_y_.clear();
-  for (const auto& o : setup.inner_offsets)
-  {
-    in_x_.push_back(o.x());
-    in_y_.push_back(o.y());
-  }
-  for (const auto& o : setup.outer_offsets)
-  {
-    out_x_.push_back(o.x());
-    out_y_.push_back(o.y());
-  }
+  n_in_ = setup.inner_offsets.size();
+  n_out_ = setup.outer_offsets.size();
+  const std::size_t n = n_in_ + n_out_;
+  n_padded_ = (n + kBlock - 1) / kBlock * kBlock;
+  ox_.assign(n_padded_, 0.0);
+  oy_.assign(n_padded_, 0.0);
+  in_mask_.assign(n_padded_ / kBlock, 0);
+  out_mask_.assign(n_padded_ / kBlock, 0);
   max_ox_ = max_oy_ = 0.0;
-  for (const auto* v : {&in_x_, &out_x_})
+  for (std::size_t k = 0; k < n; ++k)
   {
-    for (double x : *v)
+    const Eigen::Vector2d& o = k < n_in_ ? setup.inner_offsets[k] : setup.outer_offsets[k - n_in_];
+    ox_[k] = o.x();
+    oy_[k] = o.y();
+    (k < n_in_ ? in_mask_ : out_mask_)[k / kBlock] |= static_cast<std::uint16_t>(1u << (k % kBlock));
+    max_ox_ = std::max(max_ox_, std::abs(o.x()));
+    max_oy_ = std::max(max_oy_, std::abs(o.y()));
+  }
+  // Spheres in groups of four; a short last group repeats sphere 0 in its empty lanes (never scored).
+  const std::size_t ns = setup.spheres.size();
+  quads_.assign((ns + 3) / 4 * 16, 0.0);
+  for (std::size_t g = 0; g < quads_.size() / 16; ++g)
+  {
+    for (std::size_t l = 0; l < 4; ++l)
     {
-      max_ox_ = std::max(max_ox_, std::abs(x));
+      const std::size_t s = 4 * g + l < ns ? 4 * g + l : 0;
+      if (ns == 0)
+      {
+        break;
+      }
+      const auto& sp = setup.spheres[s];
+      quads_[16 * g + l] = sp.center.x();
+      quads_[16 * g + 4 + l] = sp.center.y();
+      quads_[16 * g + 8 + l] = sp.center.z();
+      quads_[16 * g + 12 + l] = sp.radius;
     }
   }
-  for (const auto* v : {&in_y_, &out_y_})
+  for (int cam = 0; cam < 2; ++cam)
   {
-    for (double y : *v)
+    std::copy(setup.rig.camera(cam).P.begin(), setup.rig.camera(cam).P.end(), cam_geometry_[cam]);
+    for (int k = 0; k < 3; ++k)
     {
-      max_oy_ = std::max(max_oy_, std::abs(y));
+      cam_geometry_[cam][12 + k] = setup.rig.centre(cam)(k);
     }
   }
 }
@@ -86,25 +114,68 @@ StereoCounts CpuFastBackend::countOne(const Pose& pose) const
 {
   StereoCounts c;
   const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  const double Rrow[9] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
+  const double t[3] = {pose.t.x(), pose.t.y(), pose.t.z()};
   const int points = setup_.pointsPerCamera();
+  const std::size_t ns = setup_.spheres.size();
+  const double* ox = ox_.data();
+  const double* oy = oy_.data();
+  simd::ProjectedQuad pq;
   for (int cam = 0; cam < 2; ++cam)
   {
     CameraCounts& cc = c.cam[cam];
     cc.points = points;
     const cv::Mat& img = labels_[cam];
-    for (std::size_t s = 0; s < setup_.spheres.size(); ++s)
+    const int w = img.cols, h = img.rows;
+    for (std::size_t g = 0; 4 * g < ns; ++g)
     {
-      Eigen::Vector2d uv;
-      double rx, ry;
-      if (!projectTerm(setup_, R, pose, s, cam, &uv, &rx, &ry))
+      if (kernel_ != CpuKernel::kScalar)
       {
-        continue;
+        simd::projectQuadAvx2(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
+                              *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]), &pq);
       }
-      const std::uint8_t bit = setup_.spheres[s].color_bit;
-      cc.inner_hits += countHits(img.data, img.cols, img.rows, bit, uv.x(), uv.y(), rx, ry, in_x_.data(), in_y_.data(),
-                                 in_x_.size(), max_ox_, max_oy_);
-      cc.outer_hits += countHits(img.data, img.cols, img.rows, bit, uv.x(), uv.y(), rx, ry, out_x_.data(),
-                                 out_y_.data(), out_x_.size(), max_ox_, max_oy_);
+      else
+      {
+        for (std::size_t l = 0; l < 4 && 4 * g + l < ns; ++l)
+        {
+          Eigen::Vector2d uv;
+          pq.visible[l] = projectTerm(setup_, R, pose, 4 * g + l, cam, &uv, &pq.rx[l], &pq.ry[l]);
+          pq.u[l] = uv.x();
+          pq.v[l] = uv.y();
+        }
+      }
+      for (std::size_t l = 0; l < 4 && 4 * g + l < ns; ++l)
+      {
+        if (!pq.visible[l])
+        {
+          continue;
+        }
+        const std::uint8_t bit = setup_.spheres[4 * g + l].color_bit;
+        const double cx = pq.u[l], cy = pq.v[l], rx = pq.rx[l], ry = pq.ry[l];
+        // Rounding is monotone, so the extreme offsets bound every point; a pixel of margin covers the 0.5 shift.
+        const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
+                            cy + ry * max_oy_ < h - 2.0;
+        if (!inside)
+        {
+          cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
+          cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
+        }
+        else if (kernel_ == CpuKernel::kAvx512)
+        {
+          simd::countInsideAvx512(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
+                                  n_padded_, &cc.inner_hits, &cc.outer_hits);
+        }
+        else if (kernel_ == CpuKernel::kAvx2)
+        {
+          simd::countInsideAvx2(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
+                                &cc.inner_hits, &cc.outer_hits);
+        }
+        else
+        {
+          cc.inner_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox, oy, n_in_);
+          cc.outer_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
+        }
+      }
     }
   }
   return c;

@@ -1,5 +1,8 @@
-// The fast CPU backend: the reference's geometry (shared projectTerm, so pixel coordinates are bit-identical)
-// with a tight point loop: offsets in flat arrays, one bounds test per point, row-major label bytes.
+// The fast CPU backend: the reference's arithmetic with a tight point loop: offsets in flat arrays, no
+// per-point range test when a sphere's whole pattern is inside the image, and on x86-64 CPUs with AVX2 or
+// AVX-512 the four spheres of a pose projected at once and 8 / 16 points scored per step (double arithmetic
+// in the reference's operation order, a gather for the label bytes). The kernel is chosen at run time; all
+// of them give the reference's counts bit for bit.
 #pragma once
 
 #include <vector>
@@ -9,11 +12,22 @@
 
 namespace stereo_ga_pose
 {
+/// Which point loop the fast CPU backend runs.
+enum class CpuKernel
+{
+  kScalar,
+  kAvx2,
+  kAvx512,
+  kBest  // the widest this CPU supports
+};
+const char* cpuKernelName(CpuKernel k);
+
 class CpuFastBackend : public FitnessBackend
 {
  public:
   /// `threads`: workers for populations of at least kMinParallel (0 = all cores, 1 = this thread only).
-  explicit CpuFastBackend(int threads = 0) : pool_(threads) {}
+  /// `kernel`: the point loop; a SIMD kernel the CPU lacks falls back to the best one it has.
+  explicit CpuFastBackend(int threads = 0, CpuKernel kernel = CpuKernel::kBest);
   /// Below this many poses a call stays on one thread: waking a worker costs 50-100 us on the 2-vCPU
   /// development VM (measured: 400 poses gained nothing, 4000 gained 1.34x), more than it saves.
   static constexpr std::size_t kMinParallel = 1024;
@@ -24,10 +38,19 @@ class CpuFastBackend : public FitnessBackend
 
   /// Counts of one pose, as `evaluate` computes them.
   StereoCounts countOne(const Pose& pose) const;
+  /// The kernel in use (never kBest).
+  CpuKernel kernel() const { return kernel_; }
 
  private:
   EvaluationSetup setup_;
-  std::vector<double> in_x_, in_y_, out_x_, out_y_;
+  CpuKernel kernel_ = CpuKernel::kScalar;
+  std::size_t n_in_ = 0, n_out_ = 0, n_padded_ = 0;
+  // Inner then outer offsets, padded with zeros to a multiple of 16; the masks (one bit per offset, 16 per
+  // word) say which are inner and which outer points, so a padded lane counts nowhere.
+  std::vector<double> ox_, oy_;
+  std::vector<std::uint16_t> in_mask_, out_mask_;
+  std::vector<double> quads_;           // per group of four spheres: x[4], y[4], z[4], radius[4]
+  double cam_geometry_[2][15] = {};     // P (12) and optical centre (3) of each camera
   double max_ox_ = 0.0, max_oy_ = 0.0;  // largest |offset| of any point, for the in-image shortcut
   cv::Mat labels_[2];                   // continuous CV_8UC1
   ThreadPool pool_;

@@ -1,0 +1,162 @@
+#include "cpu_fast_simd.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's AVX-512 conversion intrinsics start from _mm256_undefined_si256(), which -Wmaybe-uninitialized
+// reports when they are inlined (a known false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#define SGP_X86_SIMD 1
+#endif
+
+namespace stereo_ga_pose
+{
+namespace simd
+{
+#ifdef SGP_X86_SIMD
+Isa detect()
+{
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("popcnt"))
+  {
+    return Isa::kAvx512;
+  }
+  if (__builtin_cpu_supports("avx2"))
+  {
+    return Isa::kAvx2;
+  }
+  return Isa::kScalar;
+}
+namespace
+{
+// ((a0 x + a1 y) + a2 z) + a3, the reference's left-to-right sum.
+__attribute__((target("avx2"))) inline __m256d affineRow(const double* a, __m256d x, __m256d y, __m256d z)
+{
+  return _mm256_add_pd(
+      _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(a[0]), x), _mm256_mul_pd(_mm256_set1_pd(a[1]), y)),
+                    _mm256_mul_pd(_mm256_set1_pd(a[2]), z)),
+      _mm256_set1_pd(a[3]));
+}
+}  // namespace
+
+__attribute__((target("avx2"))) void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s,
+                                                     const CameraGeometry& cam, ProjectedQuad* out)
+{
+  const __m256d cx = _mm256_loadu_pd(s.x), cy = _mm256_loadu_pd(s.y), cz = _mm256_loadu_pd(s.z);
+  // p = R c + t, summed left to right as projectTerm does.
+  const double rt0[4] = {R[0], R[1], R[2], t[0]}, rt1[4] = {R[3], R[4], R[5], t[1]}, rt2[4] = {R[6], R[7], R[8], t[2]};
+  const __m256d px = affineRow(rt0, cx, cy, cz), py = affineRow(rt1, cx, cy, cz), pz = affineRow(rt2, cx, cy, cz);
+  // StereoRig::project: x = P0 px + P1 py + P2 pz + P3 (left to right), then x / w.
+  const double* P = cam.P;
+  const __m256d x = affineRow(P, px, py, pz), y = affineRow(P + 4, px, py, pz), w = affineRow(P + 8, px, py, pz);
+  _mm256_store_pd(out->u, _mm256_div_pd(x, w));
+  _mm256_store_pd(out->v, _mm256_div_pd(y, w));
+  // StereoRig::projectSphere: d2 = dx dx + dy dy + dz dz, visible when depth > radius and d2 > r^2.
+  const __m256d dx = _mm256_sub_pd(px, _mm256_set1_pd(cam.centre[0])),
+                dy = _mm256_sub_pd(py, _mm256_set1_pd(cam.centre[1])),
+                dz = _mm256_sub_pd(pz, _mm256_set1_pd(cam.centre[2]));
+  const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+  const __m256d rad = _mm256_loadu_pd(s.radius);
+  const __m256d r2 = _mm256_mul_pd(rad, rad);
+  const int vis =
+      _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(w, rad, _CMP_GT_OQ), _mm256_cmp_pd(d2, r2, _CMP_GT_OQ)));
+  const __m256d k = _mm256_div_pd(rad, _mm256_sqrt_pd(_mm256_sub_pd(d2, r2)));
+  _mm256_store_pd(out->rx, _mm256_mul_pd(_mm256_set1_pd(P[0]), k));
+  _mm256_store_pd(out->ry, _mm256_mul_pd(_mm256_set1_pd(P[5]), k));
+  for (int l = 0; l < 4; ++l)
+  {
+    out->visible[l] = (vis >> l) & 1;
+  }
+}
+
+// Each coordinate is (c + r * o) + 0.5, then truncated: the floor, since the pattern is inside the image.
+// The 4-byte gather at a label byte never reads past the image: the last point is at most at row h-2.
+__attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, double cx,
+                                                     double cy, double rx, double ry, const double* ox,
+                                                     const double* oy, const std::uint16_t* in_mask,
+                                                     const std::uint16_t* out_mask, std::size_t n_padded,
+                                                     std::int32_t* inner, std::int32_t* outer)
+{
+  const __m256d vcx = _mm256_set1_pd(cx), vcy = _mm256_set1_pd(cy), vrx = _mm256_set1_pd(rx), vry = _mm256_set1_pd(ry),
+                half = _mm256_set1_pd(0.5);
+  const __m256i vw = _mm256_set1_epi32(w), vbit = _mm256_set1_epi32(bit);
+  const int* base = reinterpret_cast<const int*>(img);
+  int si = 0, so = 0;
+  for (std::size_t k = 0; k < n_padded; k += 8)
+  {
+    const __m256d u0 = _mm256_add_pd(_mm256_add_pd(vcx, _mm256_mul_pd(vrx, _mm256_loadu_pd(ox + k))), half);
+    const __m256d u1 = _mm256_add_pd(_mm256_add_pd(vcx, _mm256_mul_pd(vrx, _mm256_loadu_pd(ox + k + 4))), half);
+    const __m256d v0 = _mm256_add_pd(_mm256_add_pd(vcy, _mm256_mul_pd(vry, _mm256_loadu_pd(oy + k))), half);
+    const __m256d v1 = _mm256_add_pd(_mm256_add_pd(vcy, _mm256_mul_pd(vry, _mm256_loadu_pd(oy + k + 4))), half);
+    const __m256i u = _mm256_set_m128i(_mm256_cvttpd_epi32(u1), _mm256_cvttpd_epi32(u0));
+    const __m256i v = _mm256_set_m128i(_mm256_cvttpd_epi32(v1), _mm256_cvttpd_epi32(v0));
+    const __m256i px = _mm256_i32gather_epi32(base, _mm256_add_epi32(_mm256_mullo_epi32(v, vw), u), 1);
+    const unsigned hit = static_cast<unsigned>(
+        _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(px, vbit), vbit))));
+    const unsigned shift = static_cast<unsigned>(k % 16);
+    si += __builtin_popcount(hit & (in_mask[k / 16] >> shift) & 0xffu);
+    so += __builtin_popcount(hit & (out_mask[k / 16] >> shift) & 0xffu);
+  }
+  *inner += si;
+  *outer += so;
+}
+
+__attribute__((target("avx512f,popcnt"))) void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit,
+                                                                 double cx, double cy, double rx, double ry,
+                                                                 const double* ox, const double* oy,
+                                                                 const std::uint16_t* in_mask,
+                                                                 const std::uint16_t* out_mask, std::size_t n_padded,
+                                                                 std::int32_t* inner, std::int32_t* outer)
+{
+  const __m512d vcx = _mm512_set1_pd(cx), vcy = _mm512_set1_pd(cy), vrx = _mm512_set1_pd(rx), vry = _mm512_set1_pd(ry),
+                half = _mm512_set1_pd(0.5);
+  const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit);
+  int si = 0, so = 0;
+  for (std::size_t k = 0; k < n_padded; k += 16)
+  {
+    const __m512d u0 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k))), half);
+    const __m512d u1 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k + 8))), half);
+    const __m512d v0 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k))), half);
+    const __m512d v1 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k + 8))), half);
+    const __m512i u = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(u0)), _mm512_cvttpd_epi32(u1), 1);
+    const __m512i v = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(v0)), _mm512_cvttpd_epi32(v1), 1);
+    const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
+    const unsigned hit = _mm512_test_epi32_mask(px, vbit);
+    si += __builtin_popcount(hit & in_mask[k / 16]);
+    so += __builtin_popcount(hit & out_mask[k / 16]);
+  }
+  *inner += si;
+  *outer += so;
+}
+#else
+Isa detect() { return Isa::kScalar; }
+void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
+void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, double, double, double, double, const double*,
+                     const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
+                     std::int32_t*)
+{
+}
+void countInsideAvx512(const std::uint8_t*, int, std::uint8_t, double, double, double, double, const double*,
+                       const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
+                       std::int32_t*)
+{
+}
+#endif
+
+}  // namespace simd
+
+const char* cpuKernelName(CpuKernel k)
+{
+  switch (k)
+  {
+    case CpuKernel::kAvx512:
+      return "avx512";
+    case CpuKernel::kAvx2:
+      return "avx2";
+    case CpuKernel::kBest:
+      return "best";
+    default:
+      return "scalar";
+  }
+}
+
+}  // namespace stereo_ga_pose

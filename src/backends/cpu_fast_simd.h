@@ -1,0 +1,53 @@
+// SIMD kernels of the fast CPU backend (internal). Each one repeats the scalar reference's double operations
+// in the same order with separate roundings (no FMA: the target attributes add AVX2 / AVX-512F only, and the
+// core library is built with -ffp-contract=off), so the results are bit-identical to projectTerm and to
+// nearestPixel. The kernels are compiled for their ISA with target attributes and chosen at run time.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "stereo_ga_pose/backends/cpu_fast.h"
+
+namespace stereo_ga_pose
+{
+namespace simd
+{
+using Isa = CpuKernel;
+
+/// The best of the kernels that this CPU can run.
+Isa detect();
+
+/// One camera and four spheres (structure of arrays; padded lanes repeat a real sphere).
+struct SphereQuad
+{
+  double x[4], y[4], z[4], radius[4];
+};
+struct CameraGeometry
+{
+  double P[12];
+  double centre[3];
+};
+/// Where four spheres of a pose land: centre (u, v), radii (rx, ry); visible[l] is false where the sphere is
+/// not in front of the camera (projectTerm returning false).
+struct ProjectedQuad
+{
+  alignas(32) double u[4], v[4], rx[4], ry[4];
+  bool visible[4];
+};
+
+/// projectTerm for four spheres at once: R row-major, t the translation.
+void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
+                     ProjectedQuad* out);
+
+/// Hits of a pattern that lies wholly inside [1, w-2] x [1, h-2]: `n_padded` offsets (a multiple of 16),
+/// `in_mask` / `out_mask` one bit per offset (16 per word) saying which are inner and which outer points.
+void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,
+                     const double* ox, const double* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                     std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,
+                       const double* ox, const double* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                       std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+
+}  // namespace simd
+}  // namespace stereo_ga_pose
