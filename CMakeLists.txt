@@ -51,10 +51,12 @@ add_library(stereo_ga_pose_core
   src/core/fitness_backend.cpp
   src/core/genetic_search.cpp
   src/core/label_image.cpp
+  src/core/label_simd.cpp
   src/core/object_model.cpp
   src/core/pose.cpp
   src/core/pose_estimator.cpp
   src/core/refinement.cpp
+  src/core/simd_level.cpp
   src/core/stereo_rig.cpp
   src/core/thread_pool.cpp
   src/core/yaml_util.cpp

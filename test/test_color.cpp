@@ -110,14 +110,20 @@ TEST(Classify, RejectsBadImages)
   EXPECT_EQ(pixelOrderFromEncoding("rgba8"), PixelOrder::RGBA);
 }
 
-TEST(Classify, FastTablesEqualTheReferenceForEveryColour)
+TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
 {
   const ObjectModel m = defaultModel();
   std::vector<ColorClass> colors = m.colors;
   colors.push_back({"any", 0.0f, 360.0f, 0.0f, 0.0f});       // no gates at all
   colors.push_back({"odd", 12.5f, 12.75f, 0.501f, 0.999f});  // a narrow window and tight gates
-  const LabelClassifier fast(colors);
-  long mismatches = 0;
+  colors.push_back({"wide", 300.0f, 299.0f, 0.05f, 0.9f});   // a window wrapping through 0 almost all round
+  const LabelClassifier tables(colors, SimdLevel::kScalar), avx2(colors, SimdLevel::kAvx2),
+      avx512(colors, SimdLevel::kAvx512);
+  std::printf("[   INFO   ] kernels tested: %s, %s\n", simdLevelName(avx2.simdLevel()),
+              simdLevelName(avx512.simdLevel()));
+  // Every colour once: a 4096 x 4096 BGR image, and the reference's bits for each pixel.
+  cv::Mat all(4096, 4096, CV_8UC3), want(4096, 4096, CV_8UC1);
+  long table_mismatches = 0;
   for (int r = 0; r < 256; ++r)
   {
     for (int g = 0; g < 256; ++g)
@@ -125,35 +131,51 @@ TEST(Classify, FastTablesEqualTheReferenceForEveryColour)
       for (int b = 0; b < 256; ++b)
       {
         const Hsv hsv = hsvFromRgb(r, g, b);
-        std::uint8_t want = 0;
+        std::uint8_t bits = 0;
         for (std::size_t c = 0; c < colors.size(); ++c)
         {
-          want |= colors[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
+          bits |= colors[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
         }
-        mismatches += fast.bitsOf(r, g, b) != want;
+        table_mismatches += tables.bitsOf(r, g, b) != bits;
+        const int i = (r << 16) | (g << 8) | b;
+        all.at<cv::Vec3b>(i >> 12, i & 4095) = cv::Vec3b(b, g, r);
+        want.at<std::uint8_t>(i >> 12, i & 4095) = bits;
       }
     }
   }
-  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(table_mismatches, 0);
+  EXPECT_EQ(cv::countNonZero(tables.classify(all, PixelOrder::BGR).bits != want), 0);
+  EXPECT_EQ(cv::countNonZero(avx2.classify(all, PixelOrder::BGR).bits != want), 0);
+  EXPECT_EQ(cv::countNonZero(avx512.classify(all, PixelOrder::BGR).bits != want), 0);
 }
 
 TEST(Classify, FastImageEqualsReferenceImage)
 {
   const ObjectModel m = defaultModel();
-  cv::Mat img(48, 64, CV_8UC4);
-  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
-  const LabelClassifier fast(m.colors);
-  for (PixelOrder o : {PixelOrder::BGRA, PixelOrder::RGBA})
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
   {
-    EXPECT_EQ(cv::countNonZero(fast.classify(img, o).bits != classify(img, o, m.colors).bits), 0);
+    const LabelClassifier fast(m.colors, level);
+    for (int width : {64, 67, 5, 16, 27})  // whole SIMD steps, tails, rows shorter than one step
+    {
+      cv::Mat img(48, width, CV_8UC4);
+      cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+      cv::Mat bgr;
+      cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
+      for (PixelOrder o : {PixelOrder::BGRA, PixelOrder::RGBA, PixelOrder::BGR, PixelOrder::RGB})
+      {
+        const cv::Mat& in = o == PixelOrder::BGRA || o == PixelOrder::RGBA ? img : bgr;
+        const cv::Mat ref = classify(in, o, m.colors).bits;
+        EXPECT_EQ(cv::countNonZero(fast.classify(in, o).bits != ref), 0) << width;
+        // A region: equal inside, zero outside.
+        const cv::Rect roi(width / 5, 7, width - width / 5 - 1, 30);
+        const cv::Mat part = fast.classify(in, o, roi, "image").bits;
+        EXPECT_EQ(cv::countNonZero(part(roi) != ref(roi)), 0) << width;
+        EXPECT_EQ(cv::countNonZero(part) - cv::countNonZero(part(roi)), 0) << width;
+      }
+    }
+    expectError<InputError>([&] { fast.classify(cv::Mat(), PixelOrder::BGR, "right image"); },
+                            {"right image", "empty"});
   }
-  cv::Mat bgr;
-  cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
-  for (PixelOrder o : {PixelOrder::BGR, PixelOrder::RGB})
-  {
-    EXPECT_EQ(cv::countNonZero(fast.classify(bgr, o).bits != classify(bgr, o, m.colors).bits), 0);
-  }
-  expectError<InputError>([&] { fast.classify(cv::Mat(), PixelOrder::BGR, "right image"); }, {"right image", "empty"});
 }
 
 TEST(Classify, DilationGrowsEachColourSeparately)

@@ -195,7 +195,7 @@ TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
 
 // Every point loop of the fast backend this CPU can run, on patterns that fill no whole SIMD step (10 + 7
 // points) and a five-sphere model (one full group of four and one short group), against the reference.
-TEST_F(Fitness, EveryCpuKernelMatchesTheReference)
+TEST_F(Fitness, EverySimdLevelMatchesTheReference)
 {
   ObjectModel odd = model;
   odd.sampling.inner_points = 10;
@@ -221,13 +221,13 @@ TEST_F(Fitness, EveryCpuKernelMatchesTheReference)
       p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + sd * Eigen::Vector3d(N(rng), N(rng), N(rng)));
       poses.push_back(p);
     }
-    for (CpuKernel k : {CpuKernel::kScalar, CpuKernel::kAvx2, CpuKernel::kAvx512})
+    for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
     {
       CpuFastBackend be(1, k);
       if (be.kernel() != k)
       {
-        std::printf("[   INFO   ] this CPU has no %s: %s tested in its place\n", cpuKernelName(k),
-                    cpuKernelName(be.kernel()));
+        std::printf("[   INFO   ] this CPU has no %s: %s tested in its place\n", simdLevelName(k),
+                    simdLevelName(be.kernel()));
       }
       be.configure(es);
       be.upload(lab[0], lab[1]);
@@ -237,7 +237,7 @@ TEST_F(Fitness, EveryCpuKernelMatchesTheReference)
       for (std::size_t i = 0; i < poses.size(); ++i)
       {
         const StereoCounts want = countPose(es, lab, poses[i]);
-        ASSERT_EQ(got[i], want) << cpuKernelName(k) << " pose " << i << " spheres " << m->spheres.size();
+        ASSERT_EQ(got[i], want) << simdLevelName(k) << " pose " << i << " spheres " << m->spheres.size();
         scoring += want.cam[0].inner_hits > 0;
       }
       EXPECT_GT(scoring, 100);

@@ -45,11 +45,7 @@ inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, dou
 }
 }  // namespace
 
-CpuFastBackend::CpuFastBackend(int threads, CpuKernel kernel) : pool_(threads)
-{
-  const CpuKernel best = simd::detect();
-  kernel_ = kernel == CpuKernel::kBest ? best : std::min(kernel, best);
-}
+CpuFastBackend::CpuFastBackend(int threads, SimdLevel kernel) : pool_(threads) { kernel_ = usableSimdLevel(kernel); }
 
 void CpuFastBackend::configure(const EvaluationSetup& setup)
 {
@@ -129,7 +125,7 @@ StereoCounts CpuFastBackend::countOne(const Pose& pose) const
     const int w = img.cols, h = img.rows;
     for (std::size_t g = 0; 4 * g < ns; ++g)
     {
-      if (kernel_ != CpuKernel::kScalar)
+      if (kernel_ != SimdLevel::kScalar)
       {
         simd::projectQuadAvx2(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
                               *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]), &pq);
@@ -160,12 +156,12 @@ StereoCounts CpuFastBackend::countOne(const Pose& pose) const
           cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
           cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
         }
-        else if (kernel_ == CpuKernel::kAvx512)
+        else if (kernel_ == SimdLevel::kAvx512)
         {
           simd::countInsideAvx512(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
                                   n_padded_, &cc.inner_hits, &cc.outer_hits);
         }
-        else if (kernel_ == CpuKernel::kAvx2)
+        else if (kernel_ == SimdLevel::kAvx2)
         {
           simd::countInsideAvx2(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
                                 &cc.inner_hits, &cc.outer_hits);

@@ -13,19 +13,6 @@ namespace stereo_ga_pose
 namespace simd
 {
 #ifdef SGP_X86_SIMD
-Isa detect()
-{
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("popcnt"))
-  {
-    return Isa::kAvx512;
-  }
-  if (__builtin_cpu_supports("avx2"))
-  {
-    return Isa::kAvx2;
-  }
-  return Isa::kScalar;
-}
 namespace
 {
 // ((a0 x + a1 y) + a2 z) + a3, the reference's left-to-right sum.
@@ -128,7 +115,6 @@ __attribute__((target("avx512f,popcnt"))) void countInsideAvx512(const std::uint
   *outer += so;
 }
 #else
-Isa detect() { return Isa::kScalar; }
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
 void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, double, double, double, double, const double*,
                      const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
@@ -143,20 +129,5 @@ void countInsideAvx512(const std::uint8_t*, int, std::uint8_t, double, double, d
 #endif
 
 }  // namespace simd
-
-const char* cpuKernelName(CpuKernel k)
-{
-  switch (k)
-  {
-    case CpuKernel::kAvx512:
-      return "avx512";
-    case CpuKernel::kAvx2:
-      return "avx2";
-    case CpuKernel::kBest:
-      return "best";
-    default:
-      return "scalar";
-  }
-}
 
 }  // namespace stereo_ga_pose

@@ -7,16 +7,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "stereo_ga_pose/backends/cpu_fast.h"
-
 namespace stereo_ga_pose
 {
 namespace simd
 {
-using Isa = CpuKernel;
-
-/// The best of the kernels that this CPU can run.
-Isa detect();
 
 /// One camera and four spheres (structure of arrays; padded lanes repeat a real sphere).
 struct SphereQuad

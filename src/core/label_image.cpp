@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "label_simd.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/object_model.h"
 
@@ -85,7 +86,11 @@ LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<Co
   return out;
 }
 
-LabelClassifier::LabelClassifier(const std::vector<ColorClass>& colors)
+struct LabelClassifier::SimdGates : label_simd::ColourGates
+{
+};
+
+LabelClassifier::LabelClassifier(const std::vector<ColorClass>& colors, SimdLevel simd)
     : hue_bits_(3 * 256 * 511, 0), sv_bits_(256 * 256, 0)
 {
   if (colors.size() > static_cast<std::size_t>(kMaxColors))
@@ -145,6 +150,44 @@ LabelClassifier::LabelClassifier(const std::vector<ColorClass>& colors)
       sv_bits_[mx * 256 + d] = bits;
     }
   }
+  level_ = usableSimdLevel(simd);
+  if (level_ != SimdLevel::kScalar)
+  {
+    auto g = std::make_shared<SimdGates>();
+    g->n = static_cast<int>(colors.size());
+    for (std::size_t k = 0; k < colors.size(); ++k)
+    {
+      g->lo[k] = colors[k].hue_lo_deg;
+      g->hi[k] = colors[k].hue_hi_deg;
+      g->wraps[k] = colors[k].hue_lo_deg > colors[k].hue_hi_deg;  // hueInWindow's own case split
+      int t = 256;  // V = max / 255 grows with max: the gate is a threshold, found with the reference formula
+      for (int mx = 255; mx >= 0; --mx)
+      {
+        if (hsvFromRgb(static_cast<std::uint8_t>(mx), 0, 0).v >= colors[k].min_value)
+        {
+          t = mx;
+        }
+        else
+        {
+          break;
+        }
+      }
+      // Colours sharing a saturation / value gate (the default model's four do) test it once per pixel.
+      int gi = 0;
+      while (gi < g->n_gates && !(g->min_s[gi] == colors[k].min_saturation && g->min_max[gi] == t))
+      {
+        ++gi;
+      }
+      if (gi == g->n_gates)
+      {
+        g->min_s[gi] = colors[k].min_saturation;
+        g->min_max[gi] = t;
+        ++g->n_gates;
+      }
+      g->gate[k] = gi;
+    }
+    gates_ = g;
+  }
 }
 
 LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const std::string& what) const
@@ -174,7 +217,16 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   {
     const std::uint8_t* px = image.ptr<std::uint8_t>(y) + roi.x * step;
     std::uint8_t* dst = out.bits.ptr<std::uint8_t>(y);
-    for (int x = roi.x; x < roi.x + roi.width; ++x, px += step)
+    int x = roi.x;
+    if (gates_)
+    {
+      const int done = level_ == SimdLevel::kAvx512
+                           ? label_simd::classifyRowAvx512(px, roi.width, step, rgb_first, *gates_, dst + roi.x)
+                           : label_simd::classifyRowAvx2(px, roi.width, step, rgb_first, *gates_, dst + roi.x);
+      x += done;
+      px += done * step;
+    }
+    for (; x < roi.x + roi.width; ++x, px += step)
     {
       dst[x] = bitsOf(px[ri], px[1], px[bi]);
     }

@@ -8,26 +8,17 @@
 #include <vector>
 
 #include "stereo_ga_pose/core/fitness_backend.h"
+#include "stereo_ga_pose/core/simd_level.h"
 #include "stereo_ga_pose/core/thread_pool.h"
 
 namespace stereo_ga_pose
 {
-/// Which point loop the fast CPU backend runs.
-enum class CpuKernel
-{
-  kScalar,
-  kAvx2,
-  kAvx512,
-  kBest  // the widest this CPU supports
-};
-const char* cpuKernelName(CpuKernel k);
-
 class CpuFastBackend : public FitnessBackend
 {
  public:
   /// `threads`: workers for populations of at least kMinParallel (0 = all cores, 1 = this thread only).
   /// `kernel`: the point loop; a SIMD kernel the CPU lacks falls back to the best one it has.
-  explicit CpuFastBackend(int threads = 0, CpuKernel kernel = CpuKernel::kBest);
+  explicit CpuFastBackend(int threads = 0, SimdLevel kernel = SimdLevel::kBest);
   /// Below this many poses a call stays on one thread: waking a worker costs 50-100 us on the 2-vCPU
   /// development VM (measured: 400 poses gained nothing, 4000 gained 1.34x), more than it saves.
   static constexpr std::size_t kMinParallel = 1024;
@@ -39,11 +30,11 @@ class CpuFastBackend : public FitnessBackend
   /// Counts of one pose, as `evaluate` computes them.
   StereoCounts countOne(const Pose& pose) const;
   /// The kernel in use (never kBest).
-  CpuKernel kernel() const { return kernel_; }
+  SimdLevel kernel() const { return kernel_; }
 
  private:
   EvaluationSetup setup_;
-  CpuKernel kernel_ = CpuKernel::kScalar;
+  SimdLevel kernel_ = SimdLevel::kScalar;
   std::size_t n_in_ = 0, n_out_ = 0, n_padded_ = 0;
   // Inner then outer offsets, padded with zeros to a multiple of 16; the masks (one bit per offset, 16 per
   // word) say which are inner and which outer points, so a padded lane counts nowhere.

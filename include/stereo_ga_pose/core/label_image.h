@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "stereo_ga_pose/core/color.h"
+#include "stereo_ga_pose/core/simd_level.h"
 
 namespace stereo_ga_pose
 {
@@ -36,13 +38,18 @@ struct LabelImage
 LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<ColorClass>& colors,
                     const std::string& what = "image");
 
-/// The fast classifier: the HSV test factored into two small tables built from the reference functions
-/// (hue bits by max channel, max - min and the hue numerator; S/V bits by max and max - min), so its labels
-/// equal the reference's for every one of the 2^24 colours (a test checks all of them).
+/// The fast classifier. On CPUs with AVX-512 or AVX2 it runs the reference's float HSV arithmetic on 16 or 8
+/// pixels at a time (value gates as integer thresholds); otherwise, and for the last pixels of a row, the HSV test
+/// factored into two tables built from the reference functions (hue bits by max channel, max - min and the
+/// hue numerator; S/V bits by max and max - min). Either way its labels equal the reference's for every one
+/// of the 2^24 colours (a test checks all of them, on both paths).
 class LabelClassifier
 {
  public:
-  explicit LabelClassifier(const std::vector<ColorClass>& colors);
+  /// `simd`: the widest kernel to use (kScalar: the tables only, for tests and comparison).
+  explicit LabelClassifier(const std::vector<ColorClass>& colors, SimdLevel simd = SimdLevel::kBest);
+  /// The kernel in use (never kBest).
+  SimdLevel simdLevel() const { return level_; }
   LabelImage classify(const cv::Mat& image, PixelOrder order, const std::string& what = "image") const;
   /// Classifies only the pixels inside `roi` (clipped to the image); the rest of the label image is 0.
   LabelImage classify(const cv::Mat& image, PixelOrder order, const cv::Rect& roi, const std::string& what) const;
@@ -58,6 +65,9 @@ class LabelClassifier
  private:
   std::vector<std::uint8_t> hue_bits_;  // [3][256][511]
   std::vector<std::uint8_t> sv_bits_;   // [256][256]
+  struct SimdGates;
+  std::shared_ptr<const SimdGates> gates_;  // null: tables only
+  SimdLevel level_ = SimdLevel::kScalar;
 };
 
 /// Each colour bit grown by `radius_px` (square neighbourhood), colour by colour. The coarse levels of the

@@ -1,0 +1,192 @@
+#include "label_simd.h"
+
+#include <cstring>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's AVX-512 intrinsics start from undefined vectors, which -Wmaybe-uninitialized reports when they
+// are inlined (a known false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#define SGP_X86_SIMD 1
+#endif
+
+namespace stereo_ga_pose
+{
+namespace label_simd
+{
+#ifdef SGP_X86_SIMD
+bool cpuHasAvx2()
+{
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+
+bool cpuHasAvx512()
+{
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+}
+
+// Sixteen pixels per step, with masked loads and stores for the last ones (no byte outside the row is read
+// or written), so it does whole rows.
+__attribute__((target("avx512f,avx512bw"))) int classifyRowAvx512(const std::uint8_t* px, int n, int step,
+                                                                  bool rgb_first, const ColourGates& gates,
+                                                                  std::uint8_t* dst)
+{
+  const __m512i spread = _mm512_setr_epi32(0, 1, 2, 0, 3, 4, 5, 0, 6, 7, 8, 0, 9, 10, 11, 0);
+  // pshufb control, per 128-bit lane: bytes 0 1 2 - 3 4 5 - 6 7 8 - 9 10 11 - (- = zero)
+  const int u0 = static_cast<int>(0x80020100u), u1 = static_cast<int>(0x80050403u), u2 = static_cast<int>(0x80080706u),
+            u3 = static_cast<int>(0x800b0a09u);
+  const __m512i unpack3 = _mm512_setr_epi32(u0, u1, u2, u3, u0, u1, u2, u3, u0, u1, u2, u3, u0, u1, u2, u3);
+  const __m512i ff = _mm512_set1_epi32(0xff);
+  const __m512 f60 = _mm512_set1_ps(60.0f), f360 = _mm512_set1_ps(360.0f), f2 = _mm512_set1_ps(2.0f),
+               f4 = _mm512_set1_ps(4.0f), zero = _mm512_setzero_ps();
+  const int nc = gates.n;
+  const int ng = gates.n_gates;
+  __m512 lo[8], hi[8], min_s[8];
+  __m512i min_max[8];
+  for (int k = 0; k < nc; ++k)
+  {
+    lo[k] = _mm512_set1_ps(gates.lo[k]);
+    hi[k] = _mm512_set1_ps(gates.hi[k]);
+  }
+  for (int k = 0; k < ng; ++k)
+  {
+    min_s[k] = _mm512_set1_ps(gates.min_s[k]);
+    min_max[k] = _mm512_set1_epi32(gates.min_max[k]);
+  }
+  for (int x = 0; x < n; x += 16)
+  {
+    const int count = n - x < 16 ? n - x : 16;
+    const __mmask64 bytes = count * step == 64 ? ~0ull : (1ull << (count * step)) - 1;
+    __m512i v = _mm512_maskz_loadu_epi8(bytes, px + x * step);
+    if (step == 3)
+    {
+      v = _mm512_shuffle_epi8(_mm512_permutexvar_epi32(spread, v), unpack3);
+    }
+    const __m512i c0 = _mm512_and_si512(v, ff), c1 = _mm512_and_si512(_mm512_srli_epi32(v, 8), ff),
+                  c2 = _mm512_and_si512(_mm512_srli_epi32(v, 16), ff);
+    const __m512i r = rgb_first ? c0 : c2, g = c1, b = rgb_first ? c2 : c0;
+    const __m512i mx = _mm512_max_epi32(r, _mm512_max_epi32(g, b));
+    const __m512i d = _mm512_sub_epi32(mx, _mm512_min_epi32(r, _mm512_min_epi32(g, b)));
+    const __mmask16 is_r = _mm512_cmpeq_epi32_mask(mx, r);
+    const __mmask16 is_g = _mm512_kandn(is_r, _mm512_cmpeq_epi32_mask(mx, g));
+    __m512i num = _mm512_sub_epi32(r, g);
+    num = _mm512_mask_sub_epi32(num, is_g, b, r);
+    num = _mm512_mask_sub_epi32(num, is_r, g, b);
+    const __m512 fd = _mm512_cvtepi32_ps(d), fnum = _mm512_cvtepi32_ps(num);
+    // Red: (60 num) / d. Green, blue: 60 (2 + num / d), 60 (4 + num / d). Then below 0 wraps by 360.
+    const __m512 q = _mm512_div_ps(_mm512_mask_mul_ps(fnum, is_r, f60, fnum), fd);
+    const __m512 base = _mm512_mask_blend_ps(is_g, f4, f2);
+    __m512 h = _mm512_mask_blend_ps(is_r, _mm512_mul_ps(f60, _mm512_add_ps(base, q)), q);
+    h = _mm512_mask_add_ps(h, _mm512_cmp_ps_mask(h, zero, _CMP_LT_OQ), h, f360);
+    const __m512 s = _mm512_div_ps(fd, _mm512_cvtepi32_ps(mx));
+    const __mmask16 defined = _mm512_cmpgt_epi32_mask(d, _mm512_setzero_si512());  // also means max > 0
+    __mmask16 sv[8];
+    for (int k = 0; k < ng; ++k)
+    {
+      sv[k] = _mm512_kand(_mm512_kand(_mm512_cmp_ps_mask(s, min_s[k], _CMP_GE_OQ), defined),
+                          _mm512_cmpge_epi32_mask(mx, min_max[k]));
+    }
+    __m512i bits = _mm512_setzero_si512();
+    for (int k = 0; k < nc; ++k)
+    {
+      const __mmask16 ge = _mm512_cmp_ps_mask(h, lo[k], _CMP_GE_OQ);
+      const __mmask16 le = _mm512_cmp_ps_mask(h, hi[k], _CMP_LE_OQ);
+      const __mmask16 in_window = gates.wraps[k] ? _mm512_kor(ge, le) : _mm512_kand(ge, le);
+      bits = _mm512_mask_or_epi32(bits, _mm512_kand(in_window, sv[gates.gate[k]]), bits, _mm512_set1_epi32(1 << k));
+    }
+    _mm512_mask_cvtepi32_storeu_epi8(dst + x, static_cast<__mmask16>(count == 16 ? 0xffff : (1u << count) - 1), bits);
+  }
+  return n;
+}
+
+__attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first,
+                                                    const ColourGates& gates, std::uint8_t* dst)
+{
+  // A step loads 32 bytes: 8 pixels of 4 bytes, or 8 of 3 and 8 bytes more, which must stay inside the row.
+  const int last = step == 4 ? n - 8 : n - 11;
+  const __m256i spread = _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6);  // 3-byte pixels 0-3 | 4-7 into the lanes
+  const __m256i unpack3 = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5,
+                                           -1, 6, 7, 8, -1, 9, 10, 11, -1);
+  const __m256i low_bytes = _mm256_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 4, 8, 12,
+                                             -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+  const __m256i ff = _mm256_set1_epi32(0xff);
+  const __m256 f60 = _mm256_set1_ps(60.0f), f360 = _mm256_set1_ps(360.0f), f2 = _mm256_set1_ps(2.0f),
+               f4 = _mm256_set1_ps(4.0f), zero = _mm256_setzero_ps();
+  // The gates as vectors, once per row. A window is (h >= lo and h <= hi), or for one through 0
+  // (h >= lo or h <= hi): written as and | (wraps & or), without a branch.
+  __m256 lo[8], hi[8], min_s[8];
+  __m256i wraps[8], min_max[8], bit[8];
+  const int nc = gates.n, ng = gates.n_gates;
+  for (int k = 0; k < nc; ++k)
+  {
+    lo[k] = _mm256_set1_ps(gates.lo[k]);
+    hi[k] = _mm256_set1_ps(gates.hi[k]);
+    wraps[k] = _mm256_set1_epi32(gates.wraps[k] ? -1 : 0);
+    bit[k] = _mm256_set1_epi32(1 << k);
+  }
+  for (int k = 0; k < ng; ++k)
+  {
+    min_s[k] = _mm256_set1_ps(gates.min_s[k]);
+    min_max[k] = _mm256_set1_epi32(gates.min_max[k] - 1);
+  }
+  int x = 0;
+  for (; x <= last; x += 8)
+  {
+    __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(px + x * step));
+    if (step == 3)
+    {
+      v = _mm256_shuffle_epi8(_mm256_permutevar8x32_epi32(v, spread), unpack3);
+    }
+    const __m256i c0 = _mm256_and_si256(v, ff), c1 = _mm256_and_si256(_mm256_srli_epi32(v, 8), ff),
+                  c2 = _mm256_and_si256(_mm256_srli_epi32(v, 16), ff);
+    const __m256i r = rgb_first ? c0 : c2, g = c1, b = rgb_first ? c2 : c0;
+    const __m256i mx = _mm256_max_epi32(r, _mm256_max_epi32(g, b));
+    const __m256i d = _mm256_sub_epi32(mx, _mm256_min_epi32(r, _mm256_min_epi32(g, b)));
+    // Max channel as the reference picks it: red first, then green, else blue.
+    const __m256i is_r = _mm256_cmpeq_epi32(mx, r);
+    const __m256i is_g = _mm256_andnot_si256(is_r, _mm256_cmpeq_epi32(mx, g));
+    const __m256i num = _mm256_blendv_epi8(_mm256_blendv_epi8(_mm256_sub_epi32(r, g), _mm256_sub_epi32(b, r), is_g),
+                                           _mm256_sub_epi32(g, b), is_r);
+    const __m256 fd = _mm256_cvtepi32_ps(d), fnum = _mm256_cvtepi32_ps(num);
+    const __m256 red = _mm256_castsi256_ps(is_r);
+    // Red: (60 num) / d. Green, blue: 60 (2 + num / d), 60 (4 + num / d). Then below 0 wraps by 360.
+    const __m256 q = _mm256_div_ps(_mm256_blendv_ps(fnum, _mm256_mul_ps(f60, fnum), red), fd);
+    const __m256 base = _mm256_blendv_ps(f4, f2, _mm256_castsi256_ps(is_g));
+    __m256 h = _mm256_blendv_ps(_mm256_mul_ps(f60, _mm256_add_ps(base, q)), q, red);
+    h = _mm256_blendv_ps(h, _mm256_add_ps(h, f360), _mm256_cmp_ps(h, zero, _CMP_LT_OQ));
+    const __m256 s = _mm256_div_ps(fd, _mm256_cvtepi32_ps(mx));
+    const __m256i defined = _mm256_cmpgt_epi32(d, _mm256_setzero_si256());  // also means max > 0
+    __m256i sv[8];
+    for (int k = 0; k < ng; ++k)
+    {
+      sv[k] = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(s, min_s[k], _CMP_GE_OQ)),
+                               _mm256_cmpgt_epi32(mx, min_max[k]));
+    }
+    __m256i bits = _mm256_setzero_si256();
+    for (int k = 0; k < nc; ++k)
+    {
+      const __m256i ge = _mm256_castps_si256(_mm256_cmp_ps(h, lo[k], _CMP_GE_OQ));
+      const __m256i le = _mm256_castps_si256(_mm256_cmp_ps(h, hi[k], _CMP_LE_OQ));
+      const __m256i in_window =
+          _mm256_or_si256(_mm256_and_si256(ge, le), _mm256_and_si256(wraps[k], _mm256_or_si256(ge, le)));
+      bits = _mm256_or_si256(bits, _mm256_and_si256(_mm256_and_si256(in_window, sv[gates.gate[k]]), bit[k]));
+    }
+    bits = _mm256_and_si256(bits, defined);
+    const __m256i packed = _mm256_shuffle_epi8(bits, low_bytes);
+    const std::uint32_t lo = static_cast<std::uint32_t>(_mm256_extract_epi32(packed, 0));
+    const std::uint32_t hi = static_cast<std::uint32_t>(_mm256_extract_epi32(packed, 4));
+    std::memcpy(dst + x, &lo, 4);
+    std::memcpy(dst + x + 4, &hi, 4);
+  }
+  return x;
+}
+#else
+bool cpuHasAvx2() { return false; }
+bool cpuHasAvx512() { return false; }
+int classifyRowAvx512(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
+int classifyRowAvx2(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
+#endif
+}  // namespace label_simd
+}  // namespace stereo_ga_pose

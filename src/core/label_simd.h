@@ -1,0 +1,35 @@
+// The AVX2 and AVX-512 classification kernels (internal). They repeat hsvFromRgb's float operations lane by lane (same
+// operands, same order, IEEE division), so their label bytes equal the reference's for every colour; a test
+// checks all 2^24 of them. Value gates become integer thresholds on max(r, g, b), found with the reference
+// formula itself.
+#pragma once
+
+#include <cstdint>
+
+namespace stereo_ga_pose
+{
+namespace label_simd
+{
+struct ColourGates
+{
+  int n = 0;  // colours
+  float lo[8], hi[8];
+  int wraps[8];  // window through 0/360
+  int gate[8];   // the colour's saturation / value gate, an index into the distinct gates below
+  int n_gates = 0;
+  float min_s[8];
+  int min_max[8];  // smallest max(r, g, b) whose V passes (256: none)
+};
+
+bool cpuHasAvx2();
+bool cpuHasAvx512();  // F and BW
+
+/// Classifies the leading pixels of a row of `n` pixels of `step` bytes (3 or 4, red first when
+/// `rgb_first`) into `dst`; returns how many it did (the rest, fewer than 12, is left to the caller).
+int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
+                    std::uint8_t* dst);
+/// The same, 16 pixels at a time; does the whole row.
+int classifyRowAvx512(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
+                      std::uint8_t* dst);
+}  // namespace label_simd
+}  // namespace stereo_ga_pose
