@@ -245,6 +245,42 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReference)
   }
 }
 
+// Spheres straddling the image corners, on labels set everywhere: the border path of every kernel, down to
+// the image's last bytes, against the reference.
+TEST_F(Fitness, EverySimdLevelMatchesTheReferenceAtTheCorners)
+{
+  LabelImage full[2];
+  for (int c = 0; c < 2; ++c)
+  {
+    full[c].bits = cv::Mat(480, 640, CV_8UC1, cv::Scalar(0xFF));
+    full[c].bits.at<std::uint8_t>(479, 639) = 0x01;  // the very last byte differs
+  }
+  const CameraCalibration& cam = setup.rig.camera(0);
+  std::vector<Pose> poses;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> jitter(-25.0, 25.0), depth(0.5, 1.0);
+  for (int i = 0; i < 400; ++i)
+  {
+    const double u = (i % 4 < 2 ? 0.0 : 639.0) + jitter(rng), v = (i % 2 ? 0.0 : 479.0) + jitter(rng);
+    const double z = depth(rng);
+    Pose p;
+    p.t = Eigen::Vector3d((u - cam.cx()) / cam.fx() * z, (v - cam.cy()) / cam.fy() * z, z) - model.spheres[0].center;
+    poses.push_back(p);
+  }
+  for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  {
+    CpuFastBackend be(1, k);
+    be.configure(setup);
+    be.upload(full[0], full[1]);
+    std::vector<StereoCounts> got;
+    be.evaluate(poses, got);
+    for (std::size_t i = 0; i < poses.size(); ++i)
+    {
+      ASSERT_EQ(got[i], countPose(setup, full, poses[i])) << simdLevelName(be.kernel()) << " pose " << i;
+    }
+  }
+}
+
 TEST_F(Fitness, ThreadedFastBackendMatchesSingleThreaded)
 {
   labels[0].bits.setTo(cv::Scalar(0x05));

@@ -151,7 +151,12 @@ StereoCounts CpuFastBackend::countOne(const Pose& pose) const
         // Rounding is monotone, so the extreme offsets bound every point; a pixel of margin covers the 0.5 shift.
         const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
                             cy + ry * max_oy_ < h - 2.0;
-        if (!inside)
+        if (!inside && kernel_ == SimdLevel::kAvx512)
+        {
+          simd::countCheckedAvx512(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
+                                   n_padded_, &cc.inner_hits, &cc.outer_hits);
+        }
+        else if (!inside)
         {
           cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
           cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);

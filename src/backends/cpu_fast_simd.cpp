@@ -114,7 +114,64 @@ __attribute__((target("avx512f,popcnt"))) void countInsideAvx512(const std::uint
   *inner += si;
   *outer += so;
 }
+
+// Patterns that reach past the image border: each point is tested as the scalar path tests it
+// (u >= 0, v >= 0, u < w, v < h on the double coordinates with the 0.5 added) and only points inside are
+// gathered. A gather reads 4 bytes, so points among the image's last 3 bytes are read one by one.
+__attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uint8_t* img, int w, int h,
+                                                                  std::uint8_t bit, double cx, double cy, double rx,
+                                                                  double ry, const double* ox, const double* oy,
+                                                                  const std::uint16_t* in_mask,
+                                                                  const std::uint16_t* out_mask, std::size_t n_padded,
+                                                                  std::int32_t* inner, std::int32_t* outer)
+{
+  const __m512d vcx = _mm512_set1_pd(cx), vcy = _mm512_set1_pd(cy), vrx = _mm512_set1_pd(rx), vry = _mm512_set1_pd(ry),
+                half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd(), wd = _mm512_set1_pd(w), hd = _mm512_set1_pd(h);
+  const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit), last_word = _mm512_set1_epi32(w * h - 4);
+  int si = 0, so = 0;
+  for (std::size_t k = 0; k < n_padded; k += 16)
+  {
+    const __m512d u0 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k))), half);
+    const __m512d u1 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k + 8))), half);
+    const __m512d v0 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k))), half);
+    const __m512d v1 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k + 8))), half);
+    const auto inside = [&](__m512d u, __m512d v) __attribute__((target("avx512f")))
+    {
+      return static_cast<unsigned>(_mm512_cmp_pd_mask(u, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, zero, _CMP_GE_OQ) &
+                                   _mm512_cmp_pd_mask(u, wd, _CMP_LT_OQ) & _mm512_cmp_pd_mask(v, hd, _CMP_LT_OQ));
+    };
+    const __mmask16 in_image = static_cast<__mmask16>(inside(u0, v0) | (inside(u1, v1) << 8));
+    const __m512i u = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(u0)), _mm512_cvttpd_epi32(u1), 1);
+    const __m512i v = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(v0)), _mm512_cvttpd_epi32(v1), 1);
+    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(v, vw), u);
+    const __mmask16 whole_word = _mm512_mask_cmple_epi32_mask(in_image, idx, last_word);
+    const __m512i px = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), whole_word, idx, img, 1);
+    unsigned hit = _mm512_mask_test_epi32_mask(whole_word, px, vbit);
+    const unsigned tail = in_image & ~whole_word;
+    if (tail)
+    {
+      alignas(64) int at[16];
+      _mm512_store_si512(at, idx);
+      for (unsigned l = 0; l < 16; ++l)
+      {
+        if ((tail >> l) & 1u)
+        {
+          hit |= ((img[at[l]] & bit) != 0 ? 1u : 0u) << l;
+        }
+      }
+    }
+    si += __builtin_popcount(hit & in_mask[k / 16]);
+    so += __builtin_popcount(hit & out_mask[k / 16]);
+  }
+  *inner += si;
+  *outer += so;
+}
 #else
+void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, double, double, double, double, const double*,
+                        const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
+                        std::int32_t*)
+{
+}
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
 void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, double, double, double, double, const double*,
                      const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,

@@ -43,5 +43,11 @@ void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit, double 
                        const double* ox, const double* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
+/// Any pattern, points outside the image scoring 0 as in the reference (AVX-512 only: AVX2 machines keep
+/// the scalar loop for the border cases).
+void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, double cx, double cy, double rx,
+                        double ry, const double* ox, const double* oy, const std::uint16_t* in_mask,
+                        const std::uint16_t* out_mask, std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+
 }  // namespace simd
 }  // namespace stereo_ga_pose

@@ -133,6 +133,84 @@ double msPerCall(const std::function<void()>& f, double min_seconds)
   return 1000.0 * el / n;
 }
 
+double medianOf(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// Cold starts at the defaults on random pairs (the accuracy tool's scenes, seed 7): the median the speed
+// target is about (one bench scene can be easy or hard), with where the time goes and how many succeed.
+struct RandomPairs
+{
+  std::vector<cv::Mat> ls, rs;
+  std::vector<Pose> truths;
+};
+
+const RandomPairs& randomPairs(Scene& s, int pairs)
+{
+  static RandomPairs p;
+  if (p.truths.empty())
+  {
+    std::mt19937_64 rng(7);
+    for (int i = 0; i < pairs; ++i)
+    {
+      p.truths.push_back(s.renderer->randomPose(rng, 0.5, 1.0, 45.0));
+      cv::Mat l, r;
+      s.renderer->render(p.truths.back(), s.renderer->randomExtras(p.truths.back(), rng), 7000 + i, &l, &r);
+      p.ls.push_back(l);
+      p.rs.push_back(r);
+    }
+  }
+  return p;
+}
+
+void BM_FrameColdRandom(benchmark::State& st)
+{
+  Scene& s = scene();
+  const RandomPairs& p = randomPairs(s, 24);
+  PoseEstimator est(s.model, rig(), EstimatorParams());
+  std::size_t i = 0;
+  for (auto _ : st)
+  {
+    est.reset();
+    benchmark::DoNotOptimize(est.estimate(p.ls[i], p.rs[i], PixelOrder::BGR));
+    i = (i + 1) % p.truths.size();
+  }
+}
+
+void coldRandomFrames(Scene& s, int pairs)
+{
+  const RandomPairs& p = randomPairs(s, pairs);
+  const std::vector<cv::Mat>&ls = p.ls, &rs = p.rs;
+  const std::vector<Pose>& truths = p.truths;
+  PoseEstimator est(s.model, rig(), EstimatorParams());
+  std::vector<double> total, cls, search;
+  int ok = 0;
+  for (int rep = 0; rep < 3; ++rep)
+  {
+    for (int i = 0; i < pairs; ++i)
+    {
+      est.reset();
+      const PoseEstimate e = est.estimate(ls[i], rs[i], PixelOrder::BGR);
+      total.push_back(e.timing.total_ms);
+      cls.push_back(e.timing.classify_ms);
+      search.push_back(e.timing.search_ms);
+      if (rep == 0)
+      {
+        ok += e.valid && (e.pose.t - truths[i].t).norm() <= 0.01 &&
+              rotationDistance(e.pose.q, truths[i].q) * 180.0 / M_PI <= 5.0;
+      }
+    }
+  }
+  std::printf("frame_ms_cold_random_median: %.3f\n", medianOf(total));
+  std::printf("frame_ms_cold_random_classify_median: %.3f\n", medianOf(cls));
+  std::printf("frame_ms_cold_random_search_median: %.3f\n", medianOf(search));
+  std::sort(total.begin(), total.end());
+  std::printf("frame_ms_cold_random_p90: %.3f\n", total[static_cast<std::size_t>(0.9 * (total.size() - 1))]);
+  std::printf("cold_random_success_fraction: %.3f\n", static_cast<double>(ok) / pairs);
+}
+
 int summary()
 {
   Scene& s = scene();
@@ -240,6 +318,7 @@ int summary()
   };
   std::printf("frame_ms_paper_preset: %.3f\n", frame(EstimatorParams::paperPreset()));
   std::printf("frame_ms_defaults: %.3f\n", frame(EstimatorParams()));
+  coldRandomFrames(s, 24);
   std::printf("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
   std::printf("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
   return 0;
@@ -275,6 +354,7 @@ int main(int argc, char** argv)
   benchmark::RegisterBenchmark("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset())
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_Frame/defaults", BM_Frame, EstimatorParams())->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_FrameColdRandom/defaults", BM_FrameColdRandom)->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
