@@ -178,6 +178,39 @@ TEST(Classify, FastImageEqualsReferenceImage)
   }
 }
 
+// The one-pass OR dilation against OpenCV's dilation of each colour on its own (the former implementation).
+TEST(Classify, DilationEqualsPerColourOpenCvDilation)
+{
+  cv::RNG rng(3);
+  for (int radius : {1, 2, 4, 7, 12, 20})
+  {
+    for (cv::Size size : {cv::Size(640, 480), cv::Size(37, 23), cv::Size(5, 60)})
+    {
+      LabelImage l;
+      l.bits.create(size, CV_8UC1);
+      rng.fill(l.bits, cv::RNG::UNIFORM, 0, 256);
+      cv::Mat sparse = l.bits.clone();
+      cv::Mat keep;
+      cv::compare(l.bits, 250, keep, cv::CMP_GT);  // sparse labels, as real frames have
+      sparse.setTo(0, ~keep);
+      l.bits = sparse;
+      for (int colours : {4, 8})
+      {
+        cv::Mat want = cv::Mat::zeros(size, CV_8UC1), mask, grown;
+        const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius + 1, 2 * radius + 1));
+        for (int c = 0; c < colours; ++c)
+        {
+          cv::bitwise_and(l.bits, cv::Scalar(1 << c), mask);
+          cv::dilate(mask, grown, kernel);
+          cv::bitwise_or(want, grown, want);
+        }
+        EXPECT_EQ(cv::countNonZero(dilateLabels(l, radius, colours).bits != want), 0)
+            << "radius " << radius << " size " << size << " colours " << colours;
+      }
+    }
+  }
+}
+
 TEST(Classify, DilationGrowsEachColourSeparately)
 {
   LabelImage l;

@@ -234,22 +234,93 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   return out;
 }
 
+namespace
+{
+// dst[i] = a[i] | b[i]: the one operation of the dilation, compiled for the widest vectors the CPU has.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void orBytes(std::uint8_t* dst, const std::uint8_t* a,
+                                                                          const std::uint8_t* b, std::size_t n)
+{
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    dst[i] = static_cast<std::uint8_t>(a[i] | b[i]);
+  }
+}
+
+// OR over windows of `window` elements: out[i] = in[i] | in[i + unit] | ... | in[i + (window - 1) unit], for
+// every i whose window lies inside the n bytes (the callers pad so that all the windows they read do).
+// Doubling: P_2s[i] = P_s[i] | P_s[i + s unit], and the window is the P_s of the binary digits of `window`
+// laid end to end, so a radius-12 window costs 8 passes instead of 24.
+void windowOr(std::vector<std::uint8_t>& in, std::size_t unit, int window, std::vector<std::uint8_t>& tmp,
+              std::vector<std::uint8_t>& out)
+{
+  const std::size_t n = in.size();
+  tmp.resize(n);
+  out.assign(n, 0);
+  std::size_t offset = 0;
+  for (std::size_t s = 1; s <= static_cast<std::size_t>(window); s <<= 1)
+  {
+    if (window & s)
+    {
+      const std::size_t shift = offset * unit;
+      if (shift < n)
+      {
+        orBytes(out.data(), out.data(), in.data() + shift, n - shift);
+      }
+      offset += s;
+    }
+    if (2 * s <= static_cast<std::size_t>(window))
+    {
+      const std::size_t shift = s * unit;
+      if (shift < n)
+      {
+        orBytes(tmp.data(), in.data(), in.data() + shift, n - shift);
+        std::copy(in.end() - static_cast<std::ptrdiff_t>(shift), in.end(),
+                  tmp.end() - static_cast<std::ptrdiff_t>(shift));
+      }
+      in.swap(tmp);
+    }
+  }
+}
+}  // namespace
+
 LabelImage dilateLabels(const LabelImage& labels, int radius_px, int num_colors)
 {
   if (radius_px <= 0)
   {
     return labels;
   }
-  LabelImage out;
-  out.bits = cv::Mat::zeros(labels.bits.size(), CV_8UC1);
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius_px + 1, 2 * radius_px + 1));
-  cv::Mat mask, grown;
-  for (int c = 0; c < num_colors; ++c)
+  // A square OR window grows every colour bit at once and is separable: rows, then columns. Outside the
+  // image counts as 0, as OpenCV's dilation border does; the result equals dilating colour by colour (tested).
+  const int w = labels.bits.cols, h = labels.bits.rows, r = radius_px, window = 2 * r + 1;
+  const std::uint8_t keep = static_cast<std::uint8_t>(num_colors >= 8 ? 0xFF : (1u << num_colors) - 1);
+  thread_local std::vector<std::uint8_t> a, b, c;
+  // Rows, each padded with r zeros on both sides, as one long array: a window starting at padded column x
+  // covers columns x - r .. x + r and never leaves its row's padding.
+  const std::size_t pw = static_cast<std::size_t>(w + 2 * r);
+  a.assign(pw * h, 0);
+  for (int y = 0; y < h; ++y)
   {
-    const int bit = 1 << c;
-    cv::bitwise_and(labels.bits, cv::Scalar(bit), mask);
-    cv::dilate(mask, grown, kernel);
-    cv::bitwise_or(out.bits, grown, out.bits);
+    const std::uint8_t* src = labels.bits.ptr<std::uint8_t>(y);
+    std::uint8_t* dst = a.data() + y * pw + r;
+    for (int x = 0; x < w; ++x)
+    {
+      dst[x] = src[x] & keep;
+    }
+  }
+  windowOr(a, 1, window, b, c);
+  // Columns: r zero rows above and below, windows of rows.
+  a.assign(static_cast<std::size_t>(w) * (h + 2 * r), 0);
+  for (int y = 0; y < h; ++y)
+  {
+    std::copy(c.data() + y * pw, c.data() + y * pw + w, a.data() + static_cast<std::size_t>(y + r) * w);
+  }
+  windowOr(a, static_cast<std::size_t>(w), window, b, c);
+  LabelImage out;
+  out.bits.create(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y)
+  {
+    std::copy(c.data() + static_cast<std::size_t>(y) * w, c.data() + static_cast<std::size_t>(y + 1) * w,
+              out.bits.ptr<std::uint8_t>(y));
   }
   return out;
 }

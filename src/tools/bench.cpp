@@ -219,6 +219,12 @@ int summary()
   std::printf("classify_ms_640x480: %.4f\n", msPerCall([&] { classifier.classify(s.left, PixelOrder::BGR); }, 1.0));
   std::printf("classify_ms_640x480_reference: %.4f\n",
               msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
+  // The coarse search levels' label dilation (radius 12 and 4, every colour at once).
+  for (int radius : {12, 4})
+  {
+    std::printf("dilate_ms_640x480_r%d: %.4f\n", radius,
+                msPerCall([&] { dilateLabels(s.labels[0], radius, static_cast<int>(s.model.colors.size())); }, 0.5));
+  }
   for (const std::string& name : availableBackends())
   {
     auto backend = makeBackend(name);
