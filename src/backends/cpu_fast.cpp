@@ -95,6 +95,14 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
       cam_geometry_[cam][12 + k] = setup.rig.centre(cam)(k);
     }
   }
+  cam_lanes_.assign(15 * 8, 0.0);
+  for (int row = 0; row < 15; ++row)
+  {
+    for (int l = 0; l < 8; ++l)
+    {
+      cam_lanes_[8 * row + l] = cam_geometry_[l / 4][row];
+    }
+  }
 }
 
 void CpuFastBackend::upload(const LabelImage& left, const LabelImage& right)
@@ -106,99 +114,141 @@ void CpuFastBackend::upload(const LabelImage& left, const LabelImage& right)
   }
 }
 
-StereoCounts CpuFastBackend::countOne(const Pose& pose) const
+void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
+{
+  const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
+  if (kernel_ != SimdLevel::kScalar)
+  {
+    const double Rrow[9] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
+    const double t[3] = {pose.t.x(), pose.t.y(), pose.t.z()};
+    if (kernel_ == SimdLevel::kAvx512)
+    {
+      for (std::size_t g = 0; g < groups; ++g)
+      {
+        simd::projectQuadPairAvx512(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
+                                    cam_lanes_.data(), &pq[g], &pq[groups + g]);
+      }
+      return;
+    }
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      for (std::size_t g = 0; g < groups; ++g)
+      {
+        simd::projectQuadAvx2(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
+                              *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]),
+                              &pq[cam * groups + g]);
+      }
+    }
+    return;
+  }
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    for (std::size_t s = 0; s < ns; ++s)
+    {
+      simd::ProjectedQuad& q = pq[cam * groups + s / 4];
+      Eigen::Vector2d uv;
+      const std::size_t l = s % 4;
+      q.visible[l] = projectTerm(setup_, R, pose, s, cam, &uv, &q.rx[l], &q.ry[l]);
+      q.u[l] = uv.x();
+      q.v[l] = uv.y();
+    }
+  }
+}
+
+StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
 {
   StereoCounts c;
-  const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
-  const double Rrow[9] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
-  const double t[3] = {pose.t.x(), pose.t.y(), pose.t.z()};
   const int points = setup_.pointsPerCamera();
-  const std::size_t ns = setup_.spheres.size();
+  const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
   const double* ox = ox_.data();
   const double* oy = oy_.data();
-  simd::ProjectedQuad pq;
   for (int cam = 0; cam < 2; ++cam)
   {
     CameraCounts& cc = c.cam[cam];
     cc.points = points;
     const cv::Mat& img = labels_[cam];
     const int w = img.cols, h = img.rows;
-    for (std::size_t g = 0; 4 * g < ns; ++g)
+    for (std::size_t s = 0; s < ns; ++s)
     {
-      if (kernel_ != SimdLevel::kScalar)
+      const simd::ProjectedQuad& q = pq[cam * groups + s / 4];
+      const std::size_t l = s % 4;
+      if (!q.visible[l])
       {
-        simd::projectQuadAvx2(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
-                              *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]), &pq);
+        continue;
+      }
+      const std::uint8_t bit = setup_.spheres[s].color_bit;
+      const double cx = q.u[l], cy = q.v[l], rx = q.rx[l], ry = q.ry[l];
+      // Rounding is monotone, so the extreme offsets bound every point; a pixel of margin covers the 0.5 shift.
+      const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
+                          cy + ry * max_oy_ < h - 2.0;
+      if (!inside && kernel_ == SimdLevel::kAvx512)
+      {
+        simd::countCheckedAvx512(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
+                                 n_padded_, &cc.inner_hits, &cc.outer_hits);
+      }
+      else if (!inside)
+      {
+        cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
+        cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
+      }
+      else if (kernel_ == SimdLevel::kAvx512)
+      {
+        simd::countInsideAvx512(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
+                                &cc.inner_hits, &cc.outer_hits);
+      }
+      else if (kernel_ == SimdLevel::kAvx2)
+      {
+        simd::countInsideAvx2(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
+                              &cc.inner_hits, &cc.outer_hits);
       }
       else
       {
-        for (std::size_t l = 0; l < 4 && 4 * g + l < ns; ++l)
-        {
-          Eigen::Vector2d uv;
-          pq.visible[l] = projectTerm(setup_, R, pose, 4 * g + l, cam, &uv, &pq.rx[l], &pq.ry[l]);
-          pq.u[l] = uv.x();
-          pq.v[l] = uv.y();
-        }
-      }
-      for (std::size_t l = 0; l < 4 && 4 * g + l < ns; ++l)
-      {
-        if (!pq.visible[l])
-        {
-          continue;
-        }
-        const std::uint8_t bit = setup_.spheres[4 * g + l].color_bit;
-        const double cx = pq.u[l], cy = pq.v[l], rx = pq.rx[l], ry = pq.ry[l];
-        // Rounding is monotone, so the extreme offsets bound every point; a pixel of margin covers the 0.5 shift.
-        const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
-                            cy + ry * max_oy_ < h - 2.0;
-        if (!inside && kernel_ == SimdLevel::kAvx512)
-        {
-          simd::countCheckedAvx512(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
-                                   n_padded_, &cc.inner_hits, &cc.outer_hits);
-        }
-        else if (!inside)
-        {
-          cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
-          cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
-        }
-        else if (kernel_ == SimdLevel::kAvx512)
-        {
-          simd::countInsideAvx512(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
-                                  n_padded_, &cc.inner_hits, &cc.outer_hits);
-        }
-        else if (kernel_ == SimdLevel::kAvx2)
-        {
-          simd::countInsideAvx2(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
-                                &cc.inner_hits, &cc.outer_hits);
-        }
-        else
-        {
-          cc.inner_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox, oy, n_in_);
-          cc.outer_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
-        }
+        cc.inner_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox, oy, n_in_);
+        cc.outer_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
       }
     }
   }
   return c;
 }
 
+StereoCounts CpuFastBackend::countOne(const Pose& pose) const
+{
+  std::vector<simd::ProjectedQuad> pq(2 * ((setup_.spheres.size() + 3) / 4));
+  project(pose, pq.data());
+  return score(pq.data());
+}
+
 void CpuFastBackend::evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts)
 {
   counts.resize(poses.size());
-  const auto score = [&](std::size_t b, std::size_t e)
+  const std::size_t per_pose = 2 * ((setup_.spheres.size() + 3) / 4);
+  const auto run = [&](std::size_t b, std::size_t e)
   {
-    for (std::size_t i = b; i < e; ++i)
+    // Blocks of poses: all projections first (independent divisions and square roots that overlap), then
+    // the point loops, so no gather waits on the projection it depends on.
+    constexpr std::size_t kBlockPoses = 8;
+    std::vector<simd::ProjectedQuad> pq(kBlockPoses * per_pose);
+    for (std::size_t i0 = b; i0 < e; i0 += kBlockPoses)
     {
-      counts[i] = countOne(poses[i]);
+      const std::size_t i1 = std::min(e, i0 + kBlockPoses);
+      for (std::size_t i = i0; i < i1; ++i)
+      {
+        project(poses[i], &pq[(i - i0) * per_pose]);
+      }
+      for (std::size_t i = i0; i < i1; ++i)
+      {
+        counts[i] = score(&pq[(i - i0) * per_pose]);
+      }
     }
   };
   if (poses.size() < kMinParallel)
   {
-    score(0, poses.size());
+    run(0, poses.size());
   }
   else
   {
-    pool_.parallelFor(poses.size(), score);
+    pool_.parallelFor(poses.size(), run);
   }
 }
 

@@ -4,6 +4,7 @@
 // GCC 12's AVX-512 conversion intrinsics start from _mm256_undefined_si256(), which -Wmaybe-uninitialized
 // reports when they are inlined (a known false positive).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <immintrin.h>
 #define SGP_X86_SIMD 1
 #endif
@@ -52,6 +53,62 @@ __attribute__((target("avx2"))) void projectQuadAvx2(const double R[9], const do
   for (int l = 0; l < 4; ++l)
   {
     out->visible[l] = (vis >> l) & 1;
+  }
+}
+
+namespace
+{
+__attribute__((target("avx512f"))) inline __m512d affineRow8(const double* a, std::size_t stride, __m512d x, __m512d y,
+                                                             __m512d z)
+{
+  return _mm512_add_pd(
+      _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(a), x), _mm512_mul_pd(_mm512_loadu_pd(a + stride), y)),
+                    _mm512_mul_pd(_mm512_loadu_pd(a + 2 * stride), z)),
+      _mm512_loadu_pd(a + 3 * stride));
+}
+// ((r0 x + r1 y) + r2 z) + t, with R and t the same in every lane.
+__attribute__((target("avx512f"))) inline __m512d rigidRow8(const double* r, double t, __m512d x, __m512d y, __m512d z)
+{
+  return _mm512_add_pd(
+      _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(r[0]), x), _mm512_mul_pd(_mm512_set1_pd(r[1]), y)),
+                    _mm512_mul_pd(_mm512_set1_pd(r[2]), z)),
+      _mm512_set1_pd(t));
+}
+}  // namespace
+
+__attribute__((target("avx512f"))) void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s,
+                                                              const double* cam_lanes, ProjectedQuad* left,
+                                                              ProjectedQuad* right)
+{
+  // Lanes 0-3: the four spheres in the left camera, 4-7: the same spheres in the right camera.
+  const __m512d cx = _mm512_broadcast_f64x4(_mm256_loadu_pd(s.x)), cy = _mm512_broadcast_f64x4(_mm256_loadu_pd(s.y)),
+                cz = _mm512_broadcast_f64x4(_mm256_loadu_pd(s.z)),
+                rad = _mm512_broadcast_f64x4(_mm256_loadu_pd(s.radius));
+  const __m512d px = rigidRow8(R, t[0], cx, cy, cz), py = rigidRow8(R + 3, t[1], cx, cy, cz),
+                pz = rigidRow8(R + 6, t[2], cx, cy, cz);
+  const double* L = cam_lanes;  // CameraLanes: P[12] then centre[3], 8 lanes each
+  const __m512d x = affineRow8(L + 0 * 8, 8, px, py, pz), y = affineRow8(L + 4 * 8, 8, px, py, pz),
+                w = affineRow8(L + 8 * 8, 8, px, py, pz);
+  const __m512d u = _mm512_div_pd(x, w), v = _mm512_div_pd(y, w);
+  const __m512d dx = _mm512_sub_pd(px, _mm512_loadu_pd(L + 12 * 8)),
+                dy = _mm512_sub_pd(py, _mm512_loadu_pd(L + 13 * 8)),
+                dz = _mm512_sub_pd(pz, _mm512_loadu_pd(L + 14 * 8));
+  const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+  const __m512d r2 = _mm512_mul_pd(rad, rad);
+  const unsigned vis = _mm512_cmp_pd_mask(w, rad, _CMP_GT_OQ) & _mm512_cmp_pd_mask(d2, r2, _CMP_GT_OQ);
+  const __m512d k = _mm512_div_pd(rad, _mm512_sqrt_pd(_mm512_sub_pd(d2, r2)));
+  const __m512d rx = _mm512_mul_pd(_mm512_loadu_pd(L + 0 * 8), k), ry = _mm512_mul_pd(_mm512_loadu_pd(L + 5 * 8), k);
+  ProjectedQuad* out[2] = {left, right};
+  const __m512d res[4] = {u, v, rx, ry};
+  double* dst[2][4] = {{left->u, left->v, left->rx, left->ry}, {right->u, right->v, right->rx, right->ry}};
+  for (int q = 0; q < 4; ++q)
+  {
+    _mm256_store_pd(dst[0][q], _mm512_castpd512_pd256(res[q]));
+    _mm256_store_pd(dst[1][q], _mm512_extractf64x4_pd(res[q], 1));
+  }
+  for (int l = 0; l < 8; ++l)
+  {
+    out[l / 4]->visible[l % 4] = (vis >> l) & 1u;
   }
 }
 
@@ -167,6 +224,10 @@ __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uin
   *outer += so;
 }
 #else
+void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, ProjectedQuad*,
+                           ProjectedQuad*)
+{
+}
 void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, double, double, double, double, const double*,
                         const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
                         std::int32_t*)

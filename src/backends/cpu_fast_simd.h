@@ -34,6 +34,11 @@ struct ProjectedQuad
 void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
                      ProjectedQuad* out);
 
+/// The same for both cameras at once (8 lanes). `cam_lanes`: 15 rows of 8 doubles, P[0..11] then the
+/// optical centre, lanes 0-3 holding the left camera's value and 4-7 the right's.
+void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s, const double* cam_lanes,
+                           ProjectedQuad* left, ProjectedQuad* right);
+
 /// Hits of a pattern that lies wholly inside [1, w-2] x [1, h-2]: `n_padded` offsets (a multiple of 16),
 /// `in_mask` / `out_mask` one bit per offset (16 per word) saying which are inner and which outer points.
 void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,

@@ -13,6 +13,11 @@
 
 namespace stereo_ga_pose
 {
+namespace simd
+{
+struct ProjectedQuad;
+}
+
 class CpuFastBackend : public FitnessBackend
 {
  public:
@@ -33,6 +38,10 @@ class CpuFastBackend : public FitnessBackend
   SimdLevel kernel() const { return kernel_; }
 
  private:
+  /// The spheres of `pose` in both cameras: 2 x groups-of-four quads, camera-major.
+  void project(const Pose& pose, simd::ProjectedQuad* pq) const;
+  StereoCounts score(const simd::ProjectedQuad* pq) const;
+
   EvaluationSetup setup_;
   SimdLevel kernel_ = SimdLevel::kScalar;
   std::size_t n_in_ = 0, n_out_ = 0, n_padded_ = 0;
@@ -42,6 +51,7 @@ class CpuFastBackend : public FitnessBackend
   std::vector<std::uint16_t> in_mask_, out_mask_;
   std::vector<double> quads_;           // per group of four spheres: x[4], y[4], z[4], radius[4]
   double cam_geometry_[2][15] = {};     // P (12) and optical centre (3) of each camera
+  std::vector<double> cam_lanes_;       // the same as 15 rows of 8 lanes (left x4, right x4)
   double max_ox_ = 0.0, max_oy_ = 0.0;  // largest |offset| of any point, for the in-image shortcut
   cv::Mat labels_[2];                   // continuous CV_8UC1
   ThreadPool pool_;
