@@ -2,6 +2,7 @@
 
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/simd_level.h"
 
 namespace stereo_ga_pose
 {
@@ -84,7 +85,9 @@ std::string backendFailure(const FitnessBackend& b)
   return f && f->failed() ? f->failure() : std::string();
 }
 
-BackendChoice selectBackend(const BackendOptions& o)
+namespace
+{
+BackendChoice chooseBackend(const BackendOptions& o)
 {
   BackendChoice c;
   const auto cpu = [&](const std::string& why)
@@ -143,6 +146,16 @@ BackendChoice selectBackend(const BackendOptions& o)
   }
   c.backend = makeBackend(o.name, o.threads);  // throws ConfigError for unknown names
   c.reason = "backend " + o.name + " (as configured)";
+  return c;
+}
+}  // namespace
+
+BackendChoice selectBackend(const BackendOptions& o)
+{
+  BackendChoice c = chooseBackend(o);
+  // Classification (and the fast CPU fitness, the fallback of every device) runs SIMD kernels picked for
+  // this CPU: say which, so a slow machine's log shows why.
+  c.reason += "; CPU kernels: " + std::string(simdLevelName(cpuSimdLevel()));
   return c;
 }
 
