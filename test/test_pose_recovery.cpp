@@ -100,6 +100,35 @@ TEST(PoseRecovery, NothingToSeeIsNotValid)
   EXPECT_FALSE(e.valid);
   EXPECT_LT(e.fitness, EstimatorParams().min_fitness);
   EXPECT_TRUE(e.pose.t.allFinite());
+  // No marker colour in view: no pose can reach min_fitness, so the search does not restart.
+  EXPECT_EQ(e.generations, EstimatorParams().ga.generations);
+}
+
+TEST(PoseEstimator, FitnessBoundCountsTheColoursInView)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  LabelImage l, r;
+  l.bits = cv::Mat::zeros(480, 640, CV_8UC1);
+  r.bits = cv::Mat::zeros(480, 640, CV_8UC1);
+  EXPECT_DOUBLE_EQ(est.fitnessBound(l, r), 0.0);
+  l.bits.at<std::uint8_t>(100, 100) = 0x01;  // one red pixel on the left: a quarter of the left inner points
+  EXPECT_DOUBLE_EQ(est.fitnessBound(l, r), 0.5 * 24.0 / 192.0);
+  l.bits.at<std::uint8_t>(479, 639) = 0x0E;  // all four colours on the left, three on the right
+  r.bits.at<std::uint8_t>(0, 0) = 0x07;
+  EXPECT_DOUBLE_EQ(est.fitnessBound(l, r), 0.5 * (96.0 + 72.0) / 192.0);
+  // The bound holds for real frames: the truth's fitness never exceeds it.
+  std::mt19937_64 rng(2);
+  for (int i = 0; i < 5; ++i)
+  {
+    const Pose truth = renderer.randomPose(rng, 0.5, 1.0, 45.0);
+    cv::Mat a, b;
+    renderer.render(truth, SceneExtras(), i, &a, &b);
+    const LabelImage lab[2] = {classify(a, PixelOrder::BGR, model.colors), classify(b, PixelOrder::BGR, model.colors)};
+    EXPECT_LE(fitnessFromCounts(countPose(est.setup(), lab, truth)), est.fitnessBound(lab[0], lab[1]));
+    EXPECT_GE(est.fitnessBound(lab[0], lab[1]), est.params().ga.stop_fitness);  // all colours seen: restarts stay
+  }
 }
 
 TEST(Tracking, FollowsAMovingSequence)

@@ -542,6 +542,38 @@ PoseEstimate PoseEstimator::finishCandidate(const GeneticSearch::Result& r, cons
   return e;
 }
 
+double PoseEstimator::fitnessBound(const LabelImage& left, const LabelImage& right) const
+{
+  const EvaluationSetup& setup = setup_;
+  const int points = setup.pointsPerCamera();
+  if (points <= 0)
+  {
+    return 0.0;
+  }
+  double bound = 0.0;
+  for (const LabelImage* l : {&left, &right})
+  {
+    std::uint8_t present = 0;  // the colour bits found anywhere in the image
+    for (int y = 0; y < l->bits.rows; ++y)
+    {
+      const std::uint8_t* row = l->bits.ptr<std::uint8_t>(y);
+      std::uint8_t acc = 0;
+      for (int x = 0; x < l->bits.cols; ++x)
+      {
+        acc |= row[x];
+      }
+      present |= acc;
+    }
+    int reachable = 0;
+    for (const auto& sp : setup.spheres)
+    {
+      reachable += (present & sp.color_bit) ? static_cast<int>(setup.inner_offsets.size()) : 0;
+    }
+    bound += 0.5 * static_cast<double>(reachable) / points;
+  }
+  return bound;
+}
+
 PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const LabelImage& right)
 {
   const auto t0 = Clock::now();
@@ -586,7 +618,11 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
       pyramid.emplace_back(dilateLabels(left, d, nc), dilateLabels(right, d, nc));
     }
     pyramid.emplace_back(left, right);
-    for (int attempt = 0; attempt <= params_.ga.max_restarts; ++attempt)
+    // Restarts cannot make a frame valid when the colours in view cannot reach min_fitness at any pose: an
+    // inner point only scores on its sphere's colour, so sum(inner points of spheres whose colour is in
+    // the image) / points bounds each camera's fitness. A frame without the marker then costs one attempt.
+    const int max_restarts = fitnessBound(left, right) < params_.min_fitness ? 0 : params_.ga.max_restarts;
+    for (int attempt = 0; attempt <= max_restarts; ++attempt)
     {
       GeneticSearch::Result r;
       for (int level = 0; level < levels; ++level)

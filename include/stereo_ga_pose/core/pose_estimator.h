@@ -102,6 +102,9 @@ class PoseEstimator
   std::string backendReason() const;
   /// The search space of a cold start for the current rig and parameters.
   SearchSpace coldSpace() const;
+  /// An upper bound of the fitness any pose can reach on these labels: only the inner points of spheres
+  /// whose colour appears in an image can score there. Below min_fitness, a cold search does not restart.
+  double fitnessBound(const LabelImage& left, const LabelImage& right) const;
 
  private:
   void checkImage(const cv::Mat& img, int cam) const;
