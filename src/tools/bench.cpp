@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
@@ -268,6 +269,15 @@ int summary()
     std::vector<StereoCounts> counts;
     std::printf("fitness_us_per_generation_pop%d: %.3f\n", pop,
                 1000.0 * msPerCall([&] { backend->evaluate(poses, counts); }, 1.0));
+    if (pop >= static_cast<int>(CpuFastBackend::kMinParallel))
+    {
+      // The same on one thread: what the pool gains on this machine's cores.
+      CpuFastBackend one(1);
+      one.configure(setup);
+      one.upload(s.labels[0], s.labels[1]);
+      std::printf("fitness_us_per_generation_pop%d_one_thread: %.3f\n", pop,
+                  1000.0 * msPerCall([&] { one.evaluate(poses, counts); }, 1.0));
+    }
   }
   {
     ObjectModel dense = s.model;
