@@ -1,5 +1,6 @@
 /* OpenCL fitness kernel: one work-item per individual. Same counts as the CPU reference: the arithmetic is
- * the reference's, in double, in the same order, with contraction into FMA switched off. Layout: sgp_fitness.h. */
+ * the reference's (projection in double, point coordinates in float), in the same order, with contraction
+ * into FMA switched off. Layout: sgp_fitness.h. */
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -48,9 +49,11 @@ __kernel void sgp_fitness(__global const double* cfg, __global const uchar* labe
       {
         const int inner = i < n_inner;
         const int j = inner ? i : i - n_inner;
-        const double uu = u + rx * cfg[(inner ? SGP_CFG_INNER_X : SGP_CFG_OUTER_X) + j] + 0.5;
-        const double vv = v + ry * cfg[(inner ? SGP_CFG_INNER_Y : SGP_CFG_OUTER_Y) + j] + 0.5;
-        if (uu >= 0.0 && vv >= 0.0 && uu < width && vv < height && (img[(int)vv * width + (int)uu] & bit) != 0)
+        /* pointCoordinate: (c + r * o) + 0.5 in float, from the double centre, radius and offset. */
+        const float uu = (float)u + (float)rx * (float)cfg[(inner ? SGP_CFG_INNER_X : SGP_CFG_OUTER_X) + j] + 0.5f;
+        const float vv = (float)v + (float)ry * (float)cfg[(inner ? SGP_CFG_INNER_Y : SGP_CFG_OUTER_Y) + j] + 0.5f;
+        if (uu >= 0.0f && vv >= 0.0f && uu < (float)width && vv < (float)height &&
+            (img[(int)vv * width + (int)uu] & bit) != 0)
         {
           if (inner)
           {

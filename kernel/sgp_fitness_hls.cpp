@@ -3,8 +3,8 @@
 // pipelined at II = 1 (one evaluation point per clock through project/fetch). The label images stay in
 // on-chip memory (URAM) between calls; only the poses travel per generation. See kernel/README.md.
 //
-// The arithmetic repeats the CPU reference's (stereo_ga_pose projectTerm / StereoRig::projectSphere) in
-// double, operation by operation, so C simulation gives bit-identical counts.
+// The arithmetic repeats the CPU reference's, operation by operation (projectTerm / StereoRig::projectSphere
+// in double, pointCoordinate in float), so C simulation gives bit-identical counts.
 #include <hls_stream.h>
 
 #include <cmath>
@@ -48,7 +48,7 @@ struct Config
   int width[2], height[2];
   double sc[SGP_MAX_SPHERES][3], sr[SGP_MAX_SPHERES];
   unsigned char sbit[SGP_MAX_SPHERES];
-  double ix[SGP_MAX_POINTS], iy[SGP_MAX_POINTS], ox[SGP_MAX_POINTS], oy[SGP_MAX_POINTS];
+  float ix[SGP_MAX_POINTS], iy[SGP_MAX_POINTS], ox[SGP_MAX_POINTS], oy[SGP_MAX_POINTS];  // rounded once
 };
 
 // On-chip copy of both label images: 2 x 1280 x 800 bytes at most (2 MB: URAM); 640x480 uses 614 KB.
@@ -84,10 +84,10 @@ void load_config(const double* config, Config& c)
   }
   for (int i = 0; i < SGP_MAX_POINTS; ++i)
   {
-    c.ix[i] = config[SGP_CFG_INNER_X + i];
-    c.iy[i] = config[SGP_CFG_INNER_Y + i];
-    c.ox[i] = config[SGP_CFG_OUTER_X + i];
-    c.oy[i] = config[SGP_CFG_OUTER_Y + i];
+    c.ix[i] = static_cast<float>(config[SGP_CFG_INNER_X + i]);
+    c.iy[i] = static_cast<float>(config[SGP_CFG_INNER_Y + i]);
+    c.ox[i] = static_cast<float>(config[SGP_CFG_OUTER_X + i]);
+    c.oy[i] = static_cast<float>(config[SGP_CFG_OUTER_Y + i]);
   }
 }
 
@@ -151,17 +151,21 @@ pose_loop:
         const bool visible = (z > c.sr[s]) && (d2 > r2);
         const double kk = visible ? c.sr[s] / std::sqrt(d2 - r2) : 0.0;
         const double rx = P[0] * kk, ry = P[5] * kk;
+        // The point datapath is float (pointCoordinate): one float multiply and two adds per coordinate.
+        const float uf = static_cast<float>(u), vf = static_cast<float>(v), rxf = static_cast<float>(rx),
+                    ryf = static_cast<float>(ry);
       point_loop:
         for (int i = 0; i < per_sphere; ++i)
         {
 #pragma HLS PIPELINE II = 1
           const bool inner = i < c.n_inner;
           const int j = inner ? i : i - c.n_inner;
-          const double uu = u + rx * (inner ? c.ix[j] : c.ox[j]) + 0.5;
-          const double vv = v + ry * (inner ? c.iy[j] : c.oy[j]) + 0.5;
+          const float uu = uf + rxf * (inner ? c.ix[j] : c.ox[j]) + 0.5f;
+          const float vv = vf + ryf * (inner ? c.iy[j] : c.oy[j]) + 0.5f;
           PointReq r;
           r.cam = k;
-          r.valid = visible && uu >= 0.0 && vv >= 0.0 && uu < c.width[k] && vv < c.height[k];
+          r.valid = visible && uu >= 0.0f && vv >= 0.0f && uu < static_cast<float>(c.width[k]) &&
+                    vv < static_cast<float>(c.height[k]);
           r.addr = r.valid ? static_cast<int>(vv) * c.width[k] + static_cast<int>(uu) : 0;
           r.bit = c.sbit[s];
           r.inner = inner;

@@ -11,18 +11,18 @@ namespace
 {
 constexpr std::size_t kBlock = 16;  // offsets are padded to whole AVX-512 steps
 
-// Hits among `n` points at centre + (rx, ry) * offset, with the reference's nearest-pixel rule
-// floor(x + 0.5) and r = 0 outside the image.
-inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t bit, double cx, double cy, double rx,
-                            double ry, const double* ox, const double* oy, std::size_t n)
+// Hits among `n` points at centre + (rx, ry) * offset, as pointCoordinate computes them (float, the centre
+// and radii already rounded to float), and r = 0 outside the image.
+inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx,
+                            float ry, const float* ox, const float* oy, std::size_t n)
 {
   int hits = 0;
-  const double wd = w, hd = h;
+  const float wf = static_cast<float>(w), hf = static_cast<float>(h);
   for (std::size_t k = 0; k < n; ++k)
   {
-    const double u = cx + rx * ox[k] + 0.5;
-    const double v = cy + ry * oy[k] + 0.5;
-    if (u >= 0.0 && v >= 0.0 && u < wd && v < hd)
+    const float u = cx + rx * ox[k] + 0.5f;
+    const float v = cy + ry * oy[k] + 0.5f;
+    if (u >= 0.0f && v >= 0.0f && u < wf && v < hf)
     {
       hits += (img[static_cast<int>(v) * w + static_cast<int>(u)] & bit) != 0;
     }
@@ -31,14 +31,14 @@ inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t 
 }
 
 // The same for a pattern known to lie inside the image: no range test, truncation equals floor.
-inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,
-                           const double* ox, const double* oy, std::size_t n)
+inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                           const float* ox, const float* oy, std::size_t n)
 {
   int hits = 0;
   for (std::size_t k = 0; k < n; ++k)
   {
-    const int u = static_cast<int>(cx + rx * ox[k] + 0.5);
-    const int v = static_cast<int>(cy + ry * oy[k] + 0.5);
+    const int u = static_cast<int>(cx + rx * ox[k] + 0.5f);
+    const int v = static_cast<int>(cy + ry * oy[k] + 0.5f);
     hits += (img[v * w + u] & bit) != 0;
   }
   return hits;
@@ -54,16 +54,16 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
   n_out_ = setup.outer_offsets.size();
   const std::size_t n = n_in_ + n_out_;
   n_padded_ = (n + kBlock - 1) / kBlock * kBlock;
-  ox_.assign(n_padded_, 0.0);
-  oy_.assign(n_padded_, 0.0);
+  ox_.assign(n_padded_, 0.0f);
+  oy_.assign(n_padded_, 0.0f);
   in_mask_.assign(n_padded_ / kBlock, 0);
   out_mask_.assign(n_padded_ / kBlock, 0);
   max_ox_ = max_oy_ = 0.0;
   for (std::size_t k = 0; k < n; ++k)
   {
     const Eigen::Vector2d& o = k < n_in_ ? setup.inner_offsets[k] : setup.outer_offsets[k - n_in_];
-    ox_[k] = o.x();
-    oy_[k] = o.y();
+    ox_[k] = static_cast<float>(o.x());
+    oy_[k] = static_cast<float>(o.y());
     (k < n_in_ ? in_mask_ : out_mask_)[k / kBlock] |= static_cast<std::uint16_t>(1u << (k % kBlock));
     max_ox_ = std::max(max_ox_, std::abs(o.x()));
     max_oy_ = std::max(max_oy_, std::abs(o.y()));
@@ -161,8 +161,8 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
   StereoCounts c;
   const int points = setup_.pointsPerCamera();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
-  const double* ox = ox_.data();
-  const double* oy = oy_.data();
+  const float* ox = ox_.data();
+  const float* oy = oy_.data();
   for (int cam = 0; cam < 2; ++cam)
   {
     CameraCounts& cc = c.cam[cam];
@@ -178,10 +178,13 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
         continue;
       }
       const std::uint8_t bit = setup_.spheres[s].color_bit;
-      const double cx = q.u[l], cy = q.v[l], rx = q.rx[l], ry = q.ry[l];
-      // Rounding is monotone, so the extreme offsets bound every point; a pixel of margin covers the 0.5 shift.
-      const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
-                          cy + ry * max_oy_ < h - 2.0;
+      const double dcx = q.u[l], dcy = q.v[l], drx = q.rx[l], dry = q.ry[l];
+      // The extreme offsets bound every point; a pixel of margin covers the 0.5 shift and float rounding
+      // (1e-4 px), so a pattern passing this test has every point in [1, w-2] x [1, h-2].
+      const bool inside = dcx - drx * max_ox_ >= 1.0 && dcy - dry * max_oy_ >= 1.0 && dcx + drx * max_ox_ < w - 2.0 &&
+                          dcy + dry * max_oy_ < h - 2.0;
+      const float cx = static_cast<float>(dcx), cy = static_cast<float>(dcy), rx = static_cast<float>(drx),
+                  ry = static_cast<float>(dry);
       if (!inside && kernel_ == SimdLevel::kAvx512)
       {
         simd::countCheckedAvx512(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),

@@ -112,27 +112,25 @@ __attribute__((target("avx512f"))) void projectQuadPairAvx512(const double R[9],
   }
 }
 
-// Each coordinate is (c + r * o) + 0.5, then truncated: the floor, since the pattern is inside the image.
-// The 4-byte gather at a label byte never reads past the image: the last point is at most at row h-2.
-__attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, double cx,
-                                                     double cy, double rx, double ry, const double* ox,
-                                                     const double* oy, const std::uint16_t* in_mask,
-                                                     const std::uint16_t* out_mask, std::size_t n_padded,
-                                                     std::int32_t* inner, std::int32_t* outer)
+// Each coordinate is (c + r * o) + 0.5 in float (pointCoordinate), then truncated: the floor, since the
+// pattern is inside the image. The 4-byte gather at a label byte never reads past the image: the last point
+// is at most at row h-2.
+__attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, float cx,
+                                                     float cy, float rx, float ry, const float* ox, const float* oy,
+                                                     const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                                                     std::size_t n_padded, std::int32_t* inner, std::int32_t* outer)
 {
-  const __m256d vcx = _mm256_set1_pd(cx), vcy = _mm256_set1_pd(cy), vrx = _mm256_set1_pd(rx), vry = _mm256_set1_pd(ry),
-                half = _mm256_set1_pd(0.5);
+  const __m256 vcx = _mm256_set1_ps(cx), vcy = _mm256_set1_ps(cy), vrx = _mm256_set1_ps(rx), vry = _mm256_set1_ps(ry),
+               half = _mm256_set1_ps(0.5f);
   const __m256i vw = _mm256_set1_epi32(w), vbit = _mm256_set1_epi32(bit);
   const int* base = reinterpret_cast<const int*>(img);
   int si = 0, so = 0;
   for (std::size_t k = 0; k < n_padded; k += 8)
   {
-    const __m256d u0 = _mm256_add_pd(_mm256_add_pd(vcx, _mm256_mul_pd(vrx, _mm256_loadu_pd(ox + k))), half);
-    const __m256d u1 = _mm256_add_pd(_mm256_add_pd(vcx, _mm256_mul_pd(vrx, _mm256_loadu_pd(ox + k + 4))), half);
-    const __m256d v0 = _mm256_add_pd(_mm256_add_pd(vcy, _mm256_mul_pd(vry, _mm256_loadu_pd(oy + k))), half);
-    const __m256d v1 = _mm256_add_pd(_mm256_add_pd(vcy, _mm256_mul_pd(vry, _mm256_loadu_pd(oy + k + 4))), half);
-    const __m256i u = _mm256_set_m128i(_mm256_cvttpd_epi32(u1), _mm256_cvttpd_epi32(u0));
-    const __m256i v = _mm256_set_m128i(_mm256_cvttpd_epi32(v1), _mm256_cvttpd_epi32(v0));
+    const __m256i u =
+        _mm256_cvttps_epi32(_mm256_add_ps(_mm256_add_ps(vcx, _mm256_mul_ps(vrx, _mm256_loadu_ps(ox + k))), half));
+    const __m256i v =
+        _mm256_cvttps_epi32(_mm256_add_ps(_mm256_add_ps(vcy, _mm256_mul_ps(vry, _mm256_loadu_ps(oy + k))), half));
     const __m256i px = _mm256_i32gather_epi32(base, _mm256_add_epi32(_mm256_mullo_epi32(v, vw), u), 1);
     const unsigned hit = static_cast<unsigned>(
         _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(px, vbit), vbit))));
@@ -145,24 +143,22 @@ __attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, in
 }
 
 __attribute__((target("avx512f,popcnt"))) void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit,
-                                                                 double cx, double cy, double rx, double ry,
-                                                                 const double* ox, const double* oy,
+                                                                 float cx, float cy, float rx, float ry,
+                                                                 const float* ox, const float* oy,
                                                                  const std::uint16_t* in_mask,
                                                                  const std::uint16_t* out_mask, std::size_t n_padded,
                                                                  std::int32_t* inner, std::int32_t* outer)
 {
-  const __m512d vcx = _mm512_set1_pd(cx), vcy = _mm512_set1_pd(cy), vrx = _mm512_set1_pd(rx), vry = _mm512_set1_pd(ry),
-                half = _mm512_set1_pd(0.5);
+  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
+               half = _mm512_set1_ps(0.5f);
   const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit);
   int si = 0, so = 0;
   for (std::size_t k = 0; k < n_padded; k += 16)
   {
-    const __m512d u0 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k))), half);
-    const __m512d u1 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k + 8))), half);
-    const __m512d v0 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k))), half);
-    const __m512d v1 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k + 8))), half);
-    const __m512i u = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(u0)), _mm512_cvttpd_epi32(u1), 1);
-    const __m512i v = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(v0)), _mm512_cvttpd_epi32(v1), 1);
+    const __m512i u =
+        _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))), half));
+    const __m512i v =
+        _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), half));
     const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
     const unsigned hit = _mm512_test_epi32_mask(px, vbit);
     si += __builtin_popcount(hit & in_mask[k / 16]);
@@ -173,34 +169,27 @@ __attribute__((target("avx512f,popcnt"))) void countInsideAvx512(const std::uint
 }
 
 // Patterns that reach past the image border: each point is tested as the scalar path tests it
-// (u >= 0, v >= 0, u < w, v < h on the double coordinates with the 0.5 added) and only points inside are
+// (u >= 0, v >= 0, u < w, v < h on the float coordinates with the 0.5 added) and only points inside are
 // gathered. A gather reads 4 bytes, so points among the image's last 3 bytes are read one by one.
 __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uint8_t* img, int w, int h,
-                                                                  std::uint8_t bit, double cx, double cy, double rx,
-                                                                  double ry, const double* ox, const double* oy,
+                                                                  std::uint8_t bit, float cx, float cy, float rx,
+                                                                  float ry, const float* ox, const float* oy,
                                                                   const std::uint16_t* in_mask,
                                                                   const std::uint16_t* out_mask, std::size_t n_padded,
                                                                   std::int32_t* inner, std::int32_t* outer)
 {
-  const __m512d vcx = _mm512_set1_pd(cx), vcy = _mm512_set1_pd(cy), vrx = _mm512_set1_pd(rx), vry = _mm512_set1_pd(ry),
-                half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd(), wd = _mm512_set1_pd(w), hd = _mm512_set1_pd(h);
+  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
+               half = _mm512_set1_ps(0.5f), zero = _mm512_setzero_ps(), wf = _mm512_set1_ps(static_cast<float>(w)),
+               hf = _mm512_set1_ps(static_cast<float>(h));
   const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit), last_word = _mm512_set1_epi32(w * h - 4);
   int si = 0, so = 0;
   for (std::size_t k = 0; k < n_padded; k += 16)
   {
-    const __m512d u0 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k))), half);
-    const __m512d u1 = _mm512_add_pd(_mm512_add_pd(vcx, _mm512_mul_pd(vrx, _mm512_loadu_pd(ox + k + 8))), half);
-    const __m512d v0 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k))), half);
-    const __m512d v1 = _mm512_add_pd(_mm512_add_pd(vcy, _mm512_mul_pd(vry, _mm512_loadu_pd(oy + k + 8))), half);
-    const auto inside = [&](__m512d u, __m512d v) __attribute__((target("avx512f")))
-    {
-      return static_cast<unsigned>(_mm512_cmp_pd_mask(u, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, zero, _CMP_GE_OQ) &
-                                   _mm512_cmp_pd_mask(u, wd, _CMP_LT_OQ) & _mm512_cmp_pd_mask(v, hd, _CMP_LT_OQ));
-    };
-    const __mmask16 in_image = static_cast<__mmask16>(inside(u0, v0) | (inside(u1, v1) << 8));
-    const __m512i u = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(u0)), _mm512_cvttpd_epi32(u1), 1);
-    const __m512i v = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(v0)), _mm512_cvttpd_epi32(v1), 1);
-    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(v, vw), u);
+    const __m512 uf = _mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))), half);
+    const __m512 vf = _mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), half);
+    const __mmask16 in_image = _mm512_cmp_ps_mask(uf, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(vf, zero, _CMP_GE_OQ) &
+                               _mm512_cmp_ps_mask(uf, wf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(vf, hf, _CMP_LT_OQ);
+    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(vf), vw), _mm512_cvttps_epi32(uf));
     const __mmask16 whole_word = _mm512_mask_cmple_epi32_mask(in_image, idx, last_word);
     const __m512i px = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), whole_word, idx, img, 1);
     unsigned hit = _mm512_mask_test_epi32_mask(whole_word, px, vbit);
@@ -228,20 +217,18 @@ void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, cons
                            ProjectedQuad*)
 {
 }
-void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, double, double, double, double, const double*,
-                        const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
+void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, float, float, float, float, const float*,
+                        const float*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
                         std::int32_t*)
 {
 }
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
-void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, double, double, double, double, const double*,
-                     const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
-                     std::int32_t*)
+void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
+                     const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
 {
 }
-void countInsideAvx512(const std::uint8_t*, int, std::uint8_t, double, double, double, double, const double*,
-                       const double*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
-                       std::int32_t*)
+void countInsideAvx512(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
+                       const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
 {
 }
 #endif

@@ -1,7 +1,8 @@
-// SIMD kernels of the fast CPU backend (internal). Each one repeats the scalar reference's double operations
-// in the same order with separate roundings (no FMA: the target attributes add AVX2 / AVX-512F only, and the
-// core library is built with -ffp-contract=off), so the results are bit-identical to projectTerm and to
-// nearestPixel. The kernels are compiled for their ISA with target attributes and chosen at run time.
+// SIMD kernels of the fast CPU backend (internal). Each one repeats the scalar reference's operations (double
+// for the projection, float for the point coordinates) in the same order with separate roundings (no FMA:
+// the target attributes add AVX2 / AVX-512F only, and the core library is built with -ffp-contract=off), so
+// the results are bit-identical to projectTerm and pointCoordinate. The kernels are compiled for their ISA with target
+// attributes and chosen at run time.
 #pragma once
 
 #include <cstddef>
@@ -41,18 +42,18 @@ void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQua
 
 /// Hits of a pattern that lies wholly inside [1, w-2] x [1, h-2]: `n_padded` offsets (a multiple of 16),
 /// `in_mask` / `out_mask` one bit per offset (16 per word) saying which are inner and which outer points.
-void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,
-                     const double* ox, const double* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                     const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                      std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
-void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit, double cx, double cy, double rx, double ry,
-                       const double* ox, const double* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                       const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
 /// Any pattern, points outside the image scoring 0 as in the reference (AVX-512 only: AVX2 machines keep
 /// the scalar loop for the border cases).
-void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, double cx, double cy, double rx,
-                        double ry, const double* ox, const double* oy, const std::uint16_t* in_mask,
-                        const std::uint16_t* out_mask, std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                        const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
 }  // namespace simd
 }  // namespace stereo_ga_pose

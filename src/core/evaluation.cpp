@@ -60,8 +60,8 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
           EvaluationPoint ep{cam, static_cast<int>(si), inner, false, 0, 0, false};
           if (visible)
           {
-            ep.u = nearestPixel(uv.x() + rx * o.x());
-            ep.v = nearestPixel(uv.y() + ry * o.y());
+            ep.u = pixelOf(pointCoordinate(uv.x(), rx, o.x()));
+            ep.v = pixelOf(pointCoordinate(uv.y(), ry, o.y()));
             ep.in_image = ep.u >= 0 && ep.v >= 0 && ep.u < img.cols && ep.v < img.rows;
             ep.hit = ep.in_image && (img.at<std::uint8_t>(ep.v, ep.u) & sp.color_bit) != 0;
           }

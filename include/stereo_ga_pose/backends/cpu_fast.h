@@ -47,7 +47,7 @@ class CpuFastBackend : public FitnessBackend
   std::size_t n_in_ = 0, n_out_ = 0, n_padded_ = 0;
   // Inner then outer offsets, padded with zeros to a multiple of 16; the masks (one bit per offset, 16 per
   // word) say which are inner and which outer points, so a padded lane counts nowhere.
-  std::vector<double> ox_, oy_;
+  std::vector<float> ox_, oy_;  // as pointCoordinate rounds them
   std::vector<std::uint16_t> in_mask_, out_mask_;
   std::vector<double> quads_;           // per group of four spheres: x[4], y[4], z[4], radius[4]
   double cam_geometry_[2][15] = {};     // P (12) and optical centre (3) of each camera

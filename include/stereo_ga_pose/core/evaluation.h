@@ -70,8 +70,18 @@ struct EvaluationPoint
   bool hit;  // r
 };
 
-/// Nearest pixel of a continuous coordinate: floor(x + 0.5) (pixel centres at integers).
-inline int nearestPixel(double x) { return static_cast<int>(std::floor(x + 0.5)); }
+/// Where an evaluation point lands, shifted by half a pixel so that its floor is the nearest pixel (pixel
+/// centres at integers): (c + r * o) + 0.5 in float, operation by operation, from the double projection of
+/// the centre c and radius r and the unit offset o. Every backend repeats exactly these float operations
+/// (the CPU kernels 16 lanes at a time, the OpenCL and FPGA kernels per point), so their counts are
+/// identical. Float, not double: it halves the SIMD work, and GPUs and FPGA DSPs do it far more cheaply; its
+/// rounding (1e-4 px at 640 px) is far below a pixel.
+inline float pointCoordinate(double c, double r, double o)
+{
+  return static_cast<float>(c) + static_cast<float>(r) * static_cast<float>(o) + 0.5f;
+}
+/// The pixel of a pointCoordinate: its floor.
+inline int pixelOf(float x) { return static_cast<int>(std::floor(x)); }
 
 /// Where one sphere of a pose lands in camera `cam`: the projected centre and radii. Shared by every CPU
 /// path so that they compute bit-identical pixel coordinates. Returns false when not in front of the camera.
