@@ -220,6 +220,24 @@ int summary()
   std::printf("classify_ms_640x480: %.4f\n", msPerCall([&] { classifier.classify(s.left, PixelOrder::BGR); }, 1.0));
   std::printf("classify_ms_640x480_reference: %.4f\n",
               msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
+  // The narrower kernels this CPU can also run (what a machine without AVX-512, or without AVX2, gets).
+  std::printf("cpu_simd_level: %s\n", simdLevelName(cpuSimdLevel()));
+  for (SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kScalar})
+  {
+    if (usableSimdLevel(level) != level || level == cpuSimdLevel())
+    {
+      continue;
+    }
+    const LabelClassifier narrow(s.model.colors, level);
+    std::printf("classify_ms_640x480_%s: %.4f\n", simdLevelName(level),
+                msPerCall([&] { narrow.classify(s.left, PixelOrder::BGR); }, 0.5));
+    CpuFastBackend be(1, level);
+    be.configure(setup);
+    be.upload(s.labels[0], s.labels[1]);
+    std::vector<StereoCounts> counts;
+    std::printf("fitness_us_per_generation_paper_%s: %.3f\n", simdLevelName(level),
+                1000.0 * msPerCall([&] { be.evaluate(s.population, counts); }, 0.5));
+  }
   // The coarse search levels' label dilation (radius 12 and 4, every colour at once).
   for (int radius : {12, 4})
   {
