@@ -29,7 +29,6 @@ void expectReferenceCounts(FitnessBackend& backend, const Scene& s)
 {
   backend.configure(s.setup);
   std::mt19937_64 rng(17);
-  std::normal_distribution<double> N(0.0, 1.0);
   for (int frame = 0; frame < 3; ++frame)
   {
     RenderOptions ro;
@@ -41,15 +40,7 @@ void expectReferenceCounts(FitnessBackend& backend, const Scene& s)
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, s.model.colors),
                                classify(rr, PixelOrder::BGR, s.model.colors)};
     backend.upload(lab[0], lab[1]);
-    std::vector<Pose> poses;
-    for (int i = 0; i < 400; ++i)
-    {
-      Pose p = truth;
-      const double sc = i < 150 ? 0.004 : (i < 300 ? 0.05 : 0.8);
-      p.t += sc * Eigen::Vector3d(N(rng), N(rng), N(rng));
-      p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + sc * Eigen::Vector3d(N(rng), N(rng), N(rng)));
-      poses.push_back(p);
-    }
+    const std::vector<Pose> poses = posesAround(truth, rng, {{150, 0.004}, {150, 0.05}, {100, 0.8}});
     std::vector<StereoCounts> got;
     backend.evaluate(poses, got);
     ASSERT_EQ(got.size(), poses.size());

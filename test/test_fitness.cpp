@@ -154,7 +154,6 @@ TEST_F(Fitness, PointsOutsideTheImageScoreZero)
 TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
 {
   std::mt19937_64 rng(5);
-  std::normal_distribution<double> N(0.0, 1.0);
   for (int frame = 0; frame < 4; ++frame)
   {
     RenderOptions ro;
@@ -164,15 +163,7 @@ TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
     cv::Mat l, rr;
     r.render(truth, r.randomExtras(truth, rng), frame, &l, &rr);
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
-    std::vector<Pose> poses;
-    for (int i = 0; i < 300; ++i)
-    {
-      Pose p = truth;
-      const double s = i < 100 ? 0.005 : (i < 200 ? 0.05 : 0.6);  // near, around, and far (off-image) poses
-      p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
-      p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + s * Eigen::Vector3d(N(rng), N(rng), N(rng)));
-      poses.push_back(p);
-    }
+    const std::vector<Pose> poses = posesAround(truth, rng, {{100, 0.005}, {100, 0.05}, {100, 0.6}});
     for (const std::string& name : availableBackends())
     {
       auto backend = makeBackend(name);
@@ -203,7 +194,6 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReference)
   odd.spheres.push_back(odd.spheres[0]);
   odd.spheres.back().center = Eigen::Vector3d(0.02, 0.03, 0.04);
   std::mt19937_64 rng(9);
-  std::normal_distribution<double> N(0.0, 1.0);
   StereoRenderer r(model, RenderOptions());
   for (const ObjectModel* m : {&model, &odd})
   {
@@ -212,15 +202,7 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReference)
     cv::Mat l, rr;
     r.render(truth, r.randomExtras(truth, rng), 2, &l, &rr);
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
-    std::vector<Pose> poses;
-    for (int i = 0; i < 400; ++i)
-    {
-      Pose p = truth;
-      const double sd = i < 150 ? 0.004 : (i < 300 ? 0.05 : 0.5);
-      p.t += sd * Eigen::Vector3d(N(rng), N(rng), N(rng));
-      p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + sd * Eigen::Vector3d(N(rng), N(rng), N(rng)));
-      poses.push_back(p);
-    }
+    const std::vector<Pose> poses = posesAround(truth, rng, {{150, 0.004}, {150, 0.05}, {100, 0.5}});
     for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
     {
       CpuFastBackend be(1, k);

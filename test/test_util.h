@@ -3,10 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/object_model.h"
+#include "stereo_ga_pose/core/pose.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
 namespace stereo_ga_pose
@@ -31,6 +35,27 @@ void expectError(F f, std::initializer_list<const char*> parts)
       EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << "message '" << e.what() << "' lacks '" << p << "'";
     }
   }
+}
+
+/// Poses scattered about `truth`, group by group: {count, sigma} draws `count` poses with position noise
+/// sigma (m) and vector-part noise sigma, e.g. near the optimum as late generations are, around it, and far
+/// (partly or wholly off the image).
+inline std::vector<Pose> posesAround(const Pose& truth, std::mt19937_64& rng,
+                                     std::initializer_list<std::pair<int, double>> groups)
+{
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<Pose> poses;
+  for (const auto& g : groups)
+  {
+    for (int i = 0; i < g.first; ++i)
+    {
+      Pose p = truth;
+      p.t += g.second * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      p.q = Pose::quaternionFromVectorPart(Pose::vectorPart(p.q) + g.second * Eigen::Vector3d(N(rng), N(rng), N(rng)));
+      poses.push_back(p);
+    }
+  }
+  return poses;
 }
 
 }  // namespace stereo_ga_pose
