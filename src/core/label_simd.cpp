@@ -27,12 +27,22 @@ bool cpuHasAvx512()
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
 }
 
-// Sixteen pixels per step, with masked loads and stores for the last ones (no byte outside the row is read
-// or written), so it does whole rows.
-__attribute__((target("avx512f,avx512bw"))) int classifyRowAvx512(const std::uint8_t* px, int n, int step,
-                                                                  bool rgb_first, const ColourGates& gates,
-                                                                  std::uint8_t* dst)
+namespace
 {
+// Sixteen pixels per step, with masked loads and stores for the last ones (no byte outside the row is read
+// or written), so it does whole rows. kColours / kGates > 0 fix the colour and gate counts at compile time
+// (the default model's 4 and 1: the loops unroll, the gates stay in registers); 0 reads them from `gates`.
+template <int kColours, int kGates, int kStep, bool kRgbFirst>
+__attribute__((target("avx512f,avx512bw"))) int rowAvx512(const std::uint8_t* px, int n, const ColourGates& gates,
+                                                          std::uint8_t* dst)
+{
+  constexpr int step = kStep;
+  constexpr bool rgb_first = kRgbFirst;
+  bool wraps[8];
+  for (int k = 0; k < 8; ++k)
+  {
+    wraps[k] = k < gates.n && gates.wraps[k] != 0;
+  }
   const __m512i spread = _mm512_setr_epi32(0, 1, 2, 0, 3, 4, 5, 0, 6, 7, 8, 0, 9, 10, 11, 0);
   // pshufb control, per 128-bit lane: bytes 0 1 2 - 3 4 5 - 6 7 8 - 9 10 11 - (- = zero)
   const int u0 = static_cast<int>(0x80020100u), u1 = static_cast<int>(0x80050403u), u2 = static_cast<int>(0x80080706u),
@@ -41,8 +51,8 @@ __attribute__((target("avx512f,avx512bw"))) int classifyRowAvx512(const std::uin
   const __m512i ff = _mm512_set1_epi32(0xff);
   const __m512 f60 = _mm512_set1_ps(60.0f), f360 = _mm512_set1_ps(360.0f), f2 = _mm512_set1_ps(2.0f),
                f4 = _mm512_set1_ps(4.0f), zero = _mm512_setzero_ps();
-  const int nc = gates.n;
-  const int ng = gates.n_gates;
+  const int nc = kColours > 0 ? kColours : gates.n;
+  const int ng = kGates > 0 ? kGates : gates.n_gates;
   __m512 lo[8], hi[8], min_s[8];
   __m512i min_max[8];
   for (int k = 0; k < nc; ++k)
@@ -93,12 +103,35 @@ __attribute__((target("avx512f,avx512bw"))) int classifyRowAvx512(const std::uin
     {
       const __mmask16 ge = _mm512_cmp_ps_mask(h, lo[k], _CMP_GE_OQ);
       const __mmask16 le = _mm512_cmp_ps_mask(h, hi[k], _CMP_LE_OQ);
-      const __mmask16 in_window = gates.wraps[k] ? _mm512_kor(ge, le) : _mm512_kand(ge, le);
-      bits = _mm512_mask_or_epi32(bits, _mm512_kand(in_window, sv[gates.gate[k]]), bits, _mm512_set1_epi32(1 << k));
+      const __mmask16 in_window = wraps[k] ? _mm512_kor(ge, le) : _mm512_kand(ge, le);
+      const __mmask16 gate = kGates == 1 ? sv[0] : sv[gates.gate[k]];
+      bits = _mm512_mask_or_epi32(bits, _mm512_kand(in_window, gate), bits, _mm512_set1_epi32(1 << k));
     }
     _mm512_mask_cvtepi32_storeu_epi8(dst + x, static_cast<__mmask16>(count == 16 ? 0xffff : (1u << count) - 1), bits);
   }
   return n;
+}
+}  // namespace
+
+int classifyRowAvx512(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
+                      std::uint8_t* dst)
+{
+  // The default model (4 colours, one shared S/V gate) gets loops the compiler unrolls; pixel order and size
+  // are template arguments so the loop carries no branch on them.
+  const bool common = gates.n == 4 && gates.n_gates == 1;
+  if (step == 3)
+  {
+    if (rgb_first)
+    {
+      return common ? rowAvx512<4, 1, 3, true>(px, n, gates, dst) : rowAvx512<0, 0, 3, true>(px, n, gates, dst);
+    }
+    return common ? rowAvx512<4, 1, 3, false>(px, n, gates, dst) : rowAvx512<0, 0, 3, false>(px, n, gates, dst);
+  }
+  if (rgb_first)
+  {
+    return common ? rowAvx512<4, 1, 4, true>(px, n, gates, dst) : rowAvx512<0, 0, 4, true>(px, n, gates, dst);
+  }
+  return common ? rowAvx512<4, 1, 4, false>(px, n, gates, dst) : rowAvx512<0, 0, 4, false>(px, n, gates, dst);
 }
 
 __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first,
