@@ -147,6 +147,15 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
   EXPECT_EQ(cv::countNonZero(tables.classify(all, PixelOrder::BGR).bits != want), 0);
   EXPECT_EQ(cv::countNonZero(avx2.classify(all, PixelOrder::BGR).bits != want), 0);
   EXPECT_EQ(cv::countNonZero(avx512.classify(all, PixelOrder::BGR).bits != want), 0);
+  // The default model alone (4 colours sharing one S/V gate: the kernels' specialized path); its classes are
+  // the first four above, so its reference bits are the low nibble.
+  cv::Mat want4;
+  cv::bitwise_and(want, cv::Scalar(0x0F), want4);
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  {
+    const LabelClassifier model_only(m.colors, level);
+    EXPECT_EQ(cv::countNonZero(model_only.classify(all, PixelOrder::BGR).bits != want4), 0) << simdLevelName(level);
+  }
 }
 
 TEST(Classify, FastImageEqualsReferenceImage)
