@@ -260,6 +260,10 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReferenceAtTheCorners)
     {
       ASSERT_EQ(got[i], countPose(setup, full, poses[i])) << simdLevelName(be.kernel()) << " pose " << i;
     }
+    be.configure(setup);  // configured again after the upload: the labels stay, and so do the counts
+    std::vector<StereoCounts> again;
+    be.evaluate(poses, again);
+    EXPECT_EQ(again, got) << simdLevelName(be.kernel());
   }
 }
 

@@ -95,13 +95,25 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
       cam_geometry_[cam][12 + k] = setup.rig.centre(cam)(k);
     }
   }
-  cam_lanes_.assign(15 * 8, 0.0);
+  cam_lanes_.assign(17 * 8, 0.0);
   for (int row = 0; row < 15; ++row)
   {
     for (int l = 0; l < 8; ++l)
     {
       cam_lanes_[8 * row + l] = cam_geometry_[l / 4][row];
     }
+  }
+  laneBounds();
+}
+
+void CpuFastBackend::laneBounds()
+{
+  // Before any upload the bounds are -2 and nothing counts as inside: the checked path, always correct.
+  cam_lanes_.resize(17 * 8, 0.0);
+  for (int l = 0; l < 8; ++l)
+  {
+    cam_lanes_[8 * 15 + l] = labels_[l / 4].cols - 2.0;
+    cam_lanes_[8 * 16 + l] = labels_[l / 4].rows - 2.0;
   }
 }
 
@@ -112,6 +124,7 @@ void CpuFastBackend::upload(const LabelImage& left, const LabelImage& right)
   {
     labels_[i] = in[i]->bits.isContinuous() ? in[i]->bits : in[i]->bits.clone();
   }
+  laneBounds();
 }
 
 void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
@@ -122,12 +135,13 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
   {
     const double Rrow[9] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
     const double t[3] = {pose.t.x(), pose.t.y(), pose.t.z()};
+    const double max_o[2] = {max_ox_, max_oy_};
     if (kernel_ == SimdLevel::kAvx512)
     {
       for (std::size_t g = 0; g < groups; ++g)
       {
         simd::projectQuadPairAvx512(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
-                                    cam_lanes_.data(), &pq[g], &pq[groups + g]);
+                                    cam_lanes_.data(), max_o, &pq[g], &pq[groups + g]);
       }
       return;
     }
@@ -138,6 +152,7 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
         simd::projectQuadAvx2(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
                               *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]),
                               &pq[cam * groups + g]);
+        finish(cam, &pq[cam * groups + g]);
       }
     }
     return;
@@ -153,6 +168,28 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
       q.u[l] = uv.x();
       q.v[l] = uv.y();
     }
+    for (std::size_t g = 0; g < groups; ++g)
+    {
+      finish(cam, &pq[cam * groups + g]);
+    }
+  }
+}
+
+void CpuFastBackend::finish(int cam, simd::ProjectedQuad* q) const
+{
+  const double w = labels_[cam].cols, h = labels_[cam].rows;
+  for (std::size_t l = 0; l < 4; ++l)
+  {
+    const double cx = q->u[l], cy = q->v[l], rx = q->rx[l], ry = q->ry[l];
+    // The extreme offsets bound every point; a pixel of margin covers the 0.5 shift and float rounding
+    // (1e-4 px), so a pattern passing this test has every point in [1, w-2] x [1, h-2].
+    const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
+                        cy + ry * max_oy_ < h - 2.0;
+    q->kind[l] = !q->visible[l] ? simd::kHidden : (inside ? simd::kInside : simd::kBorder);
+    q->fu[l] = static_cast<float>(cx);
+    q->fv[l] = static_cast<float>(cy);
+    q->frx[l] = static_cast<float>(rx);
+    q->fry[l] = static_cast<float>(ry);
   }
 }
 
@@ -173,18 +210,13 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
     {
       const simd::ProjectedQuad& q = pq[cam * groups + s / 4];
       const std::size_t l = s % 4;
-      if (!q.visible[l])
+      if (q.kind[l] == simd::kHidden)
       {
         continue;
       }
       const std::uint8_t bit = setup_.spheres[s].color_bit;
-      const double dcx = q.u[l], dcy = q.v[l], drx = q.rx[l], dry = q.ry[l];
-      // The extreme offsets bound every point; a pixel of margin covers the 0.5 shift and float rounding
-      // (1e-4 px), so a pattern passing this test has every point in [1, w-2] x [1, h-2].
-      const bool inside = dcx - drx * max_ox_ >= 1.0 && dcy - dry * max_oy_ >= 1.0 && dcx + drx * max_ox_ < w - 2.0 &&
-                          dcy + dry * max_oy_ < h - 2.0;
-      const float cx = static_cast<float>(dcx), cy = static_cast<float>(dcy), rx = static_cast<float>(drx),
-                  ry = static_cast<float>(dry);
+      const bool inside = q.kind[l] == simd::kInside;
+      const float cx = q.fu[l], cy = q.fv[l], rx = q.frx[l], ry = q.fry[l];
       if (!inside && kernel_ == SimdLevel::kAvx512)
       {
         simd::countCheckedAvx512(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),

@@ -77,8 +77,8 @@ __attribute__((target("avx512f"))) inline __m512d rigidRow8(const double* r, dou
 }  // namespace
 
 __attribute__((target("avx512f"))) void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s,
-                                                              const double* cam_lanes, ProjectedQuad* left,
-                                                              ProjectedQuad* right)
+                                                              const double* cam_lanes, const double max_o[2],
+                                                              ProjectedQuad* left, ProjectedQuad* right)
 {
   // Lanes 0-3: the four spheres in the left camera, 4-7: the same spheres in the right camera.
   const __m512d cx = _mm512_broadcast_f64x4(_mm256_loadu_pd(s.x)), cy = _mm512_broadcast_f64x4(_mm256_loadu_pd(s.y)),
@@ -106,9 +106,24 @@ __attribute__((target("avx512f"))) void projectQuadPairAvx512(const double R[9],
     _mm256_store_pd(dst[0][q], _mm512_castpd512_pd256(res[q]));
     _mm256_store_pd(dst[1][q], _mm512_extractf64x4_pd(res[q], 1));
   }
+  // The in-image test of CpuFastBackend::finish, lane by lane.
+  const __m512d mx = _mm512_set1_pd(max_o[0]), my = _mm512_set1_pd(max_o[1]), one = _mm512_set1_pd(1.0);
+  const unsigned inside =
+      vis & _mm512_cmp_pd_mask(_mm512_sub_pd(u, _mm512_mul_pd(rx, mx)), one, _CMP_GE_OQ) &
+      _mm512_cmp_pd_mask(_mm512_sub_pd(v, _mm512_mul_pd(ry, my)), one, _CMP_GE_OQ) &
+      _mm512_cmp_pd_mask(_mm512_add_pd(u, _mm512_mul_pd(rx, mx)), _mm512_loadu_pd(L + 15 * 8), _CMP_LT_OQ) &
+      _mm512_cmp_pd_mask(_mm512_add_pd(v, _mm512_mul_pd(ry, my)), _mm512_loadu_pd(L + 16 * 8), _CMP_LT_OQ);
+  float* fdst[2][4] = {{left->fu, left->fv, left->frx, left->fry}, {right->fu, right->fv, right->frx, right->fry}};
+  for (int q = 0; q < 4; ++q)
+  {
+    const __m256 f = _mm512_cvtpd_ps(res[q]);  // round to nearest, as static_cast<float>
+    _mm_store_ps(fdst[0][q], _mm256_castps256_ps128(f));
+    _mm_store_ps(fdst[1][q], _mm256_extractf128_ps(f, 1));
+  }
   for (int l = 0; l < 8; ++l)
   {
     out[l / 4]->visible[l % 4] = (vis >> l) & 1u;
+    out[l / 4]->kind[l % 4] = (inside >> l) & 1u ? kInside : ((vis >> l) & 1u ? kBorder : kHidden);
   }
 }
 
@@ -213,8 +228,8 @@ __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uin
   *outer += so;
 }
 #else
-void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, ProjectedQuad*,
-                           ProjectedQuad*)
+void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, const double*,
+                           ProjectedQuad*, ProjectedQuad*)
 {
 }
 void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, float, float, float, float, const float*,

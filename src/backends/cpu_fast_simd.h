@@ -29,16 +29,27 @@ struct ProjectedQuad
 {
   alignas(32) double u[4], v[4], rx[4], ry[4];
   bool visible[4];
+  // What scoring reads: the same rounded to float (as pointCoordinate rounds them), and per sphere whether
+  // its pattern is wholly inside [1, w-2] x [1, h-2] (kInside), crosses the border (kBorder) or is not seen.
+  alignas(16) float fu[4], fv[4], frx[4], fry[4];
+  std::uint8_t kind[4];
+};
+enum : std::uint8_t
+{
+  kHidden = 0,
+  kBorder = 1,
+  kInside = 2
 };
 
 /// projectTerm for four spheres at once: R row-major, t the translation.
 void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
                      ProjectedQuad* out);
 
-/// The same for both cameras at once (8 lanes). `cam_lanes`: 15 rows of 8 doubles, P[0..11] then the
-/// optical centre, lanes 0-3 holding the left camera's value and 4-7 the right's.
+/// The same for both cameras at once (8 lanes), with the float copies and kinds filled too. `cam_lanes`: 17
+/// rows of 8 doubles, P[0..11], the optical centre, then w - 2 and h - 2, lanes 0-3 holding the left camera's
+/// value and 4-7 the right's; max_o: the largest |offset| in x and y.
 void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s, const double* cam_lanes,
-                           ProjectedQuad* left, ProjectedQuad* right);
+                           const double max_o[2], ProjectedQuad* left, ProjectedQuad* right);
 
 /// Hits of a pattern that lies wholly inside [1, w-2] x [1, h-2]: `n_padded` offsets (a multiple of 16),
 /// `in_mask` / `out_mask` one bit per offset (16 per word) saying which are inner and which outer points.

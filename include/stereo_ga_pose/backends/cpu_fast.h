@@ -41,6 +41,10 @@ class CpuFastBackend : public FitnessBackend
   /// The spheres of `pose` in both cameras: 2 x groups-of-four quads, camera-major.
   void project(const Pose& pose, simd::ProjectedQuad* pq) const;
   StereoCounts score(const simd::ProjectedQuad* pq) const;
+  /// Fills a projected quad's float copies and kinds (the AVX-512 projection does it in its own lanes).
+  void finish(int cam, simd::ProjectedQuad* q) const;
+  /// The w - 2, h - 2 rows of cam_lanes_ from the current labels.
+  void laneBounds();
 
   EvaluationSetup setup_;
   SimdLevel kernel_ = SimdLevel::kScalar;
@@ -49,9 +53,11 @@ class CpuFastBackend : public FitnessBackend
   // word) say which are inner and which outer points, so a padded lane counts nowhere.
   std::vector<float> ox_, oy_;  // as pointCoordinate rounds them
   std::vector<std::uint16_t> in_mask_, out_mask_;
-  std::vector<double> quads_;           // per group of four spheres: x[4], y[4], z[4], radius[4]
-  double cam_geometry_[2][15] = {};     // P (12) and optical centre (3) of each camera
-  std::vector<double> cam_lanes_;       // the same as 15 rows of 8 lanes (left x4, right x4)
+  std::vector<double> quads_;        // per group of four spheres: x[4], y[4], z[4], radius[4]
+  double cam_geometry_[2][15] = {};  // P (12) and optical centre (3) of each camera
+  // P, optical centre (from the rig) and w - 2, h - 2 (from the uploaded labels) as 17 rows of 8 lanes
+  // (left x4, right x4), for the AVX-512 projection.
+  std::vector<double> cam_lanes_;
   double max_ox_ = 0.0, max_oy_ = 0.0;  // largest |offset| of any point, for the in-image shortcut
   cv::Mat labels_[2];                   // continuous CV_8UC1
   ThreadPool pool_;
