@@ -10,7 +10,8 @@
 
 namespace stereo_ga_pose
 {
-namespace simd
+// Hidden: internal to the core library, so its calls go straight to them and not through the PLT.
+namespace __attribute__((visibility("hidden"))) simd
 {
 
 /// One camera and four spheres (structure of arrays; padded lanes repeat a real sphere).
