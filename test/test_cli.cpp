@@ -165,10 +165,15 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* k :
        {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ", "frame_ms_defaults: ",
-        "frame_ms_tracking: ", "fitness_us_per_generation_paper_cpu_reference: "})
+        "frame_ms_tracking: ", "fitness_us_per_generation_paper_cpu_reference: ", "frame_ms_cold_random_median: ",
+        "dilate_ms_640x480_r12: ", "fitness_us_per_generation_pop4000: "})
   {
     const auto pos = r.out.find(k);
     ASSERT_NE(pos, std::string::npos) << k << "\n" << r.out;
     EXPECT_GT(std::stod(r.out.substr(pos + std::strlen(k))), 0.0) << k;
   }
+  EXPECT_NE(r.out.find("cpu_simd_level: "), std::string::npos) << r.out;
+  const CmdResult bad = run(std::string(SGP_BENCH_BIN) + " --repeat 0");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--repeat"), std::string::npos) << bad.err;
 }

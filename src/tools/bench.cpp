@@ -1,12 +1,17 @@
 // bench: speed of the stages on the paper workload (40 individuals, 4 spheres, 24 + 24 points, 2 cameras)
 // and whole frames. Google Benchmark by default; `bench --summary` prints one `name: value` line per
-// headline figure (a contract: scripts read it) and the paper's figures beside ours.
+// headline figure (a contract: scripts read it) and the paper's figures beside ours; `--repeat N` runs the
+// summary N times and prints each figure's median (shared VMs vary by tens of percent from run to run).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdarg>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
@@ -18,6 +23,34 @@ using namespace stereo_ga_pose;
 namespace
 {
 constexpr double kPaperCpuMsPerGeneration = 125.0;
+
+// Where summary lines go: stdout, or (with --repeat) a list of (name, value text) per run.
+std::vector<std::pair<std::string, std::string>>* g_lines = nullptr;
+
+__attribute__((format(printf, 1, 2))) void emit(const char* fmt, ...)
+{
+  char buf[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  if (!g_lines)
+  {
+    std::fputs(buf, stdout);
+    std::fflush(stdout);
+    return;
+  }
+  std::istringstream in(buf);
+  std::string line;
+  while (std::getline(in, line))
+  {
+    const std::size_t colon = line.find(": ");
+    if (colon != std::string::npos)
+    {
+      g_lines->emplace_back(line.substr(0, colon), line.substr(colon + 2));
+    }
+  }
+}
 constexpr double kPaperFpgaMsPerGeneration = 0.159;
 
 struct Scene
@@ -204,12 +237,12 @@ void coldRandomFrames(Scene& s, int pairs)
       }
     }
   }
-  std::printf("frame_ms_cold_random_median: %.3f\n", medianOf(total));
-  std::printf("frame_ms_cold_random_classify_median: %.3f\n", medianOf(cls));
-  std::printf("frame_ms_cold_random_search_median: %.3f\n", medianOf(search));
+  emit("frame_ms_cold_random_median: %.3f\n", medianOf(total));
+  emit("frame_ms_cold_random_classify_median: %.3f\n", medianOf(cls));
+  emit("frame_ms_cold_random_search_median: %.3f\n", medianOf(search));
   std::sort(total.begin(), total.end());
-  std::printf("frame_ms_cold_random_p90: %.3f\n", total[static_cast<std::size_t>(0.9 * (total.size() - 1))]);
-  std::printf("cold_random_success_fraction: %.3f\n", static_cast<double>(ok) / pairs);
+  emit("frame_ms_cold_random_p90: %.3f\n", total[static_cast<std::size_t>(0.9 * (total.size() - 1))]);
+  emit("cold_random_success_fraction: %.3f\n", static_cast<double>(ok) / pairs);
 }
 
 int summary()
@@ -217,11 +250,11 @@ int summary()
   Scene& s = scene();
   const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
   const LabelClassifier classifier(s.model.colors);
-  std::printf("classify_ms_640x480: %.4f\n", msPerCall([&] { classifier.classify(s.left, PixelOrder::BGR); }, 1.0));
-  std::printf("classify_ms_640x480_reference: %.4f\n",
-              msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
+  emit("classify_ms_640x480: %.4f\n", msPerCall([&] { classifier.classify(s.left, PixelOrder::BGR); }, 1.0));
+  emit("classify_ms_640x480_reference: %.4f\n",
+       msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
   // The narrower kernels this CPU can also run (what a machine without AVX-512, or without AVX2, gets).
-  std::printf("cpu_simd_level: %s\n", simdLevelName(cpuSimdLevel()));
+  emit("cpu_simd_level: %s\n", simdLevelName(cpuSimdLevel()));
   for (SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kScalar})
   {
     if (usableSimdLevel(level) != level || level == cpuSimdLevel())
@@ -229,20 +262,20 @@ int summary()
       continue;
     }
     const LabelClassifier narrow(s.model.colors, level);
-    std::printf("classify_ms_640x480_%s: %.4f\n", simdLevelName(level),
-                msPerCall([&] { narrow.classify(s.left, PixelOrder::BGR); }, 0.5));
+    emit("classify_ms_640x480_%s: %.4f\n", simdLevelName(level),
+         msPerCall([&] { narrow.classify(s.left, PixelOrder::BGR); }, 0.5));
     CpuFastBackend be(1, level);
     be.configure(setup);
     be.upload(s.labels[0], s.labels[1]);
     std::vector<StereoCounts> counts;
-    std::printf("fitness_us_per_generation_paper_%s: %.3f\n", simdLevelName(level),
-                1000.0 * msPerCall([&] { be.evaluate(s.population, counts); }, 0.5));
+    emit("fitness_us_per_generation_paper_%s: %.3f\n", simdLevelName(level),
+         1000.0 * msPerCall([&] { be.evaluate(s.population, counts); }, 0.5));
   }
   // The coarse search levels' label dilation (radius 12 and 4, every colour at once).
   for (int radius : {12, 4})
   {
-    std::printf("dilate_ms_640x480_r%d: %.4f\n", radius,
-                msPerCall([&] { dilateLabels(s.labels[0], radius, static_cast<int>(s.model.colors.size())); }, 0.5));
+    emit("dilate_ms_640x480_r%d: %.4f\n", radius,
+         msPerCall([&] { dilateLabels(s.labels[0], radius, static_cast<int>(s.model.colors.size())); }, 0.5));
   }
   for (const std::string& name : availableBackends())
   {
@@ -252,11 +285,11 @@ int summary()
     std::vector<StereoCounts> counts;
     const double ms = msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0);
     const std::string suffix = name == "cpu" ? "" : "_" + name;
-    std::printf("fitness_us_per_generation_paper%s: %.3f\n", suffix.c_str(), 1000.0 * ms);
-    std::printf("points_per_s_per_core%s: %.4g\n", suffix.c_str(),
-                s.population.size() * 2.0 * setup.pointsPerCamera() / (ms / 1000.0));
-    std::printf("speedup_vs_paper_cpu%s: %.1f\n", suffix.c_str(), kPaperCpuMsPerGeneration / ms);
-    std::printf("speedup_vs_paper_fpga%s: %.2f\n", suffix.c_str(), kPaperFpgaMsPerGeneration / ms);
+    emit("fitness_us_per_generation_paper%s: %.3f\n", suffix.c_str(), 1000.0 * ms);
+    emit("points_per_s_per_core%s: %.4g\n", suffix.c_str(),
+         s.population.size() * 2.0 * setup.pointsPerCamera() / (ms / 1000.0));
+    emit("speedup_vs_paper_cpu%s: %.1f\n", suffix.c_str(), kPaperCpuMsPerGeneration / ms);
+    emit("speedup_vs_paper_fpga%s: %.2f\n", suffix.c_str(), kPaperFpgaMsPerGeneration / ms);
   }
   // OpenCL (PoCL on this machine's CPU): per generation, split into transfer and kernel time.
   try
@@ -268,12 +301,12 @@ int summary()
     const double ms = msPerCall([&] { ocl->evaluate(s.population, counts); }, 1.0);
     DeviceTiming t;
     deviceTiming(*ocl, &t);
-    std::printf("fitness_us_per_generation_paper_opencl: %.3f\n", 1000.0 * ms);
-    std::printf("opencl_transfer_us: %.3f\nopencl_compute_us: %.3f\n", 1000.0 * t.transfer_ms, 1000.0 * t.compute_ms);
+    emit("fitness_us_per_generation_paper_opencl: %.3f\n", 1000.0 * ms);
+    emit("opencl_transfer_us: %.3f\nopencl_compute_us: %.3f\n", 1000.0 * t.transfer_ms, 1000.0 * t.compute_ms);
   }
   catch (const std::exception& e)
   {
-    std::printf("fitness_us_per_generation_paper_opencl: nan\n");
+    emit("fitness_us_per_generation_paper_opencl: nan\n");
     std::fprintf(stderr, "bench: opencl not measured: %s\n", e.what());
   }
   // Growth with population and with points per area (fast backend).
@@ -285,16 +318,16 @@ int summary()
     std::mt19937_64 rng(4);
     const std::vector<Pose> poses = s.randomPopulation(pop, rng);
     std::vector<StereoCounts> counts;
-    std::printf("fitness_us_per_generation_pop%d: %.3f\n", pop,
-                1000.0 * msPerCall([&] { backend->evaluate(poses, counts); }, 1.0));
+    emit("fitness_us_per_generation_pop%d: %.3f\n", pop,
+         1000.0 * msPerCall([&] { backend->evaluate(poses, counts); }, 1.0));
     if (pop >= static_cast<int>(CpuFastBackend::kMinParallel))
     {
       // The same on one thread: what the pool gains on this machine's cores.
       CpuFastBackend one(1);
       one.configure(setup);
       one.upload(s.labels[0], s.labels[1]);
-      std::printf("fitness_us_per_generation_pop%d_one_thread: %.3f\n", pop,
-                  1000.0 * msPerCall([&] { one.evaluate(poses, counts); }, 1.0));
+      emit("fitness_us_per_generation_pop%d_one_thread: %.3f\n", pop,
+           1000.0 * msPerCall([&] { one.evaluate(poses, counts); }, 1.0));
     }
   }
   {
@@ -304,8 +337,8 @@ int summary()
     backend->configure(EvaluationSetup::build(dense, rig()));
     backend->upload(s.labels[0], s.labels[1]);
     std::vector<StereoCounts> counts;
-    std::printf("fitness_us_per_generation_paper_96_points: %.3f\n",
-                1000.0 * msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0));
+    emit("fitness_us_per_generation_paper_96_points: %.3f\n",
+         1000.0 * msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0));
   }
   {
     // Tracked frames: a moving sequence played forth and back (no jumps), the population carried over.
@@ -335,9 +368,9 @@ int summary()
       }
     }
     std::sort(ms.begin(), ms.end());
-    std::printf("frame_ms_tracking: %.3f\n", ms[ms.size() / 2]);
-    std::printf("frame_ms_tracking_p99: %.3f\n", ms[static_cast<std::size_t>(0.99 * (ms.size() - 1))]);
-    std::printf("tracking_valid_fraction: %.3f\n", static_cast<double>(valid) / ms.size());
+    emit("frame_ms_tracking: %.3f\n", ms[ms.size() / 2]);
+    emit("frame_ms_tracking_p99: %.3f\n", ms[static_cast<std::size_t>(0.99 * (ms.size() - 1))]);
+    emit("tracking_valid_fraction: %.3f\n", static_cast<double>(valid) / ms.size());
   }
   const auto frame = [&](const EstimatorParams& p)
   {
@@ -350,30 +383,80 @@ int summary()
         },
         3.0);
   };
-  std::printf("frame_ms_paper_preset: %.3f\n", frame(EstimatorParams::paperPreset()));
-  std::printf("frame_ms_defaults: %.3f\n", frame(EstimatorParams()));
+  emit("frame_ms_paper_preset: %.3f\n", frame(EstimatorParams::paperPreset()));
+  emit("frame_ms_defaults: %.3f\n", frame(EstimatorParams()));
   coldRandomFrames(s, 24);
-  std::printf("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
-  std::printf("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
+  emit("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
+  emit("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
   return 0;
 }
 }  // namespace
 
+// The summary `runs` times; each figure's median over the runs (text figures: the first run's), in order.
+int repeatedSummary(int runs)
+{
+  std::vector<std::vector<std::pair<std::string, std::string>>> all(runs);
+  for (int r = 0; r < runs; ++r)
+  {
+    g_lines = &all[r];
+    const int rc = summary();
+    if (rc != 0)
+    {
+      return rc;
+    }
+  }
+  g_lines = nullptr;
+  std::map<std::string, std::vector<std::pair<double, std::string>>> values;
+  for (const auto& run : all)
+  {
+    for (const auto& [name, text] : run)
+    {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      values[name].emplace_back(end != text.c_str() ? v : 0.0, text);
+    }
+  }
+  std::printf("summary_runs: %d\n", runs);
+  for (const auto& [name, text] : all[0])
+  {
+    auto v = values[name];
+    std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::printf("%s: %s\n", name.c_str(), v[v.size() / 2].second.c_str());
+  }
+  return 0;
+}
+
 int main(int argc, char** argv)
 {
+  bool want_summary = false;
+  int repeat = 1;
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--summary") == 0)
     {
-      try
+      want_summary = true;
+    }
+    else if (std::strcmp(argv[i], "--repeat") == 0)
+    {
+      repeat = i + 1 < argc ? std::atoi(argv[++i]) : 0;
+      if (repeat < 1 || repeat > 99)
       {
-        return summary();
-      }
-      catch (const std::exception& e)
-      {
-        std::cerr << "bench: error: " << e.what() << std::endl;
+        std::cerr << "bench: error: --repeat needs a count from 1 to 99" << std::endl;
         return tools::kBadInput;
       }
+      want_summary = true;
+    }
+  }
+  if (want_summary)
+  {
+    try
+    {
+      return repeat > 1 ? repeatedSummary(repeat) : summary();
+    }
+    catch (const std::exception& e)
+    {
+      std::cerr << "bench: error: " << e.what() << std::endl;
+      return tools::kBadInput;
     }
   }
   for (const std::string& name : availableBackends())
