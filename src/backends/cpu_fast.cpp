@@ -95,6 +95,11 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
       cam_geometry_[cam][12 + k] = setup.rig.centre(cam)(k);
     }
   }
+  sphere_bits_.clear();
+  for (const auto& sp : setup.spheres)
+  {
+    sphere_bits_.push_back(sp.color_bit);
+  }
   cam_lanes_.assign(17 * 8, 0.0);
   for (int row = 0; row < 15; ++row)
   {
@@ -198,6 +203,27 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
   StereoCounts c;
   const int points = setup_.pointsPerCamera();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
+  if (kernel_ == SimdLevel::kAvx512 && labels_[0].size() == labels_[1].size())
+  {
+    const simd::PoseScoring g{{labels_[0].data, labels_[1].data},
+                              labels_[0].cols,
+                              labels_[0].rows,
+                              ox_.data(),
+                              oy_.data(),
+                              in_mask_.data(),
+                              out_mask_.data(),
+                              n_padded_,
+                              sphere_bits_.data(),
+                              ns,
+                              groups};
+    std::int32_t n[2][2];
+    if (simd::scorePoseAvx512(g, pq, n))
+    {
+      c.cam[0] = {n[0][0], n[0][1], points};
+      c.cam[1] = {n[1][0], n[1][1], points};
+      return c;
+    }
+  }
   const float* ox = ox_.data();
   const float* oy = oy_.data();
   for (int cam = 0; cam < 2; ++cam)

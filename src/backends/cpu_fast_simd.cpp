@@ -227,7 +227,85 @@ __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uin
   *inner += si;
   *outer += so;
 }
+namespace
+{
+// All spheres of a pose in both cameras, the in-image ones with the offsets held in registers (kChunks
+// steps of 16 fixed at compile time), border ones through countCheckedAvx512.
+template <int kChunks>
+__attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, const ProjectedQuad* pq,
+                                                          std::int32_t counts[2][2])
+{
+  __m512 ox[kChunks], oy[kChunks];
+  unsigned in_mask[kChunks], out_mask[kChunks];
+  for (int c = 0; c < kChunks; ++c)
+  {
+    ox[c] = _mm512_loadu_ps(g.ox + 16 * c);
+    oy[c] = _mm512_loadu_ps(g.oy + 16 * c);
+    in_mask[c] = g.in_mask[c];
+    out_mask[c] = g.out_mask[c];
+  }
+  const __m512 half = _mm512_set1_ps(0.5f);
+  const __m512i vw = _mm512_set1_epi32(g.w);
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    int si = 0, so = 0;
+    const std::uint8_t* img = g.labels[cam];
+    for (std::size_t s = 0; s < g.spheres; ++s)
+    {
+      const ProjectedQuad& q = pq[cam * g.groups + s / 4];
+      const std::size_t l = s % 4;
+      if (q.kind[l] == kHidden)
+      {
+        continue;
+      }
+      if (q.kind[l] == kBorder)
+      {
+        countCheckedAvx512(img, g.w, g.h, g.bits[s], q.fu[l], q.fv[l], q.frx[l], q.fry[l], g.ox, g.oy, g.in_mask,
+                           g.out_mask, 16 * kChunks, &si, &so);
+        continue;
+      }
+      const __m512 vcx = _mm512_set1_ps(q.fu[l]), vcy = _mm512_set1_ps(q.fv[l]), vrx = _mm512_set1_ps(q.frx[l]),
+                   vry = _mm512_set1_ps(q.fry[l]);
+      const __m512i vbit = _mm512_set1_epi32(g.bits[s]);
+      for (int c = 0; c < kChunks; ++c)
+      {
+        const __m512i u = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, ox[c])), half));
+        const __m512i v = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, oy[c])), half));
+        const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
+        const unsigned hit = _mm512_test_epi32_mask(px, vbit);
+        si += __builtin_popcount(hit & in_mask[c]);
+        so += __builtin_popcount(hit & out_mask[c]);
+      }
+    }
+    counts[cam][0] = si;
+    counts[cam][1] = so;
+  }
+}
+}  // namespace
+
+bool scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
+{
+  switch (g.n_padded / 16)
+  {
+    case 1:
+      scorePoseT<1>(g, pq, counts);
+      return true;
+    case 2:
+      scorePoseT<2>(g, pq, counts);
+      return true;
+    case 3:
+      scorePoseT<3>(g, pq, counts);  // the paper's 24 + 24 points
+      return true;
+    case 4:
+      scorePoseT<4>(g, pq, counts);
+      return true;
+    default:
+      return false;  // longer patterns: the per-sphere loop
+  }
+}
+
 #else
+bool scorePoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) { return false; }
 void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, const double*,
                            ProjectedQuad*, ProjectedQuad*)
 {

@@ -53,8 +53,9 @@ class CpuFastBackend : public FitnessBackend
   // word) say which are inner and which outer points, so a padded lane counts nowhere.
   std::vector<float> ox_, oy_;  // as pointCoordinate rounds them
   std::vector<std::uint16_t> in_mask_, out_mask_;
-  std::vector<double> quads_;        // per group of four spheres: x[4], y[4], z[4], radius[4]
-  double cam_geometry_[2][15] = {};  // P (12) and optical centre (3) of each camera
+  std::vector<double> quads_;              // per group of four spheres: x[4], y[4], z[4], radius[4]
+  double cam_geometry_[2][15] = {};        // P (12) and optical centre (3) of each camera
+  std::vector<std::uint8_t> sphere_bits_;  // colour bit of each sphere
   // P, optical centre (from the rig) and w - 2, h - 2 (from the uploaded labels) as 17 rows of 8 lanes
   // (left x4, right x4), for the AVX-512 projection.
   std::vector<double> cam_lanes_;
