@@ -185,7 +185,8 @@ TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
 }
 
 // Every point loop of the fast backend this CPU can run, on patterns that fill no whole SIMD step (10 + 7
-// points) and a five-sphere model (one full group of four and one short group), against the reference.
+// points, a five-sphere model: one full group of four and one short group) and a long one (40 + 40), against
+// the reference.
 TEST_F(Fitness, EverySimdLevelMatchesTheReference)
 {
   ObjectModel odd = model;
@@ -193,9 +194,11 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReference)
   odd.sampling.outer_points = 7;
   odd.spheres.push_back(odd.spheres[0]);
   odd.spheres.back().center = Eigen::Vector3d(0.02, 0.03, 0.04);
+  ObjectModel dense = model;  // more than 64 points: the AVX-512 loop with offsets read from memory
+  dense.sampling.inner_points = dense.sampling.outer_points = 40;
   std::mt19937_64 rng(9);
   StereoRenderer r(model, RenderOptions());
-  for (const ObjectModel* m : {&model, &odd})
+  for (const ObjectModel* m : {&model, &odd, &dense})
   {
     const EvaluationSetup es = EvaluationSetup::build(*m, r.rig());
     const Pose truth = r.randomPose(rng, 0.5, 1.0, 45.0);

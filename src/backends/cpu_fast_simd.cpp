@@ -235,14 +235,14 @@ template <int kChunks>
 __attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, const ProjectedQuad* pq,
                                                           std::int32_t counts[2][2])
 {
-  __m512 ox[kChunks], oy[kChunks];
-  unsigned in_mask[kChunks], out_mask[kChunks];
-  for (int c = 0; c < kChunks; ++c)
+  // kChunks > 0: that many steps of 16, the offsets held in registers; 0: any length, offsets from memory.
+  constexpr int kHeld = kChunks > 0 ? kChunks : 1;
+  const int chunks = kChunks > 0 ? kChunks : static_cast<int>(g.n_padded / 16);
+  __m512 ox[kHeld], oy[kHeld];
+  for (int c = 0; c < kHeld && kChunks > 0; ++c)
   {
     ox[c] = _mm512_loadu_ps(g.ox + 16 * c);
     oy[c] = _mm512_loadu_ps(g.oy + 16 * c);
-    in_mask[c] = g.in_mask[c];
-    out_mask[c] = g.out_mask[c];
   }
   const __m512 half = _mm512_set1_ps(0.5f);
   const __m512i vw = _mm512_set1_epi32(g.w);
@@ -261,20 +261,22 @@ __attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, 
       if (q.kind[l] == kBorder)
       {
         countCheckedAvx512(img, g.w, g.h, g.bits[s], q.fu[l], q.fv[l], q.frx[l], q.fry[l], g.ox, g.oy, g.in_mask,
-                           g.out_mask, 16 * kChunks, &si, &so);
+                           g.out_mask, g.n_padded, &si, &so);
         continue;
       }
       const __m512 vcx = _mm512_set1_ps(q.fu[l]), vcy = _mm512_set1_ps(q.fv[l]), vrx = _mm512_set1_ps(q.frx[l]),
                    vry = _mm512_set1_ps(q.fry[l]);
       const __m512i vbit = _mm512_set1_epi32(g.bits[s]);
-      for (int c = 0; c < kChunks; ++c)
+      for (int c = 0; c < chunks; ++c)
       {
-        const __m512i u = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, ox[c])), half));
-        const __m512i v = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, oy[c])), half));
+        const __m512 oxc = kChunks > 0 ? ox[c % kHeld] : _mm512_loadu_ps(g.ox + 16 * c);
+        const __m512 oyc = kChunks > 0 ? oy[c % kHeld] : _mm512_loadu_ps(g.oy + 16 * c);
+        const __m512i u = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, oxc)), half));
+        const __m512i v = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, oyc)), half));
         const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
         const unsigned hit = _mm512_test_epi32_mask(px, vbit);
-        si += __builtin_popcount(hit & in_mask[c]);
-        so += __builtin_popcount(hit & out_mask[c]);
+        si += __builtin_popcount(hit & g.in_mask[c]);
+        so += __builtin_popcount(hit & g.out_mask[c]);
       }
     }
     counts[cam][0] = si;
@@ -300,7 +302,8 @@ bool scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t
       scorePoseT<4>(g, pq, counts);
       return true;
     default:
-      return false;  // longer patterns: the per-sphere loop
+      scorePoseT<0>(g, pq, counts);  // longer patterns: offsets from memory
+      return true;
   }
 }
 
