@@ -203,11 +203,11 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
   StereoCounts c;
   const int points = setup_.pointsPerCamera();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
-  if (kernel_ == SimdLevel::kAvx512 && labels_[0].size() == labels_[1].size())
+  if (kernel_ == SimdLevel::kAvx512)
   {
     const simd::PoseScoring g{{labels_[0].data, labels_[1].data},
-                              labels_[0].cols,
-                              labels_[0].rows,
+                              {labels_[0].cols, labels_[1].cols},
+                              {labels_[0].rows, labels_[1].rows},
                               ox_.data(),
                               oy_.data(),
                               in_mask_.data(),
@@ -217,12 +217,10 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
                               ns,
                               groups};
     std::int32_t n[2][2];
-    if (simd::scorePoseAvx512(g, pq, n))
-    {
-      c.cam[0] = {n[0][0], n[0][1], points};
-      c.cam[1] = {n[1][0], n[1][1], points};
-      return c;
-    }
+    simd::scorePoseAvx512(g, pq, n);
+    c.cam[0] = {n[0][0], n[0][1], points};
+    c.cam[1] = {n[1][0], n[1][1], points};
+    return c;
   }
   const float* ox = ox_.data();
   const float* oy = oy_.data();
@@ -243,20 +241,10 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
       const std::uint8_t bit = setup_.spheres[s].color_bit;
       const bool inside = q.kind[l] == simd::kInside;
       const float cx = q.fu[l], cy = q.fv[l], rx = q.frx[l], ry = q.fry[l];
-      if (!inside && kernel_ == SimdLevel::kAvx512)
-      {
-        simd::countCheckedAvx512(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(),
-                                 n_padded_, &cc.inner_hits, &cc.outer_hits);
-      }
-      else if (!inside)
+      if (!inside)
       {
         cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
         cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
-      }
-      else if (kernel_ == SimdLevel::kAvx512)
-      {
-        simd::countInsideAvx512(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
-                                &cc.inner_hits, &cc.outer_hits);
       }
       else if (kernel_ == SimdLevel::kAvx2)
       {

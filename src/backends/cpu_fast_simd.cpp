@@ -157,32 +157,6 @@ __attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, in
   *outer += so;
 }
 
-__attribute__((target("avx512f,popcnt"))) void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit,
-                                                                 float cx, float cy, float rx, float ry,
-                                                                 const float* ox, const float* oy,
-                                                                 const std::uint16_t* in_mask,
-                                                                 const std::uint16_t* out_mask, std::size_t n_padded,
-                                                                 std::int32_t* inner, std::int32_t* outer)
-{
-  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
-               half = _mm512_set1_ps(0.5f);
-  const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit);
-  int si = 0, so = 0;
-  for (std::size_t k = 0; k < n_padded; k += 16)
-  {
-    const __m512i u =
-        _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))), half));
-    const __m512i v =
-        _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), half));
-    const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
-    const unsigned hit = _mm512_test_epi32_mask(px, vbit);
-    si += __builtin_popcount(hit & in_mask[k / 16]);
-    so += __builtin_popcount(hit & out_mask[k / 16]);
-  }
-  *inner += si;
-  *outer += so;
-}
-
 // Patterns that reach past the image border: each point is tested as the scalar path tests it
 // (u >= 0, v >= 0, u < w, v < h on the float coordinates with the 0.5 added) and only points inside are
 // gathered. A gather reads 4 bytes, so points among the image's last 3 bytes are read one by one.
@@ -245,9 +219,9 @@ __attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, 
     oy[c] = _mm512_loadu_ps(g.oy + 16 * c);
   }
   const __m512 half = _mm512_set1_ps(0.5f);
-  const __m512i vw = _mm512_set1_epi32(g.w);
   for (int cam = 0; cam < 2; ++cam)
   {
+    const __m512i vw = _mm512_set1_epi32(g.w[cam]);
     int si = 0, so = 0;
     const std::uint8_t* img = g.labels[cam];
     for (std::size_t s = 0; s < g.spheres; ++s)
@@ -260,8 +234,8 @@ __attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, 
       }
       if (q.kind[l] == kBorder)
       {
-        countCheckedAvx512(img, g.w, g.h, g.bits[s], q.fu[l], q.fv[l], q.frx[l], q.fry[l], g.ox, g.oy, g.in_mask,
-                           g.out_mask, g.n_padded, &si, &so);
+        countCheckedAvx512(img, g.w[cam], g.h[cam], g.bits[s], q.fu[l], q.fv[l], q.frx[l], q.fry[l], g.ox, g.oy,
+                           g.in_mask, g.out_mask, g.n_padded, &si, &so);
         continue;
       }
       const __m512 vcx = _mm512_set1_ps(q.fu[l]), vcy = _mm512_set1_ps(q.fv[l]), vrx = _mm512_set1_ps(q.frx[l]),
@@ -285,30 +259,29 @@ __attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, 
 }
 }  // namespace
 
-bool scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
+void scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
 {
   switch (g.n_padded / 16)
   {
     case 1:
       scorePoseT<1>(g, pq, counts);
-      return true;
+      return;
     case 2:
       scorePoseT<2>(g, pq, counts);
-      return true;
+      return;
     case 3:
       scorePoseT<3>(g, pq, counts);  // the paper's 24 + 24 points
-      return true;
+      return;
     case 4:
       scorePoseT<4>(g, pq, counts);
-      return true;
+      return;
     default:
       scorePoseT<0>(g, pq, counts);  // longer patterns: offsets from memory
-      return true;
   }
 }
 
 #else
-bool scorePoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) { return false; }
+void scorePoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) {}
 void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, const double*,
                            ProjectedQuad*, ProjectedQuad*)
 {
@@ -321,10 +294,6 @@ void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, float, floa
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
 void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
                      const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
-{
-}
-void countInsideAvx512(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
-                       const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
 {
 }
 #endif

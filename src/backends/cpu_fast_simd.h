@@ -11,77 +11,74 @@
 namespace stereo_ga_pose
 {
 // Hidden: internal to the core library, so its calls go straight to them and not through the PLT.
-namespace __attribute__((visibility("hidden"))) simd
+#pragma GCC visibility push(hidden)
+namespace simd
 {
 
-  /// One camera and four spheres (structure of arrays; padded lanes repeat a real sphere).
-  struct SphereQuad
-  {
-    double x[4], y[4], z[4], radius[4];
-  };
-  struct CameraGeometry
-  {
-    double P[12];
-    double centre[3];
-  };
-  /// Where four spheres of a pose land: centre (u, v), radii (rx, ry); visible[l] is false where the sphere is
-  /// not in front of the camera (projectTerm returning false).
-  struct ProjectedQuad
-  {
-    alignas(32) double u[4], v[4], rx[4], ry[4];
-    bool visible[4];
-    // What scoring reads: the same rounded to float (as pointCoordinate rounds them), and per sphere whether
-    // its pattern is wholly inside [1, w-2] x [1, h-2] (kInside), crosses the border (kBorder) or is not seen.
-    alignas(16) float fu[4], fv[4], frx[4], fry[4];
-    std::uint8_t kind[4];
-  };
-  enum : std::uint8_t
-  {
-    kHidden = 0,
-    kBorder = 1,
-    kInside = 2
-  };
+/// One camera and four spheres (structure of arrays; padded lanes repeat a real sphere).
+struct SphereQuad
+{
+  double x[4], y[4], z[4], radius[4];
+};
+struct CameraGeometry
+{
+  double P[12];
+  double centre[3];
+};
+/// Where four spheres of a pose land: centre (u, v), radii (rx, ry); visible[l] is false where the sphere is
+/// not in front of the camera (projectTerm returning false).
+struct ProjectedQuad
+{
+  alignas(32) double u[4], v[4], rx[4], ry[4];
+  bool visible[4];
+  // What scoring reads: the same rounded to float (as pointCoordinate rounds them), and per sphere whether
+  // its pattern is wholly inside [1, w-2] x [1, h-2] (kInside), crosses the border (kBorder) or is not seen.
+  alignas(16) float fu[4], fv[4], frx[4], fry[4];
+  std::uint8_t kind[4];
+};
+enum : std::uint8_t
+{
+  kHidden = 0,
+  kBorder = 1,
+  kInside = 2
+};
 
-  /// projectTerm for four spheres at once: R row-major, t the translation.
-  void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
-                       ProjectedQuad* out);
+/// projectTerm for four spheres at once: R row-major, t the translation.
+void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
+                     ProjectedQuad* out);
 
-  /// The same for both cameras at once (8 lanes), with the float copies and kinds filled too. `cam_lanes`: 17
-  /// rows of 8 doubles, P[0..11], the optical centre, then w - 2 and h - 2, lanes 0-3 holding the left camera's
-  /// value and 4-7 the right's; max_o: the largest |offset| in x and y.
-  void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s, const double* cam_lanes,
-                             const double max_o[2], ProjectedQuad* left, ProjectedQuad* right);
+/// The same for both cameras at once (8 lanes), with the float copies and kinds filled too. `cam_lanes`: 17
+/// rows of 8 doubles, P[0..11], the optical centre, then w - 2 and h - 2, lanes 0-3 holding the left camera's
+/// value and 4-7 the right's; max_o: the largest |offset| in x and y.
+void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s, const double* cam_lanes,
+                           const double max_o[2], ProjectedQuad* left, ProjectedQuad* right);
 
-  /// Hits of a pattern that lies wholly inside [1, w-2] x [1, h-2]: `n_padded` offsets (a multiple of 16),
-  /// `in_mask` / `out_mask` one bit per offset (16 per word) saying which are inner and which outer points.
-  void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
-                       const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
-                       std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
-  void countInsideAvx512(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
-                         const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
-                         std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+/// Hits of a pattern that lies wholly inside [1, w-2] x [1, h-2]: `n_padded` offsets (a multiple of 16),
+/// `in_mask` / `out_mask` one bit per offset (16 per word) saying which are inner and which outer points.
+void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                     const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                     std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
-  /// Any pattern, points outside the image scoring 0 as in the reference (AVX-512 only: AVX2 machines keep
-  /// the scalar loop for the border cases).
-  void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx,
-                          float ry, const float* ox, const float* oy, const std::uint16_t* in_mask,
-                          const std::uint16_t* out_mask, std::size_t n_padded, std::int32_t* inner,
-                          std::int32_t* outer);
+/// Any pattern, points outside the image scoring 0 as in the reference (AVX-512 only: AVX2 machines keep
+/// the scalar loop for the border cases).
+void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                        const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
-  /// Everything scoring a pose needs besides its projections.
-  struct PoseScoring
-  {
-    const std::uint8_t* labels[2];
-    int w, h;
-    const float *ox, *oy;
-    const std::uint16_t *in_mask, *out_mask;
-    std::size_t n_padded;
-    const std::uint8_t* bits;  // colour bit per sphere
-    std::size_t spheres, groups;
-  };
-  /// Inner and outer hits of one pose in both cameras (counts[cam][0] inner, [1] outer), AVX-512 throughout;
-  /// false (nothing done) for patterns of more than 64 points.
-  bool scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2]);
+/// Everything scoring a pose needs besides its projections.
+struct PoseScoring
+{
+  const std::uint8_t* labels[2];
+  int w[2], h[2];  // per camera
+  const float *ox, *oy;
+  const std::uint16_t *in_mask, *out_mask;
+  std::size_t n_padded;
+  const std::uint8_t* bits;  // colour bit per sphere
+  std::size_t spheres, groups;
+};
+/// Inner and outer hits of one pose in both cameras (counts[cam][0] inner, [1] outer), AVX-512 throughout.
+void scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2]);
 
 }  // namespace simd
+#pragma GCC visibility pop
 }  // namespace stereo_ga_pose

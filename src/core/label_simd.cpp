@@ -15,18 +15,6 @@ namespace stereo_ga_pose
 namespace label_simd
 {
 #ifdef SGP_X86_SIMD
-bool cpuHasAvx2()
-{
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
-
-bool cpuHasAvx512()
-{
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
-}
-
 namespace
 {
 // Sixteen pixels per step, with masked loads and stores for the last ones (no byte outside the row is read
@@ -216,8 +204,6 @@ __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int 
   return x;
 }
 #else
-bool cpuHasAvx2() { return false; }
-bool cpuHasAvx512() { return false; }
 int classifyRowAvx512(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
 int classifyRowAvx2(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
 #endif
