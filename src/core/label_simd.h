@@ -8,8 +8,6 @@
 
 namespace stereo_ga_pose
 {
-// Hidden: internal to the core library (direct calls, no PLT). Which kernel runs: cpuSimdLevel().
-#pragma GCC visibility push(hidden)
 namespace label_simd
 {
 struct ColourGates
@@ -23,6 +21,8 @@ struct ColourGates
   int min_max[8];  // smallest max(r, g, b) whose V passes (256: none)
 };
 
+// The kernels are internal to the core library (direct calls, no PLT); which one runs: cpuSimdLevel().
+#pragma GCC visibility push(hidden)
 /// Classifies the leading pixels of a row of `n` pixels of `step` bytes (3 or 4, red first when
 /// `rgb_first`) into `dst`; returns how many it did (the rest, fewer than 12, is left to the caller).
 int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
@@ -30,6 +30,6 @@ int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first, con
 /// The same, 16 pixels at a time; does the whole row.
 int classifyRowAvx512(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
                       std::uint8_t* dst);
-}  // namespace label_simd
 #pragma GCC visibility pop
+}  // namespace label_simd
 }  // namespace stereo_ga_pose
