@@ -16,6 +16,7 @@
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/device_backends.h"
+#include "stereo_ga_pose/render/accuracy.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
 using namespace stereo_ga_pose;
@@ -167,12 +168,6 @@ double msPerCall(const std::function<void()>& f, double min_seconds)
   return 1000.0 * el / n;
 }
 
-double medianOf(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
 // Cold starts at the defaults on random pairs (the accuracy tool's scenes, seed 7): the median the speed
 // target is about (one bench scene can be easy or hard), with where the time goes and how many succeed.
 struct RandomPairs
@@ -237,9 +232,9 @@ void coldRandomFrames(Scene& s, int pairs)
       }
     }
   }
-  emit("frame_ms_cold_random_median: %.3f\n", medianOf(total));
-  emit("frame_ms_cold_random_classify_median: %.3f\n", medianOf(cls));
-  emit("frame_ms_cold_random_search_median: %.3f\n", medianOf(search));
+  emit("frame_ms_cold_random_median: %.3f\n", median(total));
+  emit("frame_ms_cold_random_classify_median: %.3f\n", median(cls));
+  emit("frame_ms_cold_random_search_median: %.3f\n", median(search));
   std::sort(total.begin(), total.end());
   emit("frame_ms_cold_random_p90: %.3f\n", total[static_cast<std::size_t>(0.9 * (total.size() - 1))]);
   emit("cold_random_success_fraction: %.3f\n", static_cast<double>(ok) / pairs);
