@@ -618,11 +618,7 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
       pyramid.emplace_back(dilateLabels(left, d, nc), dilateLabels(right, d, nc));
     }
     pyramid.emplace_back(left, right);
-    // Restarts cannot make a frame valid when the colours in view cannot reach min_fitness at any pose: an
-    // inner point only scores on its sphere's colour, so sum(inner points of spheres whose colour is in
-    // the image) / points bounds each camera's fitness. A frame without the marker then costs one attempt.
-    const int max_restarts = fitnessBound(left, right) < params_.min_fitness ? 0 : params_.ga.max_restarts;
-    for (int attempt = 0; attempt <= max_restarts; ++attempt)
+    for (int attempt = 0; attempt <= params_.ga.max_restarts; ++attempt)
     {
       GeneticSearch::Result r;
       for (int level = 0; level < levels; ++level)
@@ -640,6 +636,14 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
         e = candidate;
       }
       if (e.fitness >= params_.ga.stop_fitness)
+      {
+        break;
+      }
+      // Restarts cannot make a frame valid when the colours in view cannot reach min_fitness at any pose: an
+      // inner point only scores on its sphere's colour, so sum(inner points of spheres whose colour is in
+      // the image) / points bounds each camera's fitness. A frame without the marker then costs one attempt.
+      // Checked only here, once a restart is due, so frames found at the first attempt never pay for it.
+      if (attempt == 0 && fitnessBound(left, right) < params_.min_fitness)
       {
         break;
       }
