@@ -76,10 +76,6 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
     for (std::size_t l = 0; l < 4; ++l)
     {
       const std::size_t s = 4 * g + l < ns ? 4 * g + l : 0;
-      if (ns == 0)
-      {
-        break;
-      }
       const auto& sp = setup.spheres[s];
       quads_[16 * g + l] = sp.center.x();
       quads_[16 * g + 4 + l] = sp.center.y();
@@ -164,12 +160,13 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
   }
   for (int cam = 0; cam < 2; ++cam)
   {
-    for (std::size_t s = 0; s < ns; ++s)
+    for (std::size_t s = 0; s < 4 * groups; ++s)
     {
       simd::ProjectedQuad& q = pq[cam * groups + s / 4];
-      Eigen::Vector2d uv;
+      Eigen::Vector2d uv = Eigen::Vector2d::Zero();
       const std::size_t l = s % 4;
-      q.visible[l] = projectTerm(setup_, R, pose, s, cam, &uv, &q.rx[l], &q.ry[l]);
+      q.rx[l] = q.ry[l] = 0.0;
+      q.visible[l] = s < ns && projectTerm(setup_, R, pose, s, cam, &uv, &q.rx[l], &q.ry[l]);  // padding: hidden
       q.u[l] = uv.x();
       q.v[l] = uv.y();
     }

@@ -1,8 +1,8 @@
 // The fast CPU backend: the reference's arithmetic with a tight point loop: offsets in flat arrays, no
 // per-point range test when a sphere's whole pattern is inside the image, and on x86-64 CPUs with AVX2 or
-// AVX-512 the four spheres of a pose projected at once and 8 / 16 points scored per step (double arithmetic
-// in the reference's operation order, a gather for the label bytes). The kernel is chosen at run time; all
-// of them give the reference's counts bit for bit.
+// AVX-512 the four spheres of a pose projected at once (double, the reference's operation order) and 8 / 16
+// points scored per step (pointCoordinate's float arithmetic, a gather for the label bytes). The kernel is
+// chosen at run time; all of them give the reference's counts bit for bit.
 #pragma once
 
 #include <vector>
