@@ -21,70 +21,133 @@ add_message_files(FILES Estimate.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg)
 
+# Optional device backends: ON when the dependency is found; a build without them is a normal build.
+find_package(OpenCL QUIET)
+find_path(XRT_INCLUDE_DIR xrt/xrt_device.h PATHS /usr/include/xrt /opt/xilinx/xrt/include)
+find_library(XRT_COREUTIL_LIBRARY xrt_coreutil PATHS /opt/xilinx/xrt/lib)
+set(_sgp_have_xrt OFF)
+if(XRT_INCLUDE_DIR AND XRT_COREUTIL_LIBRARY)
+  set(_sgp_have_xrt ON)
+endif()
+option(SGP_WITH_OPENCL "build the OpenCL fitness backend" ${OpenCL_FOUND})
+option(SGP_WITH_XRT "build the XRT (FPGA) fitness backend" ${_sgp_have_xrt})
+if(SGP_WITH_OPENCL AND NOT OpenCL_FOUND)
+  message(FATAL_ERROR "SGP_WITH_OPENCL=ON but OpenCL was not found: apt-get install ocl-icd-opencl-dev opencl-headers, or -DSGP_WITH_OPENCL=OFF")
+endif()
+if(SGP_WITH_XRT AND NOT _sgp_have_xrt)
+  message(FATAL_ERROR "SGP_WITH_XRT=ON but XRT was not found (xrt/xrt_device.h, libxrt_coreutil): apt-get install libxrt-dev, or -DSGP_WITH_XRT=OFF")
+endif()
+message(STATUS "stereo_ga_pose: OpenCL backend ${SGP_WITH_OPENCL}, XRT backend ${SGP_WITH_XRT} (`estimate --list-backends` says why at run time)")
+
+set(SGP_BACKEND_LIBRARIES stereo_ga_pose_backend_cpu stereo_ga_pose_backend_hls_csim)
+if(SGP_WITH_OPENCL)
+  list(APPEND SGP_BACKEND_LIBRARIES stereo_ga_pose_backend_opencl)
+endif()
+if(SGP_WITH_XRT)
+  list(APPEND SGP_BACKEND_LIBRARIES stereo_ga_pose_backend_xrt)
+endif()
+
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES stereo_ga_pose_core
+  LIBRARIES stereo_ga_pose_core stereo_ga_pose_backends ${SGP_BACKEND_LIBRARIES}
   CATKIN_DEPENDS ${SGP_ROS_DEPS} message_runtime
   DEPENDS EIGEN3 OpenCV YAML_CPP
 )
 
 set(SGP_WARNINGS -Wall -Wextra -Werror)
+find_package(Threads REQUIRED)
 
-# The FPGA kernel's C++, compiled for the host as Vitis HLS C simulation does (kernel/README.md).
-add_library(stereo_ga_pose_kernel_csim STATIC kernel/sgp_fitness_hls.cpp)
-target_include_directories(stereo_ga_pose_kernel_csim PUBLIC kernel PRIVATE kernel/host)
-target_compile_options(stereo_ga_pose_kernel_csim PRIVATE ${SGP_WARNINGS} -Wno-unknown-pragmas -Wno-unused-label)
-set_property(TARGET stereo_ga_pose_kernel_csim PROPERTY POSITION_INDEPENDENT_CODE ON)
+# The data files (model, kernels) are found at run time in share/stereo_ga_pose beside the library
+# (core/data_paths.h). The devel space gets links to the source folders, the install space copies.
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION})
+foreach(dir config kernel rosbag)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E create_symlink ${PROJECT_SOURCE_DIR}/${dir}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/${dir})
+endforeach()
 
-# The method: no ROS header may be included here (see DESIGN.md).
+# The method: Eigen, OpenCV core/imgproc and yaml-cpp only; no ROS, backend or device header (DESIGN.md).
 add_library(stereo_ga_pose_core
-  src/backends/cpu_fast.cpp
-  src/backends/cpu_fast_simd.cpp
-  src/backends/cpu_reference.cpp
-  src/backends/device_backends.cpp
-  src/backends/device_buffers.cpp
-  src/backends/hls_csim.cpp
-  src/backends/opencl_backend.cpp
-  src/backends/xrt_backend.cpp
   src/core/color.cpp
+  src/core/cpu_reference.cpp
+  src/core/data_paths.cpp
+  src/core/estimator_params.cpp
   src/core/evaluation.cpp
-  src/core/fitness_backend.cpp
   src/core/genetic_search.cpp
   src/core/label_image.cpp
   src/core/label_simd.cpp
   src/core/object_model.cpp
+  src/core/param_schema.cpp
   src/core/pose.cpp
   src/core/pose_estimator.cpp
   src/core/refinement.cpp
+  src/core/search_strategy.cpp
   src/core/simd_level.cpp
   src/core/stereo_rig.cpp
-  src/core/thread_pool.cpp
+  src/core/tracking_roi.cpp
+  src/core/uncertainty.cpp
   src/core/yaml_util.cpp
 )
 target_include_directories(stereo_ga_pose_core PUBLIC include)
 target_include_directories(stereo_ga_pose_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
-find_package(Threads REQUIRED)
-find_package(OpenCL REQUIRED)
-# Debian's libxrt-dev has no CMake config and a broken xrt.pc: headers under /usr/include/xrt, link by name.
-find_path(XRT_INCLUDE_DIR xrt/xrt_device.h PATHS /usr/include/xrt /opt/xilinx/xrt/include REQUIRED)
-find_library(XRT_COREUTIL_LIBRARY xrt_coreutil PATHS /opt/xilinx/xrt/lib REQUIRED)
-target_include_directories(stereo_ga_pose_core SYSTEM PRIVATE ${XRT_INCLUDE_DIR})
-target_compile_definitions(stereo_ga_pose_core PRIVATE SGP_KERNEL_DIR="${PROJECT_SOURCE_DIR}/kernel")
-target_link_libraries(stereo_ga_pose_core PUBLIC ${OpenCV_LIBS} yaml-cpp Threads::Threads
-  PRIVATE stereo_ga_pose_kernel_csim OpenCL::OpenCL ${XRT_COREUTIL_LIBRARY} uuid)
-# No fused multiply-add anywhere in the core: every backend (scalar, SIMD, kernel C-sim, device) repeats the
-# same double operations in the same order, which is what makes their counts bit-identical on any target.
+target_link_libraries(stereo_ga_pose_core PUBLIC opencv_core opencv_imgproc yaml-cpp PRIVATE ${CMAKE_DL_LIBS})
+# No fused multiply-add anywhere in the core or a backend: every backend (scalar, SIMD, kernel C-sim, device)
+# repeats the same double operations in the same order, which is what makes their counts bit-identical.
 target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS} -ffp-contract=off)
-target_compile_options(stereo_ga_pose_kernel_csim PRIVATE -ffp-contract=off)
+
+# Backends, one library each; the registry is the only code that names them.
+add_library(stereo_ga_pose_backend_cpu src/backends/cpu_fast.cpp src/backends/cpu_fast_simd.cpp
+  src/backends/thread_pool.cpp)
+target_link_libraries(stereo_ga_pose_backend_cpu PUBLIC stereo_ga_pose_core Threads::Threads)
+
+# The FPGA kernel's C++, compiled for the host as Vitis HLS C simulation does (kernel/README.md), and the
+# buffer packing every device host shares.
+add_library(stereo_ga_pose_kernel_csim STATIC kernel/sgp_fitness_hls.cpp)
+target_include_directories(stereo_ga_pose_kernel_csim PUBLIC kernel PRIVATE kernel/host)
+target_compile_options(stereo_ga_pose_kernel_csim PRIVATE -Wno-unknown-pragmas -Wno-unused-label)
+add_library(stereo_ga_pose_device_buffers STATIC src/backends/device_buffers.cpp)
+target_include_directories(stereo_ga_pose_device_buffers PRIVATE kernel)
+target_link_libraries(stereo_ga_pose_device_buffers PUBLIC stereo_ga_pose_core)
+set_property(TARGET stereo_ga_pose_kernel_csim stereo_ga_pose_device_buffers PROPERTY POSITION_INDEPENDENT_CODE ON)
+
+add_library(stereo_ga_pose_backend_hls_csim src/backends/hls_csim.cpp)
+target_link_libraries(stereo_ga_pose_backend_hls_csim PUBLIC stereo_ga_pose_core
+  PRIVATE stereo_ga_pose_device_buffers stereo_ga_pose_kernel_csim)
+set(SGP_ALL_BACKENDS stereo_ga_pose_backend_cpu stereo_ga_pose_backend_hls_csim stereo_ga_pose_kernel_csim
+  stereo_ga_pose_device_buffers)
+
+if(SGP_WITH_OPENCL)
+  add_library(stereo_ga_pose_backend_opencl src/backends/opencl_backend.cpp)
+  target_include_directories(stereo_ga_pose_backend_opencl PRIVATE kernel)
+  target_link_libraries(stereo_ga_pose_backend_opencl PUBLIC stereo_ga_pose_core
+    PRIVATE stereo_ga_pose_device_buffers OpenCL::OpenCL)
+  list(APPEND SGP_ALL_BACKENDS stereo_ga_pose_backend_opencl)
+endif()
+if(SGP_WITH_XRT)
+  # Debian's libxrt-dev has no CMake config and a broken xrt.pc: headers under /usr/include/xrt, link by name.
+  add_library(stereo_ga_pose_backend_xrt src/backends/xrt_backend.cpp)
+  target_include_directories(stereo_ga_pose_backend_xrt PRIVATE kernel)
+  target_include_directories(stereo_ga_pose_backend_xrt SYSTEM PRIVATE ${XRT_INCLUDE_DIR})
+  target_link_libraries(stereo_ga_pose_backend_xrt PUBLIC stereo_ga_pose_core
+    PRIVATE stereo_ga_pose_device_buffers ${XRT_COREUTIL_LIBRARY} uuid)
+  list(APPEND SGP_ALL_BACKENDS stereo_ga_pose_backend_xrt)
+endif()
+
+add_library(stereo_ga_pose_backends src/backends/registry.cpp)
+target_link_libraries(stereo_ga_pose_backends PUBLIC stereo_ga_pose_core PRIVATE ${SGP_BACKEND_LIBRARIES})
+target_compile_definitions(stereo_ga_pose_backends PRIVATE $<$<BOOL:${SGP_WITH_OPENCL}>:SGP_HAVE_OPENCL>
+  $<$<BOOL:${SGP_WITH_XRT}>:SGP_HAVE_XRT>)
+list(APPEND SGP_ALL_BACKENDS stereo_ga_pose_backends)
+foreach(t ${SGP_ALL_BACKENDS})
+  target_compile_options(${t} PRIVATE ${SGP_WARNINGS} -ffp-contract=off)
+endforeach()
 
 add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)
-target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_core)
+target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_backends opencv_imgcodecs)
 target_compile_options(stereo_ga_pose_render PRIVATE ${SGP_WARNINGS})
 
 add_library(stereo_ga_pose_tools_common src/tools/common.cpp)
 target_link_libraries(stereo_ga_pose_tools_common PUBLIC stereo_ga_pose_render nlohmann_json::nlohmann_json)
 target_compile_options(stereo_ga_pose_tools_common PRIVATE ${SGP_WARNINGS})
-target_compile_definitions(stereo_ga_pose_tools_common PRIVATE SGP_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/config/model_4ball.yaml")
 
 foreach(tool accuracy estimate render)
   add_executable(${tool} src/tools/${tool}.cpp)
@@ -93,11 +156,12 @@ foreach(tool accuracy estimate render)
 endforeach()
 
 add_executable(bench src/tools/bench.cpp)
-target_link_libraries(bench stereo_ga_pose_tools_common benchmark::benchmark)
+target_link_libraries(bench stereo_ga_pose_tools_common stereo_ga_pose_backend_cpu benchmark::benchmark)
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 
 # The ROS shells: nodelet, standalone node, compressed transport, sample bag writer.
-add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/stereo_ga_pose_nodelet.cpp)
+add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/node_diagnostics.cpp
+  src/ros/stereo_ga_pose_nodelet.cpp)
 target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
 add_dependencies(stereo_ga_pose_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
@@ -116,7 +180,6 @@ target_compile_options(stereo_ga_pose_node PRIVATE ${SGP_WARNINGS})
 add_executable(make_sample_bag src/ros/make_sample_bag.cpp)
 target_include_directories(make_sample_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(make_sample_bag stereo_ga_pose_nodelet CLI11::CLI11)
-target_compile_definitions(make_sample_bag PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(make_sample_bag PRIVATE ${SGP_WARNINGS})
 
 install(TARGETS stereo_ga_pose_nodelet stereo_ga_pose_transport
@@ -139,13 +202,13 @@ install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RU
 install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
-install(TARGETS stereo_ga_pose_core stereo_ga_pose_kernel_csim stereo_ga_pose_render stereo_ga_pose_tools_common
+install(TARGETS stereo_ga_pose_core ${SGP_ALL_BACKENDS} stereo_ga_pose_render stereo_ga_pose_tools_common
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS accuracy bench estimate render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config kernel DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
@@ -156,10 +219,12 @@ if(CATKIN_ENABLE_TESTING)
     test/test_model.cpp
     test/test_params.cpp
     test/test_pose_recovery.cpp
+    test/test_primitives.cpp
     test/test_stereo_rig.cpp
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  target_link_libraries(test_core stereo_ga_pose_render gtest_main)
-  target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(test_core stereo_ga_pose_render ${SGP_BACKEND_LIBRARIES} gtest_main)
+  target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    $<$<BOOL:${SGP_WITH_OPENCL}>:SGP_HAVE_OPENCL> $<$<BOOL:${SGP_WITH_XRT}>:SGP_HAVE_XRT>)
   target_compile_options(test_core PRIVATE ${SGP_WARNINGS})
 
   catkin_add_gtest(test_cli test/test_cli.cpp WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -168,16 +233,18 @@ if(CATKIN_ENABLE_TESTING)
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
     SGP_BENCH_BIN="$<TARGET_FILE:bench>")
   add_dependencies(test_cli estimate render bench)
+  target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 
   find_package(rostest REQUIRED)
-  foreach(t replay interface bad_input)
+  foreach(t replay interface bad_input restart)
     add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
     target_include_directories(test_${t} PRIVATE include)
     target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_link_libraries(test_${t} stereo_ga_pose_nodelet ${catkin_LIBRARIES} gtest)
-    add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_nodelet stereo_ga_pose_node
-      stereo_ga_pose_transport)
+    add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg stereo_ga_pose_nodelet
+      stereo_ga_pose_node stereo_ga_pose_transport)
     target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})
   endforeach()
-  target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
+  target_compile_definitions(test_restart PRIVATE SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>")
+  add_dependencies(test_restart estimate)
 endif()

@@ -1,7 +1,9 @@
 # stereo_ga_pose parameters: one file for the `estimate` CLI (--params) and the ROS node (rosparam load).
-# Every key is optional; a key left out keeps the default shown here. Units: metres, degrees only
-# where a name says _deg. Unknown keys inside ga/search/tracking/refine are an error (typos never
-# silently keep a default); unknown top-level keys are left to the ROS node.
+# Every key is optional; a key left out keeps the default shown here (the schema's, see README
+# "Parameters"; test_params checks this file against it). Units: metres, degrees only where a name
+# says _deg. Unknown keys are an error (typos never silently keep a default); unknown top-level maps
+# are other components' namespaces and are left alone. A `rosparam dump` of a running node is a valid
+# file too (dynamic_reconfigure's mirrors such as ga_population are ignored; ga/population counts).
 
 # default | paper. `paper` starts from the paper's settings (40 individuals, 50 generations, one
 # search level, no restarts, no refinement); keys below still override it.
@@ -53,7 +55,8 @@ search:
   dilation_px: [12, 4, 0]  # coarse-to-fine label dilation per level, pixels; must end with 0
 
 tracking:
-  enabled: false         # carry the population from frame to frame (video)
+  enabled: true          # carry the population from frame to frame: on for the node's video (the schema
+                         # default is off; the `estimate` CLI decides by --track)
   generations: 8         # generations per tracked frame
   position_window_m: 0.04  # search box half-width around the last pose, metres
   rotation_window: 0.12  # half-width of n1, n2, n3 around the last pose
@@ -66,3 +69,13 @@ refine:
   max_area_ratio: 1.5
   max_residual_m: 0.002  # a sphere missing the rigid fit by more is dropped (occluded blob), fit redone
   fitness_tolerance: 0.02  # refined pose kept unless its fitness drops by more than this
+
+# ROS node only (the estimate CLI ignores these).
+model: ""                # object model YAML; empty: the package's config/model_4ball.yaml
+publish_tf: true         # broadcast the pose on tf
+frame_id: ""             # overrides the image header's frame_id when not empty
+child_frame_id: ""       # tf child frame; empty: the model's frame_id
+queue_size: 2            # subscriber and synchronizer queue length
+approximate_sync: false  # ApproximateTime instead of ExactTime stereo sync
+tcp_nodelay: true        # TCP_NODELAY on the subscriptions
+image_transport: raw     # raw | compressed (image_transport_plugins', else this package's decoder) | sgp_compressed

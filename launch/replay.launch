@@ -5,7 +5,7 @@
   <arg name="rviz" default="false"/>
   <arg name="loop" default="false" doc="replay the bag again and again (for watching in rviz)"/>
   <arg name="params" default="$(find stereo_ga_pose)/config/stereo_ga_pose.yaml"/>
-  <arg name="backend" default="cpu"/>
+  <arg name="backend" default="" doc="fitness backend; empty: the params file's"/>
 
   <param name="use_sim_time" value="true"/>
   <arg name="player_required" default="true" doc="end the launch when the bag ends"/>

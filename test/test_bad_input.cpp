@@ -74,7 +74,7 @@ class BadInput : public ::testing::Test
     poses_ = 0;
     feed(edit, 2.5, right_offset);
     EXPECT_EQ(poses_, 0) << "a pose was published from bad input (" << needle << ")";
-    const auto* st = diag_.find("sgp:");
+    const auto* st = diag_.find("sgp: pose estimation");
     ASSERT_NE(st, nullptr) << "no diagnostics";
     EXPECT_GE(st->level, level) << st->message;
     const std::string said = last_error_.empty() ? st->message : last_error_;
@@ -141,6 +141,30 @@ TEST_F(BadInput, MissingRightP)
                  "/bad/right/camera_info: missing field 'projection_matrix'", kError);
 }
 
+// A frame whose height * step wraps in 32 bits (16384 * 262208 = 2^32 + 2^20) over 1 MiB of data: cv_bridge's
+// own check passes, so the node must check the sizes itself before converting (it used to crash here).
+TEST_F(BadInput, CraftedSizeThatWraps32Bits)
+{
+  expectRejected(
+      [](sensor_msgs::Image& l, sensor_msgs::CameraInfo& li, sensor_msgs::Image&, sensor_msgs::CameraInfo&)
+      {
+        l.height = 16384;
+        l.width = 87402;
+        l.step = 262208;
+        l.data.assign(1u << 20, 0);
+        li.height = l.height;
+        li.width = l.width;
+      },
+      "height*step", kError);
+}
+
+TEST_F(BadInput, StepBelowTheRowSize)
+{
+  expectRejected([](sensor_msgs::Image& l, sensor_msgs::CameraInfo&, sensor_msgs::Image&, sensor_msgs::CameraInfo&)
+                 { l.step = l.width; },
+                 "/bad/left/image_rect_color: step", kError);
+}
+
 TEST_F(BadInput, UnsynchronizedStamps) { expectRejected(nullptr, "never synchronize", kWarn, 0.007); }
 
 TEST_F(BadInput, ModelFileThatDoesNotExist)
@@ -150,7 +174,7 @@ TEST_F(BadInput, ModelFileThatDoesNotExist)
       "/nomodel/pose", 5, [&](const geometry_msgs::PoseStampedConstPtr&) { ++poses; });
   diag_.clear();
   feed(nullptr, 3.0);
-  const auto* st = diag_.find("nomodel:");
+  const auto* st = diag_.find("nomodel: pose estimation");
   ASSERT_NE(st, nullptr) << "the node must stay up and report";
   EXPECT_EQ(st->level, kError);
   EXPECT_NE(st->message.find("/nonexistent/model.yaml"), std::string::npos) << st->message;

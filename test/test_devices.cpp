@@ -1,14 +1,16 @@
-// Device backends up to the boundary of this machine: the FPGA kernel's C++ (C simulation) and OpenCL on
-// PoCL give the CPU reference's counts; XRT, which has no board here, fails at each step with a specific
-// reason and the estimator falls back to the CPU and keeps producing poses.
+// Device backends up to the boundary of this machine: the FPGA kernel's C++ (C simulation) and OpenCL (PoCL
+// here) give the CPU reference's counts; XRT, which has no board here, fails at each step with a specific
+// reason and the estimator falls back to the CPU and keeps producing poses. A build without OpenCL or XRT
+// skips their tests and checks that the registry says why they are missing.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
-#include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
+#include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
 #include "test_util.h"
 
@@ -61,23 +63,98 @@ void expectReferenceCounts(FitnessBackend& backend, const Scene& s)
   }
 }
 
-void setEnv(const char* k, const char* v)
+// Sets (or unsets, for null) an environment variable for the scope, and restores it however the test ends.
+class ScopedEnv
 {
-  if (v)
+ public:
+  explicit ScopedEnv(const char* key) : key_(key)
   {
-    ::setenv(k, v, 1);
+    const char* v = std::getenv(key);
+    had_ = v != nullptr;
+    old_ = v ? v : "";
   }
-  else
+  ~ScopedEnv()
   {
-    ::unsetenv(k);
+    if (had_)
+    {
+      ::setenv(key_.c_str(), old_.c_str(), 1);
+    }
+    else
+    {
+      ::unsetenv(key_.c_str());
+    }
+  }
+  void set(const char* v) const
+  {
+    if (v)
+    {
+      ::setenv(key_.c_str(), v, 1);
+    }
+    else
+    {
+      ::unsetenv(key_.c_str());
+    }
+  }
+
+ private:
+  std::string key_, old_;
+  bool had_ = false;
+};
+
+#ifdef SGP_HAVE_OPENCL
+// The OpenCL backend on this machine's first device, or a skip saying why there is none (no ICD, no device).
+std::unique_ptr<FitnessBackend> openClOrSkip(std::string* why)
+{
+  BackendOptions o = namedBackend("opencl");
+  o.opencl.device_type = "any";
+  try
+  {
+    return makeBackend(o);
+  }
+  catch (const BackendUnavailable& e)
+  {
+    *why = e.what();
+    return nullptr;
   }
 }
+#endif
 }  // namespace
+
+TEST(Registry, ListsEveryBackendAndWhyOneIsMissing)
+{
+  std::map<std::string, BackendInfo> by_name;
+  for (const auto& b : listBackends())
+  {
+    by_name[b.name] = b;
+  }
+  for (const char* n : {"cpu", "cpu_reference", "hls_csim", "opencl", "xrt"})
+  {
+    ASSERT_TRUE(by_name.count(n)) << n;
+  }
+  EXPECT_TRUE(by_name["cpu"].built && by_name["cpu_reference"].built && by_name["hls_csim"].built);
+#ifdef SGP_HAVE_OPENCL
+  EXPECT_TRUE(by_name["opencl"].built);
+#else
+  EXPECT_FALSE(by_name["opencl"].built);
+  EXPECT_NE(by_name["opencl"].description.find("SGP_WITH_OPENCL"), std::string::npos);
+  const BackendChoice c = selectBackend(namedBackend("opencl"));
+  EXPECT_EQ(c.backend->name(), "cpu");
+  EXPECT_NE(c.reason.find("not built"), std::string::npos) << c.reason;
+  expectError<ConfigError>([] { makeBackend(namedBackend("opencl")); }, {"opencl", "not built"});
+#endif
+#ifdef SGP_HAVE_XRT
+  EXPECT_TRUE(by_name["xrt"].built);
+#else
+  EXPECT_FALSE(by_name["xrt"].built);
+  EXPECT_NE(by_name["xrt"].description.find("SGP_WITH_XRT"), std::string::npos);
+#endif
+  EXPECT_EQ(hostBackends(), (std::vector<std::string>{"cpu", "cpu_reference", "hls_csim"}));
+}
 
 TEST(HlsKernel, CSimulationGivesTheReferenceCounts)
 {
   Scene s;
-  auto b = makeBackend("hls_csim");
+  auto b = makeBackend(namedBackend("hls_csim"));
   expectReferenceCounts(*b, s);
 }
 
@@ -97,46 +174,61 @@ TEST(HlsKernel, PackedBuffersHaveTheKernelLayout)
                            {"at most"});
 }
 
-TEST(OpenCl, PoclGivesTheReferenceCounts)
+#ifdef SGP_HAVE_OPENCL
+TEST(OpenCl, GivesTheReferenceCounts)
 {
   Scene s;
-  OpenClOptions o;
-  o.device_type = "any";
-  std::unique_ptr<FitnessBackend> b;
-  try
+  std::string why;
+  auto b = openClOrSkip(&why);
+  if (!b)
   {
-    b = makeOpenClBackend(o);
-  }
-  catch (const BackendUnavailable& e)
-  {
-    FAIL() << "PoCL is installed by the test command, so OpenCL must start here: " << e.what();
+    GTEST_SKIP() << "no usable OpenCL device here: " << why;
   }
   expectReferenceCounts(*b, s);
   DeviceTiming t;
-  ASSERT_TRUE(deviceTiming(*b, &t));
+  ASSERT_TRUE(b->deviceTiming(&t));
   EXPECT_GT(t.compute_ms, 0.0);
+}
+
+TEST(OpenCl, FindsItsKernelInTheShareDirectoryNotTheSourceTree)
+{
+  std::string why;
+  if (!openClOrSkip(&why))
+  {
+    GTEST_SKIP() << "no usable OpenCL device here: " << why;
+  }
+  // The kernel is found through SGP_SHARE_DIR / the library's share directory, never a compiled-in path.
+  ScopedEnv share("SGP_SHARE_DIR");
+  share.set("/nonexistent/share");
+  BackendOptions o = namedBackend("opencl");
+  expectError<BackendUnavailable>([&] { makeBackend(o); }, {"SGP_SHARE_DIR", "/nonexistent/share"});
 }
 
 TEST(OpenCl, BadKernelFolderAndBuildErrorsAreSpecific)
 {
-  OpenClOptions o;
-  o.kernel_dir = "/nonexistent/kernels";
-  expectError<BackendUnavailable>([&] { makeOpenClBackend(o); }, {"/nonexistent/kernels/sgp_fitness.cl"});
+  std::string why;
+  if (!openClOrSkip(&why))
+  {
+    GTEST_SKIP() << "no usable OpenCL device here: " << why;
+  }
+  BackendOptions o = namedBackend("opencl");
+  o.opencl.kernel_dir = "/nonexistent/kernels";
+  expectError<BackendUnavailable>([&] { makeBackend(o); }, {"/nonexistent/kernels/sgp_fitness.cl"});
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sgp_bad_kernel";
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "sgp_fitness.cl") << "__kernel void sgp_fitness(__global int* x) { this is not C; }\n";
-  o.kernel_dir = dir.string();
-  expectError<BackendUnavailable>([&] { makeOpenClBackend(o); }, {"build log"});
-  o = OpenClOptions();
-  o.device_type = "quantum";
-  expectError<BackendUnavailable>([&] { makeOpenClBackend(o); }, {"quantum"});
+  o.opencl.kernel_dir = dir.string();
+  expectError<BackendUnavailable>([&] { makeBackend(o); }, {"build log"});
+  o = namedBackend("opencl");
+  o.opencl.device_type = "quantum";
+  expectError<BackendUnavailable>([&] { makeBackend(o); }, {"quantum"});
 }
+#endif
 
+#ifdef SGP_HAVE_XRT
 TEST(Xrt, EachFailureIsSpecificAndFallsBackToTheCpu)
 {
-  const char* saved_xrt = std::getenv("XILINX_XRT");
-  const char* saved_emu = std::getenv("XCL_EMULATION_MODE");
-  const std::string xrt_env = saved_xrt ? saved_xrt : "", emu_env = saved_emu ? saved_emu : "";
+  const ScopedEnv xrt_env("XILINX_XRT"), emu_env("XCL_EMULATION_MODE");
   BackendOptions o;
   o.name = "xrt";
   // No xclbin at all.
@@ -152,24 +244,23 @@ TEST(Xrt, EachFailureIsSpecificAndFallsBackToTheCpu)
   const std::filesystem::path bad = std::filesystem::temp_directory_path() / "sgp_invalid.xclbin";
   std::ofstream(bad) << "this is not an xclbin";
   o.xrt.xclbin = bad.string();
-  setEnv("XILINX_XRT", nullptr);
-  setEnv("XCL_EMULATION_MODE", nullptr);
+  xrt_env.set(nullptr);
+  emu_env.set(nullptr);
   c = selectBackend(o);
   EXPECT_EQ(c.backend->name(), "cpu");
   EXPECT_NE(c.reason.find("XILINX_XRT is not set"), std::string::npos) << c.reason;
   // XILINX_XRT set but no board.
-  setEnv("XILINX_XRT", "/usr");
+  xrt_env.set("/usr");
   c = selectBackend(o);
   EXPECT_EQ(c.backend->name(), "cpu");
   EXPECT_NE(c.reason.find("xrt: cannot"), std::string::npos) << c.reason;
   // An emulated device with an invalid xclbin.
-  setEnv("XCL_EMULATION_MODE", "sw_emu");
+  emu_env.set("sw_emu");
   c = selectBackend(o);
   EXPECT_EQ(c.backend->name(), "cpu");
   EXPECT_NE(c.reason.find("xrt: cannot"), std::string::npos) << c.reason;
-  setEnv("XILINX_XRT", saved_xrt ? xrt_env.c_str() : nullptr);
-  setEnv("XCL_EMULATION_MODE", saved_emu ? emu_env.c_str() : nullptr);
 }
+#endif
 
 TEST(Xrt, EstimatorKeepsProducingPosesOnTheFallback)
 {
@@ -177,9 +268,14 @@ TEST(Xrt, EstimatorKeepsProducingPosesOnTheFallback)
   EstimatorParams p;
   p.backend = "xrt";
   p.xrt.xclbin = "/nonexistent/sgp.xclbin";
-  PoseEstimator est(s.model, s.renderer.rig(), p);
+  const auto estp = makePoseEstimator(s.model, s.renderer.rig(), p);
+  PoseEstimator& est = *estp;
   EXPECT_EQ(est.backend().name(), "cpu");
+#ifdef SGP_HAVE_XRT
   EXPECT_NE(est.backendReason().find("falling back to the CPU"), std::string::npos) << est.backendReason();
+#else
+  EXPECT_NE(est.backendReason().find("not built"), std::string::npos) << est.backendReason();
+#endif
   std::mt19937_64 rng(2);
   const Pose truth = s.renderer.randomPose(rng, 0.5, 1.0, 30.0);
   cv::Mat l, r;
@@ -190,9 +286,15 @@ TEST(Xrt, EstimatorKeepsProducingPosesOnTheFallback)
   EXPECT_LT((e.pose.t - truth.t).norm(), 0.003);
 }
 
+#ifdef SGP_HAVE_OPENCL
 TEST(Fallback, ADeviceFailingWhileRunningHandsOverToTheCpu)
 {
   Scene s;
+  std::string why;
+  if (!openClOrSkip(&why))
+  {
+    GTEST_SKIP() << "no usable OpenCL device here to fail while running: " << why;
+  }
   BackendOptions o;
   o.name = "opencl";
   BackendChoice c = selectBackend(o);
@@ -204,7 +306,7 @@ TEST(Fallback, ADeviceFailingWhileRunningHandsOverToTheCpu)
   small.bits = cv::Mat::zeros(240, 320, CV_8UC1);
   c.backend->upload(small, small);
   EXPECT_EQ(c.backend->name(), "cpu");
-  EXPECT_NE(backendFailure(*c.backend).find("label image"), std::string::npos) << backendFailure(*c.backend);
+  EXPECT_NE(c.backend->failure().find("label image"), std::string::npos) << c.backend->failure();
   // From now on the CPU answers, with its counts.
   LabelImage full;
   full.bits = cv::Mat(480, 640, CV_8UC1, cv::Scalar(0x0F));
@@ -216,15 +318,24 @@ TEST(Fallback, ADeviceFailingWhileRunningHandsOverToTheCpu)
   const LabelImage both[2] = {full, full};
   EXPECT_EQ(counts.at(0), countPose(s.setup, both, p));
 }
+#endif
 
 TEST(Selection, AutoNeverPicksOpenClOnTheCpu)
 {
   BackendOptions o;
   o.name = "auto";
   const BackendChoice c = selectBackend(o);
-  // This machine has PoCL (a CPU device) and no GPU or board: auto must settle on the CPU backend.
-  EXPECT_EQ(c.backend->name(), "cpu");
+  // Without an xclbin, auto takes an OpenCL GPU or accelerator when the machine has one, else the CPU
+  // backend: never OpenCL on a CPU device (PoCL), which is slower than the CPU backend.
   EXPECT_NE(c.reason.find("auto"), std::string::npos) << c.reason;
+  if (c.backend->name() == "opencl")
+  {
+    EXPECT_NE(c.reason.find("GPU or accelerator"), std::string::npos) << c.reason;
+  }
+  else
+  {
+    EXPECT_EQ(c.backend->name(), "cpu") << c.reason;
+  }
   o.name = "warp";
   expectError<ConfigError>([&] { selectBackend(o); }, {"warp", "opencl", "auto"});
 }

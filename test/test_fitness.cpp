@@ -3,9 +3,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "stereo_ga_pose/backends/cpu_fast.h"
+#include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/backends/thread_pool.h"
 #include "stereo_ga_pose/core/evaluation.h"
 #include "stereo_ga_pose/core/fitness_backend.h"
-#include "stereo_ga_pose/core/thread_pool.h"
 #include "test_util.h"
 
 using namespace stereo_ga_pose;
@@ -164,9 +165,15 @@ TEST_F(Fitness, BackendsMatchTheReferenceOnRenderedFrames)
     r.render(truth, r.randomExtras(truth, rng), frame, &l, &rr);
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
     const std::vector<Pose> poses = posesAround(truth, rng, {{100, 0.005}, {100, 0.05}, {100, 0.6}});
-    for (const std::string& name : availableBackends())
+    // Every backend this build runs without a device, against the reference (cpu_reference is countPose
+    // itself, so comparing it would prove nothing).
+    for (const std::string& name : hostBackends())
     {
-      auto backend = makeBackend(name);
+      if (name == "cpu_reference")
+      {
+        continue;
+      }
+      auto backend = makeBackend(namedBackend(name));
       backend->configure(setup);
       backend->upload(lab[0], lab[1]);
       std::vector<StereoCounts> got;
@@ -323,5 +330,5 @@ TEST(ThreadPool, CoversTheRangeOnce)
 
 TEST(Backends, UnknownNameListsKnownOnes)
 {
-  expectError<ConfigError>([] { makeBackend("fpga9000"); }, {"fpga9000", "cpu"});
+  expectError<ConfigError>([] { makeBackend(namedBackend("fpga9000")); }, {"fpga9000", "cpu"});
 }

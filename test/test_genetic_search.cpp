@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/genetic_search.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
 #include "test_util.h"
@@ -55,8 +56,9 @@ TEST(GeneticSearch, DeterministicForASeed)
   Frame f;
   for (const EstimatorParams& params : {EstimatorParams(), EstimatorParams::paperPreset()})
   {
-    PoseEstimator a(f.model, f.renderer.rig(), params);
-    PoseEstimator b(f.model, f.renderer.rig(), params);
+    const auto pa = makePoseEstimator(f.model, f.renderer.rig(), params);
+    const auto pb = makePoseEstimator(f.model, f.renderer.rig(), params);
+    PoseEstimator &a = *pa, &b = *pb;
     const PoseEstimate ea = a.estimate(f.left, f.right, PixelOrder::BGR);
     const PoseEstimate eb = b.estimate(f.left, f.right, PixelOrder::BGR);
     EXPECT_EQ(ea.pose.t, eb.pose.t);
@@ -74,12 +76,16 @@ TEST(GeneticSearch, SeedChangesTheSearch)
   Frame f;
   EstimatorParams p1 = EstimatorParams::paperPreset(), p2 = EstimatorParams::paperPreset();
   p2.ga.seed = 99;
-  PoseEstimator a(f.model, f.renderer.rig(), p1), b(f.model, f.renderer.rig(), p2);
+  const auto pa = makePoseEstimator(f.model, f.renderer.rig(), p1),
+             pb = makePoseEstimator(f.model, f.renderer.rig(), p2);
+  PoseEstimator &a = *pa, &b = *pb;
   EXPECT_NE(a.estimate(f.left, f.right, PixelOrder::BGR).pose.t, b.estimate(f.left, f.right, PixelOrder::BGR).pose.t);
   // With the defaults, the refined answer hardly depends on the seed.
   EstimatorParams d1, d2;
   d2.ga.seed = 99;
-  PoseEstimator c(f.model, f.renderer.rig(), d1), d(f.model, f.renderer.rig(), d2);
+  const auto pc = makePoseEstimator(f.model, f.renderer.rig(), d1),
+             pd = makePoseEstimator(f.model, f.renderer.rig(), d2);
+  PoseEstimator &c = *pc, &d = *pd;
   EXPECT_LT((c.estimate(f.left, f.right, PixelOrder::BGR).pose.t - d.estimate(f.left, f.right, PixelOrder::BGR).pose.t)
                 .norm(),
             0.002);
@@ -88,14 +94,15 @@ TEST(GeneticSearch, SeedChangesTheSearch)
 TEST(GeneticSearch, FitnessNeverDecreasesWithElitism)
 {
   Frame f;
-  auto backend = makeBackend("cpu");
+  auto backend = makeBackend(namedBackend("cpu"));
   backend->configure(EvaluationSetup::build(f.model, f.renderer.rig()));
   const LabelImage l = classify(f.left, PixelOrder::BGR, f.model.colors);
   const LabelImage r = classify(f.right, PixelOrder::BGR, f.model.colors);
   backend->upload(l, r);
   GaParams gp = GaParams::paperPreset();
   GeneticSearch ga(gp, *backend);
-  PoseEstimator est(f.model, f.renderer.rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(f.model, f.renderer.rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   const GeneticSearch::Result res = ga.run(est.coldSpace(), 50);
   ASSERT_EQ(res.best_per_generation.size(), 51u);
   EXPECT_EQ(res.generations, 50);

@@ -69,25 +69,34 @@ TEST(Interface, DebugImageOnlyWithASubscriber)
   ASSERT_TRUE(feed.spinFeeding(
       [&]
       {
-        const std::string n = diag.value("standalone:", "frames processed");
-        return !n.empty() && n != "0" && !diag.value("standalone:", "debug image").empty();
+        const std::string n = diag.value("standalone: pose estimation", "frames processed");
+        return !n.empty() && n != "0" && !diag.value("standalone: pose estimation", "debug image").empty();
       },
       30.0));
-  EXPECT_EQ(diag.value("standalone:", "debug image"), "off") << "no subscriber: no debug image work";
+  EXPECT_EQ(diag.value("standalone: pose estimation", "debug image"), "off") << "no subscriber: no debug image work";
   int images = 0;
+  unsigned width = 0;
   {
     ros::Subscriber s = feed.nh.subscribe<sensor_msgs::Image>("/standalone/debug_image", 2,
-                                                              [&](const sensor_msgs::ImageConstPtr&) { ++images; });
+                                                              [&](const sensor_msgs::ImageConstPtr& m)
+                                                              {
+                                                                ++images;
+                                                                width = m->width;
+                                                              });
     ASSERT_TRUE(feed.spinFeeding([&] { return images >= 2; }, 30.0)) << "no debug image while subscribed";
+    EXPECT_EQ(width, static_cast<unsigned>(2 * feed.frames.renderer.left().width))
+        << "the overlay shows both cameras side by side";
     diag.clear();
-    ASSERT_TRUE(feed.spinFeeding([&] { return !diag.value("standalone:", "debug image").empty(); }, 10.0));
-    EXPECT_EQ(diag.value("standalone:", "debug image"), "on");
+    ASSERT_TRUE(
+        feed.spinFeeding([&] { return !diag.value("standalone: pose estimation", "debug image").empty(); }, 10.0));
+    EXPECT_EQ(diag.value("standalone: pose estimation", "debug image"), "on");
   }
   diag.clear();
   feed.spinFeeding([] { return false; }, 1.5);  // the node notices the subscriber left
   diag.clear();
-  ASSERT_TRUE(feed.spinFeeding([&] { return !diag.value("standalone:", "debug image").empty(); }, 10.0));
-  EXPECT_EQ(diag.value("standalone:", "debug image"), "off");
+  ASSERT_TRUE(
+      feed.spinFeeding([&] { return !diag.value("standalone: pose estimation", "debug image").empty(); }, 10.0));
+  EXPECT_EQ(diag.value("standalone: pose estimation", "debug image"), "off");
 }
 
 int main(int argc, char** argv)

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
 #include "stereo_ga_pose/render/accuracy.h"
 #include "test_util.h"
@@ -26,7 +27,8 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(model, renderer.rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   const Pose poses[] = {makePose(0.0, 0.0, 0.6, 1, 0, 0, 0), makePose(0.1, -0.05, 0.9, 0, 1, 0, 30),
                         makePose(-0.15, 0.08, 0.75, 1, 1, 0, 40), makePose(0.05, 0.1, 0.5, 0, 0, 1, 90),
                         makePose(-0.05, -0.1, 1.0, 1, -1, 1, 35)};
@@ -91,7 +93,8 @@ TEST(PoseRecovery, NothingToSeeIsNotValid)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(model, renderer.rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   Pose away;
   away.t = Eigen::Vector3d(0, 0, -1.0);  // behind the camera: only background is rendered
   cv::Mat l, r;
@@ -108,16 +111,17 @@ TEST(PoseEstimator, FitnessBoundCountsTheColoursInView)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(model, renderer.rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   LabelImage l, r;
   l.bits = cv::Mat::zeros(480, 640, CV_8UC1);
   r.bits = cv::Mat::zeros(480, 640, CV_8UC1);
-  EXPECT_DOUBLE_EQ(est.fitnessBound(l, r), 0.0);
+  EXPECT_DOUBLE_EQ(fitnessBound(est.setup(), StereoLabels(l, r)), 0.0);
   l.bits.at<std::uint8_t>(100, 100) = 0x01;  // one red pixel on the left: a quarter of the left inner points
-  EXPECT_DOUBLE_EQ(est.fitnessBound(l, r), 0.5 * 24.0 / 192.0);
+  EXPECT_DOUBLE_EQ(fitnessBound(est.setup(), StereoLabels(l, r)), 0.5 * 24.0 / 192.0);
   l.bits.at<std::uint8_t>(479, 639) = 0x0E;  // all four colours on the left, three on the right
   r.bits.at<std::uint8_t>(0, 0) = 0x07;
-  EXPECT_DOUBLE_EQ(est.fitnessBound(l, r), 0.5 * (96.0 + 72.0) / 192.0);
+  EXPECT_DOUBLE_EQ(fitnessBound(est.setup(), StereoLabels(l, r)), 0.5 * (96.0 + 72.0) / 192.0);
   // The bound holds for real frames: the truth's fitness never exceeds it.
   std::mt19937_64 rng(2);
   for (int i = 0; i < 5; ++i)
@@ -126,8 +130,10 @@ TEST(PoseEstimator, FitnessBoundCountsTheColoursInView)
     cv::Mat a, b;
     renderer.render(truth, SceneExtras(), i, &a, &b);
     const LabelImage lab[2] = {classify(a, PixelOrder::BGR, model.colors), classify(b, PixelOrder::BGR, model.colors)};
-    EXPECT_LE(fitnessFromCounts(countPose(est.setup(), lab, truth)), est.fitnessBound(lab[0], lab[1]));
-    EXPECT_GE(est.fitnessBound(lab[0], lab[1]), est.params().ga.stop_fitness);  // all colours seen: restarts stay
+    EXPECT_LE(fitnessFromCounts(countPose(est.setup(), lab, truth)),
+              fitnessBound(est.setup(), StereoLabels(lab[0], lab[1])));
+    EXPECT_GE(fitnessBound(est.setup(), StereoLabels(lab[0], lab[1])),
+              est.params().ga.stop_fitness);  // all colours seen: restarts stay
   }
 }
 
@@ -137,7 +143,8 @@ TEST(Tracking, FollowsAMovingSequence)
   StereoRenderer renderer(model, RenderOptions());
   EstimatorParams params;
   params.tracking.enabled = true;
-  PoseEstimator est(model, renderer.rig(), params);
+  const auto estp = makePoseEstimator(model, renderer.rig(), params);
+  PoseEstimator& est = *estp;
   const std::vector<Pose> seq = renderer.movingSequence(40, 30.0, 4);
   int good = 0, tracked = 0;
   for (std::size_t i = 0; i < seq.size(); ++i)
@@ -170,8 +177,9 @@ TEST(Tracking, RegionOfInterestChangesNothingButTheWork)
   StereoRenderer renderer(model, RenderOptions());
   EstimatorParams params;
   params.tracking.enabled = true;
-  PoseEstimator with_roi(model, renderer.rig(), params);
-  PoseEstimator full(model, renderer.rig(), params);
+  const auto pw = makePoseEstimator(model, renderer.rig(), params),
+             pf = makePoseEstimator(model, renderer.rig(), params);
+  PoseEstimator &with_roi = *pw, &full = *pf;
   const LabelClassifier classifier(model.colors);
   const std::vector<Pose> seq = renderer.movingSequence(12, 30.0, 6);
   for (std::size_t i = 0; i < seq.size(); ++i)
@@ -197,7 +205,8 @@ TEST(Tracking, LostTargetWidensTheSearchAgain)
   StereoRenderer renderer(model, RenderOptions());
   EstimatorParams params;
   params.tracking.enabled = true;
-  PoseEstimator est(model, renderer.rig(), params);
+  const auto estp = makePoseEstimator(model, renderer.rig(), params);
+  PoseEstimator& est = *estp;
   const Pose a = makePose(0.0, 0.0, 0.7, 0, 1, 0, 20);
   const Pose b = makePose(-0.2, 0.1, 0.9, 1, 0, 0, 30);  // a jump far outside the tracking window
   Pose gone;
@@ -220,7 +229,8 @@ TEST(PoseEstimator, RejectsBadImages)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  PoseEstimator est(model, renderer.rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(model, renderer.rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   const cv::Mat good(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
   expectError<InputError>([&] { est.estimate(cv::Mat(), good, PixelOrder::BGR); }, {"left image", "empty"});
   expectError<InputError>([&] { est.estimate(good, cv::Mat(), PixelOrder::BGR); }, {"right image", "empty"});

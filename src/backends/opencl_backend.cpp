@@ -10,6 +10,8 @@
 #include "sgp_fitness.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
+#include "stereo_ga_pose/core/data_paths.h"
+#include "stereo_ga_pose/core/errors.h"
 
 namespace stereo_ga_pose
 {
@@ -35,6 +37,20 @@ std::string readText(const std::string& path)
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The kernel sources installed with the package (share/stereo_ga_pose/kernel), found at run time.
+std::string installedKernelDir()
+{
+  try
+  {
+    return packageDataFile("kernel");
+  }
+  catch (const ConfigError& e)
+  {
+    throw BackendUnavailable(std::string("opencl: kernel sources not found: ") + e.what() +
+                             " (or set opencl.kernel_dir)");
+  }
 }
 
 cl_device_type deviceType(const std::string& t)
@@ -100,7 +116,7 @@ class OpenClBackend : public FitnessBackend
     check(e, "clCreateContext");
     queue_ = clCreateCommandQueue(ctx_, device_, CL_QUEUE_PROFILING_ENABLE, &e);
     check(e, "clCreateCommandQueue");
-    const std::string dir = o.kernel_dir.empty() ? std::string(SGP_KERNEL_DIR) : o.kernel_dir;
+    const std::string dir = o.kernel_dir.empty() ? installedKernelDir() : o.kernel_dir;
     const std::string src = readText(dir + "/sgp_fitness.cl");
     const char* s = src.c_str();
     program_ = clCreateProgramWithSource(ctx_, 1, &s, nullptr, &e);
@@ -214,9 +230,15 @@ class OpenClBackend : public FitnessBackend
     timing_.transfer_ms = std::max(0.0, total - timing_.compute_ms);
   }
 
-  DeviceTiming timing_;
+  bool deviceTiming(DeviceTiming* t) const override
+  {
+    *t = timing_;
+    return true;
+  }
 
  private:
+  DeviceTiming timing_;
+
   cl_mem replace(cl_mem old, std::size_t bytes, cl_mem_flags flags, const char* what)
   {
     if (old)
@@ -244,15 +266,5 @@ class OpenClBackend : public FitnessBackend
 }  // namespace
 
 std::unique_ptr<FitnessBackend> makeOpenClBackend(const OpenClOptions& o) { return std::make_unique<OpenClBackend>(o); }
-
-bool openClTiming(const FitnessBackend& b, DeviceTiming* t)
-{
-  const auto* o = dynamic_cast<const OpenClBackend*>(&b);
-  if (o)
-  {
-    *t = o->timing_;
-  }
-  return o != nullptr;
-}
 
 }  // namespace stereo_ga_pose

@@ -12,6 +12,8 @@
 #include "sgp_fitness.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
+#include "stereo_ga_pose/core/data_paths.h"
+#include "stereo_ga_pose/core/errors.h"
 
 namespace stereo_ga_pose
 {
@@ -118,9 +120,15 @@ class XrtBackend : public FitnessBackend
     }
   }
 
-  DeviceTiming timing_;
+  bool deviceTiming(DeviceTiming* t) const override
+  {
+    *t = timing_;
+    return true;
+  }
 
  private:
+  DeviceTiming timing_;
+
   XrtOptions opt_;
   xrt::device device_;
   xrt::kernel kernel_;
@@ -133,15 +141,5 @@ class XrtBackend : public FitnessBackend
 }  // namespace
 
 std::unique_ptr<FitnessBackend> makeXrtBackend(const XrtOptions& o) { return std::make_unique<XrtBackend>(o); }
-
-bool xrtTiming(const FitnessBackend& b, DeviceTiming* t)
-{
-  const auto* x = dynamic_cast<const XrtBackend*>(&b);
-  if (x)
-  {
-    *t = x->timing_;
-  }
-  return x != nullptr;
-}
 
 }  // namespace stereo_ga_pose

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/param_schema.h"
 
 namespace stereo_ga_pose
 {
@@ -26,42 +27,13 @@ GaParams GaParams::paperPreset()
 
 void GaParams::validate(const std::string& src) const
 {
-  const auto fail = [&](const std::string& m) { throw ConfigError(src + ": " + m); };
-  if (population < 4 || population > 1000000)
+  // The ranges live in the parameter schema (one source for the loader, the docs and the reconfigure check).
+  EstimatorParams p;
+  p.ga = *this;
+  checkSchemaBounds(p, src, "ga.");
+  if (elite >= population)
   {
-    fail("ga.population must be in [4, 1000000], got " + std::to_string(population));
-  }
-  if (generations < 0)
-  {
-    fail("ga.generations must be >= 0, got " + std::to_string(generations));
-  }
-  if (elite < 0 || elite >= population)
-  {
-    fail("ga.elite must be in [0, population), got " + std::to_string(elite));
-  }
-  if (bits_per_gene < 2 || bits_per_gene > 30)
-  {
-    fail("ga.bits_per_gene must be in [2, 30], got " + std::to_string(bits_per_gene));
-  }
-  if (!(crossover_rate >= 0.0 && crossover_rate <= 1.0))
-  {
-    fail("ga.crossover_rate must be in [0, 1]");
-  }
-  if (!(mutation_rate >= 0.0 && mutation_rate <= 1.0))
-  {
-    fail("ga.mutation_rate must be in [0, 1]");
-  }
-  if (!(anchor_rate >= 0.0 && anchor_rate <= 1.0) || !(anchor_max_angle_deg > 0.0 && anchor_max_angle_deg <= 180.0))
-  {
-    fail("ga.anchor_rate must be in [0, 1] and ga.anchor_max_angle_deg in (0, 180]");
-  }
-  if (max_restarts < 0 || max_restarts > 100)
-  {
-    fail("ga.max_restarts must be in [0, 100]");
-  }
-  if (!(random_fraction >= 0.0 && random_fraction < 1.0))
-  {
-    fail("ga.random_fraction must be in [0, 1)");
+    throw ConfigError(src + ": field 'ga.elite' must be below ga.population, got " + std::to_string(elite));
   }
 }
 

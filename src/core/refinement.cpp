@@ -50,9 +50,11 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
   for (int it = 0; it < params.iterations; ++it)
   {
     Eigen::Matrix3Xd src(3, setup.spheres.size()), dst(3, setup.spheres.size());
+    std::vector<int> index;  // sphere of each column
     int used = 0;
-    for (const auto& sp : setup.spheres)
+    for (std::size_t k = 0; k < setup.spheres.size(); ++k)
     {
+      const auto& sp = setup.spheres[k];
       const Eigen::Vector3d p = pose.apply(sp.center);
       Eigen::Vector2d centroid[2];
       bool ok = true;
@@ -74,6 +76,7 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
       {
         src.col(used) = sp.center;
         dst.col(used) = setup.rig.triangulate(centroid[0], centroid[1]);
+        index.push_back(static_cast<int>(k));
         ++used;
       }
     }
@@ -101,11 +104,14 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
       // Drop the worst sphere (swap it to the end) and fit again.
       src.col(worst).swap(src.col(used - 1));
       dst.col(worst).swap(dst.col(used - 1));
+      std::swap(index[worst], index[used - 1]);
       --used;
     }
     pose.q = Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized();
     pose.t = T.topRightCorner<3, 1>();
     res.spheres_used = used;
+    res.spheres_kept.assign(index.begin(), index.begin() + used);
+    std::sort(res.spheres_kept.begin(), res.spheres_kept.end());
   }
   res.pose = pose;
   res.ok = true;

@@ -2,19 +2,11 @@
 
 #include <algorithm>
 
+#include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/statistics.h"
+
 namespace stereo_ga_pose
 {
-double median(std::vector<double> v)
-{
-  if (v.empty())
-  {
-    return 0.0;
-  }
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o)
 {
   FrameError f;
@@ -29,7 +21,8 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
 {
   StereoRenderer renderer(model, o.render);
-  PoseEstimator estimator(model, renderer.rig(), params);
+  const std::unique_ptr<PoseEstimator> est = makePoseEstimator(model, renderer.rig(), params);
+  PoseEstimator& estimator = *est;
   std::mt19937_64 rng(o.seed);
   AccuracyReport rep;
   std::vector<double> te, re, ms;

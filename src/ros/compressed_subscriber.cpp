@@ -1,6 +1,7 @@
-// A 'compressed' image_transport subscriber (JPEG/PNG sensor_msgs/CompressedImage -> Image) for Debian,
-// whose ROS 1 packages lack compressed_image_transport. Registered under the standard lookup name, so
-// `image_transport: compressed` works as it does with image_transport_plugins installed.
+// A JPEG/PNG subscriber (sensor_msgs/CompressedImage on <topic>/compressed -> Image) for Debian, whose ROS 1
+// packages lack compressed_image_transport. Registered as the transport `sgp_compressed`, a name that cannot
+// clash with image_transport_plugins' `compressed`; the node picks it for `image_transport: compressed` only
+// when that plugin is not installed.
 #include <cv_bridge/cv_bridge.h>
 #include <image_transport/simple_subscriber_plugin.h>
 #include <sensor_msgs/CompressedImage.h>
@@ -14,9 +15,12 @@ namespace stereo_ga_pose
 class CompressedSubscriber : public image_transport::SimpleSubscriberPlugin<sensor_msgs::CompressedImage>
 {
  public:
-  std::string getTransportName() const override { return "compressed"; }
+  std::string getTransportName() const override { return "sgp_compressed"; }
 
  protected:
+  // The standard topic, so bags and publishers of the `compressed` transport work unchanged.
+  std::string getTopicToSubscribe(const std::string& base_topic) const override { return base_topic + "/compressed"; }
+
   void internalCallback(const sensor_msgs::CompressedImageConstPtr& msg, const Callback& user_cb) override
   {
     cv::Mat img;

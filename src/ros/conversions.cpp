@@ -1,8 +1,12 @@
 #include "stereo_ga_pose/ros/conversions.h"
 
+#include <sensor_msgs/image_encodings.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdint>
+
+#include "stereo_ga_pose/core/errors.h"
 
 namespace stereo_ga_pose
 {
@@ -92,6 +96,34 @@ geometry_msgs::Pose toPoseMsg(const Pose& p)
   m.orientation.z = q.z();
   m.orientation.w = q.w();
   return m;
+}
+
+void checkImageMessage(const sensor_msgs::Image& img, const sensor_msgs::CameraInfo& info, const std::string& what)
+{
+  const std::uint64_t channels =
+      sensor_msgs::image_encodings::isColor(img.encoding) || sensor_msgs::image_encodings::hasAlpha(img.encoding)
+          ? static_cast<std::uint64_t>(sensor_msgs::image_encodings::numChannels(img.encoding))
+          : 0;
+  const auto fail = [&](const std::string& m) { throw InputError(what + ": " + m); };
+  if (channels == 0 || sensor_msgs::image_encodings::bitDepth(img.encoding) != 8)
+  {
+    fail("encoding '" + img.encoding + "' is not 8-bit colour (bgr8, rgb8, bgra8 or rgba8)");
+  }
+  if (img.width != info.width || img.height != info.height)
+  {
+    fail("image is " + std::to_string(img.width) + "x" + std::to_string(img.height) + " but its calibration says " +
+         std::to_string(info.width) + "x" + std::to_string(info.height) + " (camera_info)");
+  }
+  const std::uint64_t row = static_cast<std::uint64_t>(img.width) * channels;
+  if (static_cast<std::uint64_t>(img.step) < row)
+  {
+    fail("step " + std::to_string(img.step) + " is below width*channels = " + std::to_string(row));
+  }
+  const std::uint64_t need = static_cast<std::uint64_t>(img.height) * img.step;
+  if (need > img.data.size())
+  {
+    fail("height*step = " + std::to_string(need) + " bytes but the message holds " + std::to_string(img.data.size()));
+  }
 }
 
 }  // namespace ros_conversions

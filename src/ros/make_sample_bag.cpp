@@ -9,6 +9,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 #include "stereo_ga_pose/ros/conversions.h"
 
@@ -17,14 +18,14 @@ using namespace stereo_ga_pose;
 int main(int argc, char** argv)
 {
   CLI::App app{"Write the sample stereo bag of the default marker (compressed images, camera_info, ground truth)."};
-  std::string model_path = std::string(SGP_SOURCE_DIR) + "/config/model_4ball.yaml", out = "sample.bag";
+  std::string model_path, out = "sample.bag";
   std::string ns = "/stereo", frame = "stereo_left_optical";
   int frames = 90, quality = 85;
   double fps = 30.0;
   std::uint64_t seed = 4;
   RenderOptions ro;
   ro.noise_sigma = 1.5;
-  app.add_option("--model", model_path, "object model YAML")->capture_default_str();
+  app.add_option("--model", model_path, "object model YAML (default: the package's config/model_4ball.yaml)");
   app.add_option("--out", out, "bag file to write")->capture_default_str();
   app.add_option("--frames", frames, "stereo pairs")->capture_default_str();
   app.add_option("--fps", fps, "frame rate")->capture_default_str();
@@ -35,7 +36,8 @@ int main(int argc, char** argv)
   CLI11_PARSE(app, argc, argv);
   try
   {
-    const ObjectModel model = ObjectModel::loadFile(model_path);
+    const ObjectModel model =
+        ObjectModel::loadFile(model_path.empty() ? packageDataFile("config/model_4ball.yaml") : model_path);
     const StereoRenderer renderer(model, ro);
     const std::vector<Pose> poses = renderer.movingSequence(frames, fps, seed);
     rosbag::Bag bag(out, rosbag::bagmode::Write);

@@ -15,7 +15,8 @@
 
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
-#include "stereo_ga_pose/backends/device_backends.h"
+#include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/accuracy.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
@@ -125,7 +126,7 @@ BENCHMARK(BM_Classify640x480Reference)->Unit(benchmark::kMillisecond);
 void BM_FitnessGeneration(benchmark::State& st, const std::string& backend_name, int population)
 {
   Scene& s = scene();
-  auto backend = makeBackend(backend_name);
+  auto backend = makeBackend(namedBackend(backend_name));
   const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
   backend->configure(setup);
   backend->upload(s.labels[0], s.labels[1]);
@@ -144,7 +145,8 @@ void BM_FitnessGeneration(benchmark::State& st, const std::string& backend_name,
 void BM_Frame(benchmark::State& st, const EstimatorParams& params)
 {
   Scene& s = scene();
-  PoseEstimator est(s.model, rig(), params);
+  const auto estp = makePoseEstimator(s.model, rig(), params);
+  PoseEstimator& est = *estp;
   for (auto _ : st)
   {
     est.reset();
@@ -198,7 +200,8 @@ void BM_FrameColdRandom(benchmark::State& st)
 {
   Scene& s = scene();
   const RandomPairs& p = randomPairs(s, 24);
-  PoseEstimator est(s.model, rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(s.model, rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   std::size_t i = 0;
   for (auto _ : st)
   {
@@ -213,7 +216,8 @@ void coldRandomFrames(Scene& s, int pairs)
   const RandomPairs& p = randomPairs(s, pairs);
   const std::vector<cv::Mat>&ls = p.ls, &rs = p.rs;
   const std::vector<Pose>& truths = p.truths;
-  PoseEstimator est(s.model, rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(s.model, rig(), EstimatorParams());
+  PoseEstimator& est = *estp;
   std::vector<double> total, cls, search;
   int ok = 0;
   for (int rep = 0; rep < 3; ++rep)
@@ -272,9 +276,9 @@ int summary()
     emit("dilate_ms_640x480_r%d: %.4f\n", radius,
          msPerCall([&] { dilateLabels(s.labels[0], radius, static_cast<int>(s.model.colors.size())); }, 0.5));
   }
-  for (const std::string& name : availableBackends())
+  for (const std::string& name : hostBackends())
   {
-    auto backend = makeBackend(name);
+    auto backend = makeBackend(namedBackend(name));
     backend->configure(setup);
     backend->upload(s.labels[0], s.labels[1]);
     std::vector<StereoCounts> counts;
@@ -289,13 +293,15 @@ int summary()
   // OpenCL (PoCL on this machine's CPU): per generation, split into transfer and kernel time.
   try
   {
-    auto ocl = makeOpenClBackend(OpenClOptions());
+    BackendOptions o;
+    o.name = "opencl";
+    auto ocl = makeBackend(o);
     ocl->configure(setup);
     ocl->upload(s.labels[0], s.labels[1]);
     std::vector<StereoCounts> counts;
     const double ms = msPerCall([&] { ocl->evaluate(s.population, counts); }, 1.0);
     DeviceTiming t;
-    deviceTiming(*ocl, &t);
+    ocl->deviceTiming(&t);
     emit("fitness_us_per_generation_paper_opencl: %.3f\n", 1000.0 * ms);
     emit("opencl_transfer_us: %.3f\nopencl_compute_us: %.3f\n", 1000.0 * t.transfer_ms, 1000.0 * t.compute_ms);
   }
@@ -307,7 +313,7 @@ int summary()
   // Growth with population and with points per area (fast backend).
   for (int pop : {400, 4000})
   {
-    auto backend = makeBackend("cpu");
+    auto backend = makeBackend(namedBackend("cpu"));
     backend->configure(setup);
     backend->upload(s.labels[0], s.labels[1]);
     std::mt19937_64 rng(4);
@@ -328,7 +334,7 @@ int summary()
   {
     ObjectModel dense = s.model;
     dense.sampling.inner_points = dense.sampling.outer_points = 96;
-    auto backend = makeBackend("cpu");
+    auto backend = makeBackend(namedBackend("cpu"));
     backend->configure(EvaluationSetup::build(dense, rig()));
     backend->upload(s.labels[0], s.labels[1]);
     std::vector<StereoCounts> counts;
@@ -339,7 +345,8 @@ int summary()
     // Tracked frames: a moving sequence played forth and back (no jumps), the population carried over.
     EstimatorParams p;
     p.tracking.enabled = true;
-    PoseEstimator est(s.model, rig(), p);
+    const auto estp = makePoseEstimator(s.model, rig(), p);
+    PoseEstimator& est = *estp;
     const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
     std::vector<cv::Mat> ls, rs;
     for (const Pose& pose : seq)
@@ -369,7 +376,8 @@ int summary()
   }
   const auto frame = [&](const EstimatorParams& p)
   {
-    PoseEstimator est(s.model, rig(), p);
+    const auto estp = makePoseEstimator(s.model, rig(), p);
+    PoseEstimator& est = *estp;
     return msPerCall(
         [&]
         {
@@ -454,7 +462,7 @@ int main(int argc, char** argv)
       return tools::kBadInput;
     }
   }
-  for (const std::string& name : availableBackends())
+  for (const std::string& name : hostBackends())
   {
     for (int pop : {40, 400, 4000})
     {

@@ -2,6 +2,8 @@
 
 #include <fstream>
 
+#include "stereo_ga_pose/core/data_paths.h"
+
 namespace stereo_ga_pose
 {
 namespace tools
@@ -26,16 +28,7 @@ nlohmann::json estimateJson(int frame, const PoseEstimate& e)
   return j;
 }
 
-std::string defaultModelPath()
-{
-#ifdef SGP_DEFAULT_MODEL
-  if (std::ifstream(SGP_DEFAULT_MODEL).good())
-  {
-    return SGP_DEFAULT_MODEL;
-  }
-#endif
-  return "config/model_4ball.yaml";
-}
+std::string defaultModelPath() { return packageDataFile("config/model_4ball.yaml"); }
 
 ObjectModel loadModelOrDefault(const std::string& path)
 {

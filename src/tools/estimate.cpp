@@ -5,7 +5,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common.h"
+#include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/param_schema.h"
 
 using namespace stereo_ga_pose;
 
@@ -14,16 +16,32 @@ int main(int argc, char** argv)
   CLI::App app{"Estimate the pose of a known object in rectified stereo pairs (one JSON line per pair)."};
   std::string left_info, right_info, model_path, params_path, backend;
   std::uint64_t seed = 0;
-  bool track = false;
+  bool track = false, list_backends = false, params_table = false;
   std::vector<std::string> images;
-  app.add_option("--left-info", left_info, "left camera calibration YAML (camera_calibration format)")->required();
-  app.add_option("--right-info", right_info, "right camera calibration YAML")->required();
-  app.add_option("--model", model_path, "object model YAML")->required();
+  app.add_flag("--list-backends", list_backends, "print the fitness backends of this build (and why one is missing)");
+  app.add_flag("--params-table", params_table, "print every parameter (schema) as the README's markdown table");
+  auto* li = app.add_option("--left-info", left_info, "left camera calibration YAML (camera_calibration format)");
+  auto* ri = app.add_option("--right-info", right_info, "right camera calibration YAML");
+  auto* mo = app.add_option("--model", model_path, "object model YAML");
   app.add_option("--params", params_path, "parameter YAML (same file as the ROS node's)");
   auto* backend_opt = app.add_option("--backend", backend, "fitness backend (overrides the params file)");
   auto* seed_opt = app.add_option("--seed", seed, "GA random seed (overrides the params file)");
-  app.add_flag("--track", track, "treat the pairs as consecutive video frames (tracking mode)");
-  app.add_option("images", images, "LEFT1 RIGHT1 [LEFT2 RIGHT2 ...]")->required();
+  app.add_flag("--track", track,
+               "treat the pairs as consecutive video frames (tracking mode); without it pairs are independent, "
+               "whatever tracking.enabled says");
+  auto* im = app.add_option("images", images, "LEFT1 RIGHT1 [LEFT2 RIGHT2 ...]");
+  // Required unless --list-backends asks only what this build has.
+  app.callback(
+      [&]
+      {
+        for (auto* o : {li, ri, mo, im})
+        {
+          if (!list_backends && !params_table && o->count() == 0)
+          {
+            throw CLI::RequiredError(o->get_name());
+          }
+        }
+      });
   try
   {
     app.parse(argc, argv);
@@ -36,6 +54,20 @@ int main(int argc, char** argv)
   {
     std::cerr << "estimate: error: " << e.what() << " (see --help)" << std::endl;
     return tools::kBadInput;
+  }
+  if (params_table)
+  {
+    std::cout << parameterTableMarkdown();
+    return 0;
+  }
+  if (list_backends)
+  {
+    for (const BackendInfo& b : listBackends())
+    {
+      std::cout << b.name << (b.built ? "" : " (not built)") << ": " << b.description << "\n";
+    }
+    std::cout << "auto: xrt when an xclbin is given, else an OpenCL GPU or accelerator, else cpu" << std::endl;
+    return 0;
   }
   if (images.size() % 2 != 0)
   {
@@ -60,11 +92,8 @@ int main(int argc, char** argv)
     {
       params.ga.seed = seed;
     }
-    if (track)
-    {
-      params.tracking.enabled = true;
-    }
-    estimator = std::make_unique<PoseEstimator>(model, rig, params);
+    params.tracking.enabled = track;  // pairs on a command line are independent unless --track says otherwise
+    estimator = makePoseEstimator(model, rig, params);
     std::cerr << "estimate: " << estimator->backendReason() << std::endl;
     std::cerr << "estimate: backend " << estimator->backend().name() << ", " << params.ga.population
               << " individuals x " << params.ga.generations << " generations"

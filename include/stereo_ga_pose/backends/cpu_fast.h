@@ -7,9 +7,9 @@
 
 #include <vector>
 
+#include "stereo_ga_pose/backends/thread_pool.h"
 #include "stereo_ga_pose/core/fitness_backend.h"
 #include "stereo_ga_pose/core/simd_level.h"
-#include "stereo_ga_pose/core/thread_pool.h"
 
 namespace stereo_ga_pose
 {

@@ -14,11 +14,35 @@ class ConfigError : public std::runtime_error
   explicit ConfigError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// Which per-frame input an InputError is about, so a shell can name its topic or file without parsing text.
+enum class Input
+{
+  Unknown,
+  LeftImage,
+  RightImage,
+  LeftCalibration,
+  RightCalibration,
+};
+
 /// A per-frame input is wrong (empty image, size mismatch, unsupported pixel format).
 class InputError : public std::runtime_error
 {
  public:
-  explicit InputError(const std::string& what) : std::runtime_error(what) {}
+  explicit InputError(const std::string& what, Input culprit = Input::Unknown)
+      : std::runtime_error(what), culprit_(culprit)
+  {
+  }
+  Input culprit() const { return culprit_; }
+
+ private:
+  Input culprit_;
+};
+
+/// A device backend cannot start or run (no driver, no board, no kernel); the message says which step failed.
+class BackendUnavailable : public std::runtime_error
+{
+ public:
+  explicit BackendUnavailable(const std::string& what) : std::runtime_error(what) {}
 };
 
 }  // namespace stereo_ga_pose

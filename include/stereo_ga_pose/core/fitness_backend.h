@@ -10,6 +10,13 @@
 
 namespace stereo_ga_pose
 {
+/// Timing of the last evaluate() of a device backend (bench, diagnostics).
+struct DeviceTiming
+{
+  double transfer_ms = 0.0;  // poses in, counts out
+  double compute_ms = 0.0;   // kernel
+};
+
 class FitnessBackend
 {
  public:
@@ -21,14 +28,12 @@ class FitnessBackend
   virtual void upload(const LabelImage& left, const LabelImage& right) = 0;
   /// Scores every pose; `counts` is resized to poses.size().
   virtual void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) = 0;
+
+  /// Optional queries, answered by the backends that have something to say.
+  /// Device backends: the last evaluate()'s transfer and kernel time; false where there is none.
+  virtual bool deviceTiming(DeviceTiming* /*t*/) const { return false; }
+  /// Why a backend switched to the CPU while running; empty while it runs as chosen.
+  virtual std::string failure() const { return std::string(); }
 };
-
-/// The names `makeBackend` accepts.
-std::vector<std::string> availableBackends();
-
-/// Creates a backend by name: "cpu" (fast CPU path), "cpu_reference" (the yardstick). Throws ConfigError for an unknown
-/// name, listing the known ones.
-/// `threads` is for backends that use CPU threads (0 = all cores).
-std::unique_ptr<FitnessBackend> makeBackend(const std::string& name, int threads = 0);
 
 }  // namespace stereo_ga_pose

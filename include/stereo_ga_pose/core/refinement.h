@@ -2,6 +2,8 @@
 // centroids of those blobs, triangulated and aligned to the model (Kabsch), give a sub-pixel pose.
 #pragma once
 
+#include <vector>
+
 #include "stereo_ga_pose/core/evaluation.h"
 
 namespace stereo_ga_pose
@@ -24,7 +26,8 @@ struct RefineResult
   Pose pose;
   bool ok = false;
   int spheres_used = 0;
-  double rms_m = 0.0;  // residual of the rigid alignment
+  std::vector<int> spheres_kept;  // indices into the model's spheres that the final fit used
+  double rms_m = 0.0;             // residual of the rigid alignment
 };
 
 RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& start,

@@ -41,7 +41,6 @@ struct AccuracyReport
   double median_ms = 0.0;
 };
 
-double median(std::vector<double> v);
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o);
 

@@ -5,6 +5,7 @@
 #include <XmlRpcValue.h>
 #include <geometry_msgs/Pose.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 
 #include <string>
 
@@ -24,6 +25,11 @@ sensor_msgs::CameraInfo toCameraInfo(const CameraCalibration& c);
 std::string toYaml(const XmlRpc::XmlRpcValue& value);
 
 geometry_msgs::Pose toPoseMsg(const Pose& p);
+
+/// Checks an image message before any conversion, in 64-bit arithmetic (cv_bridge checks height*step in 32
+/// bits, which a crafted message wraps): 8-bit 3 or 4 channels, step >= width*channels, height*step <=
+/// data.size(), and the size its calibration gives. Throws InputError naming `what` (the topic).
+void checkImageMessage(const sensor_msgs::Image& img, const sensor_msgs::CameraInfo& info, const std::string& what);
 
 }  // namespace ros_conversions
 }  // namespace stereo_ga_pose

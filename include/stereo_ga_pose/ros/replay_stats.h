@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "stereo_ga_pose/Estimate.h"
+#include "stereo_ga_pose/core/statistics.h"
 
 namespace stereo_ga_pose
 {
@@ -77,16 +78,6 @@ class ReplayStats
     return s;
   }
   const std::vector<std::string>& frameIds() const { return frame_ids_; }
-
-  static double median(std::vector<double> v)
-  {
-    if (v.empty())
-    {
-      return 0.0;
-    }
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  }
 
  private:
   std::map<ros::Time, geometry_msgs::Pose> truth_;

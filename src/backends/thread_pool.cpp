@@ -1,4 +1,4 @@
-#include "stereo_ga_pose/core/thread_pool.h"
+#include "stereo_ga_pose/backends/thread_pool.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "stereo_ga_pose/backends/cpu_reference.h"
+#include "stereo_ga_pose/core/cpu_reference.h"
 
 namespace stereo_ga_pose
 {

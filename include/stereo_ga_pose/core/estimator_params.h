@@ -1,0 +1,69 @@
+// Every setting of the estimator and of the ROS node, as plain structs whose initializers are the one
+// definition of the defaults. Names, ranges, descriptions and the YAML/rosparam loader come from the schema
+// (core/param_schema.h); nothing else parses or checks them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "stereo_ga_pose/core/backend_options.h"
+#include "stereo_ga_pose/core/genetic_search.h"
+#include "stereo_ga_pose/core/refinement.h"
+
+namespace stereo_ga_pose
+{
+struct TrackingParams
+{
+  /// Carry the population from frame to frame (video). Off by default: independent pairs stay independent.
+  /// The node's config/stereo_ga_pose.yaml turns it on; the `estimate` CLI sets it from --track.
+  bool enabled = false;
+  int generations = 8;              // per tracked frame
+  double position_window_m = 0.04;  // search box half-width around the last estimate
+  double rotation_window = 0.12;    // half-width for each of n1, n2, n3
+};
+
+/// Settings only the ROS node reads; kept in the same schema so that one file and one `rosparam dump`
+/// describe a node completely. The estimator ignores them.
+struct NodeParams
+{
+  std::string model;  // object model YAML; empty: the package's config/model_4ball.yaml
+  bool publish_tf = true;
+  std::string frame_id;        // overrides the image header's frame_id when not empty
+  std::string child_frame_id;  // tf child frame; empty: the model's frame_id
+  int queue_size = 2;
+  bool approximate_sync = false;
+  bool tcp_nodelay = true;
+  std::string image_transport = "raw";
+};
+
+struct EstimatorParams
+{
+  std::string backend = "cpu";
+  int threads = 0;  // CPU threads for the fitness (0 = all cores); results do not depend on it
+  OpenClOptions opencl;
+  XrtOptions xrt;
+  double min_fitness = 0.35;
+  GaParams ga;
+  SearchSpace::Mode search_mode = SearchSpace::Mode::Frustum;
+  double z_min = 0.3, z_max = 1.5;
+  double x_min = -1.0, x_max = 1.0, y_min = -1.0, y_max = 1.0;  // Box mode only, metres
+  double n_max = 1.0;                                           // |n_i| <= n_max (1: any orientation)
+  /// Coarse-to-fine levels of a cold search: label dilation in pixels per level, the generations split
+  /// evenly between them, the population carried from level to level; the last level must be 0 (the
+  /// paper's exact fitness). {0} is the paper's single level.
+  std::vector<int> dilation_px{12, 4, 0};
+  TrackingParams tracking;
+  RefineParams refine;
+  NodeParams node;
+
+  static EstimatorParams paperPreset();
+  /// Parses the parameter YAML shared with the ROS node (config/stereo_ga_pose.yaml, or a `rosparam dump` of
+  /// the node); keys left out keep their defaults (or the preset's). Throws ConfigError naming the file and key.
+  static EstimatorParams fromYamlString(const std::string& text, const std::string& source = "<string>");
+  static EstimatorParams loadFile(const std::string& path);
+  /// Ranges from the schema and the checks across fields. Throws ConfigError naming the field.
+  void validate(const std::string& source) const;
+  BackendOptions backendOptions() const { return {backend, threads, opencl, xrt}; }
+};
+
+}  // namespace stereo_ga_pose

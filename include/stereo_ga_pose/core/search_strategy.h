@@ -1,0 +1,90 @@
+// The two searches of a frame, with the label images they score on passed in, never left on a backend for
+// someone else: the cold search (coarse-to-fine levels, restarts) and the tracking search (a box around the
+// last pose). Each returns its winning candidate, refined when refinement is on and keeps the fitness.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "stereo_ga_pose/core/estimator_params.h"
+#include "stereo_ga_pose/core/evaluation.h"
+#include "stereo_ga_pose/core/fitness_backend.h"
+#include "stereo_ga_pose/core/genetic_search.h"
+
+namespace stereo_ga_pose
+{
+/// One frame's label images at one search level, both cameras. Copies share pixels and identity.
+struct StereoLabels
+{
+  StereoLabels() = default;
+  StereoLabels(LabelImage l, LabelImage r);
+  LabelImage left, right;
+  std::uint64_t id = 0;  // which images these are, for the scorer's upload bookkeeping
+};
+
+/// The levels of a cold search, coarse to fine: labels dilated by each radius of `dilation_px`; the last
+/// level is the exact labels.
+std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors);
+
+/// A backend bound to the labels it scores: every call names its labels, uploaded only when they change.
+class LabelledScorer
+{
+ public:
+  explicit LabelledScorer(FitnessBackend& backend) : backend_(backend) {}
+  /// Makes `labels` the backend's current images (one upload per change).
+  void use(const StereoLabels& labels);
+  /// Scores one pose on `labels`.
+  StereoCounts score(const StereoLabels& labels, const Pose& pose);
+  /// Forget what is uploaded (after configure()).
+  void invalidate() { current_ = 0; }
+
+ private:
+  FitnessBackend& backend_;
+  std::uint64_t current_ = 0;
+  std::vector<StereoCounts> counts_;
+};
+
+/// What one search produced: the pose it reports, and the evidence the uncertainty model reads.
+struct Candidate
+{
+  Pose pose;
+  double fitness = -1.0;
+  StereoCounts counts;
+  bool refined = false;
+  std::vector<int> spheres_kept;  // refined: the spheres the rigid fit used
+  /// The run's final population near its best (best first) and their fitness: the search's own spread.
+  std::vector<Pose> population;
+  std::vector<double> population_fitness;
+};
+
+struct SearchResult
+{
+  Candidate best;
+  int generations = 0;
+  double refine_ms = 0.0;
+};
+
+/// The GA, its scorer and the refinement settings, shared by both strategies.
+struct SearchContext
+{
+  const EvaluationSetup& setup;
+  const EstimatorParams& params;
+  GeneticSearch& ga;
+  LabelledScorer& scorer;
+};
+
+/// The search space of a cold start: the left image's frustum (or the configured box) over the depth range.
+SearchSpace coldSearchSpace(const EstimatorParams& params, const CameraCalibration& left);
+
+/// An upper bound of the fitness any pose can reach on these labels: only the inner points of spheres whose
+/// colour appears in an image can score there. Below min_fitness, a cold search does not restart.
+double fitnessBound(const EvaluationSetup& setup, const StereoLabels& labels);
+
+/// Coarse to fine over `pyramid`, the population carried from level to level; an attempt that ends below
+/// ga.stop_fitness restarts from a fresh population, the best attempt wins.
+SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyramid, const SearchSpace& space);
+
+/// tracking.generations generations in a box around `last`, seeded with `last` and the carried population.
+SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, const Pose& last);
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,26 @@
+// The one median/percentile helper of the package (bench, accuracy, replay summary, node diagnostics).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace stereo_ga_pose
+{
+/// The q-quantile (q in [0, 1]) of `v` by linear interpolation between order statistics; 0 for no values.
+inline double percentile(std::vector<double> v, double q)
+{
+  if (v.empty())
+  {
+    return 0.0;
+  }
+  std::sort(v.begin(), v.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+inline double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
+
+}  // namespace stereo_ga_pose

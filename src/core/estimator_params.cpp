@@ -1,0 +1,189 @@
+#include "stereo_ga_pose/core/estimator_params.h"
+
+#include <algorithm>
+#include <set>
+
+#include "stereo_ga_pose/core/param_schema.h"
+#include "yaml_util.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+std::string section(const std::string& path)
+{
+  const std::size_t dot = path.find('.');
+  return dot == std::string::npos ? std::string() : path.substr(0, dot);
+}
+
+// Rejects what the schema does not know, so a typo never silently keeps a default. Top-level maps the schema
+// does not know are other components' namespaces (image_transport plugins under the node's name): left alone.
+void checkKeys(const YAML::Node& root, const std::string& src)
+{
+  std::set<std::string> sections, scalars, mirrors;
+  for (const auto& s : parameterSchema())
+  {
+    (section(s.path).empty() ? scalars : sections).insert(section(s.path).empty() ? s.path : section(s.path));
+    if (!s.reconfigure.empty() && s.reconfigure != s.path)
+    {
+      mirrors.insert(s.reconfigure);
+    }
+  }
+  for (const auto& kv : root)
+  {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& value = kv.second;
+    for (const auto& r : renamedParameters())
+    {
+      if (key == r.old_name && !value.IsMap())
+      {
+        throw ConfigError(src + ": parameter '" + key + "' was renamed: the setting is '" + r.new_path +
+                          "' (rosparam ~" + section(r.new_path) + "/" + r.new_path.substr(r.new_path.find('.') + 1) +
+                          ", dynamic_reconfigure " + r.new_reconfigure +
+                          "); delete the old key (rosparam delete) or reload the YAML (README, Migration)");
+      }
+    }
+    if (sections.count(key))
+    {
+      if (!value.IsMap())
+      {
+        throw ConfigError(src + ": field '" + key + "' must be a map");
+      }
+      std::set<std::string> known;
+      for (const auto& s : parameterSchema())
+      {
+        if (section(s.path) == key)
+        {
+          known.insert(s.path.substr(key.size() + 1));
+        }
+      }
+      for (const auto& sub : value)
+      {
+        const std::string name = sub.first.as<std::string>();
+        if (!known.count(name))
+        {
+          std::string list;
+          for (const auto& k : known)
+          {
+            list += (list.empty() ? "" : ", ") + k;
+          }
+          throw ConfigError(src + ": unknown field '" + key + "." + name + "' (known: " + list + ")");
+        }
+      }
+    }
+    else if (!scalars.count(key) && !mirrors.count(key) && !value.IsMap())
+    {
+      std::string list;
+      for (const auto& k : scalars)
+      {
+        list += (list.empty() ? "" : ", ") + k;
+      }
+      throw ConfigError(src + ": unknown parameter '" + key + "' (known top-level keys: " + list +
+                        "; sections: ga, search, tracking, refine, opencl, xrt)");
+    }
+  }
+}
+
+// The node at a dotted path; false when it is absent.
+bool at(const YAML::Node& root, const std::string& path, YAML::Node* out)
+{
+  const std::string sec = section(path);
+  const YAML::Node first = root[sec.empty() ? path : sec];
+  if (!first)
+  {
+    return false;
+  }
+  if (sec.empty())
+  {
+    *out = first;
+    return true;
+  }
+  const YAML::Node leaf = first[path.substr(sec.size() + 1)];
+  if (!leaf)
+  {
+    return false;
+  }
+  *out = leaf;
+  return true;
+}
+}  // namespace
+
+EstimatorParams EstimatorParams::paperPreset()
+{
+  EstimatorParams p;
+  p.ga = GaParams::paperPreset();
+  p.refine.enabled = false;
+  p.dilation_px = {0};
+  return p;
+}
+
+EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const std::string& src)
+{
+  const YAML::Node root = yaml_util::parse(text, src);
+  if (root.IsNull())
+  {
+    return EstimatorParams();
+  }
+  if (!root.IsMap())
+  {
+    throw ConfigError(src + ": the parameter file must be a YAML map");
+  }
+  checkKeys(root, src);
+  EstimatorParams p;
+  if (root["preset"])
+  {
+    const std::string preset = yaml_util::as<std::string>(root["preset"], src, "preset", "'default' or 'paper'");
+    if (preset == "paper")
+    {
+      p = paperPreset();
+    }
+    else if (preset != "default")
+    {
+      throw ConfigError(src + ": field 'preset' must be 'default' or 'paper', got '" + preset + "'");
+    }
+  }
+  for (const auto& s : parameterSchema())
+  {
+    if (!s.read)
+    {
+      continue;  // preset: applied above
+    }
+    YAML::Node n;
+    if (at(root, s.path, &n))
+    {
+      s.read(p, n, src);
+    }
+  }
+  p.validate(src);
+  return p;
+}
+
+EstimatorParams EstimatorParams::loadFile(const std::string& path)
+{
+  return fromYamlString(yaml_util::readFile(path, "parameter file"), path);
+}
+
+void EstimatorParams::validate(const std::string& src) const
+{
+  const auto fail = [&](const std::string& m) { throw ConfigError(src + ": " + m); };
+  checkSchemaBounds(*this, src);
+  ga.validate(src);
+  if (!(z_min < z_max) || !(x_min < x_max) || !(y_min < y_max))
+  {
+    fail("search ranges must be [min, max] with min < max");
+  }
+  if (dilation_px.empty() || dilation_px.back() != 0)
+  {
+    fail("search.dilation_px must list pixel radii in [0, 100] ending with 0, e.g. [12, 4, 0]");
+  }
+  if (ga.generations < static_cast<int>(dilation_px.size()) - 1)
+  {
+    fail("ga.generations must be at least one per coarse level of search.dilation_px");
+  }
+  if (!(refine.window_scale > 1.0) || !(refine.min_area_ratio < refine.max_area_ratio))
+  {
+    fail("refine: window_scale > 1 and min_area_ratio < max_area_ratio are required");
+  }
+}
+
+}  // namespace stereo_ga_pose

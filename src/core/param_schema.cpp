@@ -1,0 +1,445 @@
+#include "stereo_ga_pose/core/param_schema.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "yaml_util.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+using P = EstimatorParams;
+
+std::string num(double v)
+{
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eE") == std::string::npos && s.find("inf") == std::string::npos)
+  {
+    s += ".0";
+  }
+  return s;
+}
+
+// Builders: `ref` maps a parameter set to the field, the one place a path meets its member.
+template <typename Ref>
+ParamSpec boolean(const std::string& path, Ref ref, const std::string& desc, const std::string& reconf = "")
+{
+  ParamSpec s;
+  s.path = path;
+  s.type = "bool";
+  s.description = desc;
+  s.reconfigure = reconf;
+  s.read = [ref, path](P& p, const YAML::Node& n, const std::string& src)
+  { ref(p) = yaml_util::as<bool>(n, src, path, "true or false"); };
+  s.show = [ref](const P& p) { return std::string(ref(const_cast<P&>(p)) ? "true" : "false"); };
+  return s;
+}
+
+template <typename T, typename Ref>
+ParamSpec integer(const std::string& path, Ref ref, double lo, double hi, const std::string& desc,
+                  const std::string& reconf = "")
+{
+  ParamSpec s;
+  s.path = path;
+  s.type = "int";
+  s.min = lo;
+  s.max = hi;
+  s.bounded = true;
+  s.description = desc;
+  s.reconfigure = reconf;
+  s.read = [ref, path](P& p, const YAML::Node& n, const std::string& src)
+  { ref(p) = yaml_util::as<T>(n, src, path, "an integer"); };
+  s.show = [ref](const P& p) { return std::to_string(ref(const_cast<P&>(p))); };
+  s.numbers = [ref](const P& p) { return std::vector<double>{static_cast<double>(ref(const_cast<P&>(p)))}; };
+  return s;
+}
+
+template <typename Ref>
+ParamSpec real(const std::string& path, Ref ref, double lo, double hi, const std::string& desc,
+               const std::string& reconf = "")
+{
+  ParamSpec s;
+  s.path = path;
+  s.type = "double";
+  s.min = lo;
+  s.max = hi;
+  s.bounded = true;
+  s.description = desc;
+  s.reconfigure = reconf;
+  s.read = [ref, path](P& p, const YAML::Node& n, const std::string& src)
+  { ref(p) = yaml_util::asFinite(n, src, path); };
+  s.show = [ref](const P& p) { return num(ref(const_cast<P&>(p))); };
+  s.numbers = [ref](const P& p) { return std::vector<double>{ref(const_cast<P&>(p))}; };
+  return s;
+}
+
+template <typename Ref>
+ParamSpec text(const std::string& path, Ref ref, std::vector<std::string> choices, const std::string& desc)
+{
+  ParamSpec s;
+  s.path = path;
+  s.type = "string";
+  s.choices = choices;
+  s.description = desc;
+  s.read = [ref, path, choices](P& p, const YAML::Node& n, const std::string& src)
+  {
+    const std::string v = yaml_util::as<std::string>(n, src, path, "a string");
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end())
+    {
+      std::string list;
+      for (const auto& c : choices)
+      {
+        list += (list.empty() ? "'" : ", '") + c + "'";
+      }
+      throw ConfigError(src + ": field '" + path + "' must be one of " + list + ", got '" + v + "'");
+    }
+    ref(p) = v;
+  };
+  s.show = [ref](const P& p)
+  {
+    const std::string v = ref(const_cast<P&>(p));
+    return v.empty() ? std::string("\"\"") : v;
+  };
+  return s;
+}
+
+template <typename Lo, typename Hi>
+ParamSpec range(const std::string& path, Lo lo_ref, Hi hi_ref, double lo, double hi, const std::string& desc)
+{
+  ParamSpec s;
+  s.path = path;
+  s.type = "range";
+  s.min = lo;
+  s.max = hi;
+  s.bounded = true;
+  s.description = desc;
+  s.read = [lo_ref, hi_ref, path](P& p, const YAML::Node& n, const std::string& src)
+  {
+    const auto r = yaml_util::numbers(n, src, path, 2);
+    if (!(r[0] < r[1]))
+    {
+      throw ConfigError(src + ": field '" + path + "' must be [min, max] with min < max");
+    }
+    lo_ref(p) = r[0];
+    hi_ref(p) = r[1];
+  };
+  s.show = [lo_ref, hi_ref](const P& p)
+  { return "[" + num(lo_ref(const_cast<P&>(p))) + ", " + num(hi_ref(const_cast<P&>(p))) + "]"; };
+  s.numbers = [lo_ref, hi_ref](const P& p) {
+    return std::vector<double>{lo_ref(const_cast<P&>(p)), hi_ref(const_cast<P&>(p))};
+  };
+  return s;
+}
+
+std::vector<ParamSpec> build()
+{
+  std::vector<ParamSpec> v;
+  {
+    ParamSpec preset = text(
+        "preset", [](P&) -> std::string { return "default"; }, {"default", "paper"},
+        "`paper` starts from the paper's settings (40 individuals, 50 generations, one level, "
+        "no restarts, no refinement); the other keys still override it");
+    preset.read = nullptr;  // applied first by the loader
+    v.push_back(preset);
+  }
+  v.push_back(text(
+      "backend", [](P& p) -> std::string& { return p.backend; }, {},
+      "fitness backend: cpu, cpu_reference, hls_csim, opencl, xrt or auto (`estimate --list-backends`); "
+      "a device that cannot start or fails falls back to cpu"));
+  v.push_back(integer<int>(
+      "threads", [](P& p) -> int& { return p.threads; }, 0, 256,
+      "CPU threads scoring a population (0 = all cores); results do not depend on it"));
+  {
+    ParamSpec s = real(
+        "min_fitness", [](P& p) -> double& { return p.min_fitness; }, -0.5, 0.5,
+        "estimates below this fitness (paper Eq. 3, 0.5 = perfect) are not valid; tracking then "
+        "searches widely again",
+        "min_fitness");
+    s.rebuilds = false;
+    v.push_back(s);
+  }
+  v.push_back(integer<int>(
+      "opencl.platform", [](P& p) -> int& { return p.opencl.platform; }, -1, 64,
+      "OpenCL platform index (-1: the first with a matching device)"));
+  v.push_back(text(
+      "opencl.device_type", [](P& p) -> std::string& { return p.opencl.device_type; },
+      {"any", "gpu", "accelerator", "cpu"}, "OpenCL device type"));
+  v.push_back(text(
+      "opencl.kernel_dir", [](P& p) -> std::string& { return p.opencl.kernel_dir; }, {},
+      "folder of sgp_fitness.cl; empty: the installed package's kernel/"));
+  v.push_back(integer<int>(
+      "xrt.device", [](P& p) -> int& { return p.xrt.device; }, 0, 64, "XRT device index"));
+  v.push_back(text(
+      "xrt.xclbin", [](P& p) -> std::string& { return p.xrt.xclbin; }, {},
+      "xclbin built by kernel/Makefile (needs Vitis)"));
+  v.push_back(text(
+      "xrt.kernel", [](P& p) -> std::string& { return p.xrt.kernel; }, {}, "kernel name in the xclbin"));
+  v.push_back(integer<int>(
+      "xrt.timeout_ms", [](P& p) -> int& { return p.xrt.timeout_ms; }, 1, 600000,
+      "a kernel run that takes longer is abandoned and the CPU takes over"));
+
+  v.push_back(integer<int>(
+      "ga.population", [](P& p) -> int& { return p.ga.population; }, 4, 100000, "GA individuals", "ga_population"));
+  v.push_back(integer<int>(
+      "ga.generations", [](P& p) -> int& { return p.ga.generations; }, 0, 10000,
+      "generations per cold search attempt, split evenly over search.dilation_px levels", "ga_generations"));
+  v.push_back(integer<int>(
+      "ga.elite", [](P& p) -> int& { return p.ga.elite; }, 0, 100000,
+      "best individuals copied unchanged into the next generation (< population)"));
+  v.push_back(integer<int>(
+      "ga.bits_per_gene", [](P& p) -> int& { return p.ga.bits_per_gene; }, 2, 30,
+      "binary code length of each of x, y, z, n1, n2, n3"));
+  v.push_back(real(
+      "ga.crossover_rate", [](P& p) -> double& { return p.ga.crossover_rate; }, 0, 1,
+      "chance a child takes genes from a second high-fitness parent", "ga_crossover_rate"));
+  v.push_back(real(
+      "ga.mutation_rate", [](P& p) -> double& { return p.ga.mutation_rate; }, 0, 1, "chance per bit of a child to flip",
+      "ga_mutation_rate"));
+  v.push_back(real(
+      "ga.random_fraction", [](P& p) -> double& { return p.ga.random_fraction; }, 0, 0.99,
+      "share of each generation replaced by random individuals"));
+  v.push_back(real(
+      "ga.anchor_rate", [](P& p) -> double& { return p.ga.anchor_rate; }, 0, 1,
+      "chance a child is its parent turned about one of the model's spheres"));
+  v.push_back(real(
+      "ga.anchor_max_angle_deg", [](P& p) -> double& { return p.ga.anchor_max_angle_deg; }, 0.001, 180,
+      "largest such turn, degrees"));
+  v.push_back(real(
+      "ga.stop_fitness", [](P& p) -> double& { return p.ga.stop_fitness; }, -0.5, 2.0,
+      "a run stops once its best reaches this (above 0.5: never)"));
+  v.push_back(integer<int>(
+      "ga.max_restarts", [](P& p) -> int& { return p.ga.max_restarts; }, 0, 100,
+      "cold runs ending below stop_fitness start again (best run wins)", "ga_max_restarts"));
+  {
+    ParamSpec s = integer<std::uint64_t>(
+        "ga.seed", [](P& p) -> std::uint64_t& { return p.ga.seed; }, 0, 0, "same inputs + same seed = same pose");
+    s.bounded = false;
+    s.numbers = nullptr;
+    v.push_back(s);
+  }
+
+  v.push_back(text(
+      "search.mode",
+      [](P& p) -> std::string&
+      {
+        thread_local std::string m;
+        m = p.search_mode == SearchSpace::Mode::Box ? "box" : "frustum";
+        return m;
+      },
+      {"frustum", "box"}, "frustum: the x, y genes are x/z, y/z over the left image; box: metres"));
+  v.back().read = [](P& p, const YAML::Node& n, const std::string& src)
+  {
+    const std::string m = yaml_util::as<std::string>(n, src, "search.mode", "a string");
+    if (m != "frustum" && m != "box")
+    {
+      throw ConfigError(src + ": field 'search.mode' must be one of 'frustum', 'box', got '" + m + "'");
+    }
+    p.search_mode = m == "box" ? SearchSpace::Mode::Box : SearchSpace::Mode::Frustum;
+  };
+  v.push_back(range(
+      "search.z_range", [](P& p) -> double& { return p.z_min; }, [](P& p) -> double& { return p.z_max; }, 0.001, 100,
+      "depth of the object origin, metres"));
+  v.push_back(range(
+      "search.x_range", [](P& p) -> double& { return p.x_min; }, [](P& p) -> double& { return p.x_max; }, -100, 100,
+      "box mode only, metres"));
+  v.push_back(range(
+      "search.y_range", [](P& p) -> double& { return p.y_min; }, [](P& p) -> double& { return p.y_max; }, -100, 100,
+      "box mode only, metres"));
+  v.push_back(real(
+      "search.max_n", [](P& p) -> double& { return p.n_max; }, 1e-6, 1,
+      "|n1|, |n2|, |n3| <= max_n; 1.0 = any orientation"));
+  {
+    ParamSpec s;
+    s.path = "search.dilation_px";
+    s.type = "int list";
+    s.min = 0;
+    s.max = 100;
+    s.bounded = true;
+    s.description = "coarse-to-fine label dilation per level, pixels; must end with 0";
+    s.read = [](P& p, const YAML::Node& n, const std::string& src)
+    {
+      if (!n.IsSequence() || n.size() == 0 || n.size() > 16)
+      {
+        throw ConfigError(src + ": field 'search.dilation_px' must be a list of 1 to 16 integers");
+      }
+      p.dilation_px.clear();
+      for (std::size_t i = 0; i < n.size(); ++i)
+      {
+        p.dilation_px.push_back(
+            yaml_util::as<int>(n[i], src, "search.dilation_px[" + std::to_string(i) + "]", "an integer (pixels)"));
+      }
+    };
+    s.show = [](const P& p)
+    {
+      std::string out = "[";
+      for (std::size_t i = 0; i < p.dilation_px.size(); ++i)
+      {
+        out += (i ? ", " : "") + std::to_string(p.dilation_px[i]);
+      }
+      return out + "]";
+    };
+    s.numbers = [](const P& p) { return std::vector<double>(p.dilation_px.begin(), p.dilation_px.end()); };
+    v.push_back(s);
+  }
+
+  v.push_back(boolean(
+      "tracking.enabled", [](P& p) -> bool& { return p.tracking.enabled; },
+      "carry the population from frame to frame (video); `estimate` sets it from --track", "tracking_enabled"));
+  v.push_back(integer<int>(
+      "tracking.generations", [](P& p) -> int& { return p.tracking.generations; }, 1, 1000,
+      "generations per tracked frame", "tracking_generations"));
+  v.push_back(real(
+      "tracking.position_window_m", [](P& p) -> double& { return p.tracking.position_window_m; }, 1e-4, 10,
+      "search box half-width around the last pose, metres"));
+  v.push_back(real(
+      "tracking.rotation_window", [](P& p) -> double& { return p.tracking.rotation_window; }, 1e-4, 2,
+      "half-width of n1, n2, n3 around the last pose"));
+
+  v.push_back(boolean(
+      "refine.enabled", [](P& p) -> bool& { return p.refine.enabled; },
+      "sub-pixel refinement after the GA (blob centroids + rigid fit)", "refine_enabled"));
+  v.push_back(integer<int>(
+      "refine.iterations", [](P& p) -> int& { return p.refine.iterations; }, 1, 100, "refinement passes"));
+  v.push_back(real(
+      "refine.window_scale", [](P& p) -> double& { return p.refine.window_scale; }, 1.0, 10,
+      "blob search window, projected sphere radii (> 1)"));
+  v.push_back(real(
+      "refine.min_area_ratio", [](P& p) -> double& { return p.refine.min_area_ratio; }, 0, 10,
+      "blob pixels / projected disc area accepted per sphere"));
+  v.push_back(real(
+      "refine.max_area_ratio", [](P& p) -> double& { return p.refine.max_area_ratio; }, 0, 100,
+      "upper bound of that ratio (> min_area_ratio)"));
+  v.push_back(real(
+      "refine.max_residual_m", [](P& p) -> double& { return p.refine.max_residual_m; }, 0, 1,
+      "a sphere missing the rigid fit by more is dropped (occluded blob) and the fit redone"));
+  v.push_back(real(
+      "refine.fitness_tolerance", [](P& p) -> double& { return p.refine.fitness_tolerance; }, 0, 1,
+      "refined pose kept unless its fitness drops by more than this"));
+
+  const auto node = [&](ParamSpec s)
+  {
+    s.node_only = true;
+    s.rebuilds = false;
+    v.push_back(s);
+  };
+  node(text(
+      "model", [](P& p) -> std::string& { return p.node.model; }, {},
+      "object model YAML; empty: the package's config/model_4ball.yaml"));
+  node(boolean(
+      "publish_tf", [](P& p) -> bool& { return p.node.publish_tf; }, "broadcast the pose on tf", "publish_tf"));
+  node(text(
+      "frame_id", [](P& p) -> std::string& { return p.node.frame_id; }, {},
+      "overrides the image header's frame_id when not empty"));
+  node(text(
+      "child_frame_id", [](P& p) -> std::string& { return p.node.child_frame_id; }, {},
+      "tf child frame; empty: the model's frame_id"));
+  node(integer<int>(
+      "queue_size", [](P& p) -> int& { return p.node.queue_size; }, 1, 1000,
+      "subscriber and synchronizer queue length"));
+  node(boolean(
+      "approximate_sync", [](P& p) -> bool& { return p.node.approximate_sync; },
+      "ApproximateTime instead of ExactTime stereo sync"));
+  node(boolean(
+      "tcp_nodelay", [](P& p) -> bool& { return p.node.tcp_nodelay; },
+      "TCP_NODELAY on the subscriptions (no Nagle delay for camera_info)"));
+  node(text(
+      "image_transport", [](P& p) -> std::string& { return p.node.image_transport; }, {},
+      "raw, or sgp_compressed (the package's JPEG/PNG decoder) or compressed (image_transport_plugins)"));
+  return v;
+}
+}  // namespace
+
+const std::vector<ParamSpec>& parameterSchema()
+{
+  static const std::vector<ParamSpec> schema = build();
+  return schema;
+}
+
+const ParamSpec& paramSpec(const std::string& path)
+{
+  for (const auto& s : parameterSchema())
+  {
+    if (s.path == path)
+    {
+      return s;
+    }
+  }
+  throw std::out_of_range("no parameter '" + path + "' in the schema");
+}
+
+void checkSchemaBounds(const EstimatorParams& p, const std::string& src, const std::string& prefix)
+{
+  for (const auto& s : parameterSchema())
+  {
+    if (!s.bounded || !s.numbers || s.path.compare(0, prefix.size(), prefix) != 0)
+    {
+      continue;
+    }
+    for (double v : s.numbers(p))
+    {
+      if (!(v >= s.min && v <= s.max))
+      {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%s: field '%s' must be in [%g, %g], got %.10g", src.c_str(), s.path.c_str(),
+                      s.min, s.max, v);
+        throw ConfigError(buf);
+      }
+    }
+  }
+}
+
+const std::vector<RenamedParam>& renamedParameters()
+{
+  static const std::vector<RenamedParam> r = {
+      {"population", "ga.population", "ga_population"},
+      {"generations", "ga.generations", "ga_generations"},
+      {"mutation_rate", "ga.mutation_rate", "ga_mutation_rate"},
+      {"crossover_rate", "ga.crossover_rate", "ga_crossover_rate"},
+      {"max_restarts", "ga.max_restarts", "ga_max_restarts"},
+      {"tracking", "tracking.enabled", "tracking_enabled"},
+      {"refine", "refine.enabled", "refine_enabled"},
+  };
+  return r;
+}
+
+std::string parameterTableMarkdown()
+{
+  const EstimatorParams defaults;
+  std::ostringstream out;
+  out << "| parameter | type | default | range | live (dynamic_reconfigure) | description |\n";
+  out << "|---|---|---|---|---|---|\n";
+  for (const auto& s : parameterSchema())
+  {
+    std::string range;
+    if (s.bounded)
+    {
+      range = "[" + (s.type == "double" || s.type == "range" ? num(s.min) : std::to_string(static_cast<long>(s.min))) +
+              ", " + (s.type == "double" || s.type == "range" ? num(s.max) : std::to_string(static_cast<long>(s.max))) +
+              "]";
+    }
+    for (const auto& c : s.choices)
+    {
+      range += (range.empty() ? "" : " \\| ") + c;
+    }
+    std::string live = s.reconfigure.empty() ? "no" : "`" + s.reconfigure + "`";
+    if (!s.reconfigure.empty() && !s.rebuilds)
+    {
+      live += " (no restart of the search)";
+    }
+    std::string path = s.path;
+    for (auto& ch : path)
+    {
+      ch = ch == '.' ? '/' : ch;
+    }
+    out << "| `~" << path << "` | " << s.type << " | `" << s.show(defaults) << "` | " << range << " | " << live << " | "
+        << (s.node_only ? "(node) " : "") << s.description << " |\n";
+  }
+  return out.str();
+}
+
+}  // namespace stereo_ga_pose
