@@ -8,6 +8,24 @@ export PATH="/usr/bin:$PATH"  # catkin needs Debian's python3 first (a pyenv pyt
 export ROS_HOME="${ROS_HOME:-$WS/ros_home}"
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$WS/pocl_cache}"  # PoCL compiles kernels into a cache
 
+# roslaunch and rostest contact their own XML-RPC server by this machine's hostname; in a container or a
+# debootstrap tree /etc/hosts often lacks it ("Unable to contact my own server"). Fall back to localhost.
+ensure_ros_hostname() {
+  if [ -z "${ROS_HOSTNAME:-}" ] && [ -z "${ROS_IP:-}" ] && ! getent hosts "$(uname -n)" >/dev/null 2>&1; then
+    export ROS_HOSTNAME=localhost
+    echo ">> hostname '$(uname -n)' does not resolve (not in /etc/hosts): using ROS_HOSTNAME=localhost" >&2
+  fi
+}
+
+# Prints the last lines of a log with a heading (for failures).
+show_tail() {
+  local log="$1" n="${2:-40}"
+  [ -f "$log" ] || return 0
+  echo "---- last $n lines of $log ----" >&2
+  tail -n "$n" "$log" >&2
+  echo "----" >&2
+}
+
 PACKAGES=(
   build-essential cmake pkg-config ccache clang-format python3
   catkin libnodeletlib-dev libnodeletlib-tools libcv-bridge-dev libimage-transport-dev

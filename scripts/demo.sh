@@ -14,6 +14,7 @@ done
 [ "$mode" = rviz ] && PACKAGES+=(rviz)
 install_deps
 build
+ensure_ros_hostname
 
 if [ "$mode" = offline ]; then
   OUT="$WS/demo"
@@ -51,6 +52,13 @@ if [ "$mode" = rviz ]; then
   echo ">> replaying the sample bag in a loop with rviz (Ctrl-C to stop)" >&2
   exec roslaunch stereo_ga_pose replay.launch rviz:=true loop:=true
 fi
-echo ">> replaying $REPO/rosbag/sample.bag through the stereo_ga_pose nodelet" >&2
-roslaunch stereo_ga_pose demo.launch 2>&1 | tee "$WS/demo.log" | sed -n '/=== stereo_ga_pose replay summary ===/,/compute time/p'
-grep -q "=== stereo_ga_pose replay summary ===" "$WS/demo.log" || { tail -n 40 "$WS/demo.log" >&2; exit 1; }
+echo ">> replaying $REPO/rosbag/sample.bag through the stereo_ga_pose nodelet (log: $WS/demo.log)" >&2
+# Not a pipeline: under pipefail a failing roslaunch would end the script before its cause is printed.
+rc=0
+roslaunch stereo_ga_pose demo.launch >"$WS/demo.log" 2>&1 || rc=$?
+sed -n '/=== stereo_ga_pose replay summary ===/,/compute time/p' "$WS/demo.log"
+if ! grep -q "=== stereo_ga_pose replay summary ===" "$WS/demo.log"; then
+  echo "!! the demo printed no summary (roslaunch exit status $rc)" >&2
+  show_tail "$WS/demo.log" 60
+  exit 1
+fi

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Runs the whole test suite from a fresh clone: installs what is missing, builds, checks formatting and
-# catkin_lint, runs every gtest (and later rostest) and fails when any test fails.
+# catkin_lint, runs every gtest and rostest, the demo, the no-device build's tests and the install space, and
+# fails when any of them fails, printing the failing test's name and message or the failing step's log tail.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
+ensure_ros_hostname
 
 echo ">> clang-format check" >&2
 cd "$REPO"
@@ -17,8 +19,40 @@ build
 echo ">> tests" >&2
 rm -rf "$WS/build/test_results"
 (cd "$WS" && catkin_make run_tests -j2 >"$WS/test.log" 2>&1) || true
-grep -E "^\[( +OK|  FAILED|  PASSED|==========)" "$WS/test.log" | grep -v "^\[       OK" >&2 || true
+grep -E "^\[( +OK|  FAILED|  PASSED|==========)|^ \* (TESTS|FAILURES|ERRORS)|^\[ROSTEST\]|SKIPPED" "$WS/test.log" |
+  grep -v "^\[       OK" >&2 || true
+failed=()
 echo ">> demo smoke test (README command 1)" >&2
-"$REPO/scripts/demo.sh" >"$WS/demo_smoke.log" 2>&1 || { tail -n 40 "$WS/demo_smoke.log" >&2; echo "!! demo failed" >&2; exit 1; }
-grep -q "poses published: [1-9]" "$WS/demo_smoke.log" || { cat "$WS/demo_smoke.log" >&2; echo "!! demo published no pose" >&2; exit 1; }
-catkin_test_results --verbose "$WS/build/test_results"
+if ! "$REPO/scripts/demo.sh" >"$WS/demo_smoke.log" 2>&1; then
+  show_tail "$WS/demo_smoke.log" 40
+  failed+=("demo")
+elif ! grep -q "poses published: [1-9]" "$WS/demo_smoke.log"; then
+  cat "$WS/demo_smoke.log" >&2
+  failed+=("demo (no pose)")
+fi
+echo ">> no-device build" >&2
+"$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
+echo ">> install space" >&2
+"$REPO/scripts/test_install.sh" || failed+=("install space")
+
+echo ">> results" >&2
+if ! catkin_test_results --verbose "$WS/build/test_results" >"$WS/test_results.txt" 2>&1; then
+  # The failing tests by name, with their messages, and the end of each failing rostest's log.
+  grep -E "failure|error|Failure|FAILED" -A6 "$WS/test_results.txt" | head -n 120 >&2 || true
+  tail -n 3 "$WS/test_results.txt" >&2
+  while read -r xml; do
+    name="$(basename "$xml" .xml)"
+    echo "!! failing test file: $name" >&2
+    case "$name" in
+      rostest-*) for log in $(ls -t "$ROS_HOME"/log/rostest-*.log 2>/dev/null | head -n 3); do show_tail "$log" 25; done ;;
+    esac
+  done < <(grep -lE '<(failure|error)' -r "$WS/build/test_results" --include='*.xml' 2>/dev/null)
+  failed+=("catkin tests")
+else
+  tail -n 1 "$WS/test_results.txt" >&2
+fi
+if [ ${#failed[@]} -ne 0 ]; then
+  echo "!! failed: ${failed[*]}" >&2
+  exit 1
+fi
+echo ">> all tests passed" >&2

@@ -1,17 +1,15 @@
-// bench: speed of the stages on the paper workload (40 individuals, 4 spheres, 24 + 24 points, 2 cameras)
-// and whole frames. Google Benchmark by default; `bench --summary` prints one `name: value` line per
-// headline figure (a contract: scripts read it) and the paper's figures beside ours; `--repeat N` runs the
-// summary N times and prints each figure's median (shared VMs vary by tens of percent from run to run).
+// bench: speed of the stages on the paper workload (40 individuals, 4 spheres, 24 + 24 points, 2 cameras) and
+// of whole frames, as Google Benchmark cases. `bench` runs them with Google Benchmark's own output and flags;
+// `bench --summary` runs the same cases and prints one `name: value` line per headline figure (a contract:
+// scripts read it) with the paper's figures beside ours; `--repeat N` repeats each case N times and prints
+// the medians (shared VMs vary by tens of percent from run to run).
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <chrono>
-#include <cstdarg>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <map>
-#include <sstream>
 
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
@@ -25,34 +23,6 @@ using namespace stereo_ga_pose;
 namespace
 {
 constexpr double kPaperCpuMsPerGeneration = 125.0;
-
-// Where summary lines go: stdout, or (with --repeat) a list of (name, value text) per run.
-std::vector<std::pair<std::string, std::string>>* g_lines = nullptr;
-
-__attribute__((format(printf, 1, 2))) void emit(const char* fmt, ...)
-{
-  char buf[1024];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  if (!g_lines)
-  {
-    std::fputs(buf, stdout);
-    std::fflush(stdout);
-    return;
-  }
-  std::istringstream in(buf);
-  std::string line;
-  while (std::getline(in, line))
-  {
-    const std::size_t colon = line.find(": ");
-    if (colon != std::string::npos)
-    {
-      g_lines->emplace_back(line.substr(0, colon), line.substr(colon + 2));
-    }
-  }
-}
 constexpr double kPaperFpgaMsPerGeneration = 0.159;
 
 struct Scene
@@ -100,339 +70,368 @@ Scene& scene()
 
 StereoRig rig() { return scene().renderer->rig(); }
 
-void BM_Classify640x480(benchmark::State& st)
+void BM_Classify(benchmark::State& st, SimdLevel level)
 {
   Scene& s = scene();
-  const LabelClassifier classifier(s.model.colors);
+  const LabelClassifier classifier(s.model.colors, level);
   for (auto _ : st)
   {
     benchmark::DoNotOptimize(classifier.classify(s.left, PixelOrder::BGR));
   }
   st.counters["pixels_per_s"] = benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Classify640x480)->Unit(benchmark::kMillisecond);
 
-void BM_Classify640x480Reference(benchmark::State& st)
+void BM_ClassifyReference(benchmark::State& st)
 {
   Scene& s = scene();
   for (auto _ : st)
   {
     benchmark::DoNotOptimize(classify(s.left, PixelOrder::BGR, s.model.colors));
   }
-  st.counters["pixels_per_s"] = benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Classify640x480Reference)->Unit(benchmark::kMillisecond);
 
-void BM_FitnessGeneration(benchmark::State& st, const std::string& backend_name, int population)
+void BM_Dilate(benchmark::State& st, int radius)
 {
   Scene& s = scene();
-  auto backend = makeBackend(namedBackend(backend_name));
-  const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
+  for (auto _ : st)
+  {
+    benchmark::DoNotOptimize(dilateLabels(s.labels[0], radius, static_cast<int>(s.model.colors.size())));
+  }
+}
+
+// One generation's scoring: `make` gives the backend, `points` the evaluation points per area.
+void fitnessGeneration(benchmark::State& st, std::unique_ptr<FitnessBackend> backend, int population, int points)
+{
+  Scene& s = scene();
+  ObjectModel model = s.model;
+  model.sampling.inner_points = model.sampling.outer_points = points;
+  const EvaluationSetup setup = EvaluationSetup::build(model, rig());
   backend->configure(setup);
   backend->upload(s.labels[0], s.labels[1]);
   std::mt19937_64 rng(3);
-  const std::vector<Pose> pop = s.randomPopulation(population, rng);
+  const std::vector<Pose> pop = population == 40 ? s.population : s.randomPopulation(population, rng);
   std::vector<StereoCounts> counts;
   for (auto _ : st)
   {
     backend->evaluate(pop, counts);
     benchmark::DoNotOptimize(counts.data());
   }
-  st.counters["points_per_s"] = benchmark::Counter(static_cast<double>(population) * 2 * setup.pointsPerCamera(),
+  st.counters["points_per_s"] = benchmark::Counter(static_cast<double>(pop.size()) * 2 * setup.pointsPerCamera(),
                                                    benchmark::Counter::kIsIterationInvariantRate);
+  DeviceTiming t;
+  if (backend->deviceTiming(&t))
+  {
+    st.counters["transfer_us"] = 1000.0 * t.transfer_ms;
+    st.counters["compute_us"] = 1000.0 * t.compute_ms;
+  }
+}
+
+void BM_FitnessGeneration(benchmark::State& st, const std::string& name, int population)
+{
+  std::unique_ptr<FitnessBackend> backend;
+  try
+  {
+    backend = makeBackend(namedBackend(name));
+  }
+  catch (const std::exception& e)
+  {
+    st.SkipWithError(e.what());
+    for (auto _ : st)
+    {
+    }
+    return;
+  }
+  fitnessGeneration(st, std::move(backend), population, 24);
+}
+
+void BM_FitnessKernel(benchmark::State& st, SimdLevel level, int threads, int population, int points)
+{
+  fitnessGeneration(st, std::make_unique<CpuFastBackend>(threads, level), population, points);
 }
 
 void BM_Frame(benchmark::State& st, const EstimatorParams& params)
 {
   Scene& s = scene();
-  const auto estp = makePoseEstimator(s.model, rig(), params);
-  PoseEstimator& est = *estp;
+  const auto est = makePoseEstimator(s.model, rig(), params);
   for (auto _ : st)
   {
-    est.reset();
-    benchmark::DoNotOptimize(est.estimate(s.left, s.right, PixelOrder::BGR));
+    est->reset();
+    benchmark::DoNotOptimize(est->estimate(s.left, s.right, PixelOrder::BGR));
   }
 }
 
-double msPerCall(const std::function<void()>& f, double min_seconds)
+// Tracked frames: a moving sequence played forth and back (no jumps), the population carried over; the per-
+// frame median and p99 and the valid share as counters.
+void BM_FrameTracking(benchmark::State& st)
 {
-  using C = std::chrono::steady_clock;
-  f();  // warm-up
-  int n = 0;
-  const auto t0 = C::now();
-  double el = 0.0;
-  do
-  {
-    f();
-    ++n;
-    el = std::chrono::duration<double>(C::now() - t0).count();
-  } while (el < min_seconds);
-  return 1000.0 * el / n;
-}
-
-// Cold starts at the defaults on random pairs (the accuracy tool's scenes, seed 7): the median the speed
-// target is about (one bench scene can be easy or hard), with where the time goes and how many succeed.
-struct RandomPairs
-{
+  Scene& s = scene();
+  EstimatorParams p;
+  p.tracking.enabled = true;
+  const auto est = makePoseEstimator(s.model, rig(), p);
+  const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
   std::vector<cv::Mat> ls, rs;
-  std::vector<Pose> truths;
-};
-
-const RandomPairs& randomPairs(Scene& s, int pairs)
-{
-  static RandomPairs p;
-  if (p.truths.empty())
+  for (const Pose& pose : seq)
   {
-    std::mt19937_64 rng(7);
-    for (int i = 0; i < pairs; ++i)
-    {
-      p.truths.push_back(s.renderer->randomPose(rng, 0.5, 1.0, 45.0));
-      cv::Mat l, r;
-      s.renderer->render(p.truths.back(), s.renderer->randomExtras(p.truths.back(), rng), 7000 + i, &l, &r);
-      p.ls.push_back(l);
-      p.rs.push_back(r);
-    }
+    cv::Mat l, r;
+    s.renderer->render(pose, SceneExtras(), 1, &l, &r);
+    ls.push_back(l);
+    rs.push_back(r);
   }
-  return p;
+  est->estimate(ls[0], rs[0], PixelOrder::BGR);  // the cold start
+  std::vector<double> ms;
+  int valid = 0, k = 1;
+  const int n = static_cast<int>(seq.size()), period = 2 * n - 2;
+  for (auto _ : st)
+  {
+    const int i = k % period < n ? k % period : period - k % period;
+    const PoseEstimate e = est->estimate(ls[i], rs[i], PixelOrder::BGR);
+    ms.push_back(e.timing.total_ms);
+    valid += e.valid;
+    ++k;
+  }
+  st.counters["median_ms"] = median(ms);
+  st.counters["p99_ms"] = percentile(ms, 0.99);
+  st.counters["valid_fraction"] = static_cast<double>(valid) / static_cast<double>(std::max<std::size_t>(1, ms.size()));
 }
 
+// Cold starts at the defaults on random pairs (the accuracy tool's scenes, seed 7), three rounds: the median
+// the speed target is about (one bench scene can be easy or hard), where the time goes and how many succeed.
 void BM_FrameColdRandom(benchmark::State& st)
 {
   Scene& s = scene();
-  const RandomPairs& p = randomPairs(s, 24);
-  const auto estp = makePoseEstimator(s.model, rig(), EstimatorParams());
-  PoseEstimator& est = *estp;
+  constexpr int kPairs = 24;
+  std::mt19937_64 rng(7);
+  std::vector<cv::Mat> ls, rs;
+  std::vector<Pose> truths;
+  for (int i = 0; i < kPairs; ++i)
+  {
+    truths.push_back(s.renderer->randomPose(rng, 0.5, 1.0, 45.0));
+    cv::Mat l, r;
+    s.renderer->render(truths.back(), s.renderer->randomExtras(truths.back(), rng), 7000 + i, &l, &r);
+    ls.push_back(l);
+    rs.push_back(r);
+  }
+  const auto est = makePoseEstimator(s.model, rig(), EstimatorParams());
+  std::vector<double> total, cls, search;
+  int ok = 0, first_round = 0;
   std::size_t i = 0;
   for (auto _ : st)
   {
-    est.reset();
-    benchmark::DoNotOptimize(est.estimate(p.ls[i], p.rs[i], PixelOrder::BGR));
-    i = (i + 1) % p.truths.size();
-  }
-}
-
-void coldRandomFrames(Scene& s, int pairs)
-{
-  const RandomPairs& p = randomPairs(s, pairs);
-  const std::vector<cv::Mat>&ls = p.ls, &rs = p.rs;
-  const std::vector<Pose>& truths = p.truths;
-  const auto estp = makePoseEstimator(s.model, rig(), EstimatorParams());
-  PoseEstimator& est = *estp;
-  std::vector<double> total, cls, search;
-  int ok = 0;
-  for (int rep = 0; rep < 3; ++rep)
-  {
-    for (int i = 0; i < pairs; ++i)
+    est->reset();
+    const PoseEstimate e = est->estimate(ls[i], rs[i], PixelOrder::BGR);
+    total.push_back(e.timing.total_ms);
+    cls.push_back(e.timing.classify_ms);
+    search.push_back(e.timing.search_ms);
+    if (total.size() <= kPairs)
     {
-      est.reset();
-      const PoseEstimate e = est.estimate(ls[i], rs[i], PixelOrder::BGR);
-      total.push_back(e.timing.total_ms);
-      cls.push_back(e.timing.classify_ms);
-      search.push_back(e.timing.search_ms);
-      if (rep == 0)
-      {
-        ok += e.valid && (e.pose.t - truths[i].t).norm() <= 0.01 &&
-              rotationDistance(e.pose.q, truths[i].q) * 180.0 / M_PI <= 5.0;
-      }
+      ++first_round;
+      ok += e.valid && (e.pose.t - truths[i].t).norm() <= 0.01 &&
+            rotationDistance(e.pose.q, truths[i].q) * 180.0 / M_PI <= 5.0;
     }
+    i = (i + 1) % kPairs;
   }
-  emit("frame_ms_cold_random_median: %.3f\n", median(total));
-  emit("frame_ms_cold_random_classify_median: %.3f\n", median(cls));
-  emit("frame_ms_cold_random_search_median: %.3f\n", median(search));
-  std::sort(total.begin(), total.end());
-  emit("frame_ms_cold_random_p90: %.3f\n", total[static_cast<std::size_t>(0.9 * (total.size() - 1))]);
-  emit("cold_random_success_fraction: %.3f\n", static_cast<double>(ok) / pairs);
+  st.counters["median_ms"] = median(total);
+  st.counters["classify_median_ms"] = median(cls);
+  st.counters["search_median_ms"] = median(search);
+  st.counters["p90_ms"] = percentile(total, 0.9);
+  st.counters["success_fraction"] = static_cast<double>(ok) / std::max(1, first_round);
 }
 
-int summary()
+// The cases, registered in main so the summary can set repetitions; `lines` maps each to its summary keys.
+struct Case
 {
-  Scene& s = scene();
-  const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
-  const LabelClassifier classifier(s.model.colors);
-  emit("classify_ms_640x480: %.4f\n", msPerCall([&] { classifier.classify(s.left, PixelOrder::BGR); }, 1.0));
-  emit("classify_ms_640x480_reference: %.4f\n",
-       msPerCall([&] { classify(s.left, PixelOrder::BGR, s.model.colors); }, 1.0));
-  // The narrower kernels this CPU can also run (what a machine without AVX-512, or without AVX2, gets).
-  emit("cpu_simd_level: %s\n", simdLevelName(cpuSimdLevel()));
+  std::string name;
+  benchmark::internal::Benchmark* bm;
+};
+
+std::vector<Case> registerCases()
+{
+  std::vector<Case> c;
+  const auto add = [&](const std::string& name, auto&&... args)
+  {
+    benchmark::internal::Benchmark* b =
+        benchmark::RegisterBenchmark(name.c_str(), std::forward<decltype(args)>(args)...);
+    c.push_back({name, b});
+    return b;
+  };
+  add("BM_Classify640x480", BM_Classify, SimdLevel::kBest)->Unit(benchmark::kMillisecond);
+  add("BM_Classify640x480Reference", BM_ClassifyReference)->Unit(benchmark::kMillisecond);
   for (SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kScalar})
   {
-    if (usableSimdLevel(level) != level || level == cpuSimdLevel())
+    if (usableSimdLevel(level) == level && level != cpuSimdLevel())
     {
-      continue;
+      const std::string n = simdLevelName(level);
+      add("BM_Classify640x480/" + n, BM_Classify, level)->Unit(benchmark::kMillisecond);
+      add("BM_FitnessKernel/" + n + "/40", BM_FitnessKernel, level, 1, 40, 24)->Unit(benchmark::kMicrosecond);
     }
-    const LabelClassifier narrow(s.model.colors, level);
-    emit("classify_ms_640x480_%s: %.4f\n", simdLevelName(level),
-         msPerCall([&] { narrow.classify(s.left, PixelOrder::BGR); }, 0.5));
-    CpuFastBackend be(1, level);
-    be.configure(setup);
-    be.upload(s.labels[0], s.labels[1]);
-    std::vector<StereoCounts> counts;
-    emit("fitness_us_per_generation_paper_%s: %.3f\n", simdLevelName(level),
-         1000.0 * msPerCall([&] { be.evaluate(s.population, counts); }, 0.5));
   }
-  // The coarse search levels' label dilation (radius 12 and 4, every colour at once).
   for (int radius : {12, 4})
   {
-    emit("dilate_ms_640x480_r%d: %.4f\n", radius,
-         msPerCall([&] { dilateLabels(s.labels[0], radius, static_cast<int>(s.model.colors.size())); }, 0.5));
+    add("BM_Dilate640x480/" + std::to_string(radius), BM_Dilate, radius)->Unit(benchmark::kMillisecond);
   }
-  for (const std::string& name : hostBackends())
+  std::vector<std::string> names = hostBackends();
+  names.push_back("opencl");
+  for (const std::string& name : names)
   {
-    auto backend = makeBackend(namedBackend(name));
-    backend->configure(setup);
-    backend->upload(s.labels[0], s.labels[1]);
-    std::vector<StereoCounts> counts;
-    const double ms = msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0);
-    const std::string suffix = name == "cpu" ? "" : "_" + name;
-    emit("fitness_us_per_generation_paper%s: %.3f\n", suffix.c_str(), 1000.0 * ms);
-    emit("points_per_s_per_core%s: %.4g\n", suffix.c_str(),
-         s.population.size() * 2.0 * setup.pointsPerCamera() / (ms / 1000.0));
-    emit("speedup_vs_paper_cpu%s: %.1f\n", suffix.c_str(), kPaperCpuMsPerGeneration / ms);
-    emit("speedup_vs_paper_fpga%s: %.2f\n", suffix.c_str(), kPaperFpgaMsPerGeneration / ms);
-  }
-  // OpenCL (PoCL on this machine's CPU): per generation, split into transfer and kernel time.
-  try
-  {
-    BackendOptions o;
-    o.name = "opencl";
-    auto ocl = makeBackend(o);
-    ocl->configure(setup);
-    ocl->upload(s.labels[0], s.labels[1]);
-    std::vector<StereoCounts> counts;
-    const double ms = msPerCall([&] { ocl->evaluate(s.population, counts); }, 1.0);
-    DeviceTiming t;
-    ocl->deviceTiming(&t);
-    emit("fitness_us_per_generation_paper_opencl: %.3f\n", 1000.0 * ms);
-    emit("opencl_transfer_us: %.3f\nopencl_compute_us: %.3f\n", 1000.0 * t.transfer_ms, 1000.0 * t.compute_ms);
-  }
-  catch (const std::exception& e)
-  {
-    emit("fitness_us_per_generation_paper_opencl: nan\n");
-    std::fprintf(stderr, "bench: opencl not measured: %s\n", e.what());
-  }
-  // Growth with population and with points per area (fast backend).
-  for (int pop : {400, 4000})
-  {
-    auto backend = makeBackend(namedBackend("cpu"));
-    backend->configure(setup);
-    backend->upload(s.labels[0], s.labels[1]);
-    std::mt19937_64 rng(4);
-    const std::vector<Pose> poses = s.randomPopulation(pop, rng);
-    std::vector<StereoCounts> counts;
-    emit("fitness_us_per_generation_pop%d: %.3f\n", pop,
-         1000.0 * msPerCall([&] { backend->evaluate(poses, counts); }, 1.0));
-    if (pop >= static_cast<int>(CpuFastBackend::kMinParallel))
+    for (int pop : {40, 400, 4000})
     {
-      // The same on one thread: what the pool gains on this machine's cores.
-      CpuFastBackend one(1);
-      one.configure(setup);
-      one.upload(s.labels[0], s.labels[1]);
-      emit("fitness_us_per_generation_pop%d_one_thread: %.3f\n", pop,
-           1000.0 * msPerCall([&] { one.evaluate(poses, counts); }, 1.0));
+      add("BM_FitnessGeneration/" + name + "/" + std::to_string(pop), BM_FitnessGeneration, name, pop)
+          ->Unit(benchmark::kMicrosecond);
     }
   }
+  add("BM_FitnessKernel/one_thread/4000", BM_FitnessKernel, SimdLevel::kBest, 1, 4000, 24)
+      ->Unit(benchmark::kMicrosecond);
+  add("BM_FitnessKernel/96_points/40", BM_FitnessKernel, SimdLevel::kBest, 0, 40, 96)->Unit(benchmark::kMicrosecond);
+  add("BM_FrameTracking", BM_FrameTracking)->Iterations(300)->Unit(benchmark::kMillisecond);
+  add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset())->Unit(benchmark::kMillisecond);
+  add("BM_Frame/defaults", BM_Frame, EstimatorParams())->Unit(benchmark::kMillisecond);
+  add("BM_FrameColdRandom/defaults", BM_FrameColdRandom)->Iterations(72)->Unit(benchmark::kMillisecond);
+  return c;
+}
+
+// Collects what Google Benchmark measured: per case, the time per iteration in its unit and its counters
+// (the median aggregate when repeated).
+class Collector : public benchmark::BenchmarkReporter
+{
+ public:
+  struct Figure
   {
-    ObjectModel dense = s.model;
-    dense.sampling.inner_points = dense.sampling.outer_points = 96;
-    auto backend = makeBackend(namedBackend("cpu"));
-    backend->configure(EvaluationSetup::build(dense, rig()));
-    backend->upload(s.labels[0], s.labels[1]);
-    std::vector<StereoCounts> counts;
-    emit("fitness_us_per_generation_paper_96_points: %.3f\n",
-         1000.0 * msPerCall([&] { backend->evaluate(s.population, counts); }, 1.0));
-  }
+    double time = 0.0;
+    std::map<std::string, double> counters;
+    bool ok = false;
+  };
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& runs) override
   {
-    // Tracked frames: a moving sequence played forth and back (no jumps), the population carried over.
-    EstimatorParams p;
-    p.tracking.enabled = true;
-    const auto estp = makePoseEstimator(s.model, rig(), p);
-    PoseEstimator& est = *estp;
-    const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
-    std::vector<cv::Mat> ls, rs;
-    for (const Pose& pose : seq)
+    for (const Run& r : runs)
     {
-      cv::Mat l, r;
-      s.renderer->render(pose, SceneExtras(), 1, &l, &r);
-      ls.push_back(l);
-      rs.push_back(r);
-    }
-    std::vector<double> ms;
-    int valid = 0;
-    const int n = static_cast<int>(seq.size()), period = 2 * n - 2;
-    for (int k = 0; k < 300; ++k)
-    {
-      const int i = k % period < n ? k % period : period - k % period;
-      const PoseEstimate e = est.estimate(ls[i], rs[i], PixelOrder::BGR);
-      if (k > 0)
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median")
       {
-        ms.push_back(e.timing.total_ms);
-        valid += e.valid;
+        continue;
+      }
+      // The registered name, without the /min_time: and /repeats: suffixes Google Benchmark appends.
+      const std::string name = r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
+      Figure& f = figures[name];
+      f.ok = !r.error_occurred;
+      if (!f.ok)
+      {
+        errors[name] = r.error_message;
+        continue;
+      }
+      f.time = r.GetAdjustedRealTime();
+      for (const auto& [k, c] : r.counters)
+      {
+        f.counters[k] = c.value;
       }
     }
-    std::sort(ms.begin(), ms.end());
-    emit("frame_ms_tracking: %.3f\n", ms[ms.size() / 2]);
-    emit("frame_ms_tracking_p99: %.3f\n", ms[static_cast<std::size_t>(0.99 * (ms.size() - 1))]);
-    emit("tracking_valid_fraction: %.3f\n", static_cast<double>(valid) / ms.size());
   }
-  const auto frame = [&](const EstimatorParams& p)
+  std::map<std::string, Figure> figures;
+  std::map<std::string, std::string> errors;
+};
+
+int summary(std::vector<Case>& cases, int repeat)
+{
+  for (Case& c : cases)
   {
-    const auto estp = makePoseEstimator(s.model, rig(), p);
-    PoseEstimator& est = *estp;
-    return msPerCall(
-        [&]
-        {
-          est.reset();
-          est.estimate(s.left, s.right, PixelOrder::BGR);
-        },
-        3.0);
+    c.bm->Repetitions(repeat)->ReportAggregatesOnly(repeat > 1);
+    if (c.name.rfind("BM_FrameTracking", 0) != 0 && c.name.rfind("BM_FrameColdRandom", 0) != 0)
+    {
+      c.bm->MinTime(c.name.rfind("BM_Frame/", 0) == 0 ? 2.0 : 0.5);
+    }
+  }
+  Collector col;
+  benchmark::RunSpecifiedBenchmarks(&col,
+                                    "BM_Classify|BM_Dilate|BM_FitnessGeneration/[a-z_]+/40/|"
+                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_Frame");
+  const auto fig = [&](const std::string& name) -> const Collector::Figure*
+  {
+    const auto it = col.figures.find(name);
+    return it != col.figures.end() && it->second.ok ? &it->second : nullptr;
   };
-  emit("frame_ms_paper_preset: %.3f\n", frame(EstimatorParams::paperPreset()));
-  emit("frame_ms_defaults: %.3f\n", frame(EstimatorParams()));
-  coldRandomFrames(s, 24);
-  emit("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
-  emit("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
+  const auto line = [&](const std::string& key, const Collector::Figure* f, double value, const char* fmt)
+  {
+    std::printf("%s: ", key.c_str());
+    if (f)
+    {
+      std::printf(fmt, value);
+    }
+    else
+    {
+      std::printf("nan");
+    }
+    std::printf("\n");
+  };
+  const auto time = [&](const std::string& key, const std::string& name, const char* fmt = "%.4f")
+  {
+    const auto* f = fig(name);
+    line(key, f, f ? f->time : 0.0, fmt);
+  };
+  const auto counter =
+      [&](const std::string& key, const std::string& name, const std::string& c, const char* fmt = "%.3f")
+  {
+    const auto* f = fig(name);
+    line(key, f && f->counters.count(c) ? f : nullptr, f && f->counters.count(c) ? f->counters.at(c) : 0.0, fmt);
+  };
+  if (repeat > 1)
+  {
+    std::printf("summary_runs: %d\n", repeat);
+  }
+  time("classify_ms_640x480", "BM_Classify640x480");
+  time("classify_ms_640x480_reference", "BM_Classify640x480Reference");
+  std::printf("cpu_simd_level: %s\n", simdLevelName(cpuSimdLevel()));
+  for (const char* level : {"avx2", "scalar"})
+  {
+    if (col.figures.count(std::string("BM_Classify640x480/") + level))
+    {
+      time(std::string("classify_ms_640x480_") + level, std::string("BM_Classify640x480/") + level);
+      time(std::string("fitness_us_per_generation_paper_") + level, std::string("BM_FitnessKernel/") + level + "/40",
+           "%.3f");
+    }
+  }
+  time("dilate_ms_640x480_r12", "BM_Dilate640x480/12");
+  time("dilate_ms_640x480_r4", "BM_Dilate640x480/4");
+  for (const std::string& name : hostBackends())
+  {
+    const std::string suffix = name == "cpu" ? "" : "_" + name;
+    const auto* f = fig("BM_FitnessGeneration/" + name + "/40");
+    const double us = f ? f->time : 0.0;
+    line("fitness_us_per_generation_paper" + suffix, f, us, "%.3f");
+    counter("points_per_s_per_core" + suffix, "BM_FitnessGeneration/" + name + "/40", "points_per_s", "%.4g");
+    line("speedup_vs_paper_cpu" + suffix, f, 1000.0 * kPaperCpuMsPerGeneration / us, "%.1f");
+    line("speedup_vs_paper_fpga" + suffix, f, 1000.0 * kPaperFpgaMsPerGeneration / us, "%.2f");
+  }
+  time("fitness_us_per_generation_paper_opencl", "BM_FitnessGeneration/opencl/40", "%.3f");
+  counter("opencl_transfer_us", "BM_FitnessGeneration/opencl/40", "transfer_us");
+  counter("opencl_compute_us", "BM_FitnessGeneration/opencl/40", "compute_us");
+  if (col.errors.count("BM_FitnessGeneration/opencl/40"))
+  {
+    std::fprintf(stderr, "bench: opencl not measured: %s\n", col.errors["BM_FitnessGeneration/opencl/40"].c_str());
+  }
+  time("fitness_us_per_generation_pop400", "BM_FitnessGeneration/cpu/400", "%.3f");
+  time("fitness_us_per_generation_pop4000", "BM_FitnessGeneration/cpu/4000", "%.3f");
+  time("fitness_us_per_generation_pop4000_one_thread", "BM_FitnessKernel/one_thread/4000", "%.3f");
+  time("fitness_us_per_generation_paper_96_points", "BM_FitnessKernel/96_points/40", "%.3f");
+  counter("frame_ms_tracking", "BM_FrameTracking", "median_ms");
+  counter("frame_ms_tracking_p99", "BM_FrameTracking", "p99_ms");
+  counter("tracking_valid_fraction", "BM_FrameTracking", "valid_fraction");
+  time("frame_ms_paper_preset", "BM_Frame/paper_preset", "%.3f");
+  time("frame_ms_defaults", "BM_Frame/defaults", "%.3f");
+  counter("frame_ms_cold_random_median", "BM_FrameColdRandom/defaults", "median_ms");
+  counter("frame_ms_cold_random_classify_median", "BM_FrameColdRandom/defaults", "classify_median_ms");
+  counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");
+  counter("frame_ms_cold_random_p90", "BM_FrameColdRandom/defaults", "p90_ms");
+  counter("cold_random_success_fraction", "BM_FrameColdRandom/defaults", "success_fraction");
+  std::printf("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
+  std::printf("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
   return 0;
 }
 }  // namespace
-
-// The summary `runs` times; each figure's median over the runs (text figures: the first run's), in order.
-int repeatedSummary(int runs)
-{
-  std::vector<std::vector<std::pair<std::string, std::string>>> all(runs);
-  for (int r = 0; r < runs; ++r)
-  {
-    g_lines = &all[r];
-    const int rc = summary();
-    if (rc != 0)
-    {
-      return rc;
-    }
-  }
-  g_lines = nullptr;
-  std::map<std::string, std::vector<std::pair<double, std::string>>> values;
-  for (const auto& run : all)
-  {
-    for (const auto& [name, text] : run)
-    {
-      char* end = nullptr;
-      const double v = std::strtod(text.c_str(), &end);
-      values[name].emplace_back(end != text.c_str() ? v : 0.0, text);
-    }
-  }
-  std::printf("summary_runs: %d\n", runs);
-  for (const auto& [name, text] : all[0])
-  {
-    auto v = values[name];
-    std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::printf("%s: %s\n", name.c_str(), v[v.size() / 2].second.c_str());
-  }
-  return 0;
-}
 
 int main(int argc, char** argv)
 {
   bool want_summary = false;
   int repeat = 1;
+  std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--summary") == 0)
@@ -449,34 +448,27 @@ int main(int argc, char** argv)
       }
       want_summary = true;
     }
+    else
+    {
+      rest.push_back(argv[i]);
+    }
   }
-  if (want_summary)
+  int n = static_cast<int>(rest.size());
+  try
   {
-    try
+    std::vector<Case> cases = registerCases();
+    benchmark::Initialize(&n, rest.data());
+    if (want_summary)
     {
-      return repeat > 1 ? repeatedSummary(repeat) : summary();
+      return summary(cases, repeat);
     }
-    catch (const std::exception& e)
-    {
-      std::cerr << "bench: error: " << e.what() << std::endl;
-      return tools::kBadInput;
-    }
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
   }
-  for (const std::string& name : hostBackends())
+  catch (const std::exception& e)
   {
-    for (int pop : {40, 400, 4000})
-    {
-      benchmark::RegisterBenchmark(("BM_FitnessGeneration/" + name + "/" + std::to_string(pop)).c_str(),
-                                   BM_FitnessGeneration, name, pop)
-          ->Unit(benchmark::kMicrosecond);
-    }
+    std::cerr << "bench: error: " << e.what() << std::endl;
+    return tools::kBadInput;
   }
-  benchmark::RegisterBenchmark("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset())
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_Frame/defaults", BM_Frame, EstimatorParams())->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_FrameColdRandom/defaults", BM_FrameColdRandom)->Unit(benchmark::kMillisecond);
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
   return 0;
 }

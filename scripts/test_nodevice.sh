@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The build a ROS user without XRT or OpenCL gets: the package configured with SGP_WITH_OPENCL=OFF and
+# SGP_WITH_XRT=OFF in its own build and devel folders, then the core and CLI tests, which must pass (device
+# tests skip and the registry says the backends are not built). Called by test.sh; runs alone too.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+install_deps
+mkdir -p "$WS/src"
+ln -sfn "$REPO" "$WS/src/stereo_ga_pose"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+log="$WS/nodevice_build.log"
+echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF) in $WS/build_nodevice" >&2
+(cd "$WS" && catkin_make -j2 --build build_nodevice -DCATKIN_DEVEL_PREFIX="$WS/devel_nodevice" \
+  -DCMAKE_BUILD_TYPE=Release -DSGP_WITH_OPENCL=OFF -DSGP_WITH_XRT=OFF "${launcher[@]}" \
+  test_core test_cli estimate >"$log" 2>&1) || { show_tail "$log" 60; echo "!! no-device build failed" >&2; exit 1; }
+grep -q "OpenCL backend OFF, XRT backend OFF" "$log" || { show_tail "$log" 60; echo "!! the options were not applied" >&2; exit 1; }
+if grep -q "libOpenCL\|libxrt" < <(ldd "$WS/devel_nodevice/lib/stereo_ga_pose/estimate"); then
+  echo "!! the no-device estimate links OpenCL or XRT" >&2
+  exit 1
+fi
+"$WS/devel_nodevice/lib/stereo_ga_pose/estimate" --list-backends | grep -q "opencl (not built)" || {
+  echo "!! estimate --list-backends does not say opencl is not built" >&2
+  exit 1
+}
+mkdir -p "$WS/test_results_nodevice"
+status=0
+for t in test_core test_cli; do
+  (cd "$REPO" && "$WS/devel_nodevice/lib/stereo_ga_pose/$t" --gtest_output="xml:$WS/test_results_nodevice/$t.xml" \
+    >"$WS/nodevice_$t.log" 2>&1) || { status=1; grep -E "^\[  FAILED|Failure" -A3 "$WS/nodevice_$t.log" >&2 || true; }
+  grep -E "^\[  (PASSED|FAILED)|tests? skipped|SKIPPED \]" "$WS/nodevice_$t.log" | sed "s/^/   no-device $t: /" >&2 || true
+done
+[ "$status" -eq 0 ] || { echo "!! no-device tests failed" >&2; exit 1; }
+echo ">> no-device build: core and CLI tests pass" >&2
