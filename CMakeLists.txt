@@ -160,8 +160,8 @@ target_link_libraries(bench stereo_ga_pose_tools_common stereo_ga_pose_backend_c
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 
 # The ROS shells: nodelet, standalone node, compressed transport, sample bag writer.
-add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/node_diagnostics.cpp
-  src/ros/stereo_ga_pose_nodelet.cpp)
+add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/live_parameters.cpp
+  src/ros/node_diagnostics.cpp src/ros/stereo_ga_pose_nodelet.cpp)
 target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
 add_dependencies(stereo_ga_pose_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)

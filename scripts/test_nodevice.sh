@@ -13,7 +13,8 @@ echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF) in $WS/build_nod
 (cd "$WS" && catkin_make -j2 --build build_nodevice -DCATKIN_DEVEL_PREFIX="$WS/devel_nodevice" \
   -DCMAKE_BUILD_TYPE=Release -DSGP_WITH_OPENCL=OFF -DSGP_WITH_XRT=OFF "${launcher[@]}" \
   test_core test_cli estimate >"$log" 2>&1) || { show_tail "$log" 60; echo "!! no-device build failed" >&2; exit 1; }
-grep -q "OpenCL backend OFF, XRT backend OFF" "$log" || { show_tail "$log" 60; echo "!! the options were not applied" >&2; exit 1; }
+grep -q "SGP_WITH_OPENCL:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" && grep -q "SGP_WITH_XRT:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" ||
+  { show_tail "$log" 60; echo "!! the no-device options were not applied" >&2; exit 1; }
 if grep -q "libOpenCL\|libxrt" < <(ldd "$WS/devel_nodevice/lib/stereo_ga_pose/estimate"); then
   echo "!! the no-device estimate links OpenCL or XRT" >&2
   exit 1

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <mutex>
 
+#include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 #include "stereo_ga_pose/ros/conversions.h"
 
@@ -94,9 +95,7 @@ int main(int argc, char** argv)
   }
   measuring = false;
   std::lock_guard<std::mutex> lock(mutex);
-  std::sort(latency_ms.begin(), latency_ms.end());
-  const auto pct = [&](double q)
-  { return latency_ms.empty() ? 0.0 : latency_ms[static_cast<std::size_t>(q * (latency_ms.size() - 1))]; };
+  const auto pct = [&](double q) { return percentile(latency_ms, q); };
   std::printf(
       "input_rate_hz: %.1f\nsent: %zu\nposes: %zu\nreceived_fraction: %.3f\nlatency_ms_median: %.2f\nlatency_ms_p99: "
       "%.2f\n",

@@ -19,12 +19,11 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include "estimate_publisher.h"
+#include "live_parameters.h"
 #include "node_diagnostics.h"
-#include "stereo_ga_pose/StereoGaPoseConfig.h"
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/core/errors.h"
-#include "stereo_ga_pose/core/param_schema.h"
 #include "stereo_ga_pose/ros/conversions.h"
 
 namespace stereo_ga_pose
@@ -33,43 +32,6 @@ using sensor_msgs::CameraInfo;
 using sensor_msgs::CameraInfoConstPtr;
 using sensor_msgs::Image;
 using sensor_msgs::ImageConstPtr;
-using Config = stereo_ga_pose::StereoGaPoseConfig;
-
-namespace
-{
-// The live parameters, between the generated Config and the schema's fields (names: cfg/StereoGaPose.cfg).
-Config toConfig(const EstimatorParams& p)
-{
-  Config c = Config::__getDefault__();  // every field set, the groups' too
-  c.min_fitness = p.min_fitness;
-  c.ga_population = p.ga.population;
-  c.ga_generations = p.ga.generations;
-  c.ga_mutation_rate = p.ga.mutation_rate;
-  c.ga_crossover_rate = p.ga.crossover_rate;
-  c.ga_max_restarts = p.ga.max_restarts;
-  c.tracking_enabled = p.tracking.enabled;
-  c.tracking_generations = p.tracking.generations;
-  c.refine_enabled = p.refine.enabled;
-  c.publish_tf = p.node.publish_tf;
-  return c;
-}
-
-EstimatorParams fromConfig(const Config& c, EstimatorParams p)
-{
-  p.min_fitness = c.min_fitness;
-  p.ga.population = c.ga_population;
-  p.ga.generations = c.ga_generations;
-  p.ga.elite = std::min(p.ga.elite, p.ga.population - 1);
-  p.ga.mutation_rate = c.ga_mutation_rate;
-  p.ga.crossover_rate = c.ga_crossover_rate;
-  p.ga.max_restarts = c.ga_max_restarts;
-  p.tracking.enabled = c.tracking_enabled;
-  p.tracking.generations = c.tracking_generations;
-  p.refine.enabled = c.refine_enabled;
-  p.node.publish_tf = c.publish_tf;
-  return p;
-}
-}  // namespace
 
 class StereoGaPoseNodelet : public nodelet::Nodelet
 {
@@ -238,31 +200,7 @@ void StereoGaPoseNodelet::reconfigure(const Config& c)
     NODELET_ERROR("%s: reconfigure refused: %s", getName().c_str(), e.what());
     return;
   }
-  // Live changes go where a restart reads them (the schema's paths, e.g. ~ga/population), so a respawned or
-  // reloaded node starts with what was tuned, and `rosparam dump` stays a valid parameter file.
-  bool rebuild = false;
-  for (const ParamSpec& s : parameterSchema())
-  {
-    if (s.reconfigure.empty() || s.show(next) == s.show(params_))
-    {
-      continue;
-    }
-    rebuild = rebuild || s.rebuilds;
-    std::string key = s.path;
-    std::replace(key.begin(), key.end(), '.', '/');
-    if (s.type == "bool")
-    {
-      pnh_.setParam(key, s.show(next) == "true");
-    }
-    else if (s.type == "int")
-    {
-      pnh_.setParam(key, static_cast<int>(s.numbers(next)[0]));
-    }
-    else
-    {
-      pnh_.setParam(key, s.numbers(next)[0]);
-    }
-  }
+  const bool rebuild = writeLiveChanges(pnh_, params_, next);
   params_ = next;
   state_.tracking_enabled = params_.tracking.enabled;
   if (rebuild)
