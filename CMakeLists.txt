@@ -196,6 +196,7 @@ target_compile_options(pose_evaluator PRIVATE ${SGP_WARNINGS})
 add_executable(node_bench src/ros/node_bench.cpp)
 target_include_directories(node_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(node_bench stereo_ga_pose_nodelet ${catkin_LIBRARIES})
+add_dependencies(node_bench ${PROJECT_NAME}_generate_messages_cpp)
 target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
 
 install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -37,8 +37,9 @@ echo ">> install space" >&2
 
 echo ">> results" >&2
 if ! catkin_test_results --verbose "$WS/build/test_results" >"$WS/test_results.txt" 2>&1; then
-  # The failing tests by name, with their messages, and the end of each failing rostest's log.
+  # The failing tests by name, with their messages, what roslaunch/rostest said, and the end of their logs.
   grep -E "failure|error|Failure|FAILED" -A6 "$WS/test_results.txt" | head -n 120 >&2 || true
+  grep -E "RLException|Exception:|\[ROSTEST\]|FAILURE|Unable to" "$WS/test.log" | sort | uniq -c | head -n 20 >&2 || true
   tail -n 3 "$WS/test_results.txt" >&2
   while read -r xml; do
     name="$(basename "$xml" .xml)"

@@ -15,6 +15,8 @@ echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF) in $WS/build_nod
   test_core test_cli estimate >"$log" 2>&1) || { show_tail "$log" 60; echo "!! no-device build failed" >&2; exit 1; }
 grep -q "SGP_WITH_OPENCL:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" && grep -q "SGP_WITH_XRT:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" ||
   { show_tail "$log" 60; echo "!! the no-device options were not applied" >&2; exit 1; }
+# This build's libraries first: a sourced devel space would otherwise lend its (device-enabled) ones.
+export LD_LIBRARY_PATH="$WS/devel_nodevice/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 if grep -q "libOpenCL\|libxrt" < <(ldd "$WS/devel_nodevice/lib/stereo_ga_pose/estimate"); then
   echo "!! the no-device estimate links OpenCL or XRT" >&2
   exit 1

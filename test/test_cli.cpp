@@ -147,6 +147,91 @@ TEST_F(Cli, BadInputExitsTwoWithOneLineNamingIt)
   expect_bad(std::string(SGP_ESTIMATE_BIN) + " " + pair(0), "--left-info");
 }
 
+namespace
+{
+// A PNG that is only a header claiming width x height (no image data): OpenCV refuses it before decoding.
+void writePngHeader(const std::string& path, std::uint32_t width, std::uint32_t height)
+{
+  const auto be32 = [](std::uint32_t v)
+  {
+    return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+                       static_cast<char>(v)};
+  };
+  const auto crc32 = [](const std::string& d)
+  {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : d)
+    {
+      c ^= b;
+      for (int k = 0; k < 8; ++k)
+      {
+        c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+      }
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
+  const std::string ihdr = "IHDR" + be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};  // 8-bit RGB
+  std::ofstream f(path, std::ios::binary);
+  f << std::string("\x89PNG\r\n\x1a\n", 8) << be32(13) << ihdr << be32(crc32(ihdr));
+  const std::string idat = "IDAT";
+  f << be32(0) << idat << be32(crc32(idat)) << be32(0) << "IEND" << be32(crc32("IEND"));
+}
+}  // namespace
+
+// Inputs of the reliability campaign that used to abort, hang, wrap or name nothing.
+TEST_F(Cli, MalformedInputsAreRefusedByName)
+{
+  const auto expect_bad = [](const std::string& cmd, const std::string& needle)
+  {
+    const CmdResult r = run(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
+    int error_lines = 0;
+    for (const auto& l : lines(r.err))
+    {
+      error_lines += l.rfind("estimate: error: ", 0) == 0;
+    }
+    EXPECT_EQ(error_lines, 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  };
+  const std::string huge = dir_ + "/huge.png";
+  writePngHeader(huge, 40000, 40000);  // 1.6e9 pixels > 2^30
+  expect_bad(base() + huge + " " + dir_ + "/right_0000.png", "huge.png");
+  expect_bad(base() + dir_ + "/left_0000.png " + huge, "huge.png");
+  {
+    // After earlier output: the first pair's line, then the error (no abort).
+    const CmdResult r = run(base() + pair(0) + huge + " " + huge);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(lines(r.out).size(), 1u);
+    EXPECT_NE(r.err.find("huge.png"), std::string::npos) << r.err;
+  }
+  expect_bad(base() + "--seed -1 " + pair(0), "--seed");
+  expect_bad(base() + "--seed 18446744073709551616 " + pair(0), "--seed");
+  expect_bad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
+                 "/right.yaml --model /dev/zero " + pair(0),
+             "/dev/zero");
+  expect_bad(base() + "--params /dev/zero " + pair(0), "/dev/zero");
+  std::ofstream(dir_ + "/bad_backend.yaml") << "backend: warp\n";
+  expect_bad(base() + "--params " + dir_ + "/bad_backend.yaml " + pair(0), "bad_backend.yaml");
+  std::ofstream(dir_ + "/dup.yaml") << "min_fitness: 0.3\nmin_fitness: 0.4\n";
+  expect_bad(base() + "--params " + dir_ + "/dup.yaml " + pair(0), "duplicate key 'min_fitness'");
+  std::ofstream(dir_ + "/seqkey.yaml") << "ga:\n  [1, 2]: 3\n";
+  expect_bad(base() + "--params " + dir_ + "/seqkey.yaml " + pair(0), "seqkey.yaml");
+  std::ofstream(dir_ + "/gens.yaml") << "ga: {generations: 1000000000}\n";
+  expect_bad(base() + "--params " + dir_ + "/gens.yaml " + pair(0), "ga.generations");
+  // The right camera's P[0][3] with the wrong sign: the baseline would lie behind the left camera.
+  std::ifstream rin(dir_ + "/right.yaml");
+  std::stringstream rs;
+  rs << rin.rdbuf();
+  std::string right = rs.str();
+  const std::size_t minus = right.find(", -", right.find("projection_matrix"));
+  ASSERT_NE(minus, std::string::npos) << right;
+  right.replace(minus, 3, ", ");
+  std::ofstream(dir_ + "/right_flipped.yaml") << right;
+  expect_bad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
+                 "/right_flipped.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml " + pair(0),
+             "right_flipped.yaml");
+}
+
 TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)
 {
   for (const char* f : {"left.yaml", "right.yaml", "ground_truth.json", "left_0002.png", "right_0002.png"})

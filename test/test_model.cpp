@@ -90,3 +90,30 @@ TEST(ObjectModel, MissingFileIsNamed)
 {
   expectError<ConfigError>([] { ObjectModel::loadFile("/nonexistent/model.yaml"); }, {"/nonexistent/model.yaml"});
 }
+
+TEST(Model, BoundsKeepTheFitnessScaleAndSaneSizes)
+{
+  const std::string base =
+      "colors: {red: {hue_deg: [340, 20]}}\nspheres:\n  - {color: red, center: [0, 0, 0], radius: RADIUS}\n";
+  const auto model = [&](const std::string& radius, const std::string& extra)
+  {
+    std::string t = base;
+    t.replace(t.find("RADIUS"), 6, radius);
+    return ObjectModel::fromYamlString(t + extra, "m.yaml");
+  };
+  EXPECT_NO_THROW(model("0.015", "sampling: {inner_points: 16, outer_points: 16}\n"));
+  expectError<ConfigError>([&] { model("0.015", "sampling: {inner_points: 24, outer_points: 7}\n"); },
+                           {"m.yaml", "must be equal"});
+  expectError<ConfigError>([&] { model("0.015", "sampling: {inner_points: 100000, outer_points: 100000}\n"); },
+                           {"m.yaml", "sampling.inner_points"});
+  expectError<ConfigError>([&] { model("1e9", ""); }, {"m.yaml", "radius"});
+  expectError<ConfigError>(
+      [&]
+      {
+        ObjectModel::fromYamlString(
+            "colors: {red: {hue_deg: [340, 20]}}\nspheres: []\nspheres:\n  - {color: red, center: [0, 0, 0], "
+            "radius: 0.01}\n",
+            "m.yaml");
+      },
+      {"m.yaml", "duplicate key 'spheres'"});
+}

@@ -103,3 +103,34 @@ TEST(StereoRig, RejectsAPairWithoutBaseline)
       CameraCalibration::fromYamlString(calib("[600, 0, 319.5, 0, 0, 600, 239.5, 0, 0, 0, 1, 0]"));
   expectError<ConfigError>([&] { StereoRig(left, left); }, {"right camera", "baseline"});
 }
+
+TEST(Calibration, OutOfRangeValuesAreRefusedNamingTheFile)
+{
+  const auto yaml = [](const std::string& size, const std::string& p)
+  {
+    return "image_width: " + size +
+           "\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [600, 0, 320, 0, 600, "
+           "240, 0, 0, 1]}\nprojection_matrix: {rows: 3, cols: 4, data: [" +
+           p + "]}\n";
+  };
+  const std::string ok_p = "600, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0";
+  EXPECT_NO_THROW(CameraCalibration::fromYamlString(yaml("640", ok_p), "cal.yaml"));
+  expectError<ConfigError>([&] { CameraCalibration::fromYamlString(yaml("1000000", ok_p), "cal.yaml"); },
+                           {"cal.yaml", "image_width"});
+  expectError<ConfigError>(
+      [&]
+      { CameraCalibration::fromYamlString(yaml("640", "1e300, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0"), "cal.yaml"); },
+      {"cal.yaml", "out of range"});
+  expectError<ConfigError>(
+      [&]
+      { CameraCalibration::fromYamlString(yaml("640", "600, 0, 1e12, 0, 0, 600, 240, 0, 0, 0, 1, 0"), "cal.yaml"); },
+      {"cal.yaml", "out of range"});
+  expectError<ConfigError>(
+      [&]
+      {
+        StereoRig(
+            CameraCalibration::fromYamlString(yaml("640", ok_p), "l.yaml"),
+            CameraCalibration::fromYamlString(yaml("640", "600, 0, 320, 60, 0, 600, 240, 0, 0, 0, 1, 0"), "r.yaml"));
+      },
+      {"right camera", "LEFT"});
+}

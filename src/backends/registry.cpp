@@ -265,8 +265,16 @@ BackendChoice selectBackend(const BackendOptions& o)
 std::unique_ptr<PoseEstimator> makePoseEstimator(const ObjectModel& model, const StereoRig& rig,
                                                  const EstimatorParams& params)
 {
-  params.validate("estimator parameters");
-  BackendChoice choice = selectBackend(params.backendOptions());
+  params.validate(params.source);
+  BackendChoice choice;
+  try
+  {
+    choice = selectBackend(params.backendOptions());
+  }
+  catch (const ConfigError& e)
+  {
+    throw ConfigError(params.source + ": " + e.what());  // e.g. an unknown backend: name the file that says it
+  }
   return std::make_unique<PoseEstimator>(model, rig, params, std::move(choice.backend), choice.reason);
 }
 

@@ -122,7 +122,9 @@ EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const s
   const YAML::Node root = yaml_util::parse(text, src);
   if (root.IsNull())
   {
-    return EstimatorParams();
+    EstimatorParams p;
+    p.source = src;
+    return p;
   }
   if (!root.IsMap())
   {
@@ -154,6 +156,7 @@ EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const s
       s.read(p, n, src);
     }
   }
+  p.source = src;
   p.validate(src);
   return p;
 }

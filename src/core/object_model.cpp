@@ -114,6 +114,10 @@ ObjectModel ObjectModel::fromYamlString(const std::string& yaml_text, const std:
   {
     throw ConfigError(src + ": field 'spheres' must be a non-empty list (the model is empty)");
   }
+  if (spheres.size() > 64)
+  {
+    throw ConfigError(src + ": field 'spheres' has " + std::to_string(spheres.size()) + " spheres; at most 64");
+  }
   for (std::size_t i = 0; i < spheres.size(); ++i)
   {
     const std::string f = "spheres[" + std::to_string(i) + "].";
@@ -138,10 +142,15 @@ ObjectModel ObjectModel::fromYamlString(const std::string& yaml_text, const std:
     sp.color = it->second;
     const std::vector<double> c = numbers(require(s, "center", src, f), src, f + "center", 3);
     sp.center = Eigen::Vector3d(c[0], c[1], c[2]);
-    sp.radius = asFinite(require(s, "radius", src, f), src, f + "radius");
-    if (!(sp.radius > 0.0))
+    if (!(sp.center.norm() <= 10.0))
     {
-      throw ConfigError(src + ": field '" + f + "radius' must be positive (metres), got " + s["radius"].Scalar());
+      throw ConfigError(src + ": field '" + f + "center' must lie within 10 m of the object origin (metres)");
+    }
+    sp.radius = asFinite(require(s, "radius", src, f), src, f + "radius");
+    if (!(sp.radius > 0.0) || sp.radius > 5.0)
+    {
+      throw ConfigError(src + ": field '" + f + "radius' must be positive and at most 5 (metres), got " +
+                        s["radius"].Scalar());
     }
     m.spheres.push_back(sp);
   }
@@ -160,14 +169,22 @@ ObjectModel ObjectModel::fromYamlString(const std::string& yaml_text, const std:
         return fallback;
       }
       const int n = as<int>(s[key], src, std::string("sampling.") + key, "an integer");
-      if (n < 1 || n > 1024)
+      if (n < 1 || n > 256)
       {
-        throw ConfigError(src + ": field 'sampling." + key + "' must be in [1, 1024], got " + s[key].Scalar());
+        throw ConfigError(src + ": field 'sampling." + key + "' must be in [1, 256], got " + s[key].Scalar());
       }
       return n;
     };
     m.sampling.inner_points = count("inner_points", m.sampling.inner_points);
     m.sampling.outer_points = count("outer_points", m.sampling.outer_points);
+    // The paper's pattern: as many outer as inner points, which keeps each camera's fitness in [-0.5, 0.5]
+    // (min_fitness and stop_fitness are on that scale).
+    if (m.sampling.inner_points != m.sampling.outer_points)
+    {
+      throw ConfigError(src + ": fields 'sampling.inner_points' and 'sampling.outer_points' must be equal (got " +
+                        std::to_string(m.sampling.inner_points) + " and " + std::to_string(m.sampling.outer_points) +
+                        "): the fitness is only in [-0.5, 0.5] with as many outer as inner points");
+    }
     if (s["inner_radii"])
     {
       m.sampling.inner_radii = radii(s["inner_radii"], src, "sampling.inner_radii", 0.0, 1.0);

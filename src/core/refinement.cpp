@@ -12,10 +12,17 @@ namespace
 int blobCentroid(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& uv, double wx, double wy,
                  Eigen::Vector2d* centroid)
 {
-  const int u0 = std::max(0, static_cast<int>(std::floor(uv.x() - wx)));
-  const int u1 = std::min(bits.cols - 1, static_cast<int>(std::ceil(uv.x() + wx)));
-  const int v0 = std::max(0, static_cast<int>(std::floor(uv.y() - wy)));
-  const int v1 = std::min(bits.rows - 1, static_cast<int>(std::ceil(uv.y() + wy)));
+  // Clamped in double before any conversion: a window far outside the image (or not finite) must not
+  // overflow the int cast.
+  if (!uv.allFinite() || !std::isfinite(wx) || !std::isfinite(wy) || !(wx > 0.0) || !(wy > 0.0))
+  {
+    return 0;
+  }
+  const auto clampTo = [](double x, int hi) { return static_cast<int>(std::min(std::max(x, -1.0), hi + 1.0)); };
+  const int u0 = std::max(0, clampTo(std::floor(uv.x() - wx), bits.cols));
+  const int u1 = std::min(bits.cols - 1, clampTo(std::ceil(uv.x() + wx), bits.cols));
+  const int v0 = std::max(0, clampTo(std::floor(uv.y() - wy), bits.rows));
+  const int v1 = std::min(bits.rows - 1, clampTo(std::ceil(uv.y() + wy), bits.rows));
   double su = 0.0, sv = 0.0;
   int n = 0;
   for (int v = v0; v <= v1; ++v)

@@ -102,10 +102,10 @@ std::string CameraCalibration::toYamlString() const
 
 void CameraCalibration::validate(const std::string& src) const
 {
-  if (width <= 0 || height <= 0)
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
   {
-    throw ConfigError(src + ": image_width and image_height must be positive, got " + std::to_string(width) + "x" +
-                      std::to_string(height));
+    throw ConfigError(src + ": image_width and image_height must be in [1, " + std::to_string(kMaxImageSide) +
+                      "], got " + std::to_string(width) + "x" + std::to_string(height));
   }
   if (!has_P)
   {
@@ -122,6 +122,16 @@ void CameraCalibration::validate(const std::string& src) const
   {
     std::ostringstream os;
     os << src << ": projection_matrix fx and fy must be positive, got fx=" << fx() << " fy=" << fy();
+    throw ConfigError(os.str());
+  }
+  // Sane magnitudes: a focal length of 1e300 or a principal point at 1e12 px is a typo, and would overflow the
+  // pixel arithmetic downstream.
+  if (fx() > 1e6 || fy() > 1e6 || std::abs(cx()) > 100.0 * width || std::abs(cy()) > 100.0 * height ||
+      std::abs(P[3]) > 1e9 || std::abs(P[7]) > 1e9)
+  {
+    std::ostringstream os;
+    os << src << ": projection_matrix out of range (fx, fy <= 1e6 px, |cx| <= 100 * width, |cy| <= 100 * height, "
+       << "|P[0][3]|, |P[1][3]| <= 1e9), got fx=" << fx() << " fy=" << fy() << " cx=" << cx() << " cy=" << cy();
     throw ConfigError(os.str());
   }
   if (P[8] != 0.0 || P[9] != 0.0 || P[10] != 1.0)
@@ -147,6 +157,13 @@ StereoRig::StereoRig(const CameraCalibration& left, const CameraCalibration& rig
   if (!(std::abs(baseline_) > 1e-6) || !std::isfinite(baseline_))
   {
     throw ConfigError("right camera: projection_matrix P[0][3] must be -fx * baseline (non-zero) for a stereo pair");
+  }
+  if (baseline_ < 0.0)
+  {
+    std::ostringstream os;
+    os << "right camera: projection_matrix P[0][3] = " << right.P[3] << " puts the right camera " << -baseline_
+       << " m to the LEFT of the left one; P[0][3] must be -fx * baseline < 0 (are the cameras swapped?)";
+    throw ConfigError(os.str());
   }
   if (left.P[3] != 0.0 || left.P[7] != 0.0)
   {

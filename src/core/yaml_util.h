@@ -14,18 +14,14 @@ namespace stereo_ga_pose
 {
 namespace yaml_util
 {
-inline YAML::Node parse(const std::string& text, const std::string& source)
-{
-  try
-  {
-    return YAML::Load(text);
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw ConfigError(source + ": not valid YAML: " + e.what());
-  }
-}
+/// Parses `text`; throws ConfigError naming `source` for invalid YAML, keys that are not plain names and
+/// duplicate keys.
+YAML::Node parse(const std::string& text, const std::string& source);
 
+/// Model, calibration and parameter files are small: anything larger is refused, naming the file.
+constexpr long kMaxFileBytes = 1 << 20;
+
+/// The text of a regular file of at most kMaxFileBytes; throws ConfigError naming `what` and `path`.
 std::string readFile(const std::string& path, const std::string& what);
 
 inline YAML::Node require(const YAML::Node& node, const std::string& key, const std::string& source,

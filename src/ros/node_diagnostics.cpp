@@ -1,5 +1,7 @@
 #include "node_diagnostics.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <vector>
 
 #include "stereo_ga_pose/core/statistics.h"
@@ -44,6 +46,15 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   const std::uint64_t inputs = s.left_in + s.right_in;
   const bool inputs_flowing = inputs > inputs_at_last_;
   const bool frames_flowing = s.frames > frames_at_last_;
+  // Over capacity: left images arrive faster than stereo frames are processed (the queues drop the rest).
+  const ros::WallTime now = ros::WallTime::now();
+  const double dt = std::max(1e-3, (now - last_run_).toSec());
+  const double input_hz = static_cast<double>(s.left_in - left_at_last_) / dt;
+  const double processed_hz = static_cast<double>(s.frames - frames_at_last_) / dt;
+  const double median_ms = median(ms);
+  const bool over_capacity = frames_flowing && input_hz > 5.0 && processed_hz < 0.9 * input_hz;
+  last_run_ = now;
+  left_at_last_ = s.left_in;
   inputs_at_last_ = inputs;
   frames_at_last_ = s.frames;
   const bool recent_error = !s.last_error.empty() && (ros::WallTime::now() - s.last_error_time).toSec() < 2.0;
@@ -68,6 +79,15 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   {
     stat.summary(DiagnosticStatus::WARN, "no input yet on " + s.left_topic);
   }
+  else if (over_capacity)
+  {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "over capacity: %.0f of %.0f Hz input processed, the rest dropped (processing median %.2f ms "
+                  "sustains about %.0f Hz on this machine)",
+                  processed_hz, input_hz, median_ms, median_ms > 0.0 ? 1000.0 / median_ms : 0.0);
+    stat.summary(DiagnosticStatus::WARN, buf);
+  }
   else if (!s.last_valid)
   {
     stat.summary(DiagnosticStatus::WARN, "target not found (fitness below min_fitness)");
@@ -80,7 +100,9 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("right images received", s.right_in);
   stat.add("frames processed", s.frames);
   stat.add("valid estimates", s.valid);
-  stat.add("processing time median (ms)", median(ms));
+  stat.add("input rate (Hz)", input_hz);
+  stat.add("processed rate (Hz)", processed_hz);
+  stat.add("processing time median (ms)", median_ms);
   stat.add("processing time p99 (ms)", percentile(ms, 0.99));
   stat.add("fitness", s.last_fitness);
   stat.add("tracking", s.tracking_enabled ? (s.last_tracked ? "locked" : "searching") : "off");

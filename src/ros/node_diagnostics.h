@@ -47,7 +47,8 @@ class NodeDiagnostics
   diagnostic_updater::TimeStampStatus stamps_;
   std::mutex mutex_;
   std::deque<double> compute_ms_;
-  std::uint64_t inputs_at_last_ = 0, frames_at_last_ = 0;
+  std::uint64_t inputs_at_last_ = 0, frames_at_last_ = 0, left_at_last_ = 0;
+  ros::WallTime last_run_ = ros::WallTime::now();
   ros::WallTimer timer_;
 };
 

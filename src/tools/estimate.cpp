@@ -1,6 +1,8 @@
 // estimate: the offline CLI. One JSON object per stereo pair on stdout; logs on stderr; a bad argument or
 // file gives a one-line error naming it and exit status 2.
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdlib>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
@@ -15,7 +17,7 @@ int main(int argc, char** argv)
 {
   CLI::App app{"Estimate the pose of a known object in rectified stereo pairs (one JSON line per pair)."};
   std::string left_info, right_info, model_path, params_path, backend;
-  std::uint64_t seed = 0;
+  std::string seed_text;
   bool track = false, list_backends = false, params_table = false;
   std::vector<std::string> images;
   app.add_flag("--list-backends", list_backends, "print the fitness backends of this build (and why one is missing)");
@@ -25,7 +27,7 @@ int main(int argc, char** argv)
   auto* mo = app.add_option("--model", model_path, "object model YAML");
   app.add_option("--params", params_path, "parameter YAML (same file as the ROS node's)");
   auto* backend_opt = app.add_option("--backend", backend, "fitness backend (overrides the params file)");
-  auto* seed_opt = app.add_option("--seed", seed, "GA random seed (overrides the params file)");
+  auto* seed_opt = app.add_option("--seed", seed_text, "GA random seed, 0 to 2^64-1 (overrides the params file)");
   app.add_flag("--track", track,
                "treat the pairs as consecutive video frames (tracking mode); without it pairs are independent, "
                "whatever tracking.enabled says");
@@ -81,7 +83,17 @@ int main(int argc, char** argv)
   {
     const CameraCalibration l = CameraCalibration::loadYamlFile(left_info);
     const CameraCalibration r = CameraCalibration::loadYamlFile(right_info);
-    const StereoRig rig(l, r);
+    const StereoRig rig = [&]
+    {
+      try
+      {
+        return StereoRig(l, r);
+      }
+      catch (const ConfigError& e)
+      {
+        throw ConfigError("calibration '" + left_info + "' + '" + right_info + "': " + e.what());
+      }
+    }();
     const ObjectModel model = ObjectModel::loadFile(model_path);
     EstimatorParams params = params_path.empty() ? EstimatorParams() : EstimatorParams::loadFile(params_path);
     if (*backend_opt)
@@ -90,7 +102,16 @@ int main(int argc, char** argv)
     }
     if (*seed_opt)
     {
-      params.ga.seed = seed;
+      // Digits only, within 64 bits: "-1" and 2^64 would otherwise wrap silently.
+      errno = 0;
+      char* end = nullptr;
+      const unsigned long long v = std::strtoull(seed_text.c_str(), &end, 10);
+      if (seed_text.empty() || seed_text.find_first_not_of("0123456789") != std::string::npos || errno == ERANGE ||
+          *end != '\0')
+      {
+        throw ConfigError("--seed must be an integer from 0 to 18446744073709551615, got '" + seed_text + "'");
+      }
+      params.ga.seed = v;
     }
     params.tracking.enabled = track;  // pairs on a command line are independent unless --track says otherwise
     estimator = makePoseEstimator(model, rig, params);
@@ -112,17 +133,27 @@ int main(int argc, char** argv)
     {
       estimator->reset();  // pairs are independent: the same pair and seed give the same pose
     }
-    cv::Mat left = cv::imread(images[i], cv::IMREAD_COLOR);
-    cv::Mat right = cv::imread(images[i + 1], cv::IMREAD_COLOR);
+    cv::Mat img[2];
     for (int k = 0; k < 2; ++k)
     {
-      if ((k == 0 ? left : right).empty())
+      std::string why = "missing or not an image";
+      try
       {
-        std::cerr << "estimate: error: cannot read image '" << images[i + k] << "' (missing or not an image)"
-                  << std::endl;
+        // OpenCV throws for a header that claims more than CV_IO_MAX_IMAGE_PIXELS (2^30) pixels.
+        img[k] = cv::imread(images[i + k], cv::IMREAD_COLOR);
+      }
+      catch (const cv::Exception& e)
+      {
+        why = "OpenCV refused it: " + e.err;  // e.err is one line; e.what() spans several
+        img[k] = cv::Mat();
+      }
+      if (img[k].empty())
+      {
+        std::cerr << "estimate: error: cannot read image '" << images[i + k] << "' (" << why << ")" << std::endl;
         return tools::kBadInput;
       }
     }
+    const cv::Mat &left = img[0], &right = img[1];
     try
     {
       const PoseEstimate e = estimator->estimate(left, right, PixelOrder::BGR);

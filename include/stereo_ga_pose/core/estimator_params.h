@@ -55,6 +55,8 @@ struct EstimatorParams
   TrackingParams tracking;
   RefineParams refine;
   NodeParams node;
+  /// Where these parameters came from (file name or "parameters of /node"): errors found later name it.
+  std::string source = "estimator parameters";
 
   static EstimatorParams paperPreset();
   /// Parses the parameter YAML shared with the ROS node (config/stereo_ga_pose.yaml, or a `rosparam dump` of

@@ -13,6 +13,7 @@ namespace stereo_ga_pose
 /// images are expected to be rectified, as stereo_image_proc's image_rect_color are.
 struct CameraCalibration
 {
+  static constexpr int kMaxImageSide = 16384;  // larger is a typo or a crafted input
   std::string camera_name;
   int width = 0;
   int height = 0;

@@ -1,0 +1,81 @@
+# stereo_ga_pose parameters: one file for the `estimate` CLI (--params) and the ROS node (rosparam load).
+# Every key is optional; a key left out keeps the default shown here (the schema's, see README
+# "Parameters"; test_params checks this file against it). Units: metres, degrees only where a name
+# says _deg. Unknown keys are an error (typos never silently keep a default); unknown top-level maps
+# are other components' namespaces and are left alone. A `rosparam dump` of a running node is a valid
+# file too (dynamic_reconfigure's mirrors such as ga_population are ignored; ga/population counts).
+
+# default | paper. `paper` starts from the paper's settings (40 individuals, 50 generations, one
+# search level, no restarts, no refinement); keys below still override it.
+preset: default
+
+# Fitness backend: cpu (fast CPU path) | cpu_reference (the plainly correct yardstick) | hls_csim (the FPGA
+# kernel's C++ on the host) | opencl | xrt | auto (XRT, else an OpenCL GPU/accelerator, else the CPU).
+# A device that cannot start or fails while running falls back to cpu, with the reason logged once.
+backend: cpu
+
+opencl:
+  platform: -1           # -1: the first platform with a matching device
+  device_type: any       # any | gpu | accelerator | cpu
+  kernel_dir: ""         # folder of sgp_fitness.cl; empty: the package's kernel/
+
+xrt:
+  device: 0              # XRT device index
+  xclbin: ""             # built by kernel/Makefile (needs Vitis)
+  kernel: sgp_fitness
+  timeout_ms: 1000       # a run that takes longer is abandoned and the CPU takes over
+
+# CPU threads scoring a population (0 = all cores; populations under 1024 stay on one thread).
+threads: 0
+
+# An estimate whose fitness (paper Eq. 3, range [-0.5, 0.5], 0.5 = perfect) is below this is
+# reported not valid; in tracking mode the target is then lost and the next frame searches widely.
+min_fitness: 0.35
+
+ga:
+  population: 100        # individuals
+  generations: 60        # per cold search attempt, split evenly over search.dilation_px levels
+  elite: 2               # best individuals copied unchanged into the next generation
+  bits_per_gene: 14      # binary code length of each of x, y, z, n1, n2, n3
+  crossover_rate: 0.8    # chance a child takes genes from a second high-fitness parent
+  mutation_rate: 0.02    # chance per bit of a child to flip
+  random_fraction: 0.1   # share of each generation replaced by random individuals
+  anchor_rate: 0.5       # chance a child is its parent turned about one of the model's spheres
+  anchor_max_angle_deg: 45.0  # largest such turn
+  stop_fitness: 0.47     # a run stops once its best reaches this
+  max_restarts: 6        # cold runs ending below stop_fitness start again (best run wins)
+  seed: 1                # same inputs + same seed = same pose
+
+search:
+  mode: frustum          # frustum: x, y genes are x/z, y/z over the left image; box: metres
+  z_range: [0.3, 1.5]    # depth of the object origin, metres
+  x_range: [-1.0, 1.0]   # box mode only, metres
+  y_range: [-1.0, 1.0]   # box mode only, metres
+  max_n: 1.0             # |n1|, |n2|, |n3| <= max_n; 1.0 = any orientation
+  dilation_px: [12, 4, 0]  # coarse-to-fine label dilation per level, pixels; must end with 0
+
+tracking:
+  enabled: true          # carry the population from frame to frame: on for the node's video (the schema
+                         # default is off; the `estimate` CLI decides by --track)
+  generations: 8         # generations per tracked frame
+  position_window_m: 0.04  # search box half-width around the last pose, metres
+  rotation_window: 0.12  # half-width of n1, n2, n3 around the last pose
+
+refine:
+  enabled: true          # sub-pixel refinement after the GA (blob centroids + rigid fit)
+  iterations: 3
+  window_scale: 1.6      # blob search window, projected sphere radii
+  min_area_ratio: 0.5    # blob pixels / projected disc area accepted per sphere
+  max_area_ratio: 1.5
+  max_residual_m: 0.002  # a sphere missing the rigid fit by more is dropped (occluded blob), fit redone
+  fitness_tolerance: 0.02  # refined pose kept unless its fitness drops by more than this
+
+# ROS node only (the estimate CLI ignores these).
+model: ""                # object model YAML; empty: the package's config/model_4ball.yaml
+publish_tf: true         # broadcast the pose on tf
+frame_id: ""             # overrides the image header's frame_id when not empty
+child_frame_id: ""       # tf child frame; empty: the model's frame_id
+queue_size: 2            # subscriber and synchronizer queue length
+approximate_sync: false  # ApproximateTime instead of ExactTime stereo sync
+tcp_nodelay: true        # TCP_NODELAY on the subscriptions
+image_transport: raw     # raw | compressed (image_transport_plugins', else this package's decoder) | sgp_compressed
