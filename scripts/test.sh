@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the whole test suite from a fresh clone: installs what is missing, builds, checks formatting and
-# catkin_lint, runs every gtest and rostest, the demo, the no-device build's tests and the install space, and
+# catkin_lint, runs every gtest and rostest, the demo, the no-device build's tests, the install space, the
+# sanitizer build's tests and the fuzz targets (SGP_FUZZ_SECONDS each, default 60), and
 # fails when any of them fails, printing the failing test's name and message or the failing step's log tail.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
@@ -34,6 +35,10 @@ echo ">> no-device build" >&2
 "$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
 echo ">> install space" >&2
 "$REPO/scripts/test_install.sh" || failed+=("install space")
+echo ">> sanitizers" >&2
+"$REPO/scripts/test_sanitizers.sh" || failed+=("sanitizers")
+echo ">> fuzzing (${SGP_FUZZ_SECONDS:-60} s per target)" >&2
+"$REPO/scripts/fuzz.sh" "${SGP_FUZZ_SECONDS:-60}" || failed+=("fuzzing")
 
 echo ">> results" >&2
 if ! catkin_test_results --verbose "$WS/build/test_results" >"$WS/test_results.txt" 2>&1; then

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -246,7 +247,9 @@ TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)
 
 TEST(BenchSummary, PrintsTheHeadlineFigures)
 {
-  const CmdResult r = run(std::string(SGP_BENCH_BIN) + " --summary");
+  // The sanitizer job (SGP_TEST_SHORT) runs the same summary code with a few iterations per case.
+  const CmdResult r =
+      run(std::string(SGP_BENCH_BIN) + " --summary" + (std::getenv("SGP_TEST_SHORT") ? " --quick" : ""));
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* k :
        {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ", "frame_ms_defaults: ",

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <utility>
@@ -16,6 +17,10 @@
 namespace stereo_ga_pose
 {
 inline std::string sourcePath(const std::string& rel) { return std::string(SGP_SOURCE_DIR) + "/" + rel; }
+
+/// SGP_TEST_SHORT=1 (the sanitizer job): the slow accuracy tests run fewer frames. They still run every code
+/// path; their statistical thresholds apply to the full run only.
+inline bool testShort() { return std::getenv("SGP_TEST_SHORT") != nullptr; }
 
 inline ObjectModel defaultModel() { return ObjectModel::loadFile(sourcePath("config/model_4ball.yaml")); }
 

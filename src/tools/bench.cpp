@@ -2,7 +2,8 @@
 // of whole frames, as Google Benchmark cases. `bench` runs them with Google Benchmark's own output and flags;
 // `bench --summary` runs the same cases and prints one `name: value` line per headline figure (a contract:
 // scripts read it) with the paper's figures beside ours; `--repeat N` repeats each case N times and prints
-// the medians (shared VMs vary by tens of percent from run to run).
+// the medians (shared VMs vary by tens of percent from run to run); `--summary --quick` is a smoke run of the same
+// code with a few iterations per case (sanitizer builds), whose figures mean nothing.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -329,12 +330,17 @@ class Collector : public benchmark::BenchmarkReporter
   std::map<std::string, std::string> errors;
 };
 
-int summary(std::vector<Case>& cases, int repeat)
+// `quick`: a smoke run of the same code (sanitizer builds); its figures mean nothing.
+int summary(std::vector<Case>& cases, int repeat, bool quick)
 {
   for (Case& c : cases)
   {
     c.bm->Repetitions(repeat)->ReportAggregatesOnly(repeat > 1);
-    if (c.name.rfind("BM_FrameTracking", 0) != 0 && c.name.rfind("BM_FrameColdRandom", 0) != 0)
+    if (quick)
+    {
+      c.bm->Iterations(c.name.rfind("BM_FrameColdRandom", 0) == 0 ? 24 : 3);
+    }
+    else if (c.name.rfind("BM_FrameTracking", 0) != 0 && c.name.rfind("BM_FrameColdRandom", 0) != 0)
     {
       c.bm->MinTime(c.name.rfind("BM_Frame/", 0) == 0 ? 2.0 : 0.5);
     }
@@ -429,7 +435,7 @@ int summary(std::vector<Case>& cases, int repeat)
 
 int main(int argc, char** argv)
 {
-  bool want_summary = false;
+  bool want_summary = false, quick = false;
   int repeat = 1;
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i)
@@ -437,6 +443,10 @@ int main(int argc, char** argv)
     if (std::strcmp(argv[i], "--summary") == 0)
     {
       want_summary = true;
+    }
+    else if (std::strcmp(argv[i], "--quick") == 0)
+    {
+      quick = true;
     }
     else if (std::strcmp(argv[i], "--repeat") == 0)
     {
@@ -460,7 +470,7 @@ int main(int argc, char** argv)
     benchmark::Initialize(&n, rest.data());
     if (want_summary)
     {
-      return summary(cases, repeat);
+      return summary(cases, repeat, quick);
     }
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
