@@ -61,12 +61,18 @@ install_deps() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
-build() {
+# The workspace folder with its src/ link, and CCACHE set to the compiler-launcher argument when ccache exists.
+prepare_workspace() {
   mkdir -p "$WS/src" "$ROS_HOME"
   ln -sfn "$REPO" "$WS/src/stereo_ga_pose"
-  local launcher=()
-  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  (cd "$WS" && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >"$WS/build.log" 2>&1) || {
+  CCACHE=()
+  command -v ccache >/dev/null && CCACHE=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  return 0
+}
+
+build() {
+  prepare_workspace
+  (cd "$WS" && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release "${CCACHE[@]}" "$@" >"$WS/build.log" 2>&1) || {
     tail -n 60 "$WS/build.log" >&2
     echo "!! build failed; full log: $WS/build.log" >&2
     return 1

@@ -8,12 +8,11 @@ ensure_ros_hostname
 PREFIX="${SGP_INSTALL_PREFIX:-$WS/install_check}"
 rm -rf "$PREFIX"
 log="$WS/install.log"
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+prepare_workspace
 echo ">> install space: catkin_make install into $PREFIX" >&2
 # In a clean environment: a sourced devel space would be recorded as the install space's parent workspace, and
 # the install space would then reach back into the source tree.
-env -i HOME="$HOME" PATH=/usr/bin:/bin bash -c "cd '$WS' && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release ${launcher[*]} \
+env -i HOME="$HOME" PATH=/usr/bin:/bin bash -c "cd '$WS' && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release ${CCACHE[*]} \
   -DCMAKE_INSTALL_PREFIX='$PREFIX' install" >"$log" 2>&1 || { show_tail "$log" 60; echo "!! catkin_make install failed" >&2; exit 1; }
 for f in share/stereo_ga_pose/kernel/sgp_fitness.cl share/stereo_ga_pose/config/model_4ball.yaml \
   share/stereo_ga_pose/rosbag/sample.bag share/stereo_ga_pose/launch/demo.launch; do

@@ -4,14 +4,11 @@
 # tests skip and the registry says the backends are not built). Called by test.sh; runs alone too.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
-mkdir -p "$WS/src"
-ln -sfn "$REPO" "$WS/src/stereo_ga_pose"
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+prepare_workspace
 log="$WS/nodevice_build.log"
 echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF) in $WS/build_nodevice" >&2
 (cd "$WS" && catkin_make -j2 --build build_nodevice -DCATKIN_DEVEL_PREFIX="$WS/devel_nodevice" \
-  -DCMAKE_BUILD_TYPE=Release -DSGP_WITH_OPENCL=OFF -DSGP_WITH_XRT=OFF "${launcher[@]}" \
+  -DCMAKE_BUILD_TYPE=Release -DSGP_WITH_OPENCL=OFF -DSGP_WITH_XRT=OFF "${CCACHE[@]}" \
   test_core test_cli estimate >"$log" 2>&1) || { show_tail "$log" 60; echo "!! no-device build failed" >&2; exit 1; }
 grep -q "SGP_WITH_OPENCL:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" && grep -q "SGP_WITH_XRT:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" ||
   { show_tail "$log" 60; echo "!! the no-device options were not applied" >&2; exit 1; }

@@ -4,10 +4,7 @@
 # the slowest tests short. Suppressions (test/sanitizers/lsan.supp) cover third-party libraries only.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
-mkdir -p "$WS/src"
-ln -sfn "$REPO" "$WS/src/stereo_ga_pose"
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+prepare_workspace
 flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
 # GCC's -Wmaybe-uninitialized gives false positives inside libstdc++ (std::regex, std::function) once the
 # sanitizers instrument the code; the warning stays on in the normal build.
@@ -15,7 +12,7 @@ log="$WS/asan_build.log"
 echo ">> sanitizer build (ASan + UBSan) in $WS/build_asan" >&2
 (cd "$WS" && catkin_make -j2 --build build_asan -DCATKIN_DEVEL_PREFIX="$WS/devel_asan" -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_FLAGS="$flags -Wno-maybe-uninitialized" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
-  -DCMAKE_SHARED_LINKER_FLAGS="$flags" "${launcher[@]}" test_core test_cli estimate render bench >"$log" 2>&1) ||
+  -DCMAKE_SHARED_LINKER_FLAGS="$flags" "${CCACHE[@]}" test_core test_cli estimate render bench >"$log" 2>&1) ||
   { show_tail "$log" 60; echo "!! sanitizer build failed" >&2; exit 1; }
 # This build's (instrumented) libraries first, not a sourced devel space's.
 export LD_LIBRARY_PATH="$WS/devel_asan/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"

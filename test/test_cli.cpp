@@ -56,6 +56,24 @@ std::vector<std::string> lines(const std::string& s)
   return out;
 }
 
+/// `cmd` must exit 2 with exactly one `estimate: error:` line that contains `needle`.
+void expectBad(const std::string& cmd, const std::string& needle, bool no_output = true)
+{
+  const CmdResult r = run(cmd);
+  EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
+  int error_lines = 0;
+  for (const auto& l : lines(r.err))
+  {
+    error_lines += l.rfind("estimate: error: ", 0) == 0;
+  }
+  EXPECT_EQ(error_lines, 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  if (no_output)
+  {
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
 class Cli : public ::testing::Test
 {
  protected:
@@ -124,28 +142,15 @@ TEST_F(Cli, TrackAndBackendOptions)
 
 TEST_F(Cli, BadInputExitsTwoWithOneLineNamingIt)
 {
-  const auto expect_bad = [](const std::string& cmd, const std::string& needle)
-  {
-    const CmdResult r = run(cmd);
-    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
-    int error_lines = 0;
-    for (const auto& l : lines(r.err))
-    {
-      error_lines += l.rfind("estimate: error: ", 0) == 0;
-    }
-    EXPECT_EQ(error_lines, 1) << r.err;
-    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
-    EXPECT_TRUE(r.out.empty());
-  };
-  expect_bad(base() + pair(0) + dir_ + "/left_0000.png", "pairs");
-  expect_bad(base() + dir_ + "/nope.png " + dir_ + "/right_0000.png", "nope.png");
-  expect_bad(std::string(SGP_ESTIMATE_BIN) + " --left-info /nonexistent.yaml --right-info " + dir_ +
-                 "/right.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml " + pair(0),
-             "/nonexistent.yaml");
-  expect_bad(base() + "--backend warp " + pair(0), "warp");
-  expect_bad(base() + "--seed -x " + pair(0), "seed");
-  expect_bad(base() + "--params /nonexistent_params.yaml " + pair(0), "/nonexistent_params.yaml");
-  expect_bad(std::string(SGP_ESTIMATE_BIN) + " " + pair(0), "--left-info");
+  expectBad(base() + pair(0) + dir_ + "/left_0000.png", "pairs");
+  expectBad(base() + dir_ + "/nope.png " + dir_ + "/right_0000.png", "nope.png");
+  expectBad(std::string(SGP_ESTIMATE_BIN) + " --left-info /nonexistent.yaml --right-info " + dir_ +
+                "/right.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml " + pair(0),
+            "/nonexistent.yaml");
+  expectBad(base() + "--backend warp " + pair(0), "warp");
+  expectBad(base() + "--seed -x " + pair(0), "seed");
+  expectBad(base() + "--params /nonexistent_params.yaml " + pair(0), "/nonexistent_params.yaml");
+  expectBad(std::string(SGP_ESTIMATE_BIN) + " " + pair(0), "--left-info");
 }
 
 namespace
@@ -182,22 +187,10 @@ void writePngHeader(const std::string& path, std::uint32_t width, std::uint32_t 
 // Inputs of the reliability campaign that used to abort, hang, wrap or name nothing.
 TEST_F(Cli, MalformedInputsAreRefusedByName)
 {
-  const auto expect_bad = [](const std::string& cmd, const std::string& needle)
-  {
-    const CmdResult r = run(cmd);
-    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
-    int error_lines = 0;
-    for (const auto& l : lines(r.err))
-    {
-      error_lines += l.rfind("estimate: error: ", 0) == 0;
-    }
-    EXPECT_EQ(error_lines, 1) << r.err;
-    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
-  };
   const std::string huge = dir_ + "/huge.png";
   writePngHeader(huge, 40000, 40000);  // 1.6e9 pixels > 2^30
-  expect_bad(base() + huge + " " + dir_ + "/right_0000.png", "huge.png");
-  expect_bad(base() + dir_ + "/left_0000.png " + huge, "huge.png");
+  expectBad(base() + huge + " " + dir_ + "/right_0000.png", "huge.png");
+  expectBad(base() + dir_ + "/left_0000.png " + huge, "huge.png");
   {
     // After earlier output: the first pair's line, then the error (no abort).
     const CmdResult r = run(base() + pair(0) + huge + " " + huge);
@@ -205,20 +198,20 @@ TEST_F(Cli, MalformedInputsAreRefusedByName)
     EXPECT_EQ(lines(r.out).size(), 1u);
     EXPECT_NE(r.err.find("huge.png"), std::string::npos) << r.err;
   }
-  expect_bad(base() + "--seed -1 " + pair(0), "--seed");
-  expect_bad(base() + "--seed 18446744073709551616 " + pair(0), "--seed");
-  expect_bad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
-                 "/right.yaml --model /dev/zero " + pair(0),
-             "/dev/zero");
-  expect_bad(base() + "--params /dev/zero " + pair(0), "/dev/zero");
+  expectBad(base() + "--seed -1 " + pair(0), "--seed");
+  expectBad(base() + "--seed 18446744073709551616 " + pair(0), "--seed");
+  expectBad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
+                "/right.yaml --model /dev/zero " + pair(0),
+            "/dev/zero");
+  expectBad(base() + "--params /dev/zero " + pair(0), "/dev/zero");
   std::ofstream(dir_ + "/bad_backend.yaml") << "backend: warp\n";
-  expect_bad(base() + "--params " + dir_ + "/bad_backend.yaml " + pair(0), "bad_backend.yaml");
+  expectBad(base() + "--params " + dir_ + "/bad_backend.yaml " + pair(0), "bad_backend.yaml");
   std::ofstream(dir_ + "/dup.yaml") << "min_fitness: 0.3\nmin_fitness: 0.4\n";
-  expect_bad(base() + "--params " + dir_ + "/dup.yaml " + pair(0), "duplicate key 'min_fitness'");
+  expectBad(base() + "--params " + dir_ + "/dup.yaml " + pair(0), "duplicate key 'min_fitness'");
   std::ofstream(dir_ + "/seqkey.yaml") << "ga:\n  [1, 2]: 3\n";
-  expect_bad(base() + "--params " + dir_ + "/seqkey.yaml " + pair(0), "seqkey.yaml");
+  expectBad(base() + "--params " + dir_ + "/seqkey.yaml " + pair(0), "seqkey.yaml");
   std::ofstream(dir_ + "/gens.yaml") << "ga: {generations: 1000000000}\n";
-  expect_bad(base() + "--params " + dir_ + "/gens.yaml " + pair(0), "ga.generations");
+  expectBad(base() + "--params " + dir_ + "/gens.yaml " + pair(0), "ga.generations");
   // The right camera's P[0][3] with the wrong sign: the baseline would lie behind the left camera.
   std::ifstream rin(dir_ + "/right.yaml");
   std::stringstream rs;
@@ -228,9 +221,9 @@ TEST_F(Cli, MalformedInputsAreRefusedByName)
   ASSERT_NE(minus, std::string::npos) << right;
   right.replace(minus, 3, ", ");
   std::ofstream(dir_ + "/right_flipped.yaml") << right;
-  expect_bad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
-                 "/right_flipped.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml " + pair(0),
-             "right_flipped.yaml");
+  expectBad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir_ + "/left.yaml --right-info " + dir_ +
+                "/right_flipped.yaml --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml " + pair(0),
+            "right_flipped.yaml");
 }
 
 TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)

@@ -26,14 +26,30 @@ std::string num(double v)
 }
 
 // Builders: `ref` maps a parameter set to the field, the one place a path meets its member.
-template <typename Ref>
-ParamSpec boolean(const std::string& path, Ref ref, const std::string& desc, const std::string& reconf = "")
+
+// The fields every spec has; the builders below add how to read and show a value.
+ParamSpec spec(const std::string& path, const std::string& type, const std::string& desc, const std::string& reconf)
 {
   ParamSpec s;
   s.path = path;
-  s.type = "bool";
+  s.type = type;
   s.description = desc;
   s.reconfigure = reconf;
+  return s;
+}
+
+ParamSpec bounded(ParamSpec s, double lo, double hi)
+{
+  s.min = lo;
+  s.max = hi;
+  s.bounded = true;
+  return s;
+}
+
+template <typename Ref>
+ParamSpec boolean(const std::string& path, Ref ref, const std::string& desc, const std::string& reconf = "")
+{
+  ParamSpec s = spec(path, "bool", desc, reconf);
   s.read = [ref, path](P& p, const YAML::Node& n, const std::string& src)
   { ref(p) = yaml_util::as<bool>(n, src, path, "true or false"); };
   s.show = [ref](const P& p) { return std::string(ref(const_cast<P&>(p)) ? "true" : "false"); };
@@ -44,14 +60,7 @@ template <typename T, typename Ref>
 ParamSpec integer(const std::string& path, Ref ref, double lo, double hi, const std::string& desc,
                   const std::string& reconf = "")
 {
-  ParamSpec s;
-  s.path = path;
-  s.type = "int";
-  s.min = lo;
-  s.max = hi;
-  s.bounded = true;
-  s.description = desc;
-  s.reconfigure = reconf;
+  ParamSpec s = bounded(spec(path, "int", desc, reconf), lo, hi);
   s.read = [ref, path](P& p, const YAML::Node& n, const std::string& src)
   { ref(p) = yaml_util::as<T>(n, src, path, "an integer"); };
   s.show = [ref](const P& p) { return std::to_string(ref(const_cast<P&>(p))); };
@@ -63,14 +72,7 @@ template <typename Ref>
 ParamSpec real(const std::string& path, Ref ref, double lo, double hi, const std::string& desc,
                const std::string& reconf = "")
 {
-  ParamSpec s;
-  s.path = path;
-  s.type = "double";
-  s.min = lo;
-  s.max = hi;
-  s.bounded = true;
-  s.description = desc;
-  s.reconfigure = reconf;
+  ParamSpec s = bounded(spec(path, "double", desc, reconf), lo, hi);
   s.read = [ref, path](P& p, const YAML::Node& n, const std::string& src)
   { ref(p) = yaml_util::asFinite(n, src, path); };
   s.show = [ref](const P& p) { return num(ref(const_cast<P&>(p))); };
