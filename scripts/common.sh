@@ -9,19 +9,25 @@ export ROS_HOME="${ROS_HOME:-$WS/ros_home}"
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$WS/pocl_cache}"  # PoCL compiles kernels into a cache
 
 # roslaunch and rostest contact their own XML-RPC server by this machine's hostname; in a container or a
-# debootstrap tree /etc/hosts often lacks it ("Unable to contact my own server"), and a tree without any
-# /etc/hosts cannot even resolve localhost. Fall back to localhost, else to 127.0.0.1, and say so.
+# debootstrap tree /etc/hosts often lacks it ("Unable to contact my own server"): fall back to localhost and
+# say so. roslaunch also resolves the name `localhost` itself (its local machine), so a tree without any
+# /etc/hosts entry for it gets one (as root), with a message; otherwise the scripts stop and say what to add.
 ensure_ros_hostname() {
+  if ! getent hosts localhost >/dev/null 2>&1; then
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo -n"
+    if printf '127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost ip6-loopback\n' | $sudo tee -a /etc/hosts >/dev/null 2>&1; then
+      echo ">> 'localhost' did not resolve (no entry in /etc/hosts), which roslaunch needs: added" \
+        "'127.0.0.1 localhost' to /etc/hosts" >&2
+    else
+      echo "!! 'localhost' does not resolve and roslaunch needs it: add '127.0.0.1 localhost' to /etc/hosts" >&2
+      return 1
+    fi
+  fi
   [ -z "${ROS_HOSTNAME:-}" ] && [ -z "${ROS_IP:-}" ] || return 0
-  getent hosts "$(uname -n)" >/dev/null 2>&1 && return 0
-  if getent hosts localhost >/dev/null 2>&1; then
+  if ! getent hosts "$(uname -n)" >/dev/null 2>&1; then
     export ROS_HOSTNAME=localhost
     echo ">> hostname '$(uname -n)' does not resolve (not in /etc/hosts): using ROS_HOSTNAME=localhost" >&2
-  else
-    export ROS_IP=127.0.0.1
-    case "${ROS_MASTER_URI:-}" in "" | *localhost*) export ROS_MASTER_URI=http://127.0.0.1:11311 ;; esac
-    echo ">> neither hostname '$(uname -n)' nor localhost resolves (no /etc/hosts?): using ROS_IP=127.0.0.1," \
-      "ROS_MASTER_URI=$ROS_MASTER_URI" >&2
   fi
 }
 

@@ -21,7 +21,7 @@ done
 # A clean environment: only the install space's setup, from a folder outside the source tree.
 run_clean() {
   env -i HOME="$HOME" PATH=/usr/bin:/bin ROS_HOME="$WS/ros_home_install" POCL_CACHE_DIR="$POCL_CACHE_DIR" \
-    ${ROS_HOSTNAME:+ROS_HOSTNAME=$ROS_HOSTNAME} ${ROS_IP:+ROS_IP=$ROS_IP} ${ROS_MASTER_URI:+ROS_MASTER_URI=$ROS_MASTER_URI} bash -c "cd /tmp && set +u && source '$PREFIX/setup.bash' && $1"
+    ${ROS_HOSTNAME:+ROS_HOSTNAME=$ROS_HOSTNAME} ${ROS_IP:+ROS_IP=$ROS_IP} bash -c "cd /tmp && set +u && source '$PREFIX/setup.bash' && $1"
 }
 out="$WS/install_demo.log"
 rc=0
