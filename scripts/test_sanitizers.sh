@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The core, the CLI tools and the gtests built with AddressSanitizer and UndefinedBehaviorSanitizer (with
-# float-cast-overflow), in their own build folder, then run; any report fails the job. SGP_TEST_SHORT=1 keeps
+# The core, the CLI tools, the gtests and the standalone node (with the nodelet) built with AddressSanitizer and
+# UndefinedBehaviorSanitizer (with float-cast-overflow), in their own build folder, then run (the node under
+# test/sanitizers/sanitized_node.test); any report fails the job. SGP_TEST_SHORT=1 keeps
 # the slowest tests short. Suppressions (test/sanitizers/lsan.supp) cover third-party libraries only.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
+ensure_ros_hostname
 prepare_workspace
 flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
 # GCC's -Wmaybe-uninitialized gives false positives inside libstdc++ (std::regex, std::function) once the
@@ -12,7 +14,8 @@ log="$WS/asan_build.log"
 echo ">> sanitizer build (ASan + UBSan) in $WS/build_asan" >&2
 (cd "$WS" && catkin_make -j2 --build build_asan -DCATKIN_DEVEL_PREFIX="$WS/devel_asan" -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_FLAGS="$flags -Wno-maybe-uninitialized" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
-  -DCMAKE_SHARED_LINKER_FLAGS="$flags" "${CCACHE[@]}" test_core test_cli estimate render bench >"$log" 2>&1) ||
+  -DCMAKE_SHARED_LINKER_FLAGS="$flags" "${CCACHE[@]}" test_core test_cli estimate render bench \
+  stereo_ga_pose_node stereo_ga_pose_nodelet stereo_ga_pose_transport test_interface >"$log" 2>&1) ||
   { show_tail "$log" 60; echo "!! sanitizer build failed" >&2; exit 1; }
 # This build's (instrumented) libraries first, not a sourced devel space's.
 export LD_LIBRARY_PATH="$WS/devel_asan/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
@@ -31,5 +34,18 @@ for t in test_core test_cli; do
   grep -E "^\[  (PASSED|FAILED)" "$out" | sed "s/^/   sanitizers $t: /" >&2 || true
   [ "$status" -eq 0 ] || { show_tail "$out" 30; break; }
 done
+if [ "$status" -eq 0 ]; then
+  # The node: this build's devel space first, so roslaunch runs its node and pluginlib loads its nodelet. ROS's
+  # own singletons are never freed, so leak checking is off for the node; every other report stays fatal.
+  out="$WS/asan_node.log"
+  (set +u && source "$WS/devel_asan/setup.bash" && cd "$REPO" &&
+    ASAN_OPTIONS="halt_on_error=1:detect_leaks=0" rostest stereo_ga_pose sanitized_node.test >"$out" 2>&1) || status=1
+  if grep -qE "ERROR: AddressSanitizer|runtime error:" "$out"; then
+    status=1
+    grep -E -m 5 -A 12 "ERROR: AddressSanitizer|runtime error:" "$out" >&2
+  fi
+  grep -E "^ \* (TESTS|FAILURES|ERRORS)" "$out" | sed "s/^/   sanitizers node: /" >&2 || true
+  [ "$status" -eq 0 ] || show_tail "$out" 30
+fi
 [ "$status" -eq 0 ] || { echo "!! sanitizer job failed" >&2; exit 1; }
 echo ">> sanitizers: no report" >&2
