@@ -329,7 +329,9 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
   }
   catch (const InputError& ex)
   {
-    const std::string what = std::string(ex.what()) + " (input " + topicOf(ex.culprit()) + ")";
+    // Name the culprit topic once: messages from the message checks already start with it.
+    const std::string topic = topicOf(ex.culprit()), said = ex.what();
+    const std::string what = said.find(topic) == std::string::npos ? said + " (input " + topic + ")" : said;
     NODELET_ERROR_THROTTLE(1.0, "%s: no estimate: %s", getName().c_str(), what.c_str());
     state_.last_error = what;
     state_.last_error_time = ros::WallTime::now();
