@@ -16,6 +16,16 @@ std::string section(const std::string& path)
   return dot == std::string::npos ? std::string() : path.substr(0, dot);
 }
 
+std::string joined(const std::set<std::string>& names)
+{
+  std::string list;
+  for (const auto& n : names)
+  {
+    list += (list.empty() ? "" : ", ") + n;
+  }
+  return list;
+}
+
 // Rejects what the schema does not know, so a typo never silently keeps a default. Top-level maps the schema
 // does not know are other components' namespaces (image_transport plugins under the node's name): left alone.
 void checkKeys(const YAML::Node& root, const std::string& src)
@@ -23,7 +33,8 @@ void checkKeys(const YAML::Node& root, const std::string& src)
   std::set<std::string> sections, scalars, mirrors;
   for (const auto& s : parameterSchema())
   {
-    (section(s.path).empty() ? scalars : sections).insert(section(s.path).empty() ? s.path : section(s.path));
+    const std::string sec = section(s.path);
+    (sec.empty() ? scalars : sections).insert(sec.empty() ? s.path : sec);
     if (!s.reconfigure.empty() && s.reconfigure != s.path)
     {
       mirrors.insert(s.reconfigure);
@@ -62,24 +73,14 @@ void checkKeys(const YAML::Node& root, const std::string& src)
         const std::string name = sub.first.as<std::string>();
         if (!known.count(name))
         {
-          std::string list;
-          for (const auto& k : known)
-          {
-            list += (list.empty() ? "" : ", ") + k;
-          }
-          throw ConfigError(src + ": unknown field '" + key + "." + name + "' (known: " + list + ")");
+          throw ConfigError(src + ": unknown field '" + key + "." + name + "' (known: " + joined(known) + ")");
         }
       }
     }
     else if (!scalars.count(key) && !mirrors.count(key) && !value.IsMap())
     {
-      std::string list;
-      for (const auto& k : scalars)
-      {
-        list += (list.empty() ? "" : ", ") + k;
-      }
-      throw ConfigError(src + ": unknown parameter '" + key + "' (known top-level keys: " + list +
-                        "; sections: ga, search, tracking, refine, opencl, xrt)");
+      throw ConfigError(src + ": unknown parameter '" + key + "' (known top-level keys: " + joined(scalars) +
+                        "; sections: " + joined(sections) + ")");
     }
   }
 }
@@ -132,24 +133,8 @@ EstimatorParams EstimatorParams::fromYamlString(const std::string& text, const s
   }
   checkKeys(root, src);
   EstimatorParams p;
-  if (root["preset"])
+  for (const auto& s : parameterSchema())  // in the schema's order: `preset` first
   {
-    const std::string preset = yaml_util::as<std::string>(root["preset"], src, "preset", "'default' or 'paper'");
-    if (preset == "paper")
-    {
-      p = paperPreset();
-    }
-    else if (preset != "default")
-    {
-      throw ConfigError(src + ": field 'preset' must be 'default' or 'paper', got '" + preset + "'");
-    }
-  }
-  for (const auto& s : parameterSchema())
-  {
-    if (!s.read)
-    {
-      continue;  // preset: applied above
-    }
     YAML::Node n;
     if (at(root, s.path, &n))
     {

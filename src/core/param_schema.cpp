@@ -80,15 +80,13 @@ ParamSpec real(const std::string& path, Ref ref, double lo, double hi, const std
   return s;
 }
 
-template <typename Ref>
-ParamSpec text(const std::string& path, Ref ref, std::vector<std::string> choices, const std::string& desc)
+// A string setting: `get` gives the value, `set` stores one that passed the choices (none given: any string).
+template <typename Get, typename Set>
+ParamSpec choice(const std::string& path, Get get, Set set, std::vector<std::string> choices, const std::string& desc)
 {
-  ParamSpec s;
-  s.path = path;
-  s.type = "string";
+  ParamSpec s = spec(path, "string", desc, "");
   s.choices = choices;
-  s.description = desc;
-  s.read = [ref, path, choices](P& p, const YAML::Node& n, const std::string& src)
+  s.read = [set, path, choices](P& p, const YAML::Node& n, const std::string& src)
   {
     const std::string v = yaml_util::as<std::string>(n, src, path, "a string");
     if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end())
@@ -100,14 +98,22 @@ ParamSpec text(const std::string& path, Ref ref, std::vector<std::string> choice
       }
       throw ConfigError(src + ": field '" + path + "' must be one of " + list + ", got '" + v + "'");
     }
-    ref(p) = v;
+    set(p, v);
   };
-  s.show = [ref](const P& p)
+  s.show = [get](const P& p)
   {
-    const std::string v = ref(const_cast<P&>(p));
+    const std::string v = get(p);
     return v.empty() ? std::string("\"\"") : v;
   };
   return s;
+}
+
+template <typename Ref>
+ParamSpec text(const std::string& path, Ref ref, std::vector<std::string> choices, const std::string& desc)
+{
+  return choice(
+      path, [ref](const P& p) { return ref(const_cast<P&>(p)); }, [ref](P& p, const std::string& v) { ref(p) = v; },
+      choices, desc);
 }
 
 template <typename Lo, typename Hi>
@@ -141,14 +147,19 @@ ParamSpec range(const std::string& path, Lo lo_ref, Hi hi_ref, double lo, double
 std::vector<ParamSpec> build()
 {
   std::vector<ParamSpec> v;
-  {
-    ParamSpec preset = text(
-        "preset", [](P&) -> std::string { return "default"; }, {"default", "paper"},
-        "`paper` starts from the paper's settings (40 individuals, 50 generations, one level, "
-        "no restarts, no refinement); the other keys still override it");
-    preset.read = nullptr;  // applied first by the loader
-    v.push_back(preset);
-  }
+  // First in the table, so the loader applies it before any other key overrides the preset's values.
+  v.push_back(choice(
+      "preset", [](const P&) { return std::string("default"); },
+      [](P& p, const std::string& v)
+      {
+        if (v == "paper")
+        {
+          p = EstimatorParams::paperPreset();
+        }
+      },
+      {"default", "paper"},
+      "`paper` starts from the paper's settings (40 individuals, 50 generations, one level, "
+      "no restarts, no refinement); the other keys still override it"));
   v.push_back(text(
       "backend", [](P& p) -> std::string& { return p.backend; }, {},
       "fitness backend: cpu, cpu_reference, hls_csim, opencl, xrt or auto (`estimate --list-backends`); "
@@ -225,24 +236,12 @@ std::vector<ParamSpec> build()
     v.push_back(s);
   }
 
-  v.push_back(text(
+  v.push_back(choice(
       "search.mode",
-      [](P& p) -> std::string&
-      {
-        thread_local std::string m;
-        m = p.search_mode == SearchSpace::Mode::Box ? "box" : "frustum";
-        return m;
-      },
+      [](const P& p) { return std::string(p.search_mode == SearchSpace::Mode::Box ? "box" : "frustum"); },
+      [](P& p, const std::string& v)
+      { p.search_mode = v == "box" ? SearchSpace::Mode::Box : SearchSpace::Mode::Frustum; },
       {"frustum", "box"}, "frustum: the x, y genes are x/z, y/z over the left image; box: metres"));
-  v.back().read = [](P& p, const YAML::Node& n, const std::string& src)
-  {
-    const std::string m = yaml_util::as<std::string>(n, src, "search.mode", "a string");
-    if (m != "frustum" && m != "box")
-    {
-      throw ConfigError(src + ": field 'search.mode' must be one of 'frustum', 'box', got '" + m + "'");
-    }
-    p.search_mode = m == "box" ? SearchSpace::Mode::Box : SearchSpace::Mode::Frustum;
-  };
   v.push_back(range(
       "search.z_range", [](P& p) -> double& { return p.z_min; }, [](P& p) -> double& { return p.z_max; }, 0.001, 100,
       "depth of the object origin, metres"));

@@ -23,7 +23,7 @@ PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, con
       backend_(std::move(backend)),
       backend_reason_(std::move(backend_reason))
 {
-  params_.validate("estimator parameters");
+  params_.validate(params_.source);
   if (model_.spheres.empty())
   {
     throw ConfigError("object model has no spheres");
