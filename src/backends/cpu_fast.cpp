@@ -30,6 +30,24 @@ inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t 
   return hits;
 }
 
+// A raw camera's pattern: each point distorted (distortToPixel), r = 0 outside the image.
+inline int countHitsRaw(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                        const PointDistortion& d, const float* ox, const float* oy, std::size_t n)
+{
+  int hits = 0;
+  const float wf = static_cast<float>(w), hf = static_cast<float>(h);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    float u, v;
+    distortToPixel(d, cx + rx * ox[k], cy + ry * oy[k], &u, &v);
+    if (u >= 0.0f && v >= 0.0f && u < wf && v < hf)
+    {
+      hits += (img[static_cast<int>(v) * w + static_cast<int>(u)] & bit) != 0;
+    }
+  }
+  return hits;
+}
+
 // The same for a pattern known to lie inside the image: no range test, truncation equals floor.
 inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
                            const float* ox, const float* oy, std::size_t n)
@@ -85,18 +103,20 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
   }
   for (int cam = 0; cam < 2; ++cam)
   {
-    std::copy(setup.rig.camera(cam).P.begin(), setup.rig.camera(cam).P.end(), cam_geometry_[cam]);
+    std::copy(setup.rig.termMatrix(cam).begin(), setup.rig.termMatrix(cam).end(), cam_geometry_[cam]);
     for (int k = 0; k < 3; ++k)
     {
       cam_geometry_[cam][12 + k] = setup.rig.centre(cam)(k);
     }
+    cam_geometry_[cam][15] = setup.rig.termScale(cam, 0);
+    cam_geometry_[cam][16] = setup.rig.termScale(cam, 1);
   }
   sphere_bits_.clear();
   for (const auto& sp : setup.spheres)
   {
     sphere_bits_.push_back(sp.color_bit);
   }
-  cam_lanes_.assign(17 * 8, 0.0);
+  cam_lanes_.assign(19 * 8, 0.0);
   for (int row = 0; row < 15; ++row)
   {
     for (int l = 0; l < 8; ++l)
@@ -104,17 +124,24 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
       cam_lanes_[8 * row + l] = cam_geometry_[l / 4][row];
     }
   }
+  for (int l = 0; l < 8; ++l)
+  {
+    cam_lanes_[8 * 17 + l] = cam_geometry_[l / 4][15];
+    cam_lanes_[8 * 18 + l] = cam_geometry_[l / 4][16];
+  }
   laneBounds();
 }
 
 void CpuFastBackend::laneBounds()
 {
-  // Before any upload the bounds are -2 and nothing counts as inside: the checked path, always correct.
-  cam_lanes_.resize(17 * 8, 0.0);
+  // Before any upload the bounds are -2 and nothing counts as inside: the checked path, always correct. Raw
+  // cameras' discs live in the normalized plane, so no bound applies there either.
+  cam_lanes_.resize(19 * 8, 0.0);
+  const bool raw = setup_.rig.isRaw();
   for (int l = 0; l < 8; ++l)
   {
-    cam_lanes_[8 * 15 + l] = labels_[l / 4].cols - 2.0;
-    cam_lanes_[8 * 16 + l] = labels_[l / 4].rows - 2.0;
+    cam_lanes_[8 * 15 + l] = raw ? -2.0 : labels_[l / 4].cols - 2.0;
+    cam_lanes_[8 * 16 + l] = raw ? -2.0 : labels_[l / 4].rows - 2.0;
   }
 }
 
@@ -185,8 +212,8 @@ void CpuFastBackend::finish(int cam, simd::ProjectedQuad* q) const
     const double cx = q->u[l], cy = q->v[l], rx = q->rx[l], ry = q->ry[l];
     // The extreme offsets bound every point; a pixel of margin covers the 0.5 shift and float rounding
     // (1e-4 px), so a pattern passing this test has every point in [1, w-2] x [1, h-2].
-    const bool inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
-                        cy + ry * max_oy_ < h - 2.0;
+    const bool inside = !setup_.rig.isRaw() && cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 &&
+                        cx + rx * max_ox_ < w - 2.0 && cy + ry * max_oy_ < h - 2.0;
     q->kind[l] = !q->visible[l] ? simd::kHidden : (inside ? simd::kInside : simd::kBorder);
     q->fu[l] = static_cast<float>(cx);
     q->fv[l] = static_cast<float>(cy);
@@ -200,6 +227,10 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
   StereoCounts c;
   const int points = setup_.pointsPerCamera();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
+  if (setup_.rig.isRaw())
+  {
+    return scoreRaw(pq);
+  }
   if (kernel_ == SimdLevel::kAvx512)
   {
     const simd::PoseScoring g{{labels_[0].data, labels_[1].data},
@@ -253,6 +284,41 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
         cc.inner_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox, oy, n_in_);
         cc.outer_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
       }
+    }
+  }
+  return c;
+}
+
+StereoCounts CpuFastBackend::scoreRaw(const simd::ProjectedQuad* pq) const
+{
+  StereoCounts c;
+  const int points = setup_.pointsPerCamera();
+  const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    CameraCounts& cc = c.cam[cam];
+    cc.points = points;
+    const cv::Mat& img = labels_[cam];
+    const PointDistortion& d = setup_.rig.pointDistortion(cam);
+    for (std::size_t s = 0; s < ns; ++s)
+    {
+      const simd::ProjectedQuad& q = pq[cam * groups + s / 4];
+      const std::size_t l = s % 4;
+      if (q.kind[l] == simd::kHidden)
+      {
+        continue;
+      }
+      const std::uint8_t bit = setup_.spheres[s].color_bit;
+      if (kernel_ == SimdLevel::kAvx512)
+      {
+        simd::countRawAvx512(img.data, img.cols, img.rows, bit, q.fu[l], q.fv[l], q.frx[l], q.fry[l], d, ox_.data(),
+                             oy_.data(), in_mask_.data(), out_mask_.data(), n_padded_, &cc.inner_hits, &cc.outer_hits);
+        continue;
+      }
+      cc.inner_hits += countHitsRaw(img.data, img.cols, img.rows, bit, q.fu[l], q.fv[l], q.frx[l], q.fry[l], d,
+                                    ox_.data(), oy_.data(), n_in_);
+      cc.outer_hits += countHitsRaw(img.data, img.cols, img.rows, bit, q.fu[l], q.fv[l], q.frx[l], q.fry[l], d,
+                                    ox_.data() + n_in_, oy_.data() + n_in_, n_out_);
     }
   }
   return c;

@@ -48,8 +48,8 @@ __attribute__((target("avx2"))) void projectQuadAvx2(const double R[9], const do
   const int vis =
       _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(w, rad, _CMP_GT_OQ), _mm256_cmp_pd(d2, r2, _CMP_GT_OQ)));
   const __m256d k = _mm256_div_pd(rad, _mm256_sqrt_pd(_mm256_sub_pd(d2, r2)));
-  _mm256_store_pd(out->rx, _mm256_mul_pd(_mm256_set1_pd(P[0]), k));
-  _mm256_store_pd(out->ry, _mm256_mul_pd(_mm256_set1_pd(P[5]), k));
+  _mm256_store_pd(out->rx, _mm256_mul_pd(_mm256_set1_pd(cam.scale[0]), k));
+  _mm256_store_pd(out->ry, _mm256_mul_pd(_mm256_set1_pd(cam.scale[1]), k));
   for (int l = 0; l < 4; ++l)
   {
     out->visible[l] = (vis >> l) & 1;
@@ -97,7 +97,7 @@ __attribute__((target("avx512f"))) void projectQuadPairAvx512(const double R[9],
   const __m512d r2 = _mm512_mul_pd(rad, rad);
   const unsigned vis = _mm512_cmp_pd_mask(w, rad, _CMP_GT_OQ) & _mm512_cmp_pd_mask(d2, r2, _CMP_GT_OQ);
   const __m512d k = _mm512_div_pd(rad, _mm512_sqrt_pd(_mm512_sub_pd(d2, r2)));
-  const __m512d rx = _mm512_mul_pd(_mm512_loadu_pd(L + 0 * 8), k), ry = _mm512_mul_pd(_mm512_loadu_pd(L + 5 * 8), k);
+  const __m512d rx = _mm512_mul_pd(_mm512_loadu_pd(L + 17 * 8), k), ry = _mm512_mul_pd(_mm512_loadu_pd(L + 18 * 8), k);
   ProjectedQuad* out[2] = {left, right};
   const __m512d res[4] = {u, v, rx, ry};
   double* dst[2][4] = {{left->u, left->v, left->rx, left->ry}, {right->u, right->v, right->rx, right->ry}};
@@ -203,6 +203,118 @@ __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uin
 }
 namespace
 {
+__attribute__((target("avx512f"))) inline __m512 c(float f) { return _mm512_set1_ps(f); }
+
+// distortToPixel, 16 lanes: the same operations in the same order (selects where the scalar code branches).
+__attribute__((target("avx512f"))) inline void distort16(const PointDistortion& d, __m512 x, __m512 y, __m512* u,
+                                                         __m512* v)
+{
+  const __m512 x2 = _mm512_mul_ps(x, x), y2 = _mm512_mul_ps(y, y);
+  const __m512 r2 = _mm512_add_ps(x2, y2);
+  __m512 xd, yd;
+  if (d.model == 1)
+  {
+    const __m512 r = _mm512_sqrt_ps(r2);
+    const __mmask16 big = _mm512_cmp_ps_mask(r, c(1.0f), _CMP_GT_OQ);
+    const __m512 a = _mm512_mask_blend_ps(big, r, _mm512_div_ps(c(1.0f), r));
+    const __mmask16 mid = _mm512_cmp_ps_mask(a, c(0.41421356f), _CMP_GT_OQ);
+    const __m512 z = _mm512_mask_blend_ps(mid, a, _mm512_div_ps(_mm512_sub_ps(a, c(1.0f)), _mm512_add_ps(a, c(1.0f))));
+    const __m512 z2 = _mm512_mul_ps(z, z);
+    __m512 q = c(1.0f / 13.0f);
+    q = _mm512_sub_ps(_mm512_mul_ps(q, z2), c(1.0f / 11.0f));
+    q = _mm512_add_ps(_mm512_mul_ps(q, z2), c(1.0f / 9.0f));
+    q = _mm512_sub_ps(_mm512_mul_ps(q, z2), c(1.0f / 7.0f));
+    q = _mm512_add_ps(_mm512_mul_ps(q, z2), c(1.0f / 5.0f));
+    q = _mm512_sub_ps(_mm512_mul_ps(q, z2), c(1.0f / 3.0f));
+    __m512 t = _mm512_add_ps(z, _mm512_mul_ps(_mm512_mul_ps(z, z2), q));
+    t = _mm512_mask_blend_ps(mid, t, _mm512_add_ps(t, c(0.78539816f)));
+    const __m512 th = _mm512_mask_blend_ps(big, t, _mm512_sub_ps(c(1.57079633f), t));
+    const __m512 t2 = _mm512_mul_ps(th, th);
+    __m512 p = c(d.k4);
+    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(d.k3));
+    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(d.k2));
+    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(d.k1));
+    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(1.0f));
+    const __mmask16 far = _mm512_cmp_ps_mask(r, c(1e-12f), _CMP_GT_OQ);
+    const __m512 s = _mm512_mask_blend_ps(far, c(1.0f), _mm512_div_ps(_mm512_mul_ps(th, p), r));
+    xd = _mm512_mul_ps(x, s);
+    yd = _mm512_mul_ps(y, s);
+  }
+  else
+  {
+    __m512 radial = c(d.k3);
+    radial = _mm512_add_ps(_mm512_mul_ps(radial, r2), c(d.k2));
+    radial = _mm512_add_ps(_mm512_mul_ps(radial, r2), c(d.k1));
+    radial = _mm512_add_ps(_mm512_mul_ps(radial, r2), c(1.0f));
+    if (d.rational)
+    {
+      __m512 den = c(d.k6);
+      den = _mm512_add_ps(_mm512_mul_ps(den, r2), c(d.k5));
+      den = _mm512_add_ps(_mm512_mul_ps(den, r2), c(d.k4));
+      den = _mm512_add_ps(_mm512_mul_ps(den, r2), c(1.0f));
+      radial = _mm512_div_ps(radial, den);
+    }
+    const __m512 xy2 = _mm512_mul_ps(c(2.0f), _mm512_mul_ps(x, y));
+    xd = _mm512_add_ps(_mm512_mul_ps(x, radial),
+                       _mm512_add_ps(_mm512_mul_ps(c(d.p1), xy2),
+                                     _mm512_mul_ps(c(d.p2), _mm512_add_ps(r2, _mm512_mul_ps(c(2.0f), x2)))));
+    yd = _mm512_add_ps(_mm512_mul_ps(y, radial),
+                       _mm512_add_ps(_mm512_mul_ps(c(d.p1), _mm512_add_ps(r2, _mm512_mul_ps(c(2.0f), y2))),
+                                     _mm512_mul_ps(c(d.p2), xy2)));
+  }
+  *u = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(c(d.fx), xd), _mm512_mul_ps(c(d.skew), yd)), c(d.cx)),
+                     c(0.5f));
+  *v = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(c(d.fy), yd), c(d.cy)), c(0.5f));
+}
+}  // namespace
+
+__attribute__((target("avx512f,popcnt"))) void countRawAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit,
+                                                              float cx, float cy, float rx, float ry,
+                                                              const PointDistortion& d, const float* ox,
+                                                              const float* oy, const std::uint16_t* in_mask,
+                                                              const std::uint16_t* out_mask, std::size_t n_padded,
+                                                              std::int32_t* inner, std::int32_t* outer)
+{
+  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
+               zero = _mm512_setzero_ps(), wf = _mm512_set1_ps(static_cast<float>(w)),
+               hf = _mm512_set1_ps(static_cast<float>(h));
+  const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit), last_word = _mm512_set1_epi32(w * h - 4);
+  int si = 0, so = 0;
+  for (std::size_t k = 0; k < n_padded; k += 16)
+  {
+    __m512 uf, vf;
+    distort16(d, _mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))),
+              _mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), &uf, &vf);
+    const __mmask16 in_image = _mm512_cmp_ps_mask(uf, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(vf, zero, _CMP_GE_OQ) &
+                               _mm512_cmp_ps_mask(uf, wf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(vf, hf, _CMP_LT_OQ);
+    // Lanes outside the image may hold any value: zero them before the conversion so the index stays small.
+    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(_mm512_maskz_mov_ps(in_image, vf)), vw),
+                                         _mm512_cvttps_epi32(_mm512_maskz_mov_ps(in_image, uf)));
+    const __mmask16 whole_word = _mm512_mask_cmple_epi32_mask(in_image, idx, last_word);
+    const __m512i px = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), whole_word, idx, img, 1);
+    unsigned hit = _mm512_mask_test_epi32_mask(whole_word, px, vbit);
+    const unsigned tail = in_image & ~whole_word;
+    if (tail)
+    {
+      alignas(64) int at[16];
+      _mm512_store_si512(at, idx);
+      for (unsigned l = 0; l < 16; ++l)
+      {
+        if ((tail >> l) & 1u)
+        {
+          hit |= ((img[at[l]] & bit) != 0 ? 1u : 0u) << l;
+        }
+      }
+    }
+    si += __builtin_popcount(hit & in_mask[k / 16]);
+    so += __builtin_popcount(hit & out_mask[k / 16]);
+  }
+  *inner += si;
+  *outer += so;
+}
+
+namespace
+{
 // All spheres of a pose in both cameras, the in-image ones with the offsets held in registers (kChunks
 // steps of 16 fixed at compile time), border ones through countCheckedAvx512.
 template <int kChunks>
@@ -292,6 +404,11 @@ void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, float, floa
 {
 }
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
+void countRawAvx512(const std::uint8_t*, int, int, std::uint8_t, float, float, float, float, const PointDistortion&,
+                    const float*, const float*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
+                    std::int32_t*)
+{
+}
 void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
                      const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
 {

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "stereo_ga_pose/core/stereo_rig.h"
+
 namespace stereo_ga_pose
 {
 // Hidden: internal to the core library, so its calls go straight to them and not through the PLT.
@@ -22,8 +24,9 @@ struct SphereQuad
 };
 struct CameraGeometry
 {
-  double P[12];
+  double P[12];  // StereoRig::termMatrix
   double centre[3];
+  double scale[2];  // StereoRig::termScale
 };
 /// Where four spheres of a pose land: centre (u, v), radii (rx, ry); visible[l] is false where the sphere is
 /// not in front of the camera (projectTerm returning false).
@@ -47,9 +50,10 @@ enum : std::uint8_t
 void projectQuadAvx2(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
                      ProjectedQuad* out);
 
-/// The same for both cameras at once (8 lanes), with the float copies and kinds filled too. `cam_lanes`: 17
-/// rows of 8 doubles, P[0..11], the optical centre, then w - 2 and h - 2, lanes 0-3 holding the left camera's
-/// value and 4-7 the right's; max_o: the largest |offset| in x and y.
+/// The same for both cameras at once (8 lanes), with the float copies and kinds filled too. `cam_lanes`: 19
+/// rows of 8 doubles, P[0..11] (the term matrix), the optical centre, w - 2 and h - 2, then the two radius
+/// scales, lanes 0-3 holding the left camera's value and 4-7 the right's; max_o: the largest |offset| in x
+/// and y.
 void projectQuadPairAvx512(const double R[9], const double t[3], const SphereQuad& s, const double* cam_lanes,
                            const double max_o[2], ProjectedQuad* left, ProjectedQuad* right);
 
@@ -64,6 +68,12 @@ void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, float cx,
 void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
                         const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                         std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+
+/// Hits of a raw camera's pattern: centre (cx, cy) and radii in the normalized plane, each point distorted
+/// as distortToPixel does (evaluation.h), points outside the image scoring 0.
+void countRawAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                    const PointDistortion& d, const float* ox, const float* oy, const std::uint16_t* in_mask,
+                    const std::uint16_t* out_mask, std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
 /// Everything scoring a pose needs besides its projections.
 struct PoseScoring

@@ -13,6 +13,12 @@ int maxPopulation() { return SGP_MAX_POPULATION; }
 
 std::vector<double> packConfig(const EvaluationSetup& s)
 {
+  if (s.rig.isRaw())
+  {
+    throw BackendUnavailable(
+        "raw input (each camera through its K and D) is not in the device kernels yet: they "
+        "project rectified cameras through P; use input: rectified or the cpu backend");
+  }
   if (s.spheres.size() > SGP_MAX_SPHERES || s.inner_offsets.size() > SGP_MAX_POINTS ||
       s.outer_offsets.size() > SGP_MAX_POINTS)
   {

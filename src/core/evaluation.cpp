@@ -58,7 +58,18 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
         for (const auto& o : offsets)
         {
           EvaluationPoint ep{cam, static_cast<int>(si), inner, false, 0, 0, false};
-          if (visible)
+          if (visible && setup.rig.isRaw())
+          {
+            float fu = 0.0f, fv = 0.0f;
+            distortToPixel(setup.rig.pointDistortion(cam), rawCoordinate(uv.x(), rx, o.x()),
+                           rawCoordinate(uv.y(), ry, o.y()), &fu, &fv);
+            ep.in_image =
+                fu >= 0.0f && fv >= 0.0f && fu < static_cast<float>(img.cols) && fv < static_cast<float>(img.rows);
+            ep.u = ep.in_image ? pixelOf(fu) : -1;
+            ep.v = ep.in_image ? pixelOf(fv) : -1;
+            ep.hit = ep.in_image && (img.at<std::uint8_t>(ep.v, ep.u) & sp.color_bit) != 0;
+          }
+          else if (visible)
           {
             ep.u = pixelOf(pointCoordinate(uv.x(), rx, o.x()));
             ep.v = pixelOf(pointCoordinate(uv.y(), ry, o.y()));

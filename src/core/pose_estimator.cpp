@@ -77,7 +77,7 @@ void PoseEstimator::setMinFitness(double min_fitness)
   params_ = p;
 }
 
-SearchSpace PoseEstimator::coldSpace() const { return coldSearchSpace(params_, rig_.camera(0)); }
+SearchSpace PoseEstimator::coldSpace() const { return coldSearchSpace(params_, rig_); }
 
 LabelImage PoseEstimator::classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const
 {
@@ -149,17 +149,28 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
   e.timing.refine_ms = s.refine_ms;
   e.timing.search_ms = msSince(t0) - s.refine_ms;
   e.covariance = estimateCovariance(s.best, model_, rig_);
+  if (!rig_.isRaw())
+  {
+    // The search ran in the left rectified frame; the pose is reported in the camera's optical frame, the
+    // frame the image header names (image_geometry's convention): p_camera = R_left^T p_rectified. The
+    // covariance's position and rotation (fixed axes) blocks turn with it.
+    e.pose = rig_.toCameraFrame(e.pose);
+    Eigen::Matrix<double, 6, 6> B = Eigen::Matrix<double, 6, 6>::Zero();
+    B.topLeftCorner<3, 3>() = rig_.rectification().transpose();
+    B.bottomRightCorner<3, 3>() = rig_.rectification().transpose();
+    e.covariance = B * e.covariance * B.transpose();
+  }
   e.valid = std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() &&
             e.covariance.allFinite() && e.fitness >= params_.min_fitness;
   if (opt.evaluation_points)
   {
     const LabelImage labels[2] = {left, right};
-    countPose(setup_, labels, e.pose, &e.points);
+    countPose(setup_, labels, s.best.pose, &e.points);
   }
   have_track_ = params_.tracking.enabled && e.valid;
   if (have_track_)
   {
-    last_pose_ = e.pose;
+    last_pose_ = s.best.pose;  // the search frame, where the next search starts
   }
   e.timing.total_ms = msSince(t0);
   return e;

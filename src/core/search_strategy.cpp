@@ -93,17 +93,19 @@ StereoCounts LabelledScorer::score(const StereoLabels& labels, const Pose& pose)
   return counts_[0];
 }
 
-SearchSpace coldSearchSpace(const EstimatorParams& params, const CameraCalibration& c)
+SearchSpace coldSearchSpace(const EstimatorParams& params, const StereoRig& rig)
 {
+  const CameraCalibration& c = rig.camera(0);
   SearchSpace s;
   s.mode = params.search_mode;
   if (s.mode == SearchSpace::Mode::Frustum)
   {
     // Normalized image coordinates of the left image's border: every position decodes into view.
-    s.lo[0] = (-0.5 - c.cx()) / c.fx();
-    s.hi[0] = (c.width - 0.5 - c.cx()) / c.fx();
-    s.lo[1] = (-0.5 - c.cy()) / c.fy();
-    s.hi[1] = (c.height - 0.5 - c.cy()) / c.fy();
+    // (Raw input: the pinhole K's frustum; the lens bends the border by a few per cent, which the box allows.)
+    s.lo[0] = (-0.5 - rig.cx(0)) / rig.fx(0);
+    s.hi[0] = (c.width - 0.5 - rig.cx(0)) / rig.fx(0);
+    s.lo[1] = (-0.5 - rig.cy(0)) / rig.fy(0);
+    s.hi[1] = (c.height - 0.5 - rig.cy(0)) / rig.fy(0);
   }
   else
   {

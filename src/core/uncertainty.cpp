@@ -37,7 +37,7 @@ PoseCovariance populationCovariance(const Candidate& c, const ObjectModel& model
   {
     extent = std::max(extent, s.center.norm());
   }
-  const double f = rig.camera(0).fx(), z = std::max(c.pose.t.z(), 1e-3), px = 0.25;
+  const double f = rig.fx(0), z = std::max(c.pose.t.z(), 1e-3), px = 0.25;
   const double s_xy = px * z / f, s_z = px * z * z / (f * std::abs(rig.baseline()));
   const double s_rot = px * z / (f * std::max(extent, 1e-3));
   const double floor[6] = {s_xy, s_xy, s_z, s_rot, s_rot, s_rot};
@@ -60,7 +60,7 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   // s z / f and sigma_z = s z^2 / (f b) in metres; linearizing p' = p + dt + dtheta x (R c) gives
   // J = [I, -[R c]x] and the pose covariance (sum J^T W J)^-1 over those spheres.
   constexpr double kCentroidPx = 0.15;
-  const double f = rig.camera(0).fx(), b = std::abs(rig.baseline());
+  const double f = rig.fx(0), b = std::abs(rig.baseline());
   const Eigen::Matrix3d R = c.pose.q.normalized().toRotationMatrix();
   PoseCovariance H = PoseCovariance::Zero();
   for (int k : c.spheres_kept)

@@ -40,6 +40,7 @@ class CpuFastBackend : public FitnessBackend
  private:
   /// The spheres of `pose` in both cameras: 2 x groups-of-four quads, camera-major.
   void project(const Pose& pose, simd::ProjectedQuad* pq) const;
+  StereoCounts scoreRaw(const simd::ProjectedQuad* pq) const;
   StereoCounts score(const simd::ProjectedQuad* pq) const;
   /// Fills a projected quad's float copies and kinds (the AVX-512 projection does it in its own lanes).
   void finish(int cam, simd::ProjectedQuad* q) const;
@@ -54,7 +55,7 @@ class CpuFastBackend : public FitnessBackend
   std::vector<float> ox_, oy_;  // as pointCoordinate rounds them
   std::vector<std::uint16_t> in_mask_, out_mask_;
   std::vector<double> quads_;              // per group of four spheres: x[4], y[4], z[4], radius[4]
-  double cam_geometry_[2][15] = {};        // P (12) and optical centre (3) of each camera
+  double cam_geometry_[2][17] = {};        // term matrix (12), optical centre (3), radius scales (2)
   std::vector<std::uint8_t> sphere_bits_;  // colour bit of each sphere
   // P, optical centre (from the rig) and w - 2, h - 2 (from the uploaded labels) as 17 rows of 8 lanes
   // (left x4, right x4), for the AVX-512 projection.

@@ -80,10 +80,80 @@ inline float pointCoordinate(double c, double r, double o)
 {
   return static_cast<float>(c) + static_cast<float>(r) * static_cast<float>(o) + 0.5f;
 }
+/// A raw camera's point in the normalized plane before distortion: c + r * o in float (distortToPixel).
+inline float rawCoordinate(double c, double r, double o)
+{
+  return static_cast<float>(c) + static_cast<float>(r) * static_cast<float>(o);
+}
 /// The pixel of a pointCoordinate: its floor.
 inline int pixelOf(float x) { return static_cast<int>(std::floor(x)); }
 
-/// Where one sphere of a pose lands in camera `cam`: the projected centre and radii. Shared by every CPU
+/// atan for r >= 0 in float, the same operations in the reference and every kernel (no libm: its atanf is not
+/// the same on every platform and has no SIMD twin): reduced to |z| <= tan(pi/8), then the Taylor series to
+/// z^13 (error below 2e-7 rad, 1e-4 px at f = 600 px).
+inline float atanPositive(float r)
+{
+  const bool big = r > 1.0f;
+  const float a = big ? 1.0f / r : r;  // atan(r) = pi/2 - atan(1/r)
+  const bool mid = a > 0.41421356f;
+  const float z = mid ? (a - 1.0f) / (a + 1.0f) : a;  // atan(a) = pi/4 + atan((a-1)/(a+1))
+  const float z2 = z * z;
+  float q = 1.0f / 13.0f;  // atan(z) = z + z^3 * (-1/3 + z^2/5 - z^4/7 + ...)
+  q = q * z2 - 1.0f / 11.0f;
+  q = q * z2 + 1.0f / 9.0f;
+  q = q * z2 - 1.0f / 7.0f;
+  q = q * z2 + 1.0f / 5.0f;
+  q = q * z2 - 1.0f / 3.0f;
+  float t = z + (z * z2) * q;
+  t = mid ? t + 0.78539816f : t;
+  return big ? 1.57079633f - t : t;
+}
+
+/// A raw camera's evaluation point: the normalized point (x, y) = (c + r * o) in float (as pointCoordinate,
+/// without the half pixel), distorted, through K, plus 0.5 so that the floor is the nearest pixel.
+inline void distortToPixel(const PointDistortion& d, float x, float y, float* u, float* v)
+{
+  float xd, yd;
+  const float x2 = x * x, y2 = y * y;
+  const float r2 = x2 + y2;
+  if (d.model == 1)
+  {
+    const float r = std::sqrt(r2);
+    const float th = atanPositive(r);
+    const float t2 = th * th;
+    float p = d.k4;
+    p = p * t2 + d.k3;
+    p = p * t2 + d.k2;
+    p = p * t2 + d.k1;
+    p = p * t2 + 1.0f;
+    const float s = r > 1e-12f ? (th * p) / r : 1.0f;
+    xd = x * s;
+    yd = y * s;
+  }
+  else
+  {
+    float radial = d.k3;
+    radial = radial * r2 + d.k2;
+    radial = radial * r2 + d.k1;
+    radial = radial * r2 + 1.0f;
+    if (d.rational)
+    {
+      float den = d.k6;
+      den = den * r2 + d.k5;
+      den = den * r2 + d.k4;
+      den = den * r2 + 1.0f;
+      radial = radial / den;
+    }
+    const float xy2 = 2.0f * (x * y);
+    xd = x * radial + (d.p1 * xy2 + d.p2 * (r2 + 2.0f * x2));
+    yd = y * radial + (d.p1 * (r2 + 2.0f * y2) + d.p2 * xy2);
+  }
+  *u = ((d.fx * xd + d.skew * yd) + d.cx) + 0.5f;
+  *v = (d.fy * yd + d.cy) + 0.5f;
+}
+
+/// Where one sphere of a pose lands in camera `cam`: the projected centre and radii (StereoRig::sphereTerm:
+/// pixels for rectified input, the normalized plane for raw input). Shared by every CPU
 /// path so that they compute bit-identical pixel coordinates. Returns false when not in front of the camera.
 inline bool projectTerm(const EvaluationSetup& setup, const Eigen::Matrix3d& R, const Pose& pose, std::size_t sphere,
                         int cam, Eigen::Vector2d* uv, double* rx, double* ry)
@@ -95,7 +165,7 @@ inline bool projectTerm(const EvaluationSetup& setup, const Eigen::Matrix3d& R, 
   const Eigen::Vector3d p(R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z() + pose.t.x(),
                           R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z() + pose.t.y(),
                           R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z() + pose.t.z());
-  return setup.rig.projectSphere(cam, p, sp.radius, uv, rx, ry);
+  return setup.rig.sphereTerm(cam, p, sp.radius, uv, rx, ry);
 }
 
 /// The reference scoring of one pose: plainly correct, the yardstick for every backend.

@@ -74,7 +74,7 @@ struct SearchContext
 };
 
 /// The search space of a cold start: the left image's frustum (or the configured box) over the depth range.
-SearchSpace coldSearchSpace(const EstimatorParams& params, const CameraCalibration& left);
+SearchSpace coldSearchSpace(const EstimatorParams& params, const StereoRig& rig);
 
 /// An upper bound of the fitness any pose can reach on these labels: only the inner points of spheres whose
 /// colour appears in an image can score there. Below min_fitness, a cold search does not restart.
