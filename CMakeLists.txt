@@ -11,7 +11,7 @@ set(SGP_ROS_DEPS roscpp roslib nodelet pluginlib std_msgs sensor_msgs geometry_m
   diagnostic_updater dynamic_reconfigure image_transport cv_bridge message_filters tf2_ros rosbag)
 find_package(catkin REQUIRED COMPONENTS ${SGP_ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -142,7 +142,7 @@ foreach(t ${SGP_ALL_BACKENDS})
 endforeach()
 
 add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)
-target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_backends opencv_imgcodecs)
+target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_backends opencv_imgcodecs opencv_calib3d)
 target_compile_options(stereo_ga_pose_render PRIVATE ${SGP_WARNINGS})
 
 add_library(stereo_ga_pose_tools_common src/tools/common.cpp)

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/statistics.h"
 
 namespace stereo_ga_pose
@@ -10,7 +11,8 @@ namespace stereo_ga_pose
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o)
 {
   FrameError f;
-  f.translation_m = (e.pose.t - truth.t).norm();
+  f.error_m = e.pose.t - truth.t;
+  f.translation_m = f.error_m.norm();
   f.rotation_deg = rotationDistance(e.pose.q, truth.q) * 180.0 / M_PI;
   f.valid = e.valid;
   f.success = e.valid && f.translation_m <= o.success_translation_m && f.rotation_deg <= o.success_rotation_deg;
@@ -21,7 +23,20 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
 {
   StereoRenderer renderer(model, o.render);
-  const std::unique_ptr<PoseEstimator> est = makePoseEstimator(model, renderer.rig(), params);
+  if (o.input != "raw" && o.input != "rectified")
+  {
+    throw ConfigError("accuracy input must be raw or rectified, got '" + o.input + "'");
+  }
+  const bool raw = o.input == "raw";
+  const bool rectify = o.render.calibrated_rig && !raw;
+  const StereoRig rig = raw ? StereoRig::raw(renderer.left(), renderer.right())
+                            : (o.render.calibrated_rig ? renderer.rectifiedRig() : renderer.rig());
+  const std::unique_ptr<PoseEstimator> est = makePoseEstimator(model, rig, params);
+  // Poses come from the ideal pair of the same size, focal length and baseline, so that every rig sees the
+  // same poses for a seed and their errors compare frame by frame.
+  RenderOptions ideal = o.render;
+  ideal.calibrated_rig = false;
+  const StereoRenderer poser(model, ideal);
   PoseEstimator& estimator = *est;
   std::mt19937_64 rng(o.seed);
   AccuracyReport rep;
@@ -29,16 +44,27 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
   int ok = 0;
   for (int i = 0; i < o.pairs; ++i)
   {
-    const Pose truth = renderer.randomPose(rng, o.z_min, o.z_max, o.max_angle_deg);
+    const Pose truth = poser.randomPose(rng, o.z_min, o.z_max, o.max_angle_deg);
     cv::Mat l, r;
     renderer.render(truth, renderer.randomExtras(truth, rng), o.seed * 1000 + i, &l, &r);
+    if (rectify)
+    {
+      renderer.rectify(cv::Mat(l), cv::Mat(r), &l, &r);
+    }
     estimator.reset();
     const PoseEstimate e = estimator.estimate(l, r, PixelOrder::BGR);
     FrameError f = compareToTruth(e, truth, o);
     f.fitness = e.fitness;
     const LabelImage labels[2] = {classify(l, PixelOrder::BGR, model.colors),
                                   classify(r, PixelOrder::BGR, model.colors)};
-    f.truth_fitness = fitnessFromCounts(countPose(estimator.setup(), labels, truth));
+    // The truth in the search frame (the rectified frame for rectified input).
+    Pose search_truth = truth;
+    if (!rig.isRaw())
+    {
+      search_truth.t = rig.rectification() * truth.t;
+      search_truth.q = Eigen::Quaterniond(rig.rectification() * truth.q.toRotationMatrix());
+    }
+    f.truth_fitness = fitnessFromCounts(countPose(estimator.setup(), labels, search_truth));
     rep.frames.push_back(f);
     te.push_back(f.translation_m);
     re.push_back(f.rotation_deg);
@@ -49,6 +75,24 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
   rep.median_translation_m = median(te);
   rep.median_rotation_deg = median(re);
   rep.median_ms = median(ms);
+  rep.p90_translation_m = percentile(te, 0.9);
+  rep.p90_rotation_deg = percentile(re, 0.9);
+  if (ok > 0)
+  {
+    for (const FrameError& f : rep.frames)
+    {
+      rep.mean_error_m += f.success ? f.error_m : Eigen::Vector3d::Zero();
+    }
+    rep.mean_error_m /= ok;
+    for (const FrameError& f : rep.frames)
+    {
+      if (f.success)
+      {
+        rep.spread_m += (f.error_m - rep.mean_error_m).cwiseAbs2();
+      }
+    }
+    rep.spread_m = (rep.spread_m / ok).cwiseSqrt();
+  }
   return rep;
 }
 

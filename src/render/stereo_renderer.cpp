@@ -1,7 +1,11 @@
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace stereo_ga_pose
 {
@@ -57,8 +61,113 @@ cv::Vec3b bgrFromHsv(double h, double s, double v)
   return cv::Vec3b(to8(b + m), to8(g + m), to8(r + m));
 }
 
+RenderOptions RenderOptions::verged()
+{
+  RenderOptions o;
+  o.calibrated_rig = true;
+  o.cameras[0] = {612.0, 598.0, 331.5, 232.0, {-0.28, 0.09, 0.0008, -0.0005, -0.012}, 1.2, 0.0, 0.4};
+  o.cameras[1] = {604.0, 611.0, 309.0, 247.5, {-0.27, 0.085, -0.0006, 0.0004, -0.011}, -0.8, 0.0, 0.0};
+  return o;
+}
+
+namespace
+{
+Eigen::Matrix3d cameraRotation(const RenderCamera& c)
+{
+  // Rig to camera: the camera turned by yaw (about y), pitch (x) and roll (z), in that order.
+  const double d = M_PI / 180.0;
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(c.yaw_deg * d, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(c.pitch_deg * d, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(c.roll_deg * d, Eigen::Vector3d::UnitZ()))
+                                   .toRotationMatrix();
+  return turn.transpose();
+}
+}  // namespace
+
 StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o) : model_(model), opt_(o)
 {
+  for (const auto& s : model_.spheres)
+  {
+    sphere_hue_.push_back(model_.colors[s.color].hueCentreDeg());
+  }
+  if (o.calibrated_rig)
+  {
+    // Extrinsics in OpenCV's convention, p_right = R p_left + T, from each camera's turn and place in the rig.
+    const Eigen::Matrix3d R0 = cameraRotation(o.cameras[0]), R1 = cameraRotation(o.cameras[1]);
+    const Eigen::Vector3d C1(o.baseline_m, 0.0, 0.0);
+    RigExtrinsics truth;
+    truth.R = R1 * R0.transpose();
+    truth.t = -R1 * C1;
+    cv::Mat K[2], D[2];
+    for (int i = 0; i < 2; ++i)
+    {
+      const RenderCamera& c = o.cameras[i];
+      CameraCalibration& cal = i == 0 ? left_ : right_;
+      cal.camera_name = i == 0 ? "left" : "right";
+      cal.width = o.width;
+      cal.height = o.height;
+      cal.K = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
+      cal.distortion_model = "plumb_bob";
+      cal.D.assign(c.D.begin(), c.D.end());
+      K[i] = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+      D[i] = cv::Mat(cal.D, true).reshape(1, 1);
+    }
+    cv::Mat Rcv, Tcv, R1r, R2r, P1, P2, Q;
+    cv::eigen2cv(truth.R, Rcv);
+    cv::eigen2cv(truth.t, Tcv);
+    const cv::Size size(o.width, o.height);
+    cv::stereoRectify(K[0], D[0], K[1], D[1], size, Rcv, Tcv, R1r, R2r, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0,
+                      size);
+    const cv::Mat Rr[2] = {R1r, R2r}, Pr[2] = {P1, P2};
+    for (int i = 0; i < 2; ++i)
+    {
+      CameraCalibration& cal = i == 0 ? left_ : right_;
+      for (int k = 0; k < 9; ++k)
+      {
+        cal.R[k] = Rr[i].at<double>(k / 3, k % 3);
+      }
+      for (int k = 0; k < 12; ++k)
+      {
+        cal.P[k] = Pr[i].at<double>(k / 4, k % 4);
+      }
+      cal.has_P = true;
+      cv::initUndistortRectifyMap(K[i], D[i], Rr[i], Pr[i], size, CV_32FC1, map_x_[i], map_y_[i]);
+    }
+    rig_ = StereoRig::raw(left_, right_, &truth);
+    // One ray per supersample, through the lens: undistort each sample's pixel, turn it into the left frame.
+    const int ss = std::max(1, o.supersample);
+    for (int i = 0; i < 2; ++i)
+    {
+      const Eigen::Matrix3d to_left = i == 0 ? Eigen::Matrix3d(Eigen::Matrix3d::Identity()) : Eigen::Matrix3d(truth.R.transpose());
+      const auto& Kc = i == 0 ? left_.K : right_.K;
+      const Distortion& dist = rig_.distortion(i);
+      rays_[i].assign(static_cast<std::size_t>(o.width) * o.height * ss * ss, Eigen::Vector3f::Zero());
+      cv::parallel_for_(cv::Range(0, o.height),
+                        [&](const cv::Range& rows)
+                        {
+                          for (int y = rows.start; y < rows.end; ++y)
+                          {
+                            for (int x = 0; x < o.width; ++x)
+                            {
+                              for (int k = 0; k < ss * ss; ++k)
+                              {
+                                const double u = x - 0.5 + (k % ss + 0.5) / ss, v = y - 0.5 + (k / ss + 0.5) / ss;
+                                const double yd = (v - Kc[5]) / Kc[4];
+                                Eigen::Vector2d n;
+                                if (!dist.undistort(Eigen::Vector2d((u - Kc[2] - Kc[1] * yd) / Kc[0], yd), &n))
+                                {
+                                  n = Eigen::Vector2d((u - Kc[2]) / Kc[0], yd);
+                                }
+                                Eigen::Vector3d d = to_left * Eigen::Vector3d(n.x(), n.y(), 1.0);
+                                d /= d.z();
+                                rays_[i][(static_cast<std::size_t>(y) * o.width + x) * ss * ss + k] = d.cast<float>();
+                              }
+                            }
+                          }
+                        });
+    }
+    return;
+  }
   const double cx = (o.width - 1) / 2.0, cy = (o.height - 1) / 2.0;
   for (CameraCalibration* c : {&left_, &right_})
   {
@@ -74,17 +183,36 @@ StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o)
   right_.camera_name = "right";
   right_.P[3] = -o.focal_px * o.baseline_m;
   rig_ = StereoRig(left_, right_);
-  for (const auto& s : model_.spheres)
-  {
-    sphere_hue_.push_back(model_.colors[s.color].hueCentreDeg());
-  }
 }
 
-cv::Vec3b StereoRenderer::shade(int cam, double u, double v, const Pose& pose, const Eigen::Matrix3d& R,
+void StereoRenderer::rectify(const cv::Mat& raw_left, const cv::Mat& raw_right, cv::Mat* left, cv::Mat* right) const
+{
+  if (!opt_.calibrated_rig)
+  {
+    *left = raw_left.clone();
+    *right = raw_right.clone();
+    return;
+  }
+  cv::remap(raw_left, *left, map_x_[0], map_y_[0], cv::INTER_LINEAR);
+  cv::remap(raw_right, *right, map_x_[1], map_y_[1], cv::INTER_LINEAR);
+}
+
+Eigen::Vector3d StereoRenderer::ray(int cam, int x, int y, int sx, int sy) const
+{
+  const int ss = std::max(1, opt_.supersample);
+  if (opt_.calibrated_rig)
+  {
+    return rays_[cam][(static_cast<std::size_t>(y) * opt_.width + x) * ss * ss + sy * ss + sx].cast<double>();
+  }
+  const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
+  return Eigen::Vector3d((u - left_.cx()) / left_.fx(), (v - left_.cy()) / left_.fy(), 1.0);
+}
+
+cv::Vec3b StereoRenderer::shade(int cam, const Eigen::Vector3d& d, const Pose& pose, const Eigen::Matrix3d& R,
                                 const SceneExtras& extras) const
 {
+  // d: the ray in the left frame with d.z == 1, from the camera's optical centre C.
   const Eigen::Vector3d C = rig_.centre(cam);
-  const Eigen::Vector3d d((u - left_.cx()) / left_.fx(), (v - left_.cy()) / left_.fy(), 1.0);
   double best_t = opt_.background_depth_m;
   int hit_sphere = -1;
   for (std::size_t i = 0; i < model_.spheres.size(); ++i)
@@ -106,7 +234,7 @@ cv::Vec3b StereoRenderer::shade(int cam, double u, double v, const Pose& pose, c
   }
   for (const auto& bd : extras.occluders)
   {
-    const double t = bd.z;  // d.z == 1 and C.z == 0
+    const double t = bd.z - C.z();  // d.z == 1
     const double x = C.x() + t * d.x(), y = C.y() + t * d.y();
     if (t < best_t && x >= bd.x0 && x <= bd.x1 && y >= bd.y0 && y <= bd.y1)
     {
@@ -123,7 +251,7 @@ cv::Vec3b StereoRenderer::shade(int cam, double u, double v, const Pose& pose, c
     const double value = std::min(1.0, (0.5 + 0.5 * diffuse) * opt_.light_level);
     return bgrFromHsv(sphere_hue_[hit_sphere], 0.8, value);
   }
-  const Eigen::Vector3d P = C + opt_.background_depth_m * d;
+  const Eigen::Vector3d P = C + (opt_.background_depth_m - C.z()) * d;
   for (const auto& ds : extras.distractors)
   {
     if ((P - ds.center).head<2>().norm() <= ds.radius)
@@ -154,8 +282,7 @@ void StereoRenderer::render(const Pose& pose, const SceneExtras& extras, std::ui
         {
           for (int sx = 0; sx < ss; ++sx)
           {
-            const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
-            const cv::Vec3b c = shade(cam, u, v, pose, R, extras);
+            const cv::Vec3b c = shade(cam, ray(cam, x, y, sx, sy), pose, R, extras);
             acc += cv::Vec3i(c[0], c[1], c[2]);
           }
         }

@@ -26,7 +26,24 @@ int main(int argc, char** argv)
   app.add_option("--noise", o.render.noise_sigma, "pixel noise sigma")->capture_default_str();
   app.add_option("--light", o.render.light_level, "light level")->capture_default_str();
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
+  std::string rig_kind = "ideal";
+  app.add_option("--rig", rig_kind,
+                 "ideal: a rectified pair; verged: toed-in cameras (1.2, -0.8 deg), 0.4 deg roll, k1 ~ -0.28, raw images")
+      ->check(CLI::IsMember({"ideal", "verged"}))
+      ->capture_default_str();
+  app.add_option("--input", o.input, "for --rig verged: raw (through K and D) or rectified (stereo_image_proc's way)")
+      ->check(CLI::IsMember({"raw", "rectified"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (rig_kind == "verged")
+  {
+    const RenderOptions keep = o.render;
+    o.render = RenderOptions::verged();
+    o.render.distractors = keep.distractors;
+    o.render.occluders = keep.occluders;
+    o.render.noise_sigma = keep.noise_sigma;
+    o.render.light_level = keep.light_level;
+  }
   try
   {
     const ObjectModel model = tools::loadModelOrDefault(model_path);
@@ -55,11 +72,18 @@ int main(int argc, char** argv)
       if (json)
       {
         std::cout << nlohmann::json{{"config", name},
+                                    {"rig", rig_kind},
+                                    {"input", o.input},
                                     {"pairs", o.pairs},
                                     {"success_rate", r.success_rate},
                                     {"median_translation_mm", 1000 * r.median_translation_m},
                                     {"median_rotation_deg", r.median_rotation_deg},
-                                    {"median_ms", r.median_ms}}
+                                    {"median_ms", r.median_ms},
+                                    {"p90_translation_mm", 1000 * r.p90_translation_m},
+                                    {"p90_rotation_deg", r.p90_rotation_deg},
+                                    {"mean_error_mm", {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(),
+                                                       1000 * r.mean_error_m.z()}},
+                                    {"spread_mm", {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()}}}
                          .dump()
                   << std::endl;
       }
@@ -69,6 +93,10 @@ int main(int argc, char** argv)
             "%-14s pairs %d  success %.1f %% (<= %.0f mm, <= %.0f deg)  median %.2f mm  %.2f deg  %.1f ms/frame\n",
             name.c_str(), o.pairs, 100 * r.success_rate, 1000 * o.success_translation_m, o.success_rotation_deg,
             1000 * r.median_translation_m, r.median_rotation_deg, r.median_ms);
+        std::printf("%-14s p90 %.2f mm %.2f deg  bias (x, y, z) %+.2f %+.2f %+.2f mm  spread %.2f %.2f %.2f mm\n", "",
+                    1000 * r.p90_translation_m, r.p90_rotation_deg, 1000 * r.mean_error_m.x(),
+                    1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z(), 1000 * r.spread_m.x(),
+                    1000 * r.spread_m.y(), 1000 * r.spread_m.z());
       }
     }
   }

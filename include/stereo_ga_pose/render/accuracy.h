@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "stereo_ga_pose/core/pose_estimator.h"
@@ -19,10 +20,16 @@ struct AccuracyOptions
   double success_translation_m = 0.010;
   double success_rotation_deg = 5.0;
   RenderOptions render;
+  /// For a calibrated rig (render.calibrated_rig): "raw" estimates on the raw images through K and D (the
+  /// extrinsics from the calibrations' R and P, as a user gets them); "rectified" rectifies them first, as
+  /// stereo_image_proc does, and estimates through P. Either way the error is taken in the left camera's
+  /// optical frame.
+  std::string input = "rectified";
 };
 
 struct FrameError
 {
+  Eigen::Vector3d error_m = Eigen::Vector3d::Zero();  // estimate - truth, left camera frame
   double translation_m;
   double rotation_deg;
   bool valid;
@@ -39,6 +46,9 @@ struct AccuracyReport
   double median_translation_m = 0.0;
   double median_rotation_deg = 0.0;
   double median_ms = 0.0;
+  double p90_translation_m = 0.0, p90_rotation_deg = 0.0;
+  /// Over the successful frames: the mean signed error per axis (the bias) and its standard deviation.
+  Eigen::Vector3d mean_error_m = Eigen::Vector3d::Zero(), spread_m = Eigen::Vector3d::Zero();
 };
 
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);

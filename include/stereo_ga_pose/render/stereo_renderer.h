@@ -3,6 +3,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <array>
 #include <random>
 #include <vector>
 
@@ -12,6 +13,16 @@
 
 namespace stereo_ga_pose
 {
+/// One camera of a calibrated (non-ideal) rig: its own K, plumb_bob D, and its rotation relative to the rig
+/// (yaw about y: toe-in when the two turn towards each other; roll about z). The rig frame is x right, y
+/// down, z forward; the right camera sits baseline_m along x.
+struct RenderCamera
+{
+  double fx = 600.0, fy = 600.0, cx = 319.5, cy = 239.5;
+  std::array<double, 5> D{};  // k1 k2 p1 p2 k3
+  double yaw_deg = 0.0, pitch_deg = 0.0, roll_deg = 0.0;
+};
+
 struct RenderOptions
 {
   int width = 640;
@@ -25,6 +36,14 @@ struct RenderOptions
   double background_depth_m = 2.5;
   double background_saturation = 0.12;  // kept under the model's min_saturation
   int supersample = 2;                  // rays per pixel side (anti-aliased rims)
+  /// false: the ideal rectified pair above. true: `cameras` describe a real rig, the images are raw (as a
+  /// driver gives them) and the calibrations carry K, D and the R, P a stereo calibration would give
+  /// (cv::stereoRectify, CALIB_ZERO_DISPARITY, alpha 0).
+  bool calibrated_rig = false;
+  RenderCamera cameras[2];
+  /// The verged rig of the accuracy checks: toe-in 1.2 and -0.8 degrees, 0.4 degrees roll, k1 about -0.28,
+  /// fx != fy and off-centre principal points.
+  static RenderOptions verged();
 };
 
 struct SceneExtras
@@ -50,7 +69,13 @@ class StereoRenderer
 
   const CameraCalibration& left() const { return left_; }
   const CameraCalibration& right() const { return right_; }
+  /// The true rig: for a calibrated rig the raw one (K, D, the true extrinsics), whose search frame is the
+  /// left camera's optical frame, the frame of every pose here.
   const StereoRig& rig() const { return rig_; }
+  /// For a calibrated rig, the rectified rig stereo_image_proc would give (the same calibrations, through P).
+  StereoRig rectifiedRig() const { return StereoRig(left_, right_); }
+  /// Rectifies raw images as stereo_image_proc does (initUndistortRectifyMap + bilinear remap).
+  void rectify(const cv::Mat& raw_left, const cv::Mat& raw_right, cv::Mat* left, cv::Mat* right) const;
 
   /// Draws distractors and occluders for one frame around `pose` (deterministic in `rng`).
   SceneExtras randomExtras(const Pose& pose, std::mt19937_64& rng) const;
@@ -67,14 +92,17 @@ class StereoRenderer
   bool inView(const Pose& pose, double margin_radii) const;
 
  private:
-  cv::Vec3b shade(int cam, double u, double v, const Pose& pose, const Eigen::Matrix3d& R,
+  cv::Vec3b shade(int cam, const Eigen::Vector3d& d, const Pose& pose, const Eigen::Matrix3d& R,
                   const SceneExtras& extras) const;
+  Eigen::Vector3d ray(int cam, int x, int y, int sx, int sy) const;
 
   ObjectModel model_;
   RenderOptions opt_;
   CameraCalibration left_, right_;
   StereoRig rig_;
   std::vector<double> sphere_hue_;
+  std::vector<Eigen::Vector3f> rays_[2];  // calibrated rig: per sample, the ray in the left frame (z = 1)
+  cv::Mat map_x_[2], map_y_[2];           // calibrated rig: rectification maps
 };
 
 /// HSV (degrees, [0,1], [0,1]) to 8-bit BGR.
