@@ -75,7 +75,10 @@ model: ""                # object model YAML; empty: the package's config/model_
 publish_tf: true         # broadcast the pose on tf
 frame_id: ""             # overrides the image header's frame_id when not empty
 child_frame_id: ""       # tf child frame; empty: the model's frame_id
-queue_size: 2            # subscriber and synchronizer queue length
+input: rectified         # rectified: image_rect* through P (pose turned into the camera frame by R)
+                         # raw: image_raw through each camera's K and D, no rectification pass
+extrinsics: camera_info  # input raw: right camera pose from camera_info R and P, or tf (verging heads)
+queue_size: 10           # subscriber and synchronizer queue length (5-10 behind stereo_image_proc)
 approximate_sync: false  # ApproximateTime instead of ExactTime stereo sync
 tcp_nodelay: true        # TCP_NODELAY on the subscriptions
 image_transport: raw     # raw | compressed (image_transport_plugins', else this package's decoder) | sgp_compressed

@@ -339,9 +339,19 @@ std::vector<ParamSpec> build()
   node(text(
       "child_frame_id", [](P& p) -> std::string& { return p.node.child_frame_id; }, {},
       "tf child frame; empty: the model's frame_id"));
+  node(choice(
+      "input", [](const P& p) { return p.node.input; }, [](P& p, const std::string& v) { p.node.input = v; },
+      {"rectified", "raw"},
+      "rectified: image_rect* projected through P, the pose turned into the camera frame by R; raw: image_raw "
+      "projected through each camera's K and D (no rectification pass)"));
+  node(choice(
+      "extrinsics", [](const P& p) { return p.node.extrinsics; },
+      [](P& p, const std::string& v) { p.node.extrinsics = v; }, {"camera_info", "tf"},
+      "input raw: the right camera's pose from the stereo calibration (camera_info R and P) or from tf between "
+      "the two optical frames at the image stamp (verging or pan-tilt heads)"));
   node(integer<int>(
       "queue_size", [](P& p) -> int& { return p.node.queue_size; }, 1, 1000,
-      "subscriber and synchronizer queue length"));
+      "subscriber and synchronizer queue length; behind stereo_image_proc keep 5-10 (README: Synchronization)"));
   node(boolean(
       "approximate_sync", [](P& p) -> bool& { return p.node.approximate_sync; },
       "ApproximateTime instead of ExactTime stereo sync"));

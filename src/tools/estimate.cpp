@@ -31,6 +31,16 @@ int main(int argc, char** argv)
   app.add_flag("--track", track,
                "treat the pairs as consecutive video frames (tracking mode); without it pairs are independent, "
                "whatever tracking.enabled says");
+  std::string input, extrinsics_path;
+  auto* input_opt =
+      app.add_option("--input", input,
+                     "rectified: images rectified with the calibrations' R, P (projected through P, pose in the "
+                     "camera frame); raw: images straight from the cameras, projected through K and D "
+                     "(default: the params file's input, else rectified)")
+          ->check(CLI::IsMember({"raw", "rectified"}));
+  app.add_option("--extrinsics", extrinsics_path,
+                 "with --input raw: YAML {rotation: [9] or quaternion: [x, y, z, w], translation: [3]}, "
+                 "p_right = R p_left + t, for calibrations that carry no stereo R, P");
   auto* im = app.add_option("images", images, "LEFT1 RIGHT1 [LEFT2 RIGHT2 ...]");
   // Required unless --list-backends asks only what this build has.
   app.callback(
@@ -83,10 +93,28 @@ int main(int argc, char** argv)
   {
     const CameraCalibration l = CameraCalibration::loadYamlFile(left_info);
     const CameraCalibration r = CameraCalibration::loadYamlFile(right_info);
+    EstimatorParams params = params_path.empty() ? EstimatorParams() : EstimatorParams::loadFile(params_path);
+    if (!*input_opt)
+    {
+      input = params.node.input;
+    }
+    if (!extrinsics_path.empty() && input != "raw")
+    {
+      throw ConfigError("--extrinsics applies to --input raw only (rectified input takes the pose from P)");
+    }
     const StereoRig rig = [&]
     {
       try
       {
+        if (input == "raw")
+        {
+          if (!extrinsics_path.empty())
+          {
+            const RigExtrinsics e = RigExtrinsics::loadYamlFile(extrinsics_path);
+            return StereoRig::raw(l, r, &e);
+          }
+          return StereoRig::raw(l, r);
+        }
         return StereoRig(l, r);
       }
       catch (const ConfigError& e)
@@ -95,7 +123,6 @@ int main(int argc, char** argv)
       }
     }();
     const ObjectModel model = ObjectModel::loadFile(model_path);
-    EstimatorParams params = params_path.empty() ? EstimatorParams() : EstimatorParams::loadFile(params_path);
     if (*backend_opt)
     {
       params.backend = backend;

@@ -37,6 +37,15 @@ int main(int argc, char** argv)
   app.add_option("--occluders", ro.occluders, "boards hiding part of a sphere")->capture_default_str();
   app.add_option("--noise", ro.noise_sigma, "pixel noise sigma (8-bit units)")->capture_default_str();
   app.add_option("--light", ro.light_level, "light level (1 = normal)")->capture_default_str();
+  std::string rig_kind = "ideal";
+  bool rectified = false;
+  app.add_option("--rig", rig_kind,
+                 "ideal: a rectified pair; verged: toed-in cameras (1.2, -0.8 deg), 0.4 deg roll, plumb_bob k1 ~ -0.28, "
+                 "raw images and calibrations with K, D and stereoRectify's R, P")
+      ->check(CLI::IsMember({"ideal", "verged"}))
+      ->capture_default_str();
+  app.add_flag("--rectified", rectified, "with --rig verged: also write rect_left/right_NNNN.png, rectified as "
+                                         "stereo_image_proc does");
   try
   {
     app.parse(argc, argv);
@@ -53,6 +62,15 @@ int main(int argc, char** argv)
   try
   {
     const ObjectModel model = tools::loadModelOrDefault(model_path);
+    if (rig_kind == "verged")
+    {
+      const RenderOptions keep = ro;
+      ro = RenderOptions::verged();
+      ro.distractors = keep.distractors;
+      ro.occluders = keep.occluders;
+      ro.noise_sigma = keep.noise_sigma;
+      ro.light_level = keep.light_level;
+    }
     const StereoRenderer renderer(model, ro);
     std::filesystem::create_directories(out_dir);
     const std::filesystem::path dir(out_dir);
@@ -88,6 +106,15 @@ int main(int argc, char** argv)
       if (!cv::imwrite((dir / ln).string(), l) || !cv::imwrite((dir / rn).string(), r))
       {
         throw std::runtime_error("cannot write images into '" + out_dir + "'");
+      }
+      if (rectified && ro.calibrated_rig)
+      {
+        cv::Mat rl, rr;
+        renderer.rectify(l, r, &rl, &rr);
+        if (!cv::imwrite((dir / ("rect_" + ln)).string(), rl) || !cv::imwrite((dir / ("rect_" + rn)).string(), rr))
+        {
+          throw std::runtime_error("cannot write images into '" + out_dir + "'");
+        }
       }
       nlohmann::json f = tools::poseJson(poses[i]);
       f["frame"] = i;
