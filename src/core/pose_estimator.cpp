@@ -60,13 +60,13 @@ void PoseEstimator::reset()
   search_->reset();
 }
 
-void PoseEstimator::setRig(const StereoRig& rig)
+void PoseEstimator::setRig(const StereoRig& rig, bool keep_track)
 {
   rig_ = rig;
   setup_ = EvaluationSetup::build(model_, rig_);
   backend_->configure(setup_);
   scorer_->invalidate();
-  have_track_ = false;
+  have_track_ = have_track_ && keep_track;
 }
 
 void PoseEstimator::setMinFitness(double min_fitness)

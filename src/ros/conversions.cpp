@@ -20,6 +20,7 @@ CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info)
   std::copy(info.K.begin(), info.K.end(), c.K.begin());
   std::copy(info.R.begin(), info.R.end(), c.R.begin());
   std::copy(info.P.begin(), info.P.end(), c.P.begin());
+  c.distortion_model = info.distortion_model;
   c.D = info.D;
   c.has_P = std::any_of(info.P.begin(), info.P.end(), [](double v) { return v != 0.0; });
   return c;
@@ -30,7 +31,7 @@ sensor_msgs::CameraInfo toCameraInfo(const CameraCalibration& c)
   sensor_msgs::CameraInfo m;
   m.width = c.width;
   m.height = c.height;
-  m.distortion_model = "plumb_bob";
+  m.distortion_model = c.distortion_model.empty() ? "plumb_bob" : c.distortion_model;
   m.D = c.D;
   std::copy(c.K.begin(), c.K.end(), m.K.begin());
   std::copy(c.R.begin(), c.R.end(), m.R.begin());

@@ -13,6 +13,8 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
 #include <mutex>
@@ -53,7 +55,8 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   void reconfigure(const Config& config);
   void frameCallback(const ImageConstPtr& l, const CameraInfoConstPtr& li, const ImageConstPtr& r,
                      const CameraInfoConstPtr& ri);
-  void updateRig(const CameraInfo& li, const CameraInfo& ri);
+  void updateRig(const Image& l, const CameraInfo& li, const Image& r, const CameraInfo& ri);
+  StereoRig buildRig(const CameraCalibration cal[2], const Image& l, const Image& r);
   std::string topicOf(Input culprit) const;
   NodeState snapshot();
 
@@ -73,6 +76,9 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   EstimatorParams params_;
   std::unique_ptr<PoseEstimator> estimator_;
   CameraInfo last_left_info_, last_right_info_;
+  RigExtrinsics last_tf_extrinsics_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;  // extrinsics: tf only
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::string model_path_;
   NodeState state_;
 };
@@ -82,6 +88,11 @@ void StereoGaPoseNodelet::onInit()
   nh_ = getNodeHandle();
   pnh_ = getPrivateNodeHandle();
   loadParameters();
+  if (params_.node.extrinsics == "tf")
+  {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+  }
   diagnostics_ = std::make_unique<NodeDiagnostics>(nh_, pnh_, getName(), [this] { return snapshot(); });
   publisher_ = std::make_unique<EstimatePublisher>(pnh_, model_);
   if (state_.init_error.empty())
@@ -91,8 +102,10 @@ void StereoGaPoseNodelet::onInit()
     reconfigure_->setCallback([this](Config& cfg, uint32_t) { reconfigure(cfg); });
   }
   subscribe();
-  NODELET_INFO("%s: model '%s' (%zu spheres), backend %s, %s sync, queue %d, listening on %s and %s", getName().c_str(),
-               model_path_.c_str(), model_.spheres.size(), params_.backend.c_str(),
+  NODELET_INFO("%s: model '%s' (%zu spheres), backend %s, input %s%s, %s sync, queue %d, listening on %s and %s",
+               getName().c_str(), model_path_.c_str(), model_.spheres.size(), params_.backend.c_str(),
+               params_.node.input.c_str(),
+               params_.node.input == "raw" ? (" (extrinsics from " + params_.node.extrinsics + ")").c_str() : "",
                params_.node.approximate_sync ? "approximate" : "exact", params_.node.queue_size,
                left_image_.getTopic().c_str(), right_image_.getTopic().c_str());
 }
@@ -151,8 +164,9 @@ void StereoGaPoseNodelet::subscribe()
   const image_transport::TransportHints hints(transport, ros_hints, ros::NodeHandle(pnh_, "resolved_transport"),
                                               "image_transport");
   // Resolved here: this image_transport does not apply remappings to the transport's sub-topic.
-  left_image_.subscribe(*it_, nh_.resolveName("left/image_rect_color"), queue, hints);
-  right_image_.subscribe(*it_, nh_.resolveName("right/image_rect_color"), queue, hints);
+  const std::string image = n.input == "raw" ? "image_raw" : "image_rect_color";
+  left_image_.subscribe(*it_, nh_.resolveName("left/" + image), queue, hints);
+  right_image_.subscribe(*it_, nh_.resolveName("right/" + image), queue, hints);
   left_info_.subscribe(nh_, "left/camera_info", queue, ros_hints);
   right_info_.subscribe(nh_, "right/camera_info", queue, ros_hints);
   state_.left_topic = left_image_.getTopic();
@@ -231,46 +245,94 @@ std::string StereoGaPoseNodelet::topicOf(Input culprit) const
   return left_image_.getTopic() + " / " + right_image_.getTopic();
 }
 
-void StereoGaPoseNodelet::updateRig(const CameraInfo& li, const CameraInfo& ri)
+StereoRig StereoGaPoseNodelet::buildRig(const CameraCalibration cal[2], const Image& l, const Image& r)
 {
-  const bool same = estimator_ && li.P == last_left_info_.P && ri.P == last_right_info_.P &&
-                    li.width == last_left_info_.width && li.height == last_left_info_.height &&
-                    ri.width == last_right_info_.width && ri.height == last_right_info_.height;
-  if (same)
+  if (params_.node.input != "raw")
+  {
+    return StereoRig(cal[0], cal[1]);
+  }
+  if (params_.node.extrinsics != "tf")
+  {
+    return StereoRig::raw(cal[0], cal[1]);
+  }
+  // A verging or pan-tilt head: where the right camera is at this image's stamp, from tf.
+  if (l.header.frame_id.empty() || r.header.frame_id.empty() || l.header.frame_id == r.header.frame_id)
+  {
+    throw InputError("extrinsics: tf needs the two images in different optical frames, got '" + l.header.frame_id +
+                         "' (" + topicOf(Input::LeftImage) + ") and '" + r.header.frame_id + "' (" +
+                         topicOf(Input::RightImage) + ")",
+                     Input::RightImage);
+  }
+  geometry_msgs::TransformStamped t;
+  try
+  {
+    // p_right = T * p_left: the transform that takes left-frame coordinates into the right frame.
+    t = tf_buffer_->lookupTransform(r.header.frame_id, l.header.frame_id, l.header.stamp, ros::Duration(0.05));
+  }
+  catch (const tf2::TransformException& ex)
+  {
+    throw InputError("extrinsics: tf has no transform from '" + l.header.frame_id + "' to '" + r.header.frame_id +
+                         "' at the image stamp " + std::to_string(l.header.stamp.toSec()) + ": " + ex.what(),
+                     Input::Unknown);
+  }
+  const auto& q = t.transform.rotation;
+  const auto& v = t.transform.translation;
+  last_tf_extrinsics_.R = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+  last_tf_extrinsics_.t = Eigen::Vector3d(v.x, v.y, v.z);
+  return StereoRig::raw(cal[0], cal[1], &last_tf_extrinsics_);
+}
+
+void StereoGaPoseNodelet::updateRig(const Image& l, const CameraInfo& li, const Image& r, const CameraInfo& ri)
+{
+  const auto same_info = [](const CameraInfo& a, const CameraInfo& b)
+  {
+    return a.P == b.P && a.K == b.K && a.R == b.R && a.D == b.D && a.distortion_model == b.distortion_model &&
+           a.width == b.width && a.height == b.height;
+  };
+  const bool per_frame = params_.node.input == "raw" && params_.node.extrinsics == "tf";
+  if (estimator_ && !per_frame && same_info(li, last_left_info_) && same_info(ri, last_right_info_))
   {
     return;
   }
   CameraCalibration cal[2] = {ros_conversions::fromCameraInfo(li), ros_conversions::fromCameraInfo(ri)};
-  const CameraInfo* info[2] = {&li, &ri};
   for (int cam = 0; cam < 2; ++cam)
   {
     const Input culprit = cam == 0 ? Input::LeftCalibration : Input::RightCalibration;
     try
     {
-      cal[cam].validate(topicOf(culprit));
+      // Rectified input projects through P and accepts any D (it is the raw camera's); raw input needs K and D.
+      if (params_.node.input == "raw")
+      {
+        cal[cam].validateRaw(topicOf(culprit));
+      }
+      else
+      {
+        cal[cam].validate(topicOf(culprit));
+      }
     }
     catch (const ConfigError& e)
     {
       estimator_.reset();
       throw InputError(e.what(), culprit);
     }
-    // Only P is used, which is right for rectified images whatever D says; raw images with distortion would
-    // give wrong poses, so a raw topic with non-zero D is refused rather than silently mis-measured.
-    const std::string topic = topicOf(cam == 0 ? Input::LeftImage : Input::RightImage);
-    const bool distorted = std::any_of(info[cam]->D.begin(), info[cam]->D.end(), [](double d) { return d != 0.0; });
-    if (distorted && topic.find("image_raw") != std::string::npos)
-    {
-      estimator_.reset();
-      throw InputError(topic +
-                           " is a raw image with non-zero distortion: stereo_ga_pose needs rectified images "
-                           "(remap to image_rect_color from stereo_image_proc)",
-                       cam == 0 ? Input::LeftImage : Input::RightImage);
-    }
   }
-  const StereoRig rig(cal[0], cal[1]);
+  StereoRig rig;
+  try
+  {
+    rig = buildRig(cal, l, r);
+  }
+  catch (const ConfigError& e)
+  {
+    estimator_.reset();
+    throw InputError(topicOf(Input::RightCalibration) + ": " + e.what(), Input::RightCalibration);
+  }
   if (estimator_)
   {
-    estimator_->setRig(rig);
+    const RigExtrinsics& was = estimator_->rig().extrinsics();
+    if (!per_frame || !(was.R == rig.extrinsics().R && was.t == rig.extrinsics().t))
+    {
+      estimator_->setRig(rig, per_frame);  // a turning head keeps its track: the pose is in the left frame
+    }
   }
   else
   {
@@ -319,7 +381,7 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
       throw InputError("right image encoding '" + r->encoding + "' differs from the left's '" + l->encoding + "'",
                        Input::RightImage);
     }
-    updateRig(*li, *ri);
+    updateRig(*l, *li, *r, *ri);
     left = cv_bridge::toCvShare(l)->image;
     right = cv_bridge::toCvShare(r)->image;
     FrameOptions opt;

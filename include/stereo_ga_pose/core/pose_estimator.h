@@ -67,7 +67,8 @@ class PoseEstimator
 
   /// Forgets the tracked population and restarts the random stream (same results as a new estimator).
   void reset();
-  void setRig(const StereoRig& rig);
+  /// A new calibration; keep_track keeps the tracked pose (a turning head whose extrinsics follow tf).
+  void setRig(const StereoRig& rig, bool keep_track = false);
   /// Settings that need no new search (see the schema's `rebuilds`): applied from the next frame on.
   void setMinFitness(double min_fitness);
 
