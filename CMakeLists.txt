@@ -220,6 +220,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_model.cpp
     test/test_params.cpp
     test/test_pose_recovery.cpp
+    test/test_raw_camera.cpp
     test/test_primitives.cpp
     test/test_stereo_rig.cpp
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

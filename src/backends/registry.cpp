@@ -275,6 +275,19 @@ std::unique_ptr<PoseEstimator> makePoseEstimator(const ObjectModel& model, const
   {
     throw ConfigError(params.source + ": " + e.what());  // e.g. an unknown backend: name the file that says it
   }
+  if (rig.isRaw() && choice.backend->name() != "cpu" && choice.backend->name() != "cpu_reference")
+  {
+    // The device kernels (and their host C simulation) project rectified cameras only: say so once, up front,
+    // rather than as a failure in the middle of the first frame.
+    const std::string asked = choice.backend->name();
+    BackendOptions cpu = params.backendOptions();
+    cpu.name = "cpu";
+    choice = selectBackend(cpu);
+    choice.reason = "backend cpu: " + asked +
+                    " was asked for, but raw input (each camera through its K and D) is not in the device kernels "
+                    "yet; " +
+                    choice.reason;
+  }
   return std::make_unique<PoseEstimator>(model, rig, params, std::move(choice.backend), choice.reason);
 }
 
