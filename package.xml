@@ -41,6 +41,8 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <exec_depend>rviz</exec_depend>
+  <exec_depend>image_proc</exec_depend>  <!-- launch/stereo_image_proc_pipeline.launch -->
+  <test_depend>stereo_image_proc</test_depend>
   <build_depend>benchmark</build_depend>
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

@@ -1,8 +1,9 @@
-<!-- Runs the stereo_ga_pose nodelet on a rectified stereo camera.
+<!-- Runs the stereo_ga_pose nodelet on a stereo camera: rectified (image_rect_color) or, with input:=raw,
+     straight on the driver's image_raw through each camera's K and D.
      Standalone by default; give `manager` to load it into an existing nodelet manager (e.g. stereo_image_proc's).
      Parameters come from `params` (config/stereo_ga_pose.yaml); the args below override it only when given. -->
 <launch>
-  <arg name="camera" default="stereo" doc="namespace holding left/ and right/ image_rect_color + camera_info"/>
+  <arg name="camera" default="stereo" doc="namespace holding left/ and right/ image_rect_color (or image_raw) + camera_info"/>
   <arg name="left" default="$(arg camera)/left" doc="left camera namespace"/>
   <arg name="right" default="$(arg camera)/right" doc="right camera namespace"/>
   <arg name="params" default="$(find stereo_ga_pose)/config/stereo_ga_pose.yaml" doc="parameter YAML (same as estimate --params)"/>
@@ -10,6 +11,8 @@
   <arg name="backend" default="" doc="fitness backend (~backend); empty: the params file's"/>
   <arg name="image_transport" default="" doc="raw or compressed (~image_transport); empty: the params file's"/>
   <arg name="approximate_sync" default="" doc="true/false (~approximate_sync); empty: the params file's"/>
+  <arg name="input" default="" doc="rectified or raw (~input); empty: the params file's"/>
+  <arg name="extrinsics" default="" doc="camera_info or tf (~extrinsics, input raw); empty: the params file's"/>
   <arg name="tracking" default="" doc="true/false (~tracking/enabled); empty: the params file's"/>
   <arg name="manager" default="" doc="existing nodelet manager to load into; empty = standalone"/>
   <arg name="name" default="stereo_ga_pose"/>
@@ -25,9 +28,13 @@
     <param if="$(eval image_transport != '')" name="image_transport" value="$(arg image_transport)"/>
     <param if="$(eval approximate_sync != '')" name="approximate_sync" value="$(arg approximate_sync)"/>
     <param if="$(eval tracking != '')" name="tracking/enabled" value="$(arg tracking)"/>
+    <param if="$(eval input != '')" name="input" value="$(arg input)"/>
+    <param if="$(eval extrinsics != '')" name="extrinsics" value="$(arg extrinsics)"/>
     <remap from="left/image_rect_color" to="$(arg left)/image_rect_color"/>
     <remap from="left/camera_info" to="$(arg left)/camera_info"/>
     <remap from="right/image_rect_color" to="$(arg right)/image_rect_color"/>
     <remap from="right/camera_info" to="$(arg right)/camera_info"/>
+    <remap from="left/image_raw" to="$(arg left)/image_raw"/>
+    <remap from="right/image_raw" to="$(arg right)/image_raw"/>
   </node>
 </launch>

@@ -1,5 +1,6 @@
-// make_sample_bag: renders the default marker moving at 30 Hz and writes a rosbag like a real rectified stereo
-// camera would: JPEG compressed images, camera_info, and the ground truth on /ground_truth/pose.
+// make_sample_bag: renders the default marker moving at 30 Hz and writes a rosbag like a real stereo camera
+// would: JPEG compressed images (rectified, or raw from the verged rig), camera_info, and the ground truth on
+// /ground_truth/pose (the left camera's optical frame).
 #include <geometry_msgs/PoseStamped.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -33,7 +34,20 @@ int main(int argc, char** argv)
   app.add_option("--jpeg-quality", quality, "JPEG quality")->capture_default_str();
   app.add_option("--namespace", ns, "camera namespace")->capture_default_str();
   app.add_option("--frame-id", frame, "left optical frame")->capture_default_str();
+  std::string rig = "ideal";
+  app.add_option("--rig", rig,
+                 "ideal: rectified images on image_rect_color; verged: the toed-in, distorted rig's raw images on "
+                 "image_raw with the full K, D, R, P (as a driver and a stereo calibration give them)")
+      ->check(CLI::IsMember({"ideal", "verged"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (rig == "verged")
+  {
+    const RenderOptions keep = ro;
+    ro = RenderOptions::verged();
+    ro.noise_sigma = keep.noise_sigma;
+  }
+  const std::string image_topic = rig == "verged" ? "image_raw" : "image_rect_color";
   try
   {
     const ObjectModel model =
@@ -64,7 +78,7 @@ int main(int argc, char** argv)
         }
         ci.format = "bgr8; jpeg compressed bgr8";
         cv::imencode(".jpg", *imgs[c], ci.data, {cv::IMWRITE_JPEG_QUALITY, quality});
-        bag.write(ns + "/" + side[c] + "/image_rect_color/compressed", h.stamp, ci);
+        bag.write(ns + "/" + side[c] + "/" + image_topic + "/compressed", h.stamp, ci);
         sensor_msgs::CameraInfo info = ros_conversions::toCameraInfo(*cal[c]);
         info.header = ci.header;
         bag.write(ns + "/" + side[c] + "/camera_info", h.stamp, info);
