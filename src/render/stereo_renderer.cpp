@@ -116,8 +116,7 @@ StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o)
     cv::eigen2cv(truth.R, Rcv);
     cv::eigen2cv(truth.t, Tcv);
     const cv::Size size(o.width, o.height);
-    cv::stereoRectify(K[0], D[0], K[1], D[1], size, Rcv, Tcv, R1r, R2r, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0,
-                      size);
+    cv::stereoRectify(K[0], D[0], K[1], D[1], size, Rcv, Tcv, R1r, R2r, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0, size);
     const cv::Mat Rr[2] = {R1r, R2r}, Pr[2] = {P1, P2};
     for (int i = 0; i < 2; ++i)
     {
@@ -138,7 +137,8 @@ StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o)
     const int ss = std::max(1, o.supersample);
     for (int i = 0; i < 2; ++i)
     {
-      const Eigen::Matrix3d to_left = i == 0 ? Eigen::Matrix3d(Eigen::Matrix3d::Identity()) : Eigen::Matrix3d(truth.R.transpose());
+      const Eigen::Matrix3d to_left =
+          i == 0 ? Eigen::Matrix3d(Eigen::Matrix3d::Identity()) : Eigen::Matrix3d(truth.R.transpose());
       const auto& Kc = i == 0 ? left_.K : right_.K;
       const Distortion& dist = rig_.distortion(i);
       rays_[i].assign(static_cast<std::size_t>(o.width) * o.height * ss * ss, Eigen::Vector3f::Zero());

@@ -27,8 +27,9 @@ int main(int argc, char** argv)
   app.add_option("--light", o.render.light_level, "light level")->capture_default_str();
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
   std::string rig_kind = "ideal";
-  app.add_option("--rig", rig_kind,
-                 "ideal: a rectified pair; verged: toed-in cameras (1.2, -0.8 deg), 0.4 deg roll, k1 ~ -0.28, raw images")
+  app.add_option(
+         "--rig", rig_kind,
+         "ideal: a rectified pair; verged: toed-in cameras (1.2, -0.8 deg), 0.4 deg roll, k1 ~ -0.28, raw images")
       ->check(CLI::IsMember({"ideal", "verged"}))
       ->capture_default_str();
   app.add_option("--input", o.input, "for --rig verged: raw (through K and D) or rectified (stereo_image_proc's way)")
@@ -81,9 +82,10 @@ int main(int argc, char** argv)
                                     {"median_ms", r.median_ms},
                                     {"p90_translation_mm", 1000 * r.p90_translation_m},
                                     {"p90_rotation_deg", r.p90_rotation_deg},
-                                    {"mean_error_mm", {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(),
-                                                       1000 * r.mean_error_m.z()}},
-                                    {"spread_mm", {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()}}}
+                                    {"mean_error_mm",
+                                     {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z()}},
+                                    {"spread_mm",
+                                     {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()}}}
                          .dump()
                   << std::endl;
       }
@@ -95,8 +97,8 @@ int main(int argc, char** argv)
             1000 * r.median_translation_m, r.median_rotation_deg, r.median_ms);
         std::printf("%-14s p90 %.2f mm %.2f deg  bias (x, y, z) %+.2f %+.2f %+.2f mm  spread %.2f %.2f %.2f mm\n", "",
                     1000 * r.p90_translation_m, r.p90_rotation_deg, 1000 * r.mean_error_m.x(),
-                    1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z(), 1000 * r.spread_m.x(),
-                    1000 * r.spread_m.y(), 1000 * r.spread_m.z());
+                    1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z(), 1000 * r.spread_m.x(), 1000 * r.spread_m.y(),
+                    1000 * r.spread_m.z());
       }
     }
   }

@@ -34,6 +34,9 @@ struct Scene
   cv::Mat left, right;
   LabelImage labels[2];
   std::vector<Pose> population;  // a paper-sized population around and away from the truth
+  // The same truth seen by the verged, distorted rig's raw cameras (input raw).
+  std::unique_ptr<StereoRenderer> verged;
+  LabelImage raw_labels[2];
 
   Scene()
   {
@@ -45,6 +48,11 @@ struct Scene
     labels[0] = classify(left, PixelOrder::BGR, model.colors);
     labels[1] = classify(right, PixelOrder::BGR, model.colors);
     population = randomPopulation(40, rng);
+    verged = std::make_unique<StereoRenderer>(model, RenderOptions::verged());
+    cv::Mat rl, rr;
+    verged->render(truth, SceneExtras(), 5, &rl, &rr);
+    raw_labels[0] = classify(rl, PixelOrder::BGR, model.colors);
+    raw_labels[1] = classify(rr, PixelOrder::BGR, model.colors);
   }
 
   std::vector<Pose> randomPopulation(int n, std::mt19937_64& rng) const
@@ -101,14 +109,23 @@ void BM_Dilate(benchmark::State& st, int radius)
 }
 
 // One generation's scoring: `make` gives the backend, `points` the evaluation points per area.
-void fitnessGeneration(benchmark::State& st, std::unique_ptr<FitnessBackend> backend, int population, int points)
+void fitnessGeneration(benchmark::State& st, std::unique_ptr<FitnessBackend> backend, int population, int points,
+                       bool raw = false)
 {
   Scene& s = scene();
   ObjectModel model = s.model;
   model.sampling.inner_points = model.sampling.outer_points = points;
-  const EvaluationSetup setup = EvaluationSetup::build(model, rig());
+  const EvaluationSetup setup =
+      EvaluationSetup::build(model, raw ? StereoRig::raw(s.verged->left(), s.verged->right()) : rig());
   backend->configure(setup);
-  backend->upload(s.labels[0], s.labels[1]);
+  if (raw)
+  {
+    backend->upload(s.raw_labels[0], s.raw_labels[1]);
+  }
+  else
+  {
+    backend->upload(s.labels[0], s.labels[1]);
+  }
   std::mt19937_64 rng(3);
   const std::vector<Pose> pop = population == 40 ? s.population : s.randomPopulation(population, rng);
   std::vector<StereoCounts> counts;
@@ -143,6 +160,12 @@ void BM_FitnessGeneration(benchmark::State& st, const std::string& name, int pop
     return;
   }
   fitnessGeneration(st, std::move(backend), population, 24);
+}
+
+// Raw input: the paper workload through the verged rig's K and D, every point distorted (cpu backend).
+void BM_FitnessRaw(benchmark::State& st, SimdLevel level)
+{
+  fitnessGeneration(st, std::make_unique<CpuFastBackend>(0, level), 40, 24, true);
 }
 
 void BM_FitnessKernel(benchmark::State& st, SimdLevel level, int threads, int population, int points)
@@ -280,6 +303,7 @@ std::vector<Case> registerCases()
           ->Unit(benchmark::kMicrosecond);
     }
   }
+  add("BM_FitnessRaw/cpu/40", BM_FitnessRaw, SimdLevel::kBest)->Unit(benchmark::kMicrosecond);
   add("BM_FitnessKernel/one_thread/4000", BM_FitnessKernel, SimdLevel::kBest, 1, 4000, 24)
       ->Unit(benchmark::kMicrosecond);
   add("BM_FitnessKernel/96_points/40", BM_FitnessKernel, SimdLevel::kBest, 0, 40, 96)->Unit(benchmark::kMicrosecond);
@@ -348,7 +372,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   Collector col;
   benchmark::RunSpecifiedBenchmarks(&col,
                                     "BM_Classify|BM_Dilate|BM_FitnessGeneration/[a-z_]+/40/|"
-                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_Frame");
+                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_FitnessRaw|BM_Frame");
   const auto fig = [&](const std::string& name) -> const Collector::Figure*
   {
     const auto it = col.figures.find(name);
@@ -405,6 +429,15 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
     counter("points_per_s_per_core" + suffix, "BM_FitnessGeneration/" + name + "/40", "points_per_s", "%.4g");
     line("speedup_vs_paper_cpu" + suffix, f, 1000.0 * kPaperCpuMsPerGeneration / us, "%.1f");
     line("speedup_vs_paper_fpga" + suffix, f, 1000.0 * kPaperFpgaMsPerGeneration / us, "%.2f");
+  }
+  time("fitness_us_per_generation_paper_raw", "BM_FitnessRaw/cpu/40", "%.3f");
+  {
+    const auto* raw = fig("BM_FitnessRaw/cpu/40");
+    const auto* rect = fig("BM_FitnessGeneration/cpu/40");
+    if (raw && rect)
+    {
+      line("fitness_raw_over_rectified", raw, raw->time / rect->time, "%.3f");
+    }
   }
   time("fitness_us_per_generation_paper_opencl", "BM_FitnessGeneration/opencl/40", "%.3f");
   counter("opencl_transfer_us", "BM_FitnessGeneration/opencl/40", "transfer_us");

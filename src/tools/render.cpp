@@ -39,13 +39,15 @@ int main(int argc, char** argv)
   app.add_option("--light", ro.light_level, "light level (1 = normal)")->capture_default_str();
   std::string rig_kind = "ideal";
   bool rectified = false;
-  app.add_option("--rig", rig_kind,
-                 "ideal: a rectified pair; verged: toed-in cameras (1.2, -0.8 deg), 0.4 deg roll, plumb_bob k1 ~ -0.28, "
-                 "raw images and calibrations with K, D and stereoRectify's R, P")
+  app.add_option(
+         "--rig", rig_kind,
+         "ideal: a rectified pair; verged: toed-in cameras (1.2, -0.8 deg), 0.4 deg roll, plumb_bob k1 ~ -0.28, "
+         "raw images and calibrations with K, D and stereoRectify's R, P")
       ->check(CLI::IsMember({"ideal", "verged"}))
       ->capture_default_str();
-  app.add_flag("--rectified", rectified, "with --rig verged: also write rect_left/right_NNNN.png, rectified as "
-                                         "stereo_image_proc does");
+  app.add_flag("--rectified", rectified,
+               "with --rig verged: also write rect_left/right_NNNN.png, rectified as "
+               "stereo_image_proc does");
   try
   {
     app.parse(argc, argv);

@@ -2,8 +2,8 @@
 // low-saturation background plane, with optional same-hue distractors, occluders, noise and light level.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <array>
+#include <opencv2/core.hpp>
 #include <random>
 #include <vector>
 
