@@ -28,9 +28,9 @@ struct NodeParams
 {
   std::string model;  // object model YAML; empty: the package's config/model_4ball.yaml
   bool publish_tf = true;
-  std::string frame_id;        // overrides the image header's frame_id when not empty
-  std::string child_frame_id;  // tf child frame; empty: the model's frame_id
-  std::string input = "rectified";        // rectified: image_rect* through P; raw: image_raw through K and D
+  std::string frame_id;                    // overrides the image header's frame_id when not empty
+  std::string child_frame_id;              // tf child frame; empty: the model's frame_id
+  std::string input = "rectified";         // rectified: image_rect* through P; raw: image_raw through K and D
   std::string extrinsics = "camera_info";  // raw input: the right camera's pose from camera_info R, P, or tf
   int queue_size = 10;  // behind stereo_image_proc the camera_info arrives well before the rectified image
   bool approximate_sync = false;
