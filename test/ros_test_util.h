@@ -17,6 +17,7 @@
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 #include "stereo_ga_pose/ros/conversions.h"
+#include "stereo_ga_pose/ros/replay_stats.h"
 
 namespace stereo_ga_pose
 {
@@ -149,6 +150,37 @@ class DiagnosticsWatcher
  private:
   ros::Subscriber sub_;
   std::map<std::string, diagnostic_msgs::DiagnosticStatus> latest_;
+};
+
+/// A bag replay as the tests see it: /ground_truth/pose, the node's pose and estimate, into ReplayStats.
+struct ReplayRecorder
+{
+  ReplayStats stats;
+  std::vector<ros::Time> pose_stamps;
+  ros::WallTime last_msg = ros::WallTime::now();
+  bool started = false;
+  ros::Subscriber gt, pose, est;
+
+  explicit ReplayRecorder(ros::NodeHandle& nh)
+  {
+    gt = nh.subscribe<geometry_msgs::PoseStamped>(
+        "/ground_truth/pose", 200, [this](const geometry_msgs::PoseStampedConstPtr& m) { stats.addGroundTruth(*m); });
+    pose = nh.subscribe<geometry_msgs::PoseStamped>("/stereo_ga_pose/pose", 200,
+                                                    [this](const geometry_msgs::PoseStampedConstPtr& m)
+                                                    {
+                                                      stats.addPose(*m);
+                                                      pose_stamps.push_back(m->header.stamp);
+                                                      last_msg = ros::WallTime::now();
+                                                      started = true;
+                                                    });
+    est = nh.subscribe<stereo_ga_pose::Estimate>(
+        "/stereo_ga_pose/estimate", 200, [this](const stereo_ga_pose::EstimateConstPtr& m) { stats.addEstimate(*m); });
+  }
+  /// Waits for poses to begin (the bag starts after a delay), then for them to stop for `quiet_s`.
+  void waitForTheEnd(double timeout_s, double quiet_s = 3.0)
+  {
+    spinUntil([&] { return started && (ros::WallTime::now() - last_msg).toSec() > quiet_s; }, timeout_s);
+  }
 };
 
 }  // namespace rostest_util

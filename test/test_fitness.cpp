@@ -213,27 +213,7 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReference)
     r.render(truth, r.randomExtras(truth, rng), 2, &l, &rr);
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
     const std::vector<Pose> poses = posesAround(truth, rng, {{150, 0.004}, {150, 0.05}, {100, 0.5}});
-    for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
-    {
-      CpuFastBackend be(1, k);
-      if (be.kernel() != k)
-      {
-        std::printf("[   INFO   ] this CPU has no %s: %s tested in its place\n", simdLevelName(k),
-                    simdLevelName(be.kernel()));
-      }
-      be.configure(es);
-      be.upload(lab[0], lab[1]);
-      std::vector<StereoCounts> got;
-      be.evaluate(poses, got);
-      int scoring = 0;
-      for (std::size_t i = 0; i < poses.size(); ++i)
-      {
-        const StereoCounts want = countPose(es, lab, poses[i]);
-        ASSERT_EQ(got[i], want) << simdLevelName(k) << " pose " << i << " spheres " << m->spheres.size();
-        scoring += want.cam[0].inner_hits > 0;
-      }
-      EXPECT_GT(scoring, 100);
-    }
+    expectEverySimdLevelMatches(es, lab, poses, "spheres " + std::to_string(m->spheres.size()), 100);
   }
 }
 

@@ -14,21 +14,9 @@ TEST(Pipeline, RawBagPosesAgainstGroundTruth)
   ros::NodeHandle nh, pnh("~");
   const int frames = pnh.param("frames", 45);
   const double min_fraction = pnh.param("min_fraction", 0.95);
-  ReplayStats stats;
-  ros::WallTime last_msg = ros::WallTime::now();
-  bool started = false;
-  ros::Subscriber gt = nh.subscribe<geometry_msgs::PoseStamped>(
-      "/ground_truth/pose", 200, [&](const geometry_msgs::PoseStampedConstPtr& m) { stats.addGroundTruth(*m); });
-  ros::Subscriber pose = nh.subscribe<geometry_msgs::PoseStamped>("/stereo_ga_pose/pose", 200,
-                                                                  [&](const geometry_msgs::PoseStampedConstPtr& m)
-                                                                  {
-                                                                    stats.addPose(*m);
-                                                                    last_msg = ros::WallTime::now();
-                                                                    started = true;
-                                                                  });
-  ros::Subscriber est = nh.subscribe<stereo_ga_pose::Estimate>(
-      "/stereo_ga_pose/estimate", 200, [&](const stereo_ga_pose::EstimateConstPtr& m) { stats.addEstimate(*m); });
-  rostest_util::spinUntil([&] { return started && (ros::WallTime::now() - last_msg).toSec() > 3.0; }, 90.0);
+  rostest_util::ReplayRecorder replay(nh);
+  replay.waitForTheEnd(90.0);
+  const ReplayStats& stats = replay.stats;
 
   const auto s = stats.summarize(10.0, 5.0);
   std::printf("[   INFO   ] %zu poses for %zu frames, %zu within 10 mm / 5 deg, median %.2f mm %.2f deg\n", s.poses,

@@ -170,22 +170,7 @@ TEST(RawCamera, EverySimdLevelMatchesTheReference)
     r.render(truth, SceneExtras(), 2, &l, &rr);
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
     const std::vector<Pose> poses = posesAround(truth, rng, {{150, 0.004}, {150, 0.05}, {100, 0.5}});
-    for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
-    {
-      CpuFastBackend be(1, k);
-      be.configure(es);
-      be.upload(lab[0], lab[1]);
-      std::vector<StereoCounts> got;
-      be.evaluate(poses, got);
-      int scoring = 0;
-      for (std::size_t i = 0; i < poses.size(); ++i)
-      {
-        const StereoCounts want = countPose(es, lab, poses[i]);
-        ASSERT_EQ(got[i], want) << name << " " << simdLevelName(k) << " pose " << i;
-        scoring += want.cam[0].inner_hits > 0;
-      }
-      EXPECT_GT(scoring, 100) << name;
-    }
+    expectEverySimdLevelMatches(es, lab, poses, name, 100);
   }
 }
 

@@ -13,26 +13,13 @@ using namespace stereo_ga_pose;
 TEST(Replay, SampleBagThroughTheNodelet)
 {
   ros::NodeHandle nh;
-  ReplayStats stats;
   tf2_ros::Buffer tf_buffer(ros::Duration(30.0));
   tf2_ros::TransformListener tf_listener(tf_buffer);
-  std::vector<ros::Time> pose_stamps;
-  ros::WallTime last_msg = ros::WallTime::now();
-  bool started = false;
-  ros::Subscriber gt = nh.subscribe<geometry_msgs::PoseStamped>(
-      "/ground_truth/pose", 200, [&](const geometry_msgs::PoseStampedConstPtr& m) { stats.addGroundTruth(*m); });
-  ros::Subscriber pose = nh.subscribe<geometry_msgs::PoseStamped>("/stereo_ga_pose/pose", 200,
-                                                                  [&](const geometry_msgs::PoseStampedConstPtr& m)
-                                                                  {
-                                                                    stats.addPose(*m);
-                                                                    pose_stamps.push_back(m->header.stamp);
-                                                                    last_msg = ros::WallTime::now();
-                                                                    started = true;
-                                                                  });
-  ros::Subscriber est = nh.subscribe<stereo_ga_pose::Estimate>(
-      "/stereo_ga_pose/estimate", 200, [&](const stereo_ga_pose::EstimateConstPtr& m) { stats.addEstimate(*m); });
+  rostest_util::ReplayRecorder replay(nh);
   // The bag (3 s) starts after a short delay; wait for poses to begin, then for them to stop.
-  rostest_util::spinUntil([&] { return started && (ros::WallTime::now() - last_msg).toSec() > 3.0; }, 60.0);
+  replay.waitForTheEnd(60.0);
+  const ReplayStats& stats = replay.stats;
+  const std::vector<ros::Time>& pose_stamps = replay.pose_stamps;
 
   const auto s = stats.summarize(5.0, 3.0);
   ASSERT_EQ(s.truth_frames, 90u) << "the whole bag must have been played";

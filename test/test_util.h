@@ -9,7 +9,9 @@
 #include <utility>
 #include <vector>
 
+#include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/evaluation.h"
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/core/pose.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
@@ -61,6 +63,35 @@ inline std::vector<Pose> posesAround(const Pose& truth, std::mt19937_64& rng,
     }
   }
   return poses;
+}
+
+/// Scores `poses` with the fast CPU backend at every SIMD level this CPU has (a missing one is tested as the
+/// level it falls back to) and expects the reference's counts for each; at least `min_scoring` poses must
+/// score in the left camera, so the comparison is not between empty counts. `what` names the case.
+inline void expectEverySimdLevelMatches(const EvaluationSetup& es, const LabelImage labels[2],
+                                        const std::vector<Pose>& poses, const std::string& what, int min_scoring)
+{
+  for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  {
+    CpuFastBackend be(1, k);
+    if (be.kernel() != k)
+    {
+      std::printf("[   INFO   ] this CPU has no %s: %s tested in its place\n", simdLevelName(k),
+                  simdLevelName(be.kernel()));
+    }
+    be.configure(es);
+    be.upload(labels[0], labels[1]);
+    std::vector<StereoCounts> got;
+    be.evaluate(poses, got);
+    int scoring = 0;
+    for (std::size_t i = 0; i < poses.size(); ++i)
+    {
+      const StereoCounts want = countPose(es, labels, poses[i]);
+      ASSERT_EQ(got[i], want) << what << " " << simdLevelName(k) << " pose " << i;
+      scoring += want.cam[0].inner_hits > 0;
+    }
+    EXPECT_GT(scoring, min_scoring) << what;
+  }
 }
 
 }  // namespace stereo_ga_pose

@@ -227,11 +227,8 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
   StereoCounts c;
   const int points = setup_.pointsPerCamera();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
-  if (setup_.rig.isRaw())
-  {
-    return scoreRaw(pq);
-  }
-  if (kernel_ == SimdLevel::kAvx512)
+  const bool raw = setup_.rig.isRaw();
+  if (kernel_ == SimdLevel::kAvx512 && !raw)
   {
     const simd::PoseScoring g{{labels_[0].data, labels_[1].data},
                               {labels_[0].cols, labels_[1].cols},
@@ -269,7 +266,18 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
       const std::uint8_t bit = setup_.spheres[s].color_bit;
       const bool inside = q.kind[l] == simd::kInside;
       const float cx = q.fu[l], cy = q.fv[l], rx = q.frx[l], ry = q.fry[l];
-      if (!inside)
+      if (raw && kernel_ == SimdLevel::kAvx512)
+      {
+        simd::countRawAvx512(img.data, w, h, bit, cx, cy, rx, ry, setup_.rig.pointDistortion(cam), ox, oy,
+                             in_mask_.data(), out_mask_.data(), n_padded_, &cc.inner_hits, &cc.outer_hits);
+      }
+      else if (raw)
+      {
+        const PointDistortion& d = setup_.rig.pointDistortion(cam);
+        cc.inner_hits += countHitsRaw(img.data, w, h, bit, cx, cy, rx, ry, d, ox, oy, n_in_);
+        cc.outer_hits += countHitsRaw(img.data, w, h, bit, cx, cy, rx, ry, d, ox + n_in_, oy + n_in_, n_out_);
+      }
+      else if (!inside)
       {
         cc.inner_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox, oy, n_in_);
         cc.outer_hits += countHitsChecked(img.data, w, h, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
@@ -284,41 +292,6 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
         cc.inner_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox, oy, n_in_);
         cc.outer_hits += countHitsInside(img.data, w, bit, cx, cy, rx, ry, ox + n_in_, oy + n_in_, n_out_);
       }
-    }
-  }
-  return c;
-}
-
-StereoCounts CpuFastBackend::scoreRaw(const simd::ProjectedQuad* pq) const
-{
-  StereoCounts c;
-  const int points = setup_.pointsPerCamera();
-  const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
-  for (int cam = 0; cam < 2; ++cam)
-  {
-    CameraCounts& cc = c.cam[cam];
-    cc.points = points;
-    const cv::Mat& img = labels_[cam];
-    const PointDistortion& d = setup_.rig.pointDistortion(cam);
-    for (std::size_t s = 0; s < ns; ++s)
-    {
-      const simd::ProjectedQuad& q = pq[cam * groups + s / 4];
-      const std::size_t l = s % 4;
-      if (q.kind[l] == simd::kHidden)
-      {
-        continue;
-      }
-      const std::uint8_t bit = setup_.spheres[s].color_bit;
-      if (kernel_ == SimdLevel::kAvx512)
-      {
-        simd::countRawAvx512(img.data, img.cols, img.rows, bit, q.fu[l], q.fv[l], q.frx[l], q.fry[l], d, ox_.data(),
-                             oy_.data(), in_mask_.data(), out_mask_.data(), n_padded_, &cc.inner_hits, &cc.outer_hits);
-        continue;
-      }
-      cc.inner_hits += countHitsRaw(img.data, img.cols, img.rows, bit, q.fu[l], q.fv[l], q.frx[l], q.fry[l], d,
-                                    ox_.data(), oy_.data(), n_in_);
-      cc.outer_hits += countHitsRaw(img.data, img.cols, img.rows, bit, q.fu[l], q.fv[l], q.frx[l], q.fry[l], d,
-                                    ox_.data() + n_in_, oy_.data() + n_in_, n_out_);
     }
   }
   return c;

@@ -157,28 +157,32 @@ __attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, in
   *outer += so;
 }
 
-// Patterns that reach past the image border: each point is tested as the scalar path tests it
-// (u >= 0, v >= 0, u < w, v < h on the float coordinates with the 0.5 added) and only points inside are
-// gathered. A gather reads 4 bytes, so points among the image's last 3 bytes are read one by one.
-__attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uint8_t* img, int w, int h,
-                                                                  std::uint8_t bit, float cx, float cy, float rx,
-                                                                  float ry, const float* ox, const float* oy,
-                                                                  const std::uint16_t* in_mask,
-                                                                  const std::uint16_t* out_mask, std::size_t n_padded,
-                                                                  std::int32_t* inner, std::int32_t* outer)
+namespace
 {
-  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
-               half = _mm512_set1_ps(0.5f), zero = _mm512_setzero_ps(), wf = _mm512_set1_ps(static_cast<float>(w)),
-               hf = _mm512_set1_ps(static_cast<float>(h));
-  const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit), last_word = _mm512_set1_epi32(w * h - 4);
-  int si = 0, so = 0;
-  for (std::size_t k = 0; k < n_padded; k += 16)
+// Which of 16 points (u, v: float coordinates with the 0.5 added) fall inside the image and on a label with
+// the colour bit, tested as the scalar path tests them (u >= 0, v >= 0, u < w, v < h), only points inside
+// gathered. A gather reads 4 bytes, so points among the image's last 3 bytes are read one by one.
+struct CheckedImage
+{
+  __attribute__((target("avx512f"))) CheckedImage(const std::uint8_t* image, int w, int h, std::uint8_t colour_bit)
+      : img(image),
+        bit(colour_bit),
+        wf(_mm512_set1_ps(static_cast<float>(w))),
+        hf(_mm512_set1_ps(static_cast<float>(h))),
+        vw(_mm512_set1_epi32(w)),
+        vbit(_mm512_set1_epi32(colour_bit)),
+        last_word(_mm512_set1_epi32(w * h - 4))
   {
-    const __m512 uf = _mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))), half);
-    const __m512 vf = _mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), half);
+  }
+  __attribute__((target("avx512f"))) unsigned hits(__m512 uf, __m512 vf) const
+  {
+    const __m512 zero = _mm512_setzero_ps();
     const __mmask16 in_image = _mm512_cmp_ps_mask(uf, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(vf, zero, _CMP_GE_OQ) &
                                _mm512_cmp_ps_mask(uf, wf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(vf, hf, _CMP_LT_OQ);
-    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(vf), vw), _mm512_cvttps_epi32(uf));
+    // Lanes outside the image may hold any value (a raw camera's lens sends far points anywhere): zero them
+    // before the conversion so the index stays small.
+    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(_mm512_maskz_mov_ps(in_image, vf)), vw),
+                                         _mm512_cvttps_epi32(_mm512_maskz_mov_ps(in_image, uf)));
     const __mmask16 whole_word = _mm512_mask_cmple_epi32_mask(in_image, idx, last_word);
     const __m512i px = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), whole_word, idx, img, 1);
     unsigned hit = _mm512_mask_test_epi32_mask(whole_word, px, vbit);
@@ -195,6 +199,32 @@ __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uin
         }
       }
     }
+    return hit;
+  }
+  const std::uint8_t* img;
+  std::uint8_t bit;
+  __m512 wf, hf;
+  __m512i vw, vbit, last_word;
+};
+}  // namespace
+
+// Patterns that reach past the image border: (c + r * o) + 0.5 per point, then CheckedImage's test.
+__attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uint8_t* img, int w, int h,
+                                                                  std::uint8_t bit, float cx, float cy, float rx,
+                                                                  float ry, const float* ox, const float* oy,
+                                                                  const std::uint16_t* in_mask,
+                                                                  const std::uint16_t* out_mask, std::size_t n_padded,
+                                                                  std::int32_t* inner, std::int32_t* outer)
+{
+  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
+               half = _mm512_set1_ps(0.5f);
+  const CheckedImage image(img, w, h, bit);
+  int si = 0, so = 0;
+  for (std::size_t k = 0; k < n_padded; k += 16)
+  {
+    const __m512 uf = _mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))), half);
+    const __m512 vf = _mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), half);
+    const unsigned hit = image.hits(uf, vf);
     si += __builtin_popcount(hit & in_mask[k / 16]);
     so += __builtin_popcount(hit & out_mask[k / 16]);
   }
@@ -275,37 +305,15 @@ __attribute__((target("avx512f,popcnt"))) void countRawAvx512(const std::uint8_t
                                                               const std::uint16_t* out_mask, std::size_t n_padded,
                                                               std::int32_t* inner, std::int32_t* outer)
 {
-  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
-               zero = _mm512_setzero_ps(), wf = _mm512_set1_ps(static_cast<float>(w)),
-               hf = _mm512_set1_ps(static_cast<float>(h));
-  const __m512i vw = _mm512_set1_epi32(w), vbit = _mm512_set1_epi32(bit), last_word = _mm512_set1_epi32(w * h - 4);
+  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry);
+  const CheckedImage image(img, w, h, bit);
   int si = 0, so = 0;
   for (std::size_t k = 0; k < n_padded; k += 16)
   {
     __m512 uf, vf;
     distort16(d, _mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))),
               _mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), &uf, &vf);
-    const __mmask16 in_image = _mm512_cmp_ps_mask(uf, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(vf, zero, _CMP_GE_OQ) &
-                               _mm512_cmp_ps_mask(uf, wf, _CMP_LT_OQ) & _mm512_cmp_ps_mask(vf, hf, _CMP_LT_OQ);
-    // Lanes outside the image may hold any value: zero them before the conversion so the index stays small.
-    const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(_mm512_maskz_mov_ps(in_image, vf)), vw),
-                                         _mm512_cvttps_epi32(_mm512_maskz_mov_ps(in_image, uf)));
-    const __mmask16 whole_word = _mm512_mask_cmple_epi32_mask(in_image, idx, last_word);
-    const __m512i px = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), whole_word, idx, img, 1);
-    unsigned hit = _mm512_mask_test_epi32_mask(whole_word, px, vbit);
-    const unsigned tail = in_image & ~whole_word;
-    if (tail)
-    {
-      alignas(64) int at[16];
-      _mm512_store_si512(at, idx);
-      for (unsigned l = 0; l < 16; ++l)
-      {
-        if ((tail >> l) & 1u)
-        {
-          hit |= ((img[at[l]] & bit) != 0 ? 1u : 0u) << l;
-        }
-      }
-    }
+    const unsigned hit = image.hits(uf, vf);
     si += __builtin_popcount(hit & in_mask[k / 16]);
     so += __builtin_popcount(hit & out_mask[k / 16]);
   }

@@ -275,7 +275,7 @@ std::unique_ptr<PoseEstimator> makePoseEstimator(const ObjectModel& model, const
   {
     throw ConfigError(params.source + ": " + e.what());  // e.g. an unknown backend: name the file that says it
   }
-  if (rig.isRaw() && choice.backend->name() != "cpu" && choice.backend->name() != "cpu_reference")
+  if (rig.isRaw() && !choice.backend->projectsRawCameras())
   {
     // The device kernels (and their host C simulation) project rectified cameras only: say so once, up front,
     // rather than as a failure in the middle of the first frame.

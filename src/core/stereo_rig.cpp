@@ -16,6 +16,15 @@ namespace
 using yaml_util::as;
 using yaml_util::numbers;
 
+Eigen::Matrix3d rowMajor3(const double* d) { return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d); }
+
+// R^T R = I within 1e-6 and det +1: what a camera_info R and an extrinsics rotation must be.
+bool isRotation(const Eigen::Matrix3d& R)
+{
+  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+         R.determinant() > 0.0;
+}
+
 template <std::size_t N>
 bool readMatrix(const YAML::Node& root, const std::string& key, const std::string& src, int rows, int cols,
                 std::array<double, N>* out)
@@ -148,9 +157,7 @@ void CameraCalibration::validate(const std::string& src) const
     throw ConfigError(src + ": projection_matrix third row must be [0, 0, 1, *] (a rectified camera)");
   }
   Distortion::fromCalibration(*this, src);
-  const Eigen::Matrix3d Rm = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R.data());
-  if (!Rm.allFinite() || !((Rm.transpose() * Rm - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6) ||
-      !(Rm.determinant() > 0.0))
+  if (!isRotation(rowMajor3(R.data())))
   {
     std::ostringstream os;
     os << src << ": rectification_matrix (R) must be a rotation (R^T R = I within 1e-6, det +1), got [";
@@ -334,7 +341,7 @@ RigExtrinsics RigExtrinsics::fromYamlString(const std::string& text, const std::
   if (root["rotation"])
   {
     const std::vector<double> r = numbers(root["rotation"], src, "rotation", 9);
-    e.R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());
+    e.R = rowMajor3(r.data());
   }
   else if (root["quaternion"])
   {
@@ -360,8 +367,7 @@ RigExtrinsics RigExtrinsics::fromYamlString(const std::string& text, const std::
       throw ConfigError(src + ": unknown field '" + key + "' (expected rotation or quaternion, and translation)");
     }
   }
-  if (!e.R.allFinite() || !((e.R.transpose() * e.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6) ||
-      !(e.R.determinant() > 0.0))
+  if (!isRotation(e.R))
   {
     throw ConfigError(src + ": rotation must be a rotation matrix (R^T R = I within 1e-6, det +1)");
   }
@@ -406,9 +412,7 @@ StereoRig::StereoRig(const CameraCalibration& left, const CameraCalibration& rig
   {
     throw ConfigError("left camera: projection_matrix translation column must be zero (left is the reference)");
   }
-  const auto rot = [](const CameraCalibration& c)
-  { return Eigen::Matrix3d(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c.R.data())); };
-  rect_ = rot(left);
+  rect_ = rowMajor3(left.R.data());
   for (int i = 0; i < 2; ++i)
   {
     const auto& P = cams_[i].P;
@@ -419,8 +423,8 @@ StereoRig::StereoRig(const CameraCalibration& left, const CameraCalibration& rig
   // The right camera in the left camera's optical frame: p_rect_right = p_rect_left + t_rect, with
   // p_rect = R p_camera in each camera.
   const Eigen::Vector3d t_rect = -centres_[1];
-  extrinsics_.R = rot(right).transpose() * rect_;
-  extrinsics_.t = rot(right).transpose() * t_rect;
+  extrinsics_.R = rowMajor3(right.R.data()).transpose() * rect_;
+  extrinsics_.t = rowMajor3(right.R.data()).transpose() * t_rect;
 }
 
 StereoRig StereoRig::raw(const CameraCalibration& left, const CameraCalibration& right, const RigExtrinsics* given)
@@ -439,12 +443,10 @@ StereoRig StereoRig::raw(const CameraCalibration& left, const CameraCalibration&
   {
     // The stereo calibration: rectified frames differ by the baseline, p_rr = p_rl + t_rect, with
     // p_rl = R_left p_left and p_rr = R_right p_right, t_rect = P_right's K'^-1 (P[0][3], P[1][3], P[2][3]).
-    const auto rot = [](const CameraCalibration& c)
-    { return Eigen::Matrix3d(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c.R.data())); };
     const auto& P = right.P;
     const Eigen::Vector3d t_rect((P[3] - P[2] * P[11]) / P[0], (P[7] - P[6] * P[11]) / P[5], P[11]);
-    e.R = rot(right).transpose() * rot(left);
-    e.t = rot(right).transpose() * t_rect;
+    e.R = rowMajor3(right.R.data()).transpose() * rowMajor3(left.R.data());
+    e.t = rowMajor3(right.R.data()).transpose() * t_rect;
   }
   rig.finishRaw(e);
   return rig;
@@ -516,43 +518,47 @@ void StereoRig::finishRaw(const RigExtrinsics& e)
   }
 }
 
-Pose StereoRig::toCameraFrame(const Pose& p) const
+namespace
 {
-  if (raw_)
-  {
-    return p;
-  }
+Pose turned(const Eigen::Matrix3d& R, const Pose& p)
+{
   Pose out;
-  out.t = rect_.transpose() * p.t;
-  out.q = Eigen::Quaterniond(rect_.transpose() * p.q.normalized().toRotationMatrix()).normalized();
+  out.t = R * p.t;
+  out.q = Eigen::Quaterniond(R * p.q.normalized().toRotationMatrix()).normalized();
   return out;
 }
+}  // namespace
+
+Pose StereoRig::toCameraFrame(const Pose& p) const { return raw_ ? p : turned(rect_.transpose(), p); }
+
+Pose StereoRig::fromCameraFrame(const Pose& p) const { return raw_ ? p : turned(rect_, p); }
 
 Eigen::Vector2d StereoRig::project(int i, const Eigen::Vector3d& p, double* depth) const
 {
-  if (raw_)
-  {
-    const auto& M = term_[i];
-    const double x = M[0] * p.x() + M[1] * p.y() + M[2] * p.z() + M[3];
-    const double y = M[4] * p.x() + M[5] * p.y() + M[6] * p.z() + M[7];
-    const double z = M[8] * p.x() + M[9] * p.y() + M[10] * p.z() + M[11];
-    if (depth)
-    {
-      *depth = z;
-    }
-    const Eigen::Vector2d d = distortion_[i].apply(Eigen::Vector2d(x / z, y / z));
-    const auto& K = cams_[i].K;
-    return Eigen::Vector2d(K[0] * d.x() + K[1] * d.y() + K[2], K[4] * d.y() + K[5]);
-  }
-  const auto& P = cams_[i].P;
-  const double x = P[0] * p.x() + P[1] * p.y() + P[2] * p.z() + P[3];
-  const double y = P[4] * p.x() + P[5] * p.y() + P[6] * p.z() + P[7];
-  const double w = P[8] * p.x() + P[9] * p.y() + P[10] * p.z() + P[11];
+  const auto& M = term_[i];  // P for rectified input, [R_i | t_i] for raw
+  const double x = M[0] * p.x() + M[1] * p.y() + M[2] * p.z() + M[3];
+  const double y = M[4] * p.x() + M[5] * p.y() + M[6] * p.z() + M[7];
+  const double w = M[8] * p.x() + M[9] * p.y() + M[10] * p.z() + M[11];
   if (depth)
   {
     *depth = w;
   }
-  return Eigen::Vector2d(x / w, y / w);
+  const Eigen::Vector2d uv(x / w, y / w);
+  return raw_ ? pixelFromNormalized(i, uv) : uv;
+}
+
+Eigen::Vector2d StereoRig::pixelFromNormalized(int i, const Eigen::Vector2d& ideal) const
+{
+  const Eigen::Vector2d d = distortion_[i].apply(ideal);
+  const auto& K = cams_[i].K;
+  return Eigen::Vector2d(K[0] * d.x() + K[1] * d.y() + K[2], K[4] * d.y() + K[5]);
+}
+
+bool StereoRig::normalizedFromPixel(int i, const Eigen::Vector2d& uv, Eigen::Vector2d* ideal) const
+{
+  const auto& K = cams_[i].K;
+  const double yd = (uv.y() - K[5]) / K[4];
+  return distortion_[i].undistort(Eigen::Vector2d((uv.x() - K[2] - K[1] * yd) / K[0], yd), ideal);
 }
 
 bool StereoRig::sphereTerm(int i, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv, double* rx,
@@ -595,12 +601,7 @@ bool StereoRig::projectSphere(int i, const Eigen::Vector3d& p, double radius, Ei
     *ry = ky;
     return true;
   }
-  const auto& K = cams_[i].K;
-  const auto pixel = [&](const Eigen::Vector2d& n)
-  {
-    const Eigen::Vector2d d = distortion_[i].apply(n);
-    return Eigen::Vector2d(K[0] * d.x() + K[1] * d.y() + K[2], K[4] * d.y() + K[5]);
-  };
+  const auto pixel = [&](const Eigen::Vector2d& n) { return pixelFromNormalized(i, n); };
   *uv = pixel(c);
   *rx = (pixel(c + Eigen::Vector2d(kx, 0.0)) - pixel(c - Eigen::Vector2d(kx, 0.0))).norm() / 2.0;
   *ry = (pixel(c + Eigen::Vector2d(0.0, ky)) - pixel(c - Eigen::Vector2d(0.0, ky))).norm() / 2.0;
@@ -614,10 +615,7 @@ Eigen::Vector3d StereoRig::triangulate(const Eigen::Vector2d& uvl, const Eigen::
   for (int i = 0; i < 2 && raw_; ++i)
   {
     // Raw pixels to ideal normalized coordinates, then the DLT with [R_i | t_i].
-    const auto& K = cams_[i].K;
-    const double yd = (uv[i].y() - K[5]) / K[4];
-    const Eigen::Vector2d d((uv[i].x() - K[2] - K[1] * yd) / K[0], yd);
-    if (!distortion_[i].undistort(d, &uv[i]))
+    if (!normalizedFromPixel(i, uv[i], &uv[i]))
     {
       return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
     }

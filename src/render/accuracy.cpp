@@ -58,12 +58,7 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
     const LabelImage labels[2] = {classify(l, PixelOrder::BGR, model.colors),
                                   classify(r, PixelOrder::BGR, model.colors)};
     // The truth in the search frame (the rectified frame for rectified input).
-    Pose search_truth = truth;
-    if (!rig.isRaw())
-    {
-      search_truth.t = rig.rectification() * truth.t;
-      search_truth.q = Eigen::Quaterniond(rig.rectification() * truth.q.toRotationMatrix());
-    }
+    const Pose search_truth = rig.fromCameraFrame(truth);
     f.truth_fitness = fitnessFromCounts(countPose(estimator.setup(), labels, search_truth));
     rep.frames.push_back(f);
     te.push_back(f.translation_m);

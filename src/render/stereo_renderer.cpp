@@ -61,9 +61,15 @@ cv::Vec3b bgrFromHsv(double h, double s, double v)
   return cv::Vec3b(to8(b + m), to8(g + m), to8(r + m));
 }
 
-RenderOptions RenderOptions::verged()
+RenderOptions RenderOptions::verged() { return verged(RenderOptions()); }
+
+RenderOptions RenderOptions::verged(const RenderOptions& scene)
 {
   RenderOptions o;
+  o.distractors = scene.distractors;
+  o.occluders = scene.occluders;
+  o.noise_sigma = scene.noise_sigma;
+  o.light_level = scene.light_level;
   o.calibrated_rig = true;
   o.cameras[0] = {612.0, 598.0, 331.5, 232.0, {-0.28, 0.09, 0.0008, -0.0005, -0.012}, 1.2, 0.0, 0.4};
   o.cameras[1] = {604.0, 611.0, 309.0, 247.5, {-0.27, 0.085, -0.0006, 0.0004, -0.011}, -0.8, 0.0, 0.0};
@@ -140,7 +146,6 @@ StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o)
       const Eigen::Matrix3d to_left =
           i == 0 ? Eigen::Matrix3d(Eigen::Matrix3d::Identity()) : Eigen::Matrix3d(truth.R.transpose());
       const auto& Kc = i == 0 ? left_.K : right_.K;
-      const Distortion& dist = rig_.distortion(i);
       rays_[i].assign(static_cast<std::size_t>(o.width) * o.height * ss * ss, Eigen::Vector3f::Zero());
       cv::parallel_for_(cv::Range(0, o.height),
                         [&](const cv::Range& rows)
@@ -152,11 +157,10 @@ StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o)
                               for (int k = 0; k < ss * ss; ++k)
                               {
                                 const double u = x - 0.5 + (k % ss + 0.5) / ss, v = y - 0.5 + (k / ss + 0.5) / ss;
-                                const double yd = (v - Kc[5]) / Kc[4];
                                 Eigen::Vector2d n;
-                                if (!dist.undistort(Eigen::Vector2d((u - Kc[2] - Kc[1] * yd) / Kc[0], yd), &n))
+                                if (!rig_.normalizedFromPixel(i, Eigen::Vector2d(u, v), &n))
                                 {
-                                  n = Eigen::Vector2d((u - Kc[2]) / Kc[0], yd);
+                                  n = Eigen::Vector2d((u - Kc[2]) / Kc[0], (v - Kc[5]) / Kc[4]);
                                 }
                                 Eigen::Vector3d d = to_left * Eigen::Vector3d(n.x(), n.y(), 1.0);
                                 d /= d.z();

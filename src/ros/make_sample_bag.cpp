@@ -43,9 +43,7 @@ int main(int argc, char** argv)
   CLI11_PARSE(app, argc, argv);
   if (rig == "verged")
   {
-    const RenderOptions keep = ro;
-    ro = RenderOptions::verged();
-    ro.noise_sigma = keep.noise_sigma;
+    ro = RenderOptions::verged(ro);
   }
   const std::string image_topic = rig == "verged" ? "image_raw" : "image_rect_color";
   try

@@ -290,12 +290,13 @@ void StereoGaPoseNodelet::updateRig(const Image& l, const CameraInfo& li, const 
            a.width == b.width && a.height == b.height;
   };
   const bool per_frame = params_.node.input == "raw" && params_.node.extrinsics == "tf";
-  if (estimator_ && !per_frame && same_info(li, last_left_info_) && same_info(ri, last_right_info_))
+  const bool same = estimator_ && same_info(li, last_left_info_) && same_info(ri, last_right_info_);
+  if (same && !per_frame)
   {
     return;
   }
   CameraCalibration cal[2] = {ros_conversions::fromCameraInfo(li), ros_conversions::fromCameraInfo(ri)};
-  for (int cam = 0; cam < 2; ++cam)
+  for (int cam = 0; cam < 2 && !same; ++cam)  // under tf only the extrinsics change from frame to frame
   {
     const Input culprit = cam == 0 ? Input::LeftCalibration : Input::RightCalibration;
     try

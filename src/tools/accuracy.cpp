@@ -38,12 +38,7 @@ int main(int argc, char** argv)
   CLI11_PARSE(app, argc, argv);
   if (rig_kind == "verged")
   {
-    const RenderOptions keep = o.render;
-    o.render = RenderOptions::verged();
-    o.render.distractors = keep.distractors;
-    o.render.occluders = keep.occluders;
-    o.render.noise_sigma = keep.noise_sigma;
-    o.render.light_level = keep.light_level;
+    o.render = RenderOptions::verged(o.render);
   }
   try
   {

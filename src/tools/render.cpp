@@ -66,12 +66,7 @@ int main(int argc, char** argv)
     const ObjectModel model = tools::loadModelOrDefault(model_path);
     if (rig_kind == "verged")
     {
-      const RenderOptions keep = ro;
-      ro = RenderOptions::verged();
-      ro.distractors = keep.distractors;
-      ro.occluders = keep.occluders;
-      ro.noise_sigma = keep.noise_sigma;
-      ro.light_level = keep.light_level;
+      ro = RenderOptions::verged(ro);
     }
     const StereoRenderer renderer(model, ro);
     std::filesystem::create_directories(out_dir);

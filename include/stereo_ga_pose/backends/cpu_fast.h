@@ -28,6 +28,7 @@ class CpuFastBackend : public FitnessBackend
   /// development VM (measured: 400 poses gained nothing, 4000 gained 1.34x), more than it saves.
   static constexpr std::size_t kMinParallel = 1024;
   std::string name() const override { return "cpu"; }
+  bool projectsRawCameras() const override { return true; }
   void configure(const EvaluationSetup& setup) override;
   void upload(const LabelImage& left, const LabelImage& right) override;
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override;
@@ -40,7 +41,6 @@ class CpuFastBackend : public FitnessBackend
  private:
   /// The spheres of `pose` in both cameras: 2 x groups-of-four quads, camera-major.
   void project(const Pose& pose, simd::ProjectedQuad* pq) const;
-  StereoCounts scoreRaw(const simd::ProjectedQuad* pq) const;
   StereoCounts score(const simd::ProjectedQuad* pq) const;
   /// Fills a projected quad's float copies and kinds (the AVX-512 projection does it in its own lanes).
   void finish(int cam, simd::ProjectedQuad* q) const;

@@ -17,6 +17,7 @@ class CpuReferenceBackend : public FitnessBackend
     labels_[1] = right;
   }
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override;
+  bool projectsRawCameras() const override { return true; }
 
  private:
   EvaluationSetup setup_;

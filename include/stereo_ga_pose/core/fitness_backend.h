@@ -34,6 +34,9 @@ class FitnessBackend
   virtual bool deviceTiming(DeviceTiming* /*t*/) const { return false; }
   /// Why a backend switched to the CPU while running; empty while it runs as chosen.
   virtual std::string failure() const { return std::string(); }
+  /// Whether it scores raw cameras (StereoRig::raw: each point through K and D); the device kernels project
+  /// rectified cameras only, so the registry gives raw input to a backend that answers true.
+  virtual bool projectsRawCameras() const { return false; }
 };
 
 }  // namespace stereo_ga_pose

@@ -115,12 +115,18 @@ class StereoRig
   /// identity for raw). A pose found in the search frame is reported as toCameraFrame(pose).
   const Eigen::Matrix3d& rectification() const { return rect_; }
   Pose toCameraFrame(const Pose& search_frame_pose) const;
+  Pose fromCameraFrame(const Pose& camera_frame_pose) const;
   /// The right camera relative to the left camera's optical frame (raw: as given; rectified: from R and P).
   const RigExtrinsics& extrinsics() const { return extrinsics_; }
 
   /// Pixel coordinates (OpenCV convention) of a point in the search frame, distorted for raw input; `depth`
   /// receives the point's depth along camera i's optical axis.
   Eigen::Vector2d project(int i, const Eigen::Vector3d& p, double* depth = nullptr) const;
+
+  /// Raw input: pixel coordinates of an ideal normalized point of camera i (its lens, then K), and back
+  /// (false where the lens inverse does not converge).
+  Eigen::Vector2d pixelFromNormalized(int i, const Eigen::Vector2d& ideal) const;
+  bool normalizedFromPixel(int i, const Eigen::Vector2d& uv, Eigen::Vector2d* ideal) const;
 
   /// The disc a sphere of `radius` at `p` covers in camera i's projection plane, from its apparent angular
   /// size: r = s * R / sqrt(d^2 - R^2), d the distance to the optical centre. Rectified: the plane is the

@@ -42,8 +42,9 @@ struct RenderOptions
   bool calibrated_rig = false;
   RenderCamera cameras[2];
   /// The verged rig of the accuracy checks: toe-in 1.2 and -0.8 degrees, 0.4 degrees roll, k1 about -0.28,
-  /// fx != fy and off-centre principal points.
-  static RenderOptions verged();
+  /// fx != fy and off-centre principal points, 640x480; the scene (clutter, noise, light) taken from `scene`.
+  static RenderOptions verged(const RenderOptions& scene);
+  static RenderOptions verged();  // the default scene
 };
 
 struct SceneExtras
