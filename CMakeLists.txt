@@ -238,7 +238,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 
   find_package(rostest REQUIRED)
-  foreach(t replay interface bad_input restart pipeline)
+  foreach(t replay interface bad_input restart pipeline extrinsics_tf)
     add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
     target_include_directories(test_${t} PRIVATE include)
     target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})

@@ -43,14 +43,15 @@ struct Frames
   }
 };
 
-/// Publishes the four stereo topics under `ns` (left/image_rect_color, left/camera_info, right/...).
+/// Publishes the four stereo topics under `ns` (left/<image>, left/camera_info, right/...); `image` is
+/// image_rect_color, or image_raw for a node with input raw.
 class StereoPublisher
 {
  public:
-  StereoPublisher(ros::NodeHandle& nh, const std::string& ns)
+  StereoPublisher(ros::NodeHandle& nh, const std::string& ns, const std::string& image = "image_rect_color")
   {
-    li_ = nh.advertise<sensor_msgs::Image>(ns + "/left/image_rect_color", 2);
-    ri_ = nh.advertise<sensor_msgs::Image>(ns + "/right/image_rect_color", 2);
+    li_ = nh.advertise<sensor_msgs::Image>(ns + "/left/" + image, 2);
+    ri_ = nh.advertise<sensor_msgs::Image>(ns + "/right/" + image, 2);
     lc_ = nh.advertise<sensor_msgs::CameraInfo>(ns + "/left/camera_info", 2);
     rc_ = nh.advertise<sensor_msgs::CameraInfo>(ns + "/right/camera_info", 2);
   }
