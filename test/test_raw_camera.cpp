@@ -1,5 +1,5 @@
-// Raw (distorted, verged) cameras: the lens models against OpenCV, the per-point distortion of the evaluation
-// pattern against an exact reference, every CPU kernel against the reference, the rectified frame, and the
+// Raw (distorted, verged) cameras: the lens models against OpenCV, the evaluation pattern through its
+// per-sphere quadratic against an exact reference, every CPU kernel against the reference, the rectified frame, and the
 // calibration errors a real camera_info can carry.
 #include <gtest/gtest.h>
 
@@ -97,7 +97,8 @@ TEST(RawCamera, LensModelsMatchOpenCV)
 }
 
 // The bar: against a reference that distorts every evaluation point exactly (OpenCV, double), at
-// most 1 % of the points may land on another pixel. Per-point distortion in float moves a point by ~1e-4 px.
+// most 1 % of the points may land on another pixel. The per-sphere quadratic (RawStencil) errs by up to 0.03 px,
+// third order in the pattern's size: about 0.25 % of the points land on a neighbouring pixel.
 TEST(RawCamera, EvaluationPointsLandOnTheExactPixel)
 {
   const ObjectModel model = defaultModel();
@@ -171,6 +172,23 @@ TEST(RawCamera, EverySimdLevelMatchesTheReference)
     const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
     const std::vector<Pose> poses = posesAround(truth, rng, {{150, 0.004}, {150, 0.05}, {100, 0.5}});
     expectEverySimdLevelMatches(es, lab, poses, name, 100);
+  }
+  // Two different lenses on one rig: the AVX-512 stencil carries both cameras in its lanes (a rational lens
+  // beside a plumb_bob one divides by 1, a fisheye beside a polynomial one blends both models).
+  for (const auto& [left, right] : {std::make_pair(0, 1), std::make_pair(2, 0), std::make_pair(1, 2)})
+  {
+    CameraCalibration cams[2] = {r.left(), r.right()};
+    cams[0].distortion_model = lenses()[left].first;
+    cams[0].D = lenses()[left].second;
+    cams[1].distortion_model = lenses()[right].first;
+    cams[1].D = lenses()[right].second;
+    const EvaluationSetup es = EvaluationSetup::build(model, StereoRig::raw(cams[0], cams[1]));
+    const Pose truth = r.randomPose(rng, 0.4, 1.0, 45.0, 0.0);
+    cv::Mat l, rr;
+    r.render(truth, SceneExtras(), 2, &l, &rr);
+    const LabelImage lab[2] = {classify(l, PixelOrder::BGR, model.colors), classify(rr, PixelOrder::BGR, model.colors)};
+    const std::vector<Pose> poses = posesAround(truth, rng, {{150, 0.004}, {150, 0.05}, {100, 0.5}});
+    expectEverySimdLevelMatches(es, lab, poses, cams[0].distortion_model + " | " + cams[1].distortion_model, 100);
   }
 }
 

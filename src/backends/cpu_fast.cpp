@@ -30,16 +30,15 @@ inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t 
   return hits;
 }
 
-// A raw camera's pattern: each point distorted (distortToPixel), r = 0 outside the image.
-inline int countHitsRaw(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
-                        const PointDistortion& d, const float* ox, const float* oy, std::size_t n)
+// A raw camera's pattern: each point from its sphere's quadratics (rawPoint), r = 0 outside the image.
+inline int countHitsRaw(const std::uint8_t* img, int w, int h, std::uint8_t bit, const float qu[6], const float qv[6],
+                        const float* ox, const float* oy, std::size_t n)
 {
   int hits = 0;
   const float wf = static_cast<float>(w), hf = static_cast<float>(h);
   for (std::size_t k = 0; k < n; ++k)
   {
-    float u, v;
-    distortToPixel(d, cx + rx * ox[k], cy + ry * oy[k], &u, &v);
+    const float u = rawPoint(qu, ox[k], oy[k]), v = rawPoint(qv, ox[k], oy[k]);
     if (u >= 0.0f && v >= 0.0f && u < wf && v < hf)
     {
       hits += (img[static_cast<int>(v) * w + static_cast<int>(u)] & bit) != 0;
@@ -65,6 +64,8 @@ inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, flo
 
 CpuFastBackend::CpuFastBackend(int threads, SimdLevel kernel) : pool_(threads) { kernel_ = usableSimdLevel(kernel); }
 
+CpuFastBackend::~CpuFastBackend() = default;
+
 void CpuFastBackend::configure(const EvaluationSetup& setup)
 {
   setup_ = setup;
@@ -74,6 +75,7 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
   n_padded_ = (n + kBlock - 1) / kBlock * kBlock;
   ox_.assign(n_padded_, 0.0f);
   oy_.assign(n_padded_, 0.0f);
+  stencil_ = RawStencil::of(setup);
   in_mask_.assign(n_padded_ / kBlock, 0);
   out_mask_.assign(n_padded_ / kBlock, 0);
   max_ox_ = max_oy_ = 0.0;
@@ -143,6 +145,13 @@ void CpuFastBackend::laneBounds()
     cam_lanes_[8 * 15 + l] = raw ? -2.0 : labels_[l / 4].cols - 2.0;
     cam_lanes_[8 * 16 + l] = raw ? -2.0 : labels_[l / 4].rows - 2.0;
   }
+  raw_lanes_.reset();
+  if (raw && kernel_ == SimdLevel::kAvx512)
+  {
+    const PointDistortion d[2] = {setup_.rig.pointDistortion(0), setup_.rig.pointDistortion(1)};
+    const int w[2] = {labels_[0].cols, labels_[1].cols}, h[2] = {labels_[0].rows, labels_[1].rows};
+    raw_lanes_ = std::make_unique<simd::RawLanes>(simd::rawLanes(d, stencil_, w, h));
+  }
 }
 
 void CpuFastBackend::upload(const LabelImage& left, const LabelImage& right)
@@ -170,6 +179,10 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
       {
         simd::projectQuadPairAvx512(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
                                     cam_lanes_.data(), max_o, &pq[g], &pq[groups + g]);
+        if (raw_lanes_)
+        {
+          simd::rawQuadPairAvx512(*raw_lanes_, &pq[g], &pq[groups + g]);
+        }
       }
       return;
     }
@@ -207,13 +220,32 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
 void CpuFastBackend::finish(int cam, simd::ProjectedQuad* q) const
 {
   const double w = labels_[cam].cols, h = labels_[cam].rows;
+  const bool raw = setup_.rig.isRaw();
   for (std::size_t l = 0; l < 4; ++l)
   {
     const double cx = q->u[l], cy = q->v[l], rx = q->rx[l], ry = q->ry[l];
     // The extreme offsets bound every point; a pixel of margin covers the 0.5 shift and float rounding
-    // (1e-4 px), so a pattern passing this test has every point in [1, w-2] x [1, h-2].
-    const bool inside = !setup_.rig.isRaw() && cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 &&
-                        cx + rx * max_ox_ < w - 2.0 && cy + ry * max_oy_ < h - 2.0;
+    // (1e-4 px), so a pattern passing this test has every point in [1, w-2] x [1, h-2]. A raw camera's
+    // pattern is bounded by its quadratics' reach around their centre value (which holds the 0.5).
+    bool inside = false;
+    if (raw && q->visible[l])
+    {
+      float qu[6], qv[6];
+      rawSphereQuadratics(setup_.rig.pointDistortion(cam), stencil_, cx, cy, rx, ry, qu, qv);
+      for (int k = 0; k < 6; ++k)
+      {
+        q->qu[k][l] = qu[k];
+        q->qv[k][l] = qv[k];
+      }
+      const float ru = rawReach(qu, stencil_), rv = rawReach(qv, stencil_);
+      inside = qu[0] - ru >= 1.0f && qv[0] - rv >= 1.0f && qu[0] + ru < static_cast<float>(w - 2.0) &&
+               qv[0] + rv < static_cast<float>(h - 2.0);
+    }
+    else if (!raw)
+    {
+      inside = cx - rx * max_ox_ >= 1.0 && cy - ry * max_oy_ >= 1.0 && cx + rx * max_ox_ < w - 2.0 &&
+               cy + ry * max_oy_ < h - 2.0;
+    }
     q->kind[l] = !q->visible[l] ? simd::kHidden : (inside ? simd::kInside : simd::kBorder);
     q->fu[l] = static_cast<float>(cx);
     q->fv[l] = static_cast<float>(cy);
@@ -228,7 +260,7 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
   const int points = setup_.pointsPerCamera();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
   const bool raw = setup_.rig.isRaw();
-  if (kernel_ == SimdLevel::kAvx512 && !raw)
+  if (kernel_ == SimdLevel::kAvx512)
   {
     const simd::PoseScoring g{{labels_[0].data, labels_[1].data},
                               {labels_[0].cols, labels_[1].cols},
@@ -242,7 +274,14 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
                               ns,
                               groups};
     std::int32_t n[2][2];
-    simd::scorePoseAvx512(g, pq, n);
+    if (raw)
+    {
+      simd::scoreRawPoseAvx512(g, pq, n);
+    }
+    else
+    {
+      simd::scorePoseAvx512(g, pq, n);
+    }
     c.cam[0] = {n[0][0], n[0][1], points};
     c.cam[1] = {n[1][0], n[1][1], points};
     return c;
@@ -266,16 +305,16 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
       const std::uint8_t bit = setup_.spheres[s].color_bit;
       const bool inside = q.kind[l] == simd::kInside;
       const float cx = q.fu[l], cy = q.fv[l], rx = q.frx[l], ry = q.fry[l];
-      if (raw && kernel_ == SimdLevel::kAvx512)
+      if (raw)
       {
-        simd::countRawAvx512(img.data, w, h, bit, cx, cy, rx, ry, setup_.rig.pointDistortion(cam), ox, oy,
-                             in_mask_.data(), out_mask_.data(), n_padded_, &cc.inner_hits, &cc.outer_hits);
-      }
-      else if (raw)
-      {
-        const PointDistortion& d = setup_.rig.pointDistortion(cam);
-        cc.inner_hits += countHitsRaw(img.data, w, h, bit, cx, cy, rx, ry, d, ox, oy, n_in_);
-        cc.outer_hits += countHitsRaw(img.data, w, h, bit, cx, cy, rx, ry, d, ox + n_in_, oy + n_in_, n_out_);
+        float qu[6], qv[6];
+        for (int k = 0; k < 6; ++k)
+        {
+          qu[k] = q.qu[k][l];
+          qv[k] = q.qv[k][l];
+        }
+        cc.inner_hits += countHitsRaw(img.data, w, h, bit, qu, qv, ox, oy, n_in_);
+        cc.outer_hits += countHitsRaw(img.data, w, h, bit, qu, qv, ox + n_in_, oy + n_in_, n_out_);
       }
       else if (!inside)
       {

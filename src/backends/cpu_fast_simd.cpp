@@ -234,15 +234,16 @@ __attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uin
 namespace
 {
 __attribute__((target("avx512f"))) inline __m512 c(float f) { return _mm512_set1_ps(f); }
+__attribute__((target("avx512f"))) inline __m512 lane(const float* a) { return _mm512_load_ps(a); }
 
-// distortToPixel, 16 lanes: the same operations in the same order (selects where the scalar code branches).
-__attribute__((target("avx512f"))) inline void distort16(const PointDistortion& d, __m512 x, __m512 y, __m512* u,
-                                                         __m512* v)
+// distortToPixel, 16 lanes with each lane's own lens (RawLanes): the same operations in the same order, selects
+// where the scalar code branches; both models where the two cameras differ.
+__attribute__((target("avx512f"))) inline void distort16(const RawLanes& d, __m512 x, __m512 y, __m512* u, __m512* v)
 {
   const __m512 x2 = _mm512_mul_ps(x, x), y2 = _mm512_mul_ps(y, y);
   const __m512 r2 = _mm512_add_ps(x2, y2);
-  __m512 xd, yd;
-  if (d.model == 1)
+  __m512 xd = _mm512_setzero_ps(), yd = _mm512_setzero_ps();
+  if (d.fisheye != 0)
   {
     const __m512 r = _mm512_sqrt_ps(r2);
     const __mmask16 big = _mm512_cmp_ps_mask(r, c(1.0f), _CMP_GT_OQ);
@@ -260,65 +261,142 @@ __attribute__((target("avx512f"))) inline void distort16(const PointDistortion& 
     t = _mm512_mask_blend_ps(mid, t, _mm512_add_ps(t, c(0.78539816f)));
     const __m512 th = _mm512_mask_blend_ps(big, t, _mm512_sub_ps(c(1.57079633f), t));
     const __m512 t2 = _mm512_mul_ps(th, th);
-    __m512 p = c(d.k4);
-    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(d.k3));
-    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(d.k2));
-    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(d.k1));
-    p = _mm512_add_ps(_mm512_mul_ps(p, t2), c(1.0f));
+    const __m512 p = _mm512_fmadd_ps(
+        _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_fmadd_ps(lane(d.k4), t2, lane(d.k3)), t2, lane(d.k2)), t2, lane(d.k1)),
+        t2, c(1.0f));
     const __mmask16 far = _mm512_cmp_ps_mask(r, c(1e-12f), _CMP_GT_OQ);
     const __m512 s = _mm512_mask_blend_ps(far, c(1.0f), _mm512_div_ps(_mm512_mul_ps(th, p), r));
     xd = _mm512_mul_ps(x, s);
     yd = _mm512_mul_ps(y, s);
   }
-  else
+  if (d.fisheye != 0xffff)
   {
-    __m512 radial = c(d.k3);
-    radial = _mm512_add_ps(_mm512_mul_ps(radial, r2), c(d.k2));
-    radial = _mm512_add_ps(_mm512_mul_ps(radial, r2), c(d.k1));
-    radial = _mm512_add_ps(_mm512_mul_ps(radial, r2), c(1.0f));
+    __m512 radial =
+        _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_fmadd_ps(lane(d.k3), r2, lane(d.k2)), r2, lane(d.k1)), r2, c(1.0f));
     if (d.rational)
     {
-      __m512 den = c(d.k6);
-      den = _mm512_add_ps(_mm512_mul_ps(den, r2), c(d.k5));
-      den = _mm512_add_ps(_mm512_mul_ps(den, r2), c(d.k4));
-      den = _mm512_add_ps(_mm512_mul_ps(den, r2), c(1.0f));
-      radial = _mm512_div_ps(radial, den);
+      radial = _mm512_div_ps(
+          radial,
+          _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_fmadd_ps(lane(d.k6), r2, lane(d.k5)), r2, lane(d.k4)), r2, c(1.0f)));
     }
     const __m512 xy2 = _mm512_mul_ps(c(2.0f), _mm512_mul_ps(x, y));
-    xd = _mm512_add_ps(_mm512_mul_ps(x, radial),
-                       _mm512_add_ps(_mm512_mul_ps(c(d.p1), xy2),
-                                     _mm512_mul_ps(c(d.p2), _mm512_add_ps(r2, _mm512_mul_ps(c(2.0f), x2)))));
-    yd = _mm512_add_ps(_mm512_mul_ps(y, radial),
-                       _mm512_add_ps(_mm512_mul_ps(c(d.p1), _mm512_add_ps(r2, _mm512_mul_ps(c(2.0f), y2))),
-                                     _mm512_mul_ps(c(d.p2), xy2)));
+    const __m512 px = _mm512_fmadd_ps(
+        x, radial, _mm512_fmadd_ps(lane(d.p1), xy2, _mm512_mul_ps(lane(d.p2), _mm512_fmadd_ps(c(2.0f), x2, r2))));
+    const __m512 py = _mm512_fmadd_ps(
+        y, radial, _mm512_fmadd_ps(lane(d.p2), xy2, _mm512_mul_ps(lane(d.p1), _mm512_fmadd_ps(c(2.0f), y2, r2))));
+    xd = _mm512_mask_blend_ps(d.fisheye, px, xd);
+    yd = _mm512_mask_blend_ps(d.fisheye, py, yd);
   }
-  *u = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(c(d.fx), xd), _mm512_mul_ps(c(d.skew), yd)), c(d.cx)),
-                     c(0.5f));
-  *v = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(c(d.fy), yd), c(d.cy)), c(0.5f));
+  *u = _mm512_fmadd_ps(lane(d.fx), xd, _mm512_fmadd_ps(lane(d.skew), yd, lane(d.cu)));
+  *v = _mm512_fmadd_ps(lane(d.fy), yd, lane(d.cv));
+}
+
+__attribute__((target("avx512f"))) inline __m256 lowHalf(__m512 a) { return _mm512_castps512_ps256(a); }
+__attribute__((target("avx512f"))) inline __m256 highHalf(__m512 a)
+{
+  return _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(a), 1));
+}
+
+// rawQuadratic for 8 lanes (4 spheres, left then right) from the 3 passes (pass p: stencil point 2p in the low
+// half, 2p + 1 in the high half); the coefficients go to left->q / right->q; returns rawReach.
+__attribute__((target("avx512f"), always_inline)) inline __m256 rawQuadratic8(const __m512 f[3], const RawStencil& st,
+                                                                              float left[6][4], float right[6][4])
+{
+  const __m256 f0 = lowHalf(f[0]), f1 = highHalf(f[0]), f2 = lowHalf(f[1]), f3 = highHalf(f[1]), f4 = lowHalf(f[2]),
+               f5 = highHalf(f[2]);
+  const __m256 sx = _mm256_add_ps(f1, f2), sy = _mm256_add_ps(f3, f4), c2 = _mm256_mul_ps(_mm256_set1_ps(2.0f), f0);
+  const __m256 q[6] = {
+      f0,
+      _mm256_mul_ps(_mm256_sub_ps(f1, f2), _mm256_set1_ps(st.ix)),
+      _mm256_mul_ps(_mm256_sub_ps(f3, f4), _mm256_set1_ps(st.iy)),
+      _mm256_mul_ps(_mm256_sub_ps(sx, c2), _mm256_set1_ps(st.ixx)),
+      _mm256_mul_ps(_mm256_add_ps(_mm256_sub_ps(_mm256_sub_ps(f5, f1), f3), f0), _mm256_set1_ps(st.ixy)),
+      _mm256_mul_ps(_mm256_sub_ps(sy, c2), _mm256_set1_ps(st.iyy))};
+  const float e[6] = {0.0f, st.mx, st.my, st.mx * st.mx, st.mx * st.my, st.my * st.my};
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  __m256 reach = _mm256_setzero_ps();
+  for (int k = 0; k < 6; ++k)
+  {
+    _mm_store_ps(left[k], _mm256_castps256_ps128(q[k]));
+    _mm_store_ps(right[k], _mm256_extractf128_ps(q[k], 1));
+    const __m256 t = _mm256_mul_ps(_mm256_andnot_ps(sign, q[k]), _mm256_set1_ps(e[k]));
+    reach = k == 1 ? t : (k > 1 ? _mm256_add_ps(reach, t) : reach);
+  }
+  return reach;
+}
+
+// [a, b, a, b] from two quads of four floats.
+__attribute__((target("avx512f"))) inline __m512 pairLanes(const float* a, const float* b)
+{
+  const __m128 la = _mm_load_ps(a), lb = _mm_load_ps(b);
+  return _mm512_insertf32x4(_mm512_insertf32x4(_mm512_insertf32x4(_mm512_castps128_ps512(la), lb, 1), la, 2), lb, 3);
 }
 }  // namespace
 
-__attribute__((target("avx512f,popcnt"))) void countRawAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit,
-                                                              float cx, float cy, float rx, float ry,
-                                                              const PointDistortion& d, const float* ox,
-                                                              const float* oy, const std::uint16_t* in_mask,
-                                                              const std::uint16_t* out_mask, std::size_t n_padded,
-                                                              std::int32_t* inner, std::int32_t* outer)
+RawLanes rawLanes(const PointDistortion d[2], const RawStencil& st, const int w[2], const int h[2])
 {
-  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry);
-  const CheckedImage image(img, w, h, bit);
-  int si = 0, so = 0;
-  for (std::size_t k = 0; k < n_padded; k += 16)
+  RawLanes r;
+  r.rational = d[0].rational || d[1].rational;
+  for (int j = 0; j < 16; ++j)
   {
-    __m512 uf, vf;
-    distort16(d, _mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))),
-              _mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), &uf, &vf);
-    const unsigned hit = image.hits(uf, vf);
-    si += __builtin_popcount(hit & in_mask[k / 16]);
-    so += __builtin_popcount(hit & out_mask[k / 16]);
+    const int cam = (j / 4) % 2;
+    const PointDistortion& p = d[cam];
+    r.k1[j] = p.k1;
+    r.k2[j] = p.k2;
+    r.k3[j] = p.k3;
+    r.k4[j] = p.k4;
+    // A polynomial lens's rational terms are zero (den = 1 exactly), so every lane may divide.
+    r.k5[j] = p.model == 1 ? 0.0f : p.k5;
+    r.k6[j] = p.model == 1 ? 0.0f : p.k6;
+    r.p1[j] = p.p1;
+    r.p2[j] = p.p2;
+    r.fx[j] = p.fx;
+    r.skew[j] = p.skew;
+    r.fy[j] = p.fy;
+    r.cu[j] = p.cu;
+    r.cv[j] = p.cv;
+    r.fisheye |= static_cast<std::uint16_t>(p.model == 1 ? 1u << j : 0u);
+    for (int pass = 0; pass < kRawPasses; ++pass)
+    {
+      const int k = 2 * pass + j / 8;
+      r.sx[pass][j] = kRawStencilX[k] * st.mx;
+      r.sy[pass][j] = kRawStencilY[k] * st.my;
+    }
   }
-  *inner += si;
-  *outer += so;
+  for (int l = 0; l < 8; ++l)
+  {
+    r.w2[l] = static_cast<float>(w[l / 4] - 2);
+    r.h2[l] = static_cast<float>(h[l / 4] - 2);
+  }
+  r.stencil = st;
+  return r;
+}
+
+__attribute__((target("avx512f"))) void rawQuadPairAvx512(const RawLanes& d, ProjectedQuad* left, ProjectedQuad* right)
+{
+  // Lane j: camera (j / 4) % 2, sphere j % 4, stencil point 2 pass + j / 8 (rawCoordinate's c + r * o).
+  const __m512 cu = pairLanes(left->fu, right->fu), cv = pairLanes(left->fv, right->fv),
+               rx = pairLanes(left->frx, right->frx), ry = pairLanes(left->fry, right->fry);
+  __m512 fu[kRawPasses], fv[kRawPasses];
+  for (int p = 0; p < kRawPasses; ++p)
+  {
+    distort16(d, _mm512_add_ps(cu, _mm512_mul_ps(rx, lane(d.sx[p]))),
+              _mm512_add_ps(cv, _mm512_mul_ps(ry, lane(d.sy[p]))), &fu[p], &fv[p]);
+  }
+  const __m256 reach_u = rawQuadratic8(fu, d.stencil, left->qu, right->qu),
+               reach_v = rawQuadratic8(fv, d.stencil, left->qv, right->qv);
+  const __m256 u0 = lowHalf(fu[0]), v0 = lowHalf(fv[0]), one = _mm256_set1_ps(1.0f);
+  const int inside = _mm256_movemask_ps(
+      _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(_mm256_sub_ps(u0, reach_u), one, _CMP_GE_OQ),
+                                  _mm256_cmp_ps(_mm256_sub_ps(v0, reach_v), one, _CMP_GE_OQ)),
+                    _mm256_and_ps(_mm256_cmp_ps(_mm256_add_ps(u0, reach_u), _mm256_load_ps(d.w2), _CMP_LT_OQ),
+                                  _mm256_cmp_ps(_mm256_add_ps(v0, reach_v), _mm256_load_ps(d.h2), _CMP_LT_OQ))));
+  ProjectedQuad* out[2] = {left, right};
+  for (int l = 0; l < 8; ++l)
+  {
+    ProjectedQuad* q = out[l / 4];
+    q->kind[l % 4] = !q->visible[l % 4] ? kHidden : ((inside >> l) & 1 ? kInside : kBorder);
+  }
 }
 
 namespace
@@ -400,6 +478,90 @@ void scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t
   }
 }
 
+namespace
+{
+// rawPoint, 16 offsets.
+__attribute__((target("avx512f"))) inline __m512 rawPoint16(const float* q, std::size_t l, __m512 ox, __m512 oy)
+{
+  const __m512 b = _mm512_fmadd_ps(_mm512_set1_ps(q[20 + l]), oy, _mm512_set1_ps(q[8 + l]));
+  const __m512 a = _mm512_fmadd_ps(_mm512_set1_ps(q[16 + l]), oy,
+                                   _mm512_fmadd_ps(_mm512_set1_ps(q[12 + l]), ox, _mm512_set1_ps(q[4 + l])));
+  return _mm512_fmadd_ps(oy, b, _mm512_fmadd_ps(ox, a, _mm512_set1_ps(q[l])));
+}
+
+// scoreRawPoseAvx512 with kChunks steps of 16 offsets held in registers (0: any length, from memory).
+template <int kChunks>
+__attribute__((target("avx512f,popcnt"))) void scoreRawPoseT(const PoseScoring& g, const ProjectedQuad* pq,
+                                                             std::int32_t counts[2][2])
+{
+  constexpr int kHeld = kChunks > 0 ? kChunks : 1;
+  const int chunks = kChunks > 0 ? kChunks : static_cast<int>(g.n_padded / 16);
+  __m512 ox[kHeld], oy[kHeld];
+  for (int c = 0; c < kHeld && kChunks > 0; ++c)
+  {
+    ox[c] = _mm512_loadu_ps(g.ox + 16 * c);
+    oy[c] = _mm512_loadu_ps(g.oy + 16 * c);
+  }
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    const __m512i vw = _mm512_set1_epi32(g.w[cam]);
+    int si = 0, so = 0;
+    const std::uint8_t* img = g.labels[cam];
+    for (std::size_t s = 0; s < g.spheres; ++s)
+    {
+      const ProjectedQuad& q = pq[cam * g.groups + s / 4];
+      const std::size_t l = s % 4;
+      if (q.kind[l] == kHidden)
+      {
+        continue;
+      }
+      const float *qu = &q.qu[0][0], *qv = &q.qv[0][0];
+      if (q.kind[l] == kBorder)
+      {
+        const CheckedImage image(img, g.w[cam], g.h[cam], g.bits[s]);
+        for (int c = 0; c < chunks; ++c)
+        {
+          const __m512 oxc = _mm512_loadu_ps(g.ox + 16 * c), oyc = _mm512_loadu_ps(g.oy + 16 * c);
+          const unsigned hit = image.hits(rawPoint16(qu, l, oxc, oyc), rawPoint16(qv, l, oxc, oyc));
+          si += __builtin_popcount(hit & g.in_mask[c]);
+          so += __builtin_popcount(hit & g.out_mask[c]);
+        }
+        continue;
+      }
+      const __m512i vbit = _mm512_set1_epi32(g.bits[s]);
+      for (int c = 0; c < chunks; ++c)
+      {
+        const __m512 oxc = kChunks > 0 ? ox[c % kHeld] : _mm512_loadu_ps(g.ox + 16 * c);
+        const __m512 oyc = kChunks > 0 ? oy[c % kHeld] : _mm512_loadu_ps(g.oy + 16 * c);
+        const __m512i u = _mm512_cvttps_epi32(rawPoint16(qu, l, oxc, oyc));
+        const __m512i v = _mm512_cvttps_epi32(rawPoint16(qv, l, oxc, oyc));
+        const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
+        const unsigned hit = _mm512_test_epi32_mask(px, vbit);
+        si += __builtin_popcount(hit & g.in_mask[c]);
+        so += __builtin_popcount(hit & g.out_mask[c]);
+      }
+    }
+    counts[cam][0] = si;
+    counts[cam][1] = so;
+  }
+}
+}  // namespace
+
+void scoreRawPoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
+{
+  switch (g.n_padded / 16)
+  {
+    case 3:
+      scoreRawPoseT<3>(g, pq, counts);  // the paper's 24 + 24 points
+      return;
+    case 4:
+      scoreRawPoseT<4>(g, pq, counts);
+      return;
+    default:
+      scoreRawPoseT<0>(g, pq, counts);
+  }
+}
+
 #else
 void scorePoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) {}
 void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, const double*,
@@ -412,11 +574,14 @@ void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, float, floa
 {
 }
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}
-void countRawAvx512(const std::uint8_t*, int, int, std::uint8_t, float, float, float, float, const PointDistortion&,
-                    const float*, const float*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
-                    std::int32_t*)
+RawLanes rawLanes(const PointDistortion[2], const RawStencil& st, const int[2], const int[2])
 {
+  RawLanes r;
+  r.stencil = st;
+  return r;
 }
+void rawQuadPairAvx512(const RawLanes&, ProjectedQuad*, ProjectedQuad*) {}
+void scoreRawPoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) {}
 void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
                      const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
 {

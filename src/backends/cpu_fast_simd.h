@@ -1,14 +1,15 @@
 // SIMD kernels of the fast CPU backend (internal). Each one repeats the scalar reference's operations (double
-// for the projection, float for the point coordinates) in the same order with separate roundings (no FMA:
-// the target attributes add AVX2 / AVX-512F only, and the core library is built with -ffp-contract=off), so
-// the results are bit-identical to projectTerm and pointCoordinate. The kernels are compiled for their ISA with target
+// for the projection, float for the point coordinates) in the same order with separate roundings (no
+// contraction: the libraries are built with -ffp-contract=off; the one fused multiply-add, rawPoint's, is
+// std::fma in the reference and an explicit FMA here), so the results are bit-identical to projectTerm,
+// pointCoordinate and rawPoint. The kernels are compiled for their ISA with target
 // attributes and chosen at run time.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "stereo_ga_pose/core/stereo_rig.h"
+#include "stereo_ga_pose/core/evaluation.h"
 
 namespace stereo_ga_pose
 {
@@ -38,6 +39,8 @@ struct ProjectedQuad
   // its pattern is wholly inside [1, w-2] x [1, h-2] (kInside), crosses the border (kBorder) or is not seen.
   alignas(16) float fu[4], fv[4], frx[4], fry[4];
   std::uint8_t kind[4];
+  // Raw cameras: each sphere's pattern as two quadratics in the offset (rawQuadratic), [coefficient][sphere].
+  alignas(16) float qu[6][4], qv[6][4];
 };
 enum : std::uint8_t
 {
@@ -69,11 +72,26 @@ void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit,
                         const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                         std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
-/// Hits of a raw camera's pattern: centre (cx, cy) and radii in the normalized plane, each point distorted
-/// as distortToPixel does (evaluation.h), points outside the image scoring 0.
-void countRawAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
-                    const PointDistortion& d, const float* ox, const float* oy, const std::uint16_t* in_mask,
-                    const std::uint16_t* out_mask, std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+/// Both raw cameras' lenses and the stencil as 16 lanes (lane j: camera (j / 4) % 2), for rawQuadPairAvx512:
+/// 4 spheres x 2 cameras x 6 stencil points fill kRawPasses passes of 16 lanes.
+constexpr int kRawPasses = kRawStencilPoints / 2;
+struct RawLanes
+{
+  alignas(64) float k1[16], k2[16], k3[16], k4[16], k5[16], k6[16], p1[16], p2[16];
+  alignas(64) float fx[16], skew[16], fy[16], cu[16], cv[16];
+  alignas(64) float sx[kRawPasses][16],
+      sy[kRawPasses][16];          // per pass: the stencil offsets (lane j: point 2 pass + j / 8)
+  alignas(32) float w2[8], h2[8];  // w - 2, h - 2: left in lanes 0-3, right in 4-7
+  std::uint16_t fisheye = 0;       // lanes whose lens is equidistant
+  bool rational = false;           // some lane's lens is rational_polynomial
+  RawStencil stencil;
+};
+RawLanes rawLanes(const PointDistortion d[2], const RawStencil& stencil, const int w[2], const int h[2]);
+
+/// A raw camera pair's four spheres (fu, fv, frx, fry: normalized centre and radii; visible set): the pattern
+/// quadratics qu, qv from the stencil distorted 16 lanes at a time (rawSphereQuadratics), and kind kInside where
+/// the quadratics' reach keeps every point in [1, w-2] x [1, h-2].
+void rawQuadPairAvx512(const RawLanes& lanes, ProjectedQuad* left, ProjectedQuad* right);
 
 /// Everything scoring a pose needs besides its projections.
 struct PoseScoring
@@ -88,6 +106,8 @@ struct PoseScoring
 };
 /// Inner and outer hits of one pose in both cameras (counts[cam][0] inner, [1] outer), AVX-512 throughout.
 void scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2]);
+/// The same for raw cameras: each point from its sphere's quadratics (rawPoint).
+void scoreRawPoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2]);
 
 }  // namespace simd
 #pragma GCC visibility pop

@@ -1,5 +1,6 @@
 #include "stereo_ga_pose/core/evaluation.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stereo_ga_pose
@@ -35,11 +36,50 @@ EvaluationSetup EvaluationSetup::build(const ObjectModel& model, const StereoRig
   return s;
 }
 
+RawStencil RawStencil::of(const EvaluationSetup& setup)
+{
+  RawStencil s;
+  double mx = 0.0, my = 0.0;
+  for (const auto* set : {&setup.inner_offsets, &setup.outer_offsets})
+  {
+    for (const Eigen::Vector2d& o : *set)
+    {
+      mx = std::max(mx, std::abs(static_cast<double>(static_cast<float>(o.x()))));
+      my = std::max(my, std::abs(static_cast<double>(static_cast<float>(o.y()))));
+    }
+  }
+  // A pattern on one line (all |o.y| = 0) still needs a non-degenerate stencil: its terms in oy are then unused.
+  mx = mx > 0.0 ? mx : 1.0;
+  my = my > 0.0 ? my : 1.0;
+  s.mx = static_cast<float>(mx);
+  s.my = static_cast<float>(my);
+  s.ix = static_cast<float>(0.5 / mx);
+  s.iy = static_cast<float>(0.5 / my);
+  s.ixx = static_cast<float>(0.5 / (mx * mx));
+  s.iyy = static_cast<float>(0.5 / (my * my));
+  s.ixy = static_cast<float>(1.0 / (mx * my));
+  return s;
+}
+
+void rawSphereQuadratics(const PointDistortion& d, const RawStencil& s, double cx, double cy, double rx, double ry,
+                         float qu[6], float qv[6])
+{
+  float fu[kRawStencilPoints], fv[kRawStencilPoints];
+  for (int k = 0; k < kRawStencilPoints; ++k)
+  {
+    distortToPixel(d, rawCoordinate(cx, rx, kRawStencilX[k] * s.mx), rawCoordinate(cy, ry, kRawStencilY[k] * s.my),
+                   &fu[k], &fv[k]);
+  }
+  rawQuadratic(fu, s, qu);
+  rawQuadratic(fv, s, qv);
+}
+
 StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
                        std::vector<EvaluationPoint>* points)
 {
   StereoCounts counts;
   const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  const RawStencil stencil = setup.rig.isRaw() ? RawStencil::of(setup) : RawStencil();
   for (int cam = 0; cam < 2; ++cam)
   {
     CameraCounts& cc = counts.cam[cam];
@@ -51,6 +91,11 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
       Eigen::Vector2d uv;
       double rx = 0.0, ry = 0.0;
       const bool visible = projectTerm(setup, R, pose, si, cam, &uv, &rx, &ry);
+      float qu[6] = {}, qv[6] = {};
+      if (visible && setup.rig.isRaw())
+      {
+        rawSphereQuadratics(setup.rig.pointDistortion(cam), stencil, uv.x(), uv.y(), rx, ry, qu, qv);
+      }
       for (int area = 0; area < 2; ++area)
       {
         const bool inner = area == 0;
@@ -60,9 +105,8 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
           EvaluationPoint ep{cam, static_cast<int>(si), inner, false, 0, 0, false};
           if (visible && setup.rig.isRaw())
           {
-            float fu = 0.0f, fv = 0.0f;
-            distortToPixel(setup.rig.pointDistortion(cam), rawCoordinate(uv.x(), rx, o.x()),
-                           rawCoordinate(uv.y(), ry, o.y()), &fu, &fv);
+            const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y());
+            const float fu = rawPoint(qu, ox, oy), fv = rawPoint(qv, ox, oy);
             ep.in_image =
                 fu >= 0.0f && fv >= 0.0f && fu < static_cast<float>(img.cols) && fv < static_cast<float>(img.rows);
             ep.u = ep.in_image ? pixelOf(fu) : -1;

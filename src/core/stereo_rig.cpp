@@ -497,9 +497,9 @@ void StereoRig::finishRaw(const RigExtrinsics& e)
     }
     pd.fx = f(c.K[0]);
     pd.skew = f(c.K[1]);
-    pd.cx = f(c.K[2]);
     pd.fy = f(c.K[4]);
-    pd.cy = f(c.K[5]);
+    pd.cu = f(c.K[2] + 0.5);
+    pd.cv = f(c.K[5] + 0.5);
   }
   baseline_ = centres_[1].norm();
   if (!(baseline_ > 1e-6) || !std::isfinite(baseline_))

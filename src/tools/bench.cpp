@@ -162,7 +162,7 @@ void BM_FitnessGeneration(benchmark::State& st, const std::string& name, int pop
   fitnessGeneration(st, std::move(backend), population, 24);
 }
 
-// Raw input: the paper workload through the verged rig's K and D, every point distorted (cpu backend).
+// Raw input: the paper workload through the verged rig's K and D (per-sphere lens quadratics; cpu backend).
 void BM_FitnessRaw(benchmark::State& st, SimdLevel level)
 {
   fitnessGeneration(st, std::make_unique<CpuFastBackend>(0, level), 40, 24, true);

@@ -5,6 +5,7 @@
 // chosen at run time; all of them give the reference's counts bit for bit.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "stereo_ga_pose/backends/thread_pool.h"
@@ -16,7 +17,8 @@ namespace stereo_ga_pose
 namespace simd
 {
 struct ProjectedQuad;
-}
+struct RawLanes;
+}  // namespace simd
 
 class CpuFastBackend : public FitnessBackend
 {
@@ -24,6 +26,7 @@ class CpuFastBackend : public FitnessBackend
   /// `threads`: workers for populations of at least kMinParallel (0 = all cores, 1 = this thread only).
   /// `kernel`: the point loop; a SIMD kernel the CPU lacks falls back to the best one it has.
   explicit CpuFastBackend(int threads = 0, SimdLevel kernel = SimdLevel::kBest);
+  ~CpuFastBackend() override;
   /// Below this many poses a call stays on one thread: waking a worker costs 50-100 us on the 2-vCPU
   /// development VM (measured: 400 poses gained nothing, 4000 gained 1.34x), more than it saves.
   static constexpr std::size_t kMinParallel = 1024;
@@ -53,6 +56,8 @@ class CpuFastBackend : public FitnessBackend
   // Inner then outer offsets, padded with zeros to a multiple of 16; the masks (one bit per offset, 16 per
   // word) say which are inner and which outer points, so a padded lane counts nowhere.
   std::vector<float> ox_, oy_;  // as pointCoordinate rounds them
+  RawStencil stencil_;
+  std::unique_ptr<simd::RawLanes> raw_lanes_;  // raw cameras, AVX-512: both lenses in lanes (with the labels' sizes)
   std::vector<std::uint16_t> in_mask_, out_mask_;
   std::vector<double> quads_;              // per group of four spheres: x[4], y[4], z[4], radius[4]
   double cam_geometry_[2][17] = {};        // term matrix (12), optical centre (3), radius scales (2)

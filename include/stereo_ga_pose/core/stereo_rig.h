@@ -74,7 +74,8 @@ struct PointDistortion
   int model = 0;  // 0 polynomial (plumb_bob, rational_polynomial), 1 equidistant
   bool rational = false;
   float k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0, k4 = 0, k5 = 0, k6 = 0;
-  float fx = 0, skew = 0, cx = 0, fy = 0, cy = 0;
+  float fx = 0, skew = 0, fy = 0;
+  float cu = 0, cv = 0;  // the principal point plus half a pixel, so that a point's floor is its nearest pixel
 };
 
 /// Where the right camera is relative to the left: p_right = R * p_left + t (OpenCV stereoCalibrate's R, T).
