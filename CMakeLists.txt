@@ -149,7 +149,7 @@ add_library(stereo_ga_pose_tools_common src/tools/common.cpp)
 target_link_libraries(stereo_ga_pose_tools_common PUBLIC stereo_ga_pose_render nlohmann_json::nlohmann_json)
 target_compile_options(stereo_ga_pose_tools_common PRIVATE ${SGP_WARNINGS})
 
-foreach(tool accuracy estimate render)
+foreach(tool accuracy estimate paper_experiment render)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} stereo_ga_pose_tools_common CLI11::CLI11)
   target_compile_options(${tool} PRIVATE ${SGP_WARNINGS})
@@ -207,7 +207,7 @@ install(TARGETS stereo_ga_pose_core ${SGP_ALL_BACKENDS} stereo_ga_pose_render st
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS accuracy bench estimate render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS accuracy bench estimate paper_experiment render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config kernel DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -233,8 +233,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_cli stereo_ga_pose_tools_common gtest_main)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
-    SGP_BENCH_BIN="$<TARGET_FILE:bench>")
-  add_dependencies(test_cli estimate render bench)
+    SGP_BENCH_BIN="$<TARGET_FILE:bench>" SGP_PAPER_EXPERIMENT_BIN="$<TARGET_FILE:paper_experiment>")
+  add_dependencies(test_cli estimate render bench paper_experiment)
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 
   find_package(rostest REQUIRED)

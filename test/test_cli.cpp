@@ -121,6 +121,18 @@ TEST_F(Cli, EstimatePrintsOneJsonObjectPerPair)
     {
       EXPECT_TRUE(j.contains(k)) << k;
     }
+    // The covariance as geometry_msgs/PoseWithCovariance: row-major 6x6, symmetric, positive variances of
+    // sub-millimetre to millimetre size at this range.
+    ASSERT_EQ(j["cov"].size(), 36u) << ls[i];
+    for (int r = 0; r < 6; ++r)
+    {
+      EXPECT_GT(j["cov"][7 * r].get<double>(), 0.0) << ls[i];
+      for (int c = 0; c < 6; ++c)
+      {
+        EXPECT_NEAR(j["cov"][6 * r + c].get<double>(), j["cov"][6 * c + r].get<double>(), 1e-15) << ls[i];
+      }
+    }
+    EXPECT_LT(std::sqrt(j["cov"][14].get<double>()), 0.01) << "z standard deviation in metres: " << ls[i];
     double err = 0;
     for (int a = 0; a < 3; ++a)
     {
@@ -247,7 +259,7 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
   for (const char* k :
        {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ", "frame_ms_defaults: ",
         "frame_ms_tracking: ", "fitness_us_per_generation_paper_cpu_reference: ", "frame_ms_cold_random_median: ",
-        "dilate_ms_640x480_r12: ", "fitness_us_per_generation_pop4000: "})
+        "dilate_ms_640x480_r12: ", "fitness_us_per_generation_pop4000: ", "refine_ms: "})
   {
     const auto pos = r.out.find(k);
     ASSERT_NE(pos, std::string::npos) << k << "\n" << r.out;
@@ -257,4 +269,21 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
   const CmdResult bad = run(std::string(SGP_BENCH_BIN) + " --repeat 0");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("--repeat"), std::string::npos) << bad.err;
+}
+
+TEST(PaperExperiment, PrintsThePapersTablesBesideOurs)
+{
+  const CmdResult r = run(std::string(SGP_PAPER_EXPERIMENT_BIN) + " --seeds 3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* k :
+       {"0.428175", "701.32", "-0.0238", "paper preset", "default GA settings", "the default estimator"})
+  {
+    EXPECT_NE(r.out.find(k), std::string::npos) << k << "\n" << r.out;
+  }
+  // The whole default estimator finds the paper's scene: its error is printed first in mm.
+  const auto pos = r.out.find("on the same pair: error ");
+  ASSERT_NE(pos, std::string::npos) << r.out;
+  EXPECT_LT(std::stod(r.out.substr(pos + std::strlen("on the same pair: error "))), 2.0) << r.out;
+  const CmdResult bad = run(std::string(SGP_PAPER_EXPERIMENT_BIN) + " --seeds 0");
+  EXPECT_NE(bad.status, 0);
 }

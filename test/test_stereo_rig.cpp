@@ -134,3 +134,56 @@ TEST(Calibration, OutOfRangeValuesAreRefusedNamingTheFile)
       },
       {"right camera", "LEFT"});
 }
+
+namespace
+{
+// The centroid of a sphere's image by brute force: samples every 1/20 px over its window, keeps those whose
+// ray (`ray(uv)`, camera frame) meets the sphere at `c` (camera frame), and averages them.
+template <typename Ray>
+Eigen::Vector2d bruteForceCentroid(const Eigen::Vector2d& around, double reach, const Eigen::Vector3d& c, double radius,
+                                   Ray ray)
+{
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  long n = 0;
+  for (double v = around.y() - reach; v <= around.y() + reach; v += 0.05)
+  {
+    for (double u = around.x() - reach; u <= around.x() + reach; u += 0.05)
+    {
+      const Eigen::Vector3d d = ray(Eigen::Vector2d(u, v)).normalized();
+      const double along = d.dot(c);
+      if (along > 0 && (c - along * d).squaredNorm() <= radius * radius)
+      {
+        sum += Eigen::Vector2d(u, v);
+        ++n;
+      }
+    }
+  }
+  return sum / static_cast<double>(n);
+}
+}  // namespace
+
+// Issue 11: a sphere's image is an ellipse whose centre is pushed away from the principal point; the closed form
+// c_xy c_z / (c_z^2 - R^2) against the centroid of the exact silhouette, in both cameras of a rectified pair.
+TEST(StereoRig, SilhouetteCentreIsTheConicsCentre)
+{
+  const StereoRig r = rig();
+  const double radius = 0.015;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.25, -0.18, 0.55), Eigen::Vector3d(-0.1, 0.05, 0.8)})
+  {
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      Eigen::Vector2d conic;
+      ASSERT_TRUE(r.silhouetteCentre(cam, p, radius, &conic));
+      const Eigen::Vector2d centre = r.project(cam, p);
+      const Eigen::Vector3d c = p - r.centre(cam);
+      const Eigen::Vector2d want = bruteForceCentroid(
+          centre, 600 * radius / c.z() * 1.3, c, radius,
+          [&](const Eigen::Vector2d& uv)
+          { return Eigen::Vector3d((uv.x() - r.cx(cam)) / r.fx(cam), (uv.y() - r.cy(cam)) / r.fy(cam), 1.0); });
+      EXPECT_NEAR((conic - want).norm(), 0.0, 0.004) << "camera " << cam;
+      // The shift itself: about x (R / z)^2 in the normalized plane, here 0.03-0.25 px, away from the centre.
+      EXPECT_GT((want - centre).norm(), 0.02) << "camera " << cam;
+      EXPECT_GT((want - centre).dot(centre - Eigen::Vector2d(r.cx(cam), r.cy(cam))), 0.0) << "camera " << cam;
+    }
+  }
+}

@@ -179,6 +179,7 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
   };
   sortPopulation();
   result.best_per_generation.push_back(fit[order[0]]);
+  result.best_pose_per_generation.push_back(decode(space, pop[order[0]]));
 
   const std::size_t elite = static_cast<std::size_t>(params_.elite);
   const std::size_t immigrants = static_cast<std::size_t>(params_.random_fraction * static_cast<double>(n));
@@ -248,6 +249,7 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
     evaluate(space, pop, elite, fit, counts);
     sortPopulation();
     result.best_per_generation.push_back(fit[order[0]]);
+    result.best_pose_per_generation.push_back(decode(space, pop[order[0]]));
     ++result.generations;
   }
 

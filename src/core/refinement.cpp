@@ -78,6 +78,14 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
                                    params.window_scale * ry, &centroid[cam]);
         const double ratio = n / (M_PI * rx * ry);
         ok = ratio >= params.min_area_ratio && ratio <= params.max_area_ratio;
+        // The blob's centroid is its ellipse's centre, displaced from the projection of the sphere's centre
+        // (the conic's shift, 1 / (1 - R^2 / z^2), different in each camera, so it biases disparity and depth):
+        // take off the shift the current pose predicts, so that triangulation sees the centres' projections.
+        Eigen::Vector2d conic;
+        if (ok && setup.rig.silhouetteCentre(cam, p, sp.radius, &conic))
+        {
+          centroid[cam] -= conic - setup.rig.project(cam, p);
+        }
       }
       if (ok)
       {

@@ -585,6 +585,66 @@ bool StereoRig::sphereTerm(int i, const Eigen::Vector3d& p, double radius, Eigen
   return true;
 }
 
+bool StereoRig::silhouetteCentre(int i, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv) const
+{
+  // The camera frame: raw input's term matrix is [R_i | t_i]; rectified cameras share the search frame's axes.
+  Eigen::Vector3d c = p - centres_[i];
+  if (raw_)
+  {
+    const auto& M = term_[i];
+    c = Eigen::Vector3d(M[0] * p.x() + M[1] * p.y() + M[2] * p.z() + M[3],
+                        M[4] * p.x() + M[5] * p.y() + M[6] * p.z() + M[7],
+                        M[8] * p.x() + M[9] * p.y() + M[10] * p.z() + M[11]);
+  }
+  const double den = c.z() * c.z() - radius * radius;
+  if (!(c.z() > radius) || !(den > 0.0) || !c.allFinite())
+  {
+    return false;
+  }
+  if (!raw_)
+  {
+    const Eigen::Vector2d m = c.head<2>() * (c.z() / den);
+    *uv = Eigen::Vector2d(fx(i) * m.x() + cx(i), fy(i) * m.y() + cy(i));
+    return uv->allFinite();
+  }
+  // Through a lens the image is no longer an ellipse and its pixel centroid is not the lens image of the
+  // conic's centre (the lens curves it and stretches one side more than the other): the centroid of the
+  // polygon that the silhouette's tangent rays make in pixels.
+  constexpr int kSides = 16;
+  const double d = c.norm(), sin_a = radius / d, cos_a = std::sqrt(1.0 - sin_a * sin_a);
+  const Eigen::Vector3d axis = c / d;
+  const Eigen::Vector3d e1 = axis.cross(std::abs(axis.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
+                                 .normalized(),
+                        e2 = axis.cross(e1);
+  Eigen::Vector2d poly[kSides];
+  for (int k = 0; k < kSides; ++k)
+  {
+    const double phi = 2.0 * M_PI * k / kSides;
+    const Eigen::Vector3d ray = cos_a * axis + sin_a * (std::cos(phi) * e1 + std::sin(phi) * e2);
+    if (!(ray.z() > 1e-6))
+    {
+      return false;
+    }
+    poly[k] = pixelFromNormalized(i, ray.head<2>() / ray.z());
+  }
+  double area = 0.0;
+  Eigen::Vector2d moment = Eigen::Vector2d::Zero();
+  for (int k = 0; k < kSides; ++k)
+  {
+    const Eigen::Vector2d& a = poly[k];
+    const Eigen::Vector2d& b = poly[(k + 1) % kSides];
+    const double cross = a.x() * b.y() - b.x() * a.y();
+    area += cross;
+    moment += cross * (a + b);
+  }
+  if (!(std::abs(area) > 1e-12))
+  {
+    return false;
+  }
+  *uv = moment / (3.0 * area);
+  return uv->allFinite();
+}
+
 bool StereoRig::projectSphere(int i, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv, double* rx,
                               double* ry) const
 {

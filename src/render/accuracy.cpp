@@ -1,6 +1,9 @@
 #include "stereo_ga_pose/render/accuracy.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <limits>
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
@@ -17,6 +20,16 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
   f.valid = e.valid;
   f.success = e.valid && f.translation_m <= o.success_translation_m && f.rotation_deg <= o.success_rotation_deg;
   f.ms = e.timing.total_ms;
+  const Eigen::AngleAxisd turn((e.pose.q.normalized() * truth.q.normalized().conjugate()).normalized());
+  const Eigen::Vector3d rot = turn.angle() * turn.axis();
+  const auto nees = [](const Eigen::Vector3d& err, const Eigen::Matrix3d& S)
+  {
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+    return ldlt.info() == Eigen::Success && ldlt.isPositive() ? err.dot(ldlt.solve(err))
+                                                              : std::numeric_limits<double>::infinity();
+  };
+  f.nees_position = nees(f.error_m, e.covariance.topLeftCorner<3, 3>());
+  f.nees_rotation = nees(rot, e.covariance.bottomRightCorner<3, 3>());
   return f;
 }
 
@@ -87,6 +100,16 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
       }
     }
     rep.spread_m = (rep.spread_m / ok).cwiseSqrt();
+    for (const FrameError& f : rep.frames)
+    {
+      if (f.success)
+      {
+        rep.nees_position_mean += f.nees_position / ok;
+        rep.nees_rotation_mean += f.nees_rotation / ok;
+        rep.nees_position_above95 += (f.nees_position > kNees95Bound3 ? 1.0 : 0.0) / ok;
+        rep.nees_rotation_above95 += (f.nees_rotation > kNees95Bound3 ? 1.0 : 0.0) / ok;
+      }
+    }
   }
   return rep;
 }

@@ -80,7 +80,11 @@ int main(int argc, char** argv)
                                     {"mean_error_mm",
                                      {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z()}},
                                     {"spread_mm",
-                                     {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()}}}
+                                     {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()}},
+                                    {"nees_position_mean", r.nees_position_mean},
+                                    {"nees_position_above95", r.nees_position_above95},
+                                    {"nees_rotation_mean", r.nees_rotation_mean},
+                                    {"nees_rotation_above95", r.nees_rotation_above95}}
                          .dump()
                   << std::endl;
       }
@@ -94,6 +98,11 @@ int main(int argc, char** argv)
                     1000 * r.p90_translation_m, r.p90_rotation_deg, 1000 * r.mean_error_m.x(),
                     1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z(), 1000 * r.spread_m.x(), 1000 * r.spread_m.y(),
                     1000 * r.spread_m.z());
+        std::printf(
+            "%-14s NEES position mean %.2f, %.0f %% above the 95 %% bound; rotation mean %.2f, %.0f %% above"
+            " (consistent: 3, 5 %%)\n",
+            "", r.nees_position_mean, 100 * r.nees_position_above95, r.nees_rotation_mean,
+            100 * r.nees_rotation_above95);
       }
     }
   }

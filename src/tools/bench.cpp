@@ -15,6 +15,7 @@
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/refinement.h"
 #include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/accuracy.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
@@ -168,6 +169,20 @@ void BM_FitnessRaw(benchmark::State& st, SimdLevel level)
   fitnessGeneration(st, std::make_unique<CpuFastBackend>(0, level), 40, 24, true);
 }
 
+// Refinement after the GA on the bench scene: blob centroids with the conic correction, triangulation, rigid fit.
+void BM_Refine(benchmark::State& st)
+{
+  Scene& s = scene();
+  const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
+  Pose start = s.truth;
+  start.t += Eigen::Vector3d(0.001, -0.001, 0.002);  // where a converged GA leaves it
+  const RefineParams params;
+  for (auto _ : st)
+  {
+    benchmark::DoNotOptimize(refineByCentroids(setup, s.labels, start, params));
+  }
+}
+
 void BM_FitnessKernel(benchmark::State& st, SimdLevel level, int threads, int population, int points)
 {
   fitnessGeneration(st, std::make_unique<CpuFastBackend>(threads, level), population, points);
@@ -307,6 +322,7 @@ std::vector<Case> registerCases()
   add("BM_FitnessKernel/one_thread/4000", BM_FitnessKernel, SimdLevel::kBest, 1, 4000, 24)
       ->Unit(benchmark::kMicrosecond);
   add("BM_FitnessKernel/96_points/40", BM_FitnessKernel, SimdLevel::kBest, 0, 40, 96)->Unit(benchmark::kMicrosecond);
+  add("BM_Refine", BM_Refine)->Unit(benchmark::kMillisecond);
   add("BM_FrameTracking", BM_FrameTracking)->Iterations(300)->Unit(benchmark::kMillisecond);
   add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset())->Unit(benchmark::kMillisecond);
   add("BM_Frame/defaults", BM_Frame, EstimatorParams())->Unit(benchmark::kMillisecond);
@@ -372,7 +388,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   Collector col;
   benchmark::RunSpecifiedBenchmarks(&col,
                                     "BM_Classify|BM_Dilate|BM_FitnessGeneration/[a-z_]+/40/|"
-                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_FitnessRaw|BM_Frame");
+                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_FitnessRaw|BM_Refine|BM_Frame");
   const auto fig = [&](const std::string& name) -> const Collector::Figure*
   {
     const auto it = col.figures.find(name);
@@ -455,6 +471,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   counter("tracking_valid_fraction", "BM_FrameTracking", "valid_fraction");
   time("frame_ms_paper_preset", "BM_Frame/paper_preset", "%.3f");
   time("frame_ms_defaults", "BM_Frame/defaults", "%.3f");
+  time("refine_ms", "BM_Refine", "%.4f");
   counter("frame_ms_cold_random_median", "BM_FrameColdRandom/defaults", "median_ms");
   counter("frame_ms_cold_random_classify_median", "BM_FrameColdRandom/defaults", "classify_median_ms");
   counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");

@@ -25,6 +25,24 @@ nlohmann::json estimateJson(int frame, const PoseEstimate& e)
   j["fitness"] = e.fitness;
   j["generations"] = e.generations;
   j["ms"] = e.timing.total_ms;
+  // Row-major 6x6 as geometry_msgs/PoseWithCovariance: x, y, z (m) then rotations about the parent frame's fixed
+  // X, Y, Z axes (rad). Only a valid estimate has one.
+  if (e.valid)
+  {
+    std::vector<double> cov(36);
+    for (int r = 0; r < 6; ++r)
+    {
+      for (int c = 0; c < 6; ++c)
+      {
+        cov[static_cast<std::size_t>(6 * r + c)] = e.covariance(r, c);
+      }
+    }
+    j["cov"] = cov;
+  }
+  else
+  {
+    j["cov"] = nullptr;
+  }
   return j;
 }
 

@@ -69,6 +69,7 @@ class GeneticSearch
     StereoCounts counts;
     int generations = 0;
     std::vector<double> best_per_generation;
+    std::vector<Pose> best_pose_per_generation;  // [0]: the initial population's best
   };
 
   GeneticSearch(const GaParams& params, FitnessBackend& backend);

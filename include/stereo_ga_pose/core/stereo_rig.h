@@ -137,6 +137,13 @@ class StereoRig
   /// The same in pixels for both kinds of input (raw: the distorted centre, radii scaled by the local
   /// magnification of the lens): for refinement windows and drawing.
   bool projectSphere(int i, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv, double* rx, double* ry) const;
+  /// The pixel at the centre of a sphere's image. A sphere projects to an ellipse (a conic), not a disc, and its
+  /// centre is not the projection of the sphere's centre: in camera i's frame, with the centre at c and radius R,
+  /// the ellipse's centre in the normalized plane is (c_x, c_y) c_z / (c_z^2 - R^2), pushed away from the
+  /// principal point by a factor 1 / (1 - R^2 / c_z^2). Raw input: the pixel centroid of the silhouette through
+  /// the lens (a 16-sided polygon of its tangent rays). False when the camera is inside the sphere's depth
+  /// (c_z <= R).
+  bool silhouetteCentre(int i, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv) const;
   /// Where sphereTerm's disc lives: the 3x4 matrix it applies to p (rectified: P; raw: [R_i | t_i]) and the
   /// radius scales (rectified: fx, fy of P; raw: 1).
   const std::array<double, 12>& termMatrix(int i) const { return term_[i]; }

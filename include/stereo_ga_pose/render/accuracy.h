@@ -37,7 +37,13 @@ struct FrameError
   double ms;
   double fitness;        // of the estimate
   double truth_fitness;  // of the ground-truth pose: what the search could have reached
+  /// Normalized estimation error squared against the estimate's own covariance: position e^T S^-1 e over the
+  /// 3x3 position block, rotation the same over the rotation vector of (estimate * truth^-1) and the 3x3 rotation
+  /// block. A consistent covariance gives chi-square with 3 degrees of freedom: mean 3, 5 % above 7.81.
+  double nees_position = 0.0, nees_rotation = 0.0;
 };
+/// The chi-square 95 % bound for 3 degrees of freedom.
+constexpr double kNees95Bound3 = 7.8147;
 
 struct AccuracyReport
 {
@@ -49,6 +55,9 @@ struct AccuracyReport
   double p90_translation_m = 0.0, p90_rotation_deg = 0.0;
   /// Over the successful frames: the mean signed error per axis (the bias) and its standard deviation.
   Eigen::Vector3d mean_error_m = Eigen::Vector3d::Zero(), spread_m = Eigen::Vector3d::Zero();
+  /// Over the successful frames: mean NEES and the share above kNees95Bound3, for position and rotation.
+  double nees_position_mean = 0.0, nees_position_above95 = 0.0;
+  double nees_rotation_mean = 0.0, nees_rotation_above95 = 0.0;
 };
 
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);
