@@ -5,6 +5,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <image_transport/image_transport.h>
 #include <image_transport/subscriber_filter.h>
+#include <image_transport/subscriber_plugin.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/sync_policies/exact_time.h>
@@ -19,6 +20,7 @@
 #include <algorithm>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
+#include <pluginlib/class_loader.hpp>
 
 #include "estimate_publisher.h"
 #include "live_parameters.h"
@@ -30,6 +32,34 @@
 
 namespace stereo_ga_pose
 {
+namespace
+{
+// image_transport keeps one plugin loader per ImageTransport. Two nodelets of one manager that open the same
+// transport at the same moment (image_proc's two debayer nodelets, once this nodelet subscribes to both
+// cameras behind them) race in class_loader: the second can find the library loaded but none of its
+// factories, throws "no factory exists", and takes the manager down (seen once in the pipeline rostest).
+// Loading this package's transport once here, while the manager still loads nodelets one at a time and
+// before anything subscribes, leaves its factories registered for every later loader. Never unloaded.
+void preloadCompressedTransport()
+{
+  static std::once_flag once;
+  std::call_once(once,
+                 []
+                 {
+                   try
+                   {
+                     auto* loader = new pluginlib::ClassLoader<image_transport::SubscriberPlugin>(
+                         "image_transport", "image_transport::SubscriberPlugin");
+                     loader->loadLibraryForClass("image_transport/sgp_compressed_sub");
+                   }
+                   catch (const std::exception& e)
+                   {
+                     ROS_WARN("stereo_ga_pose: could not preload the sgp_compressed transport: %s", e.what());
+                   }
+                 });
+}
+}  // namespace
+
 using sensor_msgs::CameraInfo;
 using sensor_msgs::CameraInfoConstPtr;
 using sensor_msgs::Image;
@@ -87,6 +117,7 @@ void StereoGaPoseNodelet::onInit()
 {
   nh_ = getNodeHandle();
   pnh_ = getPrivateNodeHandle();
+  preloadCompressedTransport();
   loadParameters();
   if (params_.node.extrinsics == "tf")
   {
