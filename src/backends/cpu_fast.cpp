@@ -31,8 +31,8 @@ inline int countHitsChecked(const std::uint8_t* img, int w, int h, std::uint8_t 
 }
 
 // A raw camera's pattern: each point from its sphere's quadratics (rawPoint), r = 0 outside the image.
-inline int countHitsRaw(const std::uint8_t* img, int w, int h, std::uint8_t bit, const float qu[6], const float qv[6],
-                        const float* ox, const float* oy, std::size_t n)
+SGP_FMA_CLONES int countHitsRaw(const std::uint8_t* img, int w, int h, std::uint8_t bit, const float qu[6],
+                                const float qv[6], const float* ox, const float* oy, std::size_t n)
 {
   int hits = 0;
   const float wf = static_cast<float>(w), hf = static_cast<float>(h);
@@ -62,7 +62,13 @@ inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, flo
 }
 }  // namespace
 
-CpuFastBackend::CpuFastBackend(int threads, SimdLevel kernel) : pool_(threads) { kernel_ = usableSimdLevel(kernel); }
+CpuFastBackend::CpuFastBackend(int threads, SimdLevel kernel) : pool_(threads)
+{
+  kernel_ = usableSimdLevel(kernel);
+#if defined(__x86_64__) && defined(__GNUC__)
+  raw_avx2_ = kernel_ == SimdLevel::kAvx2 && __builtin_cpu_supports("fma");
+#endif
+}
 
 CpuFastBackend::~CpuFastBackend() = default;
 
@@ -312,6 +318,12 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
         {
           qu[k] = q.qu[k][l];
           qv[k] = q.qv[k][l];
+        }
+        if (inside && raw_avx2_)
+        {
+          simd::countRawInsideAvx2(img.data, w, bit, qu, qv, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
+                                   &cc.inner_hits, &cc.outer_hits);
+          continue;
         }
         cc.inner_hits += countHitsRaw(img.data, w, h, bit, qu, qv, ox, oy, n_in_);
         cc.outer_hits += countHitsRaw(img.data, w, h, bit, qu, qv, ox + n_in_, oy + n_in_, n_out_);

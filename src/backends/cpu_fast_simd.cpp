@@ -157,6 +157,43 @@ __attribute__((target("avx2"))) void countInsideAvx2(const std::uint8_t* img, in
   *outer += so;
 }
 
+// countInsideAvx2 for a raw camera's pattern: each coordinate rawPoint's chain of fused multiply-adds.
+__attribute__((target("avx2,fma"))) void countRawInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit,
+                                                            const float qu[6], const float qv[6], const float* ox,
+                                                            const float* oy, const std::uint16_t* in_mask,
+                                                            const std::uint16_t* out_mask, std::size_t n_padded,
+                                                            std::int32_t* inner, std::int32_t* outer)
+{
+  __m256 cu[6], cv[6];
+  for (int k = 0; k < 6; ++k)
+  {
+    cu[k] = _mm256_set1_ps(qu[k]);
+    cv[k] = _mm256_set1_ps(qv[k]);
+  }
+  const __m256i vw = _mm256_set1_epi32(w), vbit = _mm256_set1_epi32(bit);
+  const int* base = reinterpret_cast<const int*>(img);
+  int si = 0, so = 0;
+  for (std::size_t k = 0; k < n_padded; k += 8)
+  {
+    const __m256 x = _mm256_loadu_ps(ox + k), y = _mm256_loadu_ps(oy + k);
+    const __m256 uf =
+        _mm256_fmadd_ps(y, _mm256_fmadd_ps(cu[5], y, cu[2]),
+                        _mm256_fmadd_ps(x, _mm256_fmadd_ps(cu[4], y, _mm256_fmadd_ps(cu[3], x, cu[1])), cu[0]));
+    const __m256 vf =
+        _mm256_fmadd_ps(y, _mm256_fmadd_ps(cv[5], y, cv[2]),
+                        _mm256_fmadd_ps(x, _mm256_fmadd_ps(cv[4], y, _mm256_fmadd_ps(cv[3], x, cv[1])), cv[0]));
+    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(vf), vw), _mm256_cvttps_epi32(uf));
+    const __m256i px = _mm256_i32gather_epi32(base, idx, 1);
+    const unsigned hit = static_cast<unsigned>(
+        _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(px, vbit), vbit))));
+    const unsigned shift = static_cast<unsigned>(k % 16);
+    si += __builtin_popcount(hit & (in_mask[k / 16] >> shift) & 0xffu);
+    so += __builtin_popcount(hit & (out_mask[k / 16] >> shift) & 0xffu);
+  }
+  *inner += si;
+  *outer += so;
+}
+
 namespace
 {
 // Which of 16 points (u, v: float coordinates with the 0.5 added) fall inside the image and on a label with
@@ -584,6 +621,11 @@ void rawQuadPairAvx512(const RawLanes&, ProjectedQuad*, ProjectedQuad*) {}
 void scoreRawPoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) {}
 void countInsideAvx2(const std::uint8_t*, int, std::uint8_t, float, float, float, float, const float*, const float*,
                      const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*, std::int32_t*)
+{
+}
+void countRawInsideAvx2(const std::uint8_t*, int, std::uint8_t, const float[6], const float[6], const float*,
+                        const float*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
+                        std::int32_t*)
 {
 }
 #endif

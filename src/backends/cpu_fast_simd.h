@@ -66,6 +66,11 @@ void countInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, float cx,
                      const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                      std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
+/// The same for a raw camera's pattern from its quadratics (rawPoint); AVX2 with FMA.
+void countRawInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, const float qu[6], const float qv[6],
+                        const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
+                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+
 /// Any pattern, points outside the image scoring 0 as in the reference (AVX-512 only: AVX2 machines keep
 /// the scalar loop for the border cases).
 void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,

@@ -61,8 +61,10 @@ RawStencil RawStencil::of(const EvaluationSetup& setup)
   return s;
 }
 
-void rawSphereQuadratics(const PointDistortion& d, const RawStencil& s, double cx, double cy, double rx, double ry,
-                         float qu[6], float qv[6])
+namespace
+{
+SGP_FMA_CLONES void sphereQuadratics(const PointDistortion& d, const RawStencil& s, double cx, double cy, double rx,
+                                     double ry, float qu[6], float qv[6])
 {
   float fu[kRawStencilPoints], fv[kRawStencilPoints];
   for (int k = 0; k < kRawStencilPoints; ++k)
@@ -73,9 +75,18 @@ void rawSphereQuadratics(const PointDistortion& d, const RawStencil& s, double c
   rawQuadratic(fu, s, qu);
   rawQuadratic(fv, s, qv);
 }
+}  // namespace
 
-StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
-                       std::vector<EvaluationPoint>* points)
+void rawSphereQuadratics(const PointDistortion& d, const RawStencil& s, double cx, double cy, double rx, double ry,
+                         float qu[6], float qv[6])
+{
+  sphereQuadratics(d, s, cx, cy, rx, ry, qu, qv);
+}
+
+namespace
+{
+SGP_FMA_CLONES StereoCounts countPoseImpl(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                                          std::vector<EvaluationPoint>* points)
 {
   StereoCounts counts;
   const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
@@ -94,7 +105,7 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
       float qu[6] = {}, qv[6] = {};
       if (visible && setup.rig.isRaw())
       {
-        rawSphereQuadratics(setup.rig.pointDistortion(cam), stencil, uv.x(), uv.y(), rx, ry, qu, qv);
+        sphereQuadratics(setup.rig.pointDistortion(cam), stencil, uv.x(), uv.y(), rx, ry, qu, qv);
       }
       for (int area = 0; area < 2; ++area)
       {
@@ -133,6 +144,14 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
     }
   }
   return counts;
+}
+
+}  // namespace
+
+StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                       std::vector<EvaluationPoint>* points)
+{
+  return countPoseImpl(setup, labels, pose, points);
 }
 
 }  // namespace stereo_ga_pose

@@ -302,6 +302,7 @@ std::vector<Case> registerCases()
       const std::string n = simdLevelName(level);
       add("BM_Classify640x480/" + n, BM_Classify, level)->Unit(benchmark::kMillisecond);
       add("BM_FitnessKernel/" + n + "/40", BM_FitnessKernel, level, 1, 40, 24)->Unit(benchmark::kMicrosecond);
+      add("BM_FitnessRaw/" + n + "/40", BM_FitnessRaw, level)->Unit(benchmark::kMicrosecond);
     }
   }
   for (int radius : {12, 4})
@@ -431,6 +432,8 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
     {
       time(std::string("classify_ms_640x480_") + level, std::string("BM_Classify640x480/") + level);
       time(std::string("fitness_us_per_generation_paper_") + level, std::string("BM_FitnessKernel/") + level + "/40",
+           "%.3f");
+      time(std::string("fitness_us_per_generation_paper_raw_") + level, std::string("BM_FitnessRaw/") + level + "/40",
            "%.3f");
     }
   }

@@ -52,6 +52,7 @@ class CpuFastBackend : public FitnessBackend
 
   EvaluationSetup setup_;
   SimdLevel kernel_ = SimdLevel::kScalar;
+  bool raw_avx2_ = false;  // AVX2 kernel and FMA: raw patterns inside the image through countRawInsideAvx2
   std::size_t n_in_ = 0, n_out_ = 0, n_padded_ = 0;
   // Inner then outer offsets, padded with zeros to a multiple of 16; the masks (one bit per offset, 16 per
   // word) say which are inner and which outer points, so a padded lane counts nowhere.

@@ -60,6 +60,15 @@ struct EvaluationSetup
   }
 };
 
+/// File-local functions built on rawPoint / distortToPixel carry this: on x86-64 a clone with FMA instructions,
+/// chosen at load time, besides the portable one (where std::fma is a library call, about 1.5 ns each). Same
+/// results. (Not on exported functions: callers in other libraries would bind to the clones' local symbols.)
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SGP_FMA_CLONES __attribute__((target_clones("fma", "default")))
+#else
+#define SGP_FMA_CLONES
+#endif
+
 /// A raw camera's evaluation pattern for one sphere. Distorting every point costs about 25 float operations a
 /// point; instead the lens is replaced, over the pattern's extent, by the quadratic in the unit offset (ox, oy)
 /// that interpolates distortToPixel at 6 stencil points: the centre, (+-mx, 0), (0, +-my) and (mx, my), with
