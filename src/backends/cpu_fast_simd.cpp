@@ -245,29 +245,6 @@ struct CheckedImage
 };
 }  // namespace
 
-// Patterns that reach past the image border: (c + r * o) + 0.5 per point, then CheckedImage's test.
-__attribute__((target("avx512f,popcnt"))) void countCheckedAvx512(const std::uint8_t* img, int w, int h,
-                                                                  std::uint8_t bit, float cx, float cy, float rx,
-                                                                  float ry, const float* ox, const float* oy,
-                                                                  const std::uint16_t* in_mask,
-                                                                  const std::uint16_t* out_mask, std::size_t n_padded,
-                                                                  std::int32_t* inner, std::int32_t* outer)
-{
-  const __m512 vcx = _mm512_set1_ps(cx), vcy = _mm512_set1_ps(cy), vrx = _mm512_set1_ps(rx), vry = _mm512_set1_ps(ry),
-               half = _mm512_set1_ps(0.5f);
-  const CheckedImage image(img, w, h, bit);
-  int si = 0, so = 0;
-  for (std::size_t k = 0; k < n_padded; k += 16)
-  {
-    const __m512 uf = _mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, _mm512_loadu_ps(ox + k))), half);
-    const __m512 vf = _mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, _mm512_loadu_ps(oy + k))), half);
-    const unsigned hit = image.hits(uf, vf);
-    si += __builtin_popcount(hit & in_mask[k / 16]);
-    so += __builtin_popcount(hit & out_mask[k / 16]);
-  }
-  *inner += si;
-  *outer += so;
-}
 namespace
 {
 __attribute__((target("avx512f"))) inline __m512 c(float f) { return _mm512_set1_ps(f); }
@@ -438,99 +415,57 @@ __attribute__((target("avx512f"))) void rawQuadPairAvx512(const RawLanes& d, Pro
 
 namespace
 {
-// All spheres of a pose in both cameras, the in-image ones with the offsets held in registers (kChunks
-// steps of 16 fixed at compile time), border ones through countCheckedAvx512.
-template <int kChunks>
+// Where one sphere's evaluation points land, 16 offsets at a time, with the half pixel (so truncation of a
+// point inside the image is its nearest pixel): a rectified disc, (c + r * o) + 0.5 as pointCoordinate ...
+struct DiscPoints
+{
+  __attribute__((target("avx512f"))) DiscPoints(const ProjectedQuad& q, std::size_t l)
+      : cx(_mm512_set1_ps(q.fu[l])),
+        cy(_mm512_set1_ps(q.fv[l])),
+        rx(_mm512_set1_ps(q.frx[l])),
+        ry(_mm512_set1_ps(q.fry[l])),
+        half(_mm512_set1_ps(0.5f))
+  {
+  }
+  __attribute__((target("avx512f"))) void at(__m512 ox, __m512 oy, __m512* u, __m512* v) const
+  {
+    *u = _mm512_add_ps(_mm512_add_ps(cx, _mm512_mul_ps(rx, ox)), half);
+    *v = _mm512_add_ps(_mm512_add_ps(cy, _mm512_mul_ps(ry, oy)), half);
+  }
+  __m512 cx, cy, rx, ry, half;
+};
+
+// ... or a raw camera's pattern through its quadratics, rawPoint's chain of fused multiply-adds.
+struct RawPoints
+{
+  __attribute__((target("avx512f"))) RawPoints(const ProjectedQuad& q, std::size_t l)
+  {
+    for (int k = 0; k < 6; ++k)
+    {
+      cu[k] = _mm512_set1_ps(q.qu[k][l]);
+      cv[k] = _mm512_set1_ps(q.qv[k][l]);
+    }
+  }
+  __attribute__((target("avx512f"))) static __m512 point(const __m512 c[6], __m512 ox, __m512 oy)
+  {
+    return _mm512_fmadd_ps(oy, _mm512_fmadd_ps(c[5], oy, c[2]),
+                           _mm512_fmadd_ps(ox, _mm512_fmadd_ps(c[4], oy, _mm512_fmadd_ps(c[3], ox, c[1])), c[0]));
+  }
+  __attribute__((target("avx512f"))) void at(__m512 ox, __m512 oy, __m512* u, __m512* v) const
+  {
+    *u = point(cu, ox, oy);
+    *v = point(cv, ox, oy);
+  }
+  __m512 cu[6], cv[6];
+};
+
+// All spheres of a pose in both cameras, their points placed by Points: the in-image ones unchecked with the
+// offsets held in registers (kChunks steps of 16 fixed at compile time; 0: any length, offsets from memory),
+// border ones through CheckedImage.
+template <int kChunks, typename Points>
 __attribute__((target("avx512f,popcnt"))) void scorePoseT(const PoseScoring& g, const ProjectedQuad* pq,
                                                           std::int32_t counts[2][2])
 {
-  // kChunks > 0: that many steps of 16, the offsets held in registers; 0: any length, offsets from memory.
-  constexpr int kHeld = kChunks > 0 ? kChunks : 1;
-  const int chunks = kChunks > 0 ? kChunks : static_cast<int>(g.n_padded / 16);
-  __m512 ox[kHeld], oy[kHeld];
-  for (int c = 0; c < kHeld && kChunks > 0; ++c)
-  {
-    ox[c] = _mm512_loadu_ps(g.ox + 16 * c);
-    oy[c] = _mm512_loadu_ps(g.oy + 16 * c);
-  }
-  const __m512 half = _mm512_set1_ps(0.5f);
-  for (int cam = 0; cam < 2; ++cam)
-  {
-    const __m512i vw = _mm512_set1_epi32(g.w[cam]);
-    int si = 0, so = 0;
-    const std::uint8_t* img = g.labels[cam];
-    for (std::size_t s = 0; s < g.spheres; ++s)
-    {
-      const ProjectedQuad& q = pq[cam * g.groups + s / 4];
-      const std::size_t l = s % 4;
-      if (q.kind[l] == kHidden)
-      {
-        continue;
-      }
-      if (q.kind[l] == kBorder)
-      {
-        countCheckedAvx512(img, g.w[cam], g.h[cam], g.bits[s], q.fu[l], q.fv[l], q.frx[l], q.fry[l], g.ox, g.oy,
-                           g.in_mask, g.out_mask, g.n_padded, &si, &so);
-        continue;
-      }
-      const __m512 vcx = _mm512_set1_ps(q.fu[l]), vcy = _mm512_set1_ps(q.fv[l]), vrx = _mm512_set1_ps(q.frx[l]),
-                   vry = _mm512_set1_ps(q.fry[l]);
-      const __m512i vbit = _mm512_set1_epi32(g.bits[s]);
-      for (int c = 0; c < chunks; ++c)
-      {
-        const __m512 oxc = kChunks > 0 ? ox[c % kHeld] : _mm512_loadu_ps(g.ox + 16 * c);
-        const __m512 oyc = kChunks > 0 ? oy[c % kHeld] : _mm512_loadu_ps(g.oy + 16 * c);
-        const __m512i u = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcx, _mm512_mul_ps(vrx, oxc)), half));
-        const __m512i v = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_add_ps(vcy, _mm512_mul_ps(vry, oyc)), half));
-        const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
-        const unsigned hit = _mm512_test_epi32_mask(px, vbit);
-        si += __builtin_popcount(hit & g.in_mask[c]);
-        so += __builtin_popcount(hit & g.out_mask[c]);
-      }
-    }
-    counts[cam][0] = si;
-    counts[cam][1] = so;
-  }
-}
-}  // namespace
-
-void scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
-{
-  switch (g.n_padded / 16)
-  {
-    case 1:
-      scorePoseT<1>(g, pq, counts);
-      return;
-    case 2:
-      scorePoseT<2>(g, pq, counts);
-      return;
-    case 3:
-      scorePoseT<3>(g, pq, counts);  // the paper's 24 + 24 points
-      return;
-    case 4:
-      scorePoseT<4>(g, pq, counts);
-      return;
-    default:
-      scorePoseT<0>(g, pq, counts);  // longer patterns: offsets from memory
-  }
-}
-
-namespace
-{
-// rawPoint, 16 offsets.
-__attribute__((target("avx512f"))) inline __m512 rawPoint16(const float* q, std::size_t l, __m512 ox, __m512 oy)
-{
-  const __m512 b = _mm512_fmadd_ps(_mm512_set1_ps(q[20 + l]), oy, _mm512_set1_ps(q[8 + l]));
-  const __m512 a = _mm512_fmadd_ps(_mm512_set1_ps(q[16 + l]), oy,
-                                   _mm512_fmadd_ps(_mm512_set1_ps(q[12 + l]), ox, _mm512_set1_ps(q[4 + l])));
-  return _mm512_fmadd_ps(oy, b, _mm512_fmadd_ps(ox, a, _mm512_set1_ps(q[l])));
-}
-
-// scoreRawPoseAvx512 with kChunks steps of 16 offsets held in registers (0: any length, from memory).
-template <int kChunks>
-__attribute__((target("avx512f,popcnt"))) void scoreRawPoseT(const PoseScoring& g, const ProjectedQuad* pq,
-                                                             std::int32_t counts[2][2])
-{
   constexpr int kHeld = kChunks > 0 ? kChunks : 1;
   const int chunks = kChunks > 0 ? kChunks : static_cast<int>(g.n_padded / 16);
   __m512 ox[kHeld], oy[kHeld];
@@ -552,14 +487,15 @@ __attribute__((target("avx512f,popcnt"))) void scoreRawPoseT(const PoseScoring& 
       {
         continue;
       }
-      const float *qu = &q.qu[0][0], *qv = &q.qv[0][0];
+      const Points points(q, l);
       if (q.kind[l] == kBorder)
       {
         const CheckedImage image(img, g.w[cam], g.h[cam], g.bits[s]);
         for (int c = 0; c < chunks; ++c)
         {
-          const __m512 oxc = _mm512_loadu_ps(g.ox + 16 * c), oyc = _mm512_loadu_ps(g.oy + 16 * c);
-          const unsigned hit = image.hits(rawPoint16(qu, l, oxc, oyc), rawPoint16(qv, l, oxc, oyc));
+          __m512 uf, vf;
+          points.at(_mm512_loadu_ps(g.ox + 16 * c), _mm512_loadu_ps(g.oy + 16 * c), &uf, &vf);
+          const unsigned hit = image.hits(uf, vf);
           si += __builtin_popcount(hit & g.in_mask[c]);
           so += __builtin_popcount(hit & g.out_mask[c]);
         }
@@ -568,10 +504,10 @@ __attribute__((target("avx512f,popcnt"))) void scoreRawPoseT(const PoseScoring& 
       const __m512i vbit = _mm512_set1_epi32(g.bits[s]);
       for (int c = 0; c < chunks; ++c)
       {
-        const __m512 oxc = kChunks > 0 ? ox[c % kHeld] : _mm512_loadu_ps(g.ox + 16 * c);
-        const __m512 oyc = kChunks > 0 ? oy[c % kHeld] : _mm512_loadu_ps(g.oy + 16 * c);
-        const __m512i u = _mm512_cvttps_epi32(rawPoint16(qu, l, oxc, oyc));
-        const __m512i v = _mm512_cvttps_epi32(rawPoint16(qv, l, oxc, oyc));
+        __m512 uf, vf;
+        points.at(kChunks > 0 ? ox[c % kHeld] : _mm512_loadu_ps(g.ox + 16 * c),
+                  kChunks > 0 ? oy[c % kHeld] : _mm512_loadu_ps(g.oy + 16 * c), &uf, &vf);
+        const __m512i u = _mm512_cvttps_epi32(uf), v = _mm512_cvttps_epi32(vf);
         const __m512i px = _mm512_i32gather_epi32(_mm512_add_epi32(_mm512_mullo_epi32(v, vw), u), img, 1);
         const unsigned hit = _mm512_test_epi32_mask(px, vbit);
         si += __builtin_popcount(hit & g.in_mask[c]);
@@ -582,32 +518,44 @@ __attribute__((target("avx512f,popcnt"))) void scoreRawPoseT(const PoseScoring& 
     counts[cam][1] = so;
   }
 }
-}  // namespace
 
-void scoreRawPoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
+template <typename Points>
+void scorePose(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
 {
   switch (g.n_padded / 16)
   {
+    case 1:
+      scorePoseT<1, Points>(g, pq, counts);
+      return;
+    case 2:
+      scorePoseT<2, Points>(g, pq, counts);
+      return;
     case 3:
-      scoreRawPoseT<3>(g, pq, counts);  // the paper's 24 + 24 points
+      scorePoseT<3, Points>(g, pq, counts);  // the paper's 24 + 24 points
       return;
     case 4:
-      scoreRawPoseT<4>(g, pq, counts);
+      scorePoseT<4, Points>(g, pq, counts);
       return;
     default:
-      scoreRawPoseT<0>(g, pq, counts);
+      scorePoseT<0, Points>(g, pq, counts);  // longer patterns: offsets from memory
   }
+}
+}  // namespace
+
+void scorePoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
+{
+  scorePose<DiscPoints>(g, pq, counts);
+}
+
+void scoreRawPoseAvx512(const PoseScoring& g, const ProjectedQuad* pq, std::int32_t counts[2][2])
+{
+  scorePose<RawPoints>(g, pq, counts);
 }
 
 #else
 void scorePoseAvx512(const PoseScoring&, const ProjectedQuad*, std::int32_t[2][2]) {}
 void projectQuadPairAvx512(const double*, const double*, const SphereQuad&, const double*, const double*,
                            ProjectedQuad*, ProjectedQuad*)
-{
-}
-void countCheckedAvx512(const std::uint8_t*, int, int, std::uint8_t, float, float, float, float, const float*,
-                        const float*, const std::uint16_t*, const std::uint16_t*, std::size_t, std::int32_t*,
-                        std::int32_t*)
 {
 }
 void projectQuadAvx2(const double*, const double*, const SphereQuad&, const CameraGeometry&, ProjectedQuad*) {}

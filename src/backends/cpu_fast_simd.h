@@ -71,12 +71,6 @@ void countRawInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, const 
                         const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                         std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
-/// Any pattern, points outside the image scoring 0 as in the reference (AVX-512 only: AVX2 machines keep
-/// the scalar loop for the border cases).
-void countCheckedAvx512(const std::uint8_t* img, int w, int h, std::uint8_t bit, float cx, float cy, float rx, float ry,
-                        const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
-                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
-
 /// Both raw cameras' lenses and the stencil as 16 lanes (lane j: camera (j / 4) % 2), for rawQuadPairAvx512:
 /// 4 spheres x 2 cameras x 6 stencil points fill kRawPasses passes of 16 lanes.
 constexpr int kRawPasses = kRawStencilPoints / 2;
