@@ -87,7 +87,7 @@ add_library(stereo_ga_pose_core
   src/core/uncertainty.cpp
   src/core/yaml_util.cpp
 )
-target_include_directories(stereo_ga_pose_core PUBLIC include)
+target_include_directories(stereo_ga_pose_core PUBLIC include PRIVATE kernel)
 target_include_directories(stereo_ga_pose_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stereo_ga_pose_core PUBLIC opencv_core opencv_imgproc yaml-cpp PRIVATE ${CMAKE_DL_LIBS})
 # No fused multiply-add anywhere in the core or a backend: every backend (scalar, SIMD, kernel C-sim, device)

@@ -172,7 +172,7 @@ void CpuFastBackend::upload(const LabelImage& left, const LabelImage& right)
 
 void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
 {
-  const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  const Eigen::Matrix3d R = pose.rotationMatrix();
   const std::size_t ns = setup_.spheres.size(), groups = (ns + 3) / 4;
   if (kernel_ != SimdLevel::kScalar)
   {

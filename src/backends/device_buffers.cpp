@@ -92,7 +92,7 @@ void packPoses(const std::vector<Pose>& poses, std::vector<double>& out)
   out.resize(poses.size() * SGP_POSE_SIZE);
   for (std::size_t i = 0; i < poses.size(); ++i)
   {
-    const Eigen::Matrix3d R = poses[i].q.normalized().toRotationMatrix();
+    const Eigen::Matrix3d R = poses[i].rotationMatrix();
     double* d = out.data() + i * SGP_POSE_SIZE;
     for (int r = 0; r < 3; ++r)
     {

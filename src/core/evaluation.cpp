@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sgp_ga.h"
+
 namespace stereo_ga_pose
 {
 double cameraFitness(const CameraCounts& c)
@@ -10,7 +12,12 @@ double cameraFitness(const CameraCounts& c)
   return c.points > 0 ? static_cast<double>(c.inner_hits - c.outer_hits) / static_cast<double>(c.points) : 0.0;
 }
 
-double fitnessFromCounts(const StereoCounts& c) { return 0.5 * (cameraFitness(c.cam[0]) + cameraFitness(c.cam[1])); }
+// The formula the device GAs rank with (kernel/sgp_ga.h), so host and device fitness agree to the bit.
+double fitnessFromCounts(const StereoCounts& c)
+{
+  return sgp_fitness_value(c.cam[0].inner_hits, c.cam[0].outer_hits, c.cam[0].points, c.cam[1].inner_hits,
+                           c.cam[1].outer_hits, c.cam[1].points);
+}
 
 EvaluationSetup EvaluationSetup::build(const ObjectModel& model, const StereoRig& rig)
 {
@@ -89,7 +96,7 @@ SGP_FMA_CLONES StereoCounts countPoseImpl(const EvaluationSetup& setup, const La
                                           std::vector<EvaluationPoint>* points)
 {
   StereoCounts counts;
-  const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  const Eigen::Matrix3d R = pose.rotationMatrix();
   const RawStencil stencil = setup.rig.isRaw() ? RawStencil::of(setup) : RawStencil();
   for (int cam = 0; cam < 2; ++cam)
   {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "sgp_ga.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/param_schema.h"
 
@@ -69,71 +70,88 @@ std::array<double, 6> SearchSpace::encode(const Pose& pose) const
   return g;
 }
 
+PackedSpace packSpace(const SearchSpace& space)
+{
+  static_assert(std::tuple_size<PackedSpace>::value == SGP_SPACE_SIZE, "PackedSpace is kernel/sgp_ga.h's space");
+  PackedSpace p{};
+  for (int i = 0; i < 6; ++i)
+  {
+    p[SGP_SPACE_LO + i] = space.lo[i];
+    p[SGP_SPACE_HI + i] = space.hi[i];
+  }
+  p[SGP_SPACE_FRUSTUM] = space.mode == SearchSpace::Mode::Frustum ? 1.0 : 0.0;
+  return p;
+}
+
 GeneticSearch::GeneticSearch(const GaParams& params, FitnessBackend& backend) : params_(params), backend_(backend)
 {
   gene_max_ = (1u << params_.bits_per_gene) - 1u;
-  reset();
+  pack();
 }
 
-void GeneticSearch::reset() { rng_.seed(params_.seed); }
-
-double GeneticSearch::uniform() { return static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0); }
-
-std::uint32_t GeneticSearch::below(std::uint32_t n) { return static_cast<std::uint32_t>(uniform() * n); }
-
-GeneticSearch::Genome GeneticSearch::randomGenome(const SearchSpace& space)
+void GeneticSearch::setAnchors(const std::vector<Eigen::Vector3d>& anchors)
 {
+  anchors_ = anchors;
+  pack();
+}
+
+void GeneticSearch::pack()
+{
+  const std::uint32_t n = static_cast<std::uint32_t>(params_.population);
+  const int total_bits = 6 * params_.bits_per_gene;
+  gu_.assign(SGP_GU_SIZE, 0u);
+  gu_[SGP_GU_POPULATION] = n;
+  gu_[SGP_GU_ELITE] = static_cast<std::uint32_t>(params_.elite);
+  gu_[SGP_GU_BITS] = static_cast<std::uint32_t>(params_.bits_per_gene);
+  gu_[SGP_GU_TOTAL_BITS] = static_cast<std::uint32_t>(total_bits);
+  gu_[SGP_GU_IMMIGRANTS] = static_cast<std::uint32_t>(params_.random_fraction * static_cast<double>(n));
+  gu_[SGP_GU_PARENTS] = std::max<std::uint32_t>(2u, n / 2u);
+  gu_[SGP_GU_NUM_ANCHORS] = static_cast<std::uint32_t>(anchors_.size());
+  gu_[SGP_GU_MUTATE] = params_.mutation_rate > 0.0 ? 1u : 0u;
+  gu_[SGP_GU_KEY0] = static_cast<std::uint32_t>(params_.seed);
+  gu_[SGP_GU_KEY1] = static_cast<std::uint32_t>(params_.seed >> 32);
+  gu_[SGP_GU_GENE_MAX] = gene_max_;
+  // Thresholds of the gaps between flipped bits: P(gap >= k) = (1 - p)^k, as 32-bit fixed point. The only
+  // transcendental of the GA, computed here once, so every backend draws the same gaps from the same table.
+  const double keep = 1.0 - std::min(std::max(params_.mutation_rate, 0.0), 1.0);
+  for (int k = 1; k <= total_bits; ++k)
+  {
+    const double t = std::floor(std::pow(keep, k) * 4294967296.0);
+    gu_[SGP_GU_FLIP + k] = t >= 4294967295.0 ? 0xFFFFFFFFu : static_cast<std::uint32_t>(t);
+  }
+  gd_.assign(SGP_GD_ANCHORS + 3 * anchors_.size(), 0.0);
+  gd_[SGP_GD_CROSSOVER] = params_.crossover_rate;
+  gd_[SGP_GD_ANCHOR_RATE] = params_.anchor_rate;
+  gd_[SGP_GD_ANCHOR_TAN] = std::tan(params_.anchor_max_angle_deg * M_PI / 360.0);
+  for (std::size_t i = 0; i < anchors_.size(); ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      gd_[SGP_GD_ANCHORS + 3 * i + c] = anchors_[i][c];
+    }
+  }
+}
+
+Pose GeneticSearch::decode(const PackedSpace& space, const Genome& g) const
+{
+  double t[3], q[4];
+  sgp_decode(space.data(), g.data(), gene_max_, t, q);
+  Pose p;
+  p.t = Eigen::Vector3d(t[0], t[1], t[2]);
+  p.q = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  return p;
+}
+
+Genome GeneticSearch::encode(const PackedSpace& space, const Pose& p) const
+{
+  const double t[3] = {p.t.x(), p.t.y(), p.t.z()};
+  const double q[4] = {p.q.w(), p.q.x(), p.q.y(), p.q.z()};
   Genome g;
-  for (auto& v : g)
-  {
-    v = static_cast<std::uint32_t>(rng_()) & gene_max_;
-  }
-  // Half of the cube [-1, 1]^3 lies outside the unit ball and would decode to 180-degree turns (w = 0):
-  // draw the orientation genes again (a bounded number of times) until |n| <= 1.
-  for (int attempt = 0; attempt < 16; ++attempt)
-  {
-    double n2 = 0.0;
-    for (int i = 3; i < 6; ++i)
-    {
-      const double v = space.lo[i] + (space.hi[i] - space.lo[i]) * static_cast<double>(g[i]) / gene_max_;
-      n2 += v * v;
-    }
-    if (n2 <= 1.0)
-    {
-      break;
-    }
-    for (int i = 3; i < 6; ++i)
-    {
-      g[i] = static_cast<std::uint32_t>(rng_()) & gene_max_;
-    }
-  }
+  sgp_encode(space.data(), t, q, gene_max_, g.data());
   return g;
 }
 
-Pose GeneticSearch::decode(const SearchSpace& space, const Genome& g) const
-{
-  std::array<double, 6> v;
-  for (int i = 0; i < 6; ++i)
-  {
-    v[i] = space.lo[i] + (space.hi[i] - space.lo[i]) * static_cast<double>(g[i]) / static_cast<double>(gene_max_);
-  }
-  return space.decode(v);
-}
-
-GeneticSearch::Genome GeneticSearch::encode(const SearchSpace& space, const Pose& p) const
-{
-  const std::array<double, 6> v = space.encode(p);
-  Genome g;
-  for (int i = 0; i < 6; ++i)
-  {
-    const double span = space.hi[i] - space.lo[i];
-    const double f = span > 0.0 ? (v[i] - space.lo[i]) / span : 0.0;
-    g[i] = static_cast<std::uint32_t>(std::lround(f * gene_max_));
-  }
-  return g;
-}
-
-void GeneticSearch::evaluate(const SearchSpace& space, const std::vector<Genome>& genomes, std::size_t first,
+void GeneticSearch::evaluate(const PackedSpace& space, const std::vector<Genome>& genomes, std::size_t first,
                              std::vector<double>& fitness, std::vector<StereoCounts>& counts)
 {
   scratch_poses_.resize(genomes.size() - first);
@@ -149,53 +167,51 @@ void GeneticSearch::evaluate(const SearchSpace& space, const std::vector<Genome>
   }
 }
 
-GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generations, const std::vector<Pose>* seeds,
-                                         double stop_fitness)
+GaLevelOutcome GeneticSearch::runLevel(const GaLevelRequest& level, const std::vector<Genome>& start)
 {
+  const std::uint32_t* gu = gu_.data();
+  const double* gd = gd_.data();
+  const double* space = level.space.data();
   const std::size_t n = static_cast<std::size_t>(params_.population);
+  const std::uint32_t key0 = gu[SGP_GU_KEY0], key1 = gu[SGP_GU_KEY1];
   std::vector<Genome> pop(n), next(n);
-  std::size_t seeded = 0;
-  if (seeds)
+  for (std::size_t i = 0; i < n; ++i)
   {
-    for (; seeded < n && seeded < seeds->size(); ++seeded)
+    if (i < start.size())
     {
-      pop[seeded] = encode(space, (*seeds)[seeded]);
+      pop[i] = start[i];
+      continue;
     }
-  }
-  for (std::size_t i = seeded; i < n; ++i)
-  {
-    pop[i] = randomGenome(space);
+    sgp_rng r;
+    sgp_rng_init(&r, key0, key1, level.run, 0u, static_cast<std::uint32_t>(i));
+    sgp_random_genome(&r, space, gene_max_, pop[i].data());
   }
   std::vector<double> fit(n), next_fit(n);
   std::vector<StereoCounts> counts(n), next_counts(n);
-  evaluate(space, pop, 0, fit, counts);
+  evaluate(level.space, pop, 0, fit, counts);
 
-  Result result;
   std::vector<std::size_t> order(n);
   const auto sortPopulation = [&]()
   {
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fit[a] > fit[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) {
+                return sgp_ranks_before(fit[a], static_cast<std::uint32_t>(a), fit[b], static_cast<std::uint32_t>(b)) !=
+                       0;
+              });
+  };
+  GaLevelOutcome out;
+  const auto record = [&]()
+  {
+    out.best_fitness.push_back(fit[order[0]]);
+    out.best_genome.push_back(pop[order[0]]);
   };
   sortPopulation();
-  result.best_per_generation.push_back(fit[order[0]]);
-  result.best_pose_per_generation.push_back(decode(space, pop[order[0]]));
+  record();
 
-  const std::size_t elite = static_cast<std::size_t>(params_.elite);
-  const std::size_t immigrants = static_cast<std::size_t>(params_.random_fraction * static_cast<double>(n));
-  const std::uint32_t parents = static_cast<std::uint32_t>(std::max<std::size_t>(2, n / 2));
-  const int total_bits = 6 * params_.bits_per_gene;
-  const double log_keep = std::log1p(-std::min(params_.mutation_rate, 1.0 - 1e-12));
-  const auto nextFlip = [&]() -> int
-  {
-    if (params_.mutation_rate <= 0.0)
-    {
-      return total_bits;
-    }
-    const double gap = std::floor(std::log1p(-uniform()) / log_keep);
-    return gap < total_bits ? static_cast<int>(gap) : total_bits;
-  };
-  for (int gen = 0; gen < generations && fit[order[0]] < stop_fitness; ++gen)
+  const std::size_t elite = gu[SGP_GU_ELITE];
+  const std::size_t immigrants = gu[SGP_GU_IMMIGRANTS];
+  for (int gen = 1; gen <= level.generations && fit[order[0]] < level.stop_fitness; ++gen)
   {
     for (std::size_t i = 0; i < elite; ++i)
     {
@@ -205,65 +221,107 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
     }
     for (std::size_t i = elite; i < n; ++i)
     {
+      sgp_rng r;
+      sgp_rng_init(&r, key0, key1, level.run, static_cast<std::uint32_t>(gen), static_cast<std::uint32_t>(i));
       if (i >= n - immigrants)
       {
-        next[i] = randomGenome(space);  // fresh genes keep the cold search exploring
+        sgp_random_genome(&r, space, gene_max_, next[i].data());  // fresh genes keep the cold search exploring
         continue;
       }
       // Genes of high-fitness individuals (the better half) replace the low-fitness ones.
-      Genome child = pop[order[below(parents)]];
-      if (!anchors_.empty() && uniform() < params_.anchor_rate)
-      {
-        Pose p = decode(space, child);
-        const Eigen::Vector3d pivot = p.apply(anchors_[below(static_cast<std::uint32_t>(anchors_.size()))]);
-        Eigen::Vector3d axis(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
-        axis = axis.norm() > 1e-9 ? axis.normalized() : Eigen::Vector3d::UnitZ();
-        const Eigen::Quaterniond turn(Eigen::AngleAxisd(uniform() * params_.anchor_max_angle_deg * M_PI / 180.0, axis));
-        p.q = (turn * p.q).normalized();
-        p.t = pivot + turn * (p.t - pivot);
-        next[i] = encode(space, p);
-        continue;
-      }
-      if (uniform() < params_.crossover_rate)
-      {
-        const Genome& other = pop[order[below(parents)]];
-        for (int g = 0; g < 6; ++g)
-        {
-          if (rng_() & 1u)
-          {
-            child[g] = other[g];
-          }
-        }
-      }
-      // Each bit flips with probability mutation_rate, independently: drawn as geometric gaps between flips
-      // (the same distribution as one draw per bit, at about two draws per child instead of 84).
-      for (int pos = nextFlip(); pos < total_bits; pos += 1 + nextFlip())
-      {
-        child[pos / params_.bits_per_gene] ^= 1u << (pos % params_.bits_per_gene);
-      }
-      next[i] = child;
+      const sgp_child_plan plan = sgp_plan_child(&r, gu, gd);
+      next[i] = pop[order[plan.parent]];
+      sgp_make_child(&r, &plan, gu, gd, space, next[i].data(), pop[order[plan.other]].data());
     }
     pop.swap(next);
     fit.swap(next_fit);
     counts.swap(next_counts);
-    evaluate(space, pop, elite, fit, counts);
+    evaluate(level.space, pop, elite, fit, counts);
     sortPopulation();
-    result.best_per_generation.push_back(fit[order[0]]);
-    result.best_pose_per_generation.push_back(decode(space, pop[order[0]]));
-    ++result.generations;
+    record();
+    ++out.generations;
   }
-
-  sorted_poses_.resize(n);
+  sorted_genomes_.resize(n);
   sorted_fitness_.resize(n);
   for (std::size_t i = 0; i < n; ++i)
   {
-    sorted_poses_[i] = decode(space, pop[order[i]]);
+    sorted_genomes_[i] = pop[order[i]];
     sorted_fitness_[i] = fit[order[i]];
   }
-  result.best = sorted_poses_[0];
-  result.fitness = fit[order[0]];
-  result.counts = counts[order[0]];
-  return result;
+  best_counts_ = counts[order[0]];
+  return out;
+}
+
+GaOutcome GeneticSearch::runOnHost(const GaRequest& request,
+                                   const std::function<void(const GaLevelRequest&)>& use_labels)
+{
+  GaOutcome out;
+  for (std::size_t l = 0; l < request.levels.size(); ++l)
+  {
+    use_labels(request.levels[l]);
+    const std::vector<Genome> start = l == 0 ? request.seeds : sorted_genomes_;
+    out.levels.push_back(runLevel(request.levels[l], start));
+  }
+  out.population = sorted_genomes_;
+  out.fitness = sorted_fitness_;
+  out.best_counts = best_counts_;
+  if (!request.levels.empty())
+  {
+    adopt(request.levels.back().space, out);
+  }
+  return out;
+}
+
+void GeneticSearch::adopt(const PackedSpace& space, const GaOutcome& outcome)
+{
+  sorted_genomes_ = outcome.population;
+  sorted_fitness_ = outcome.fitness;
+  best_counts_ = outcome.best_counts;
+  sorted_poses_.resize(sorted_genomes_.size());
+  for (std::size_t i = 0; i < sorted_genomes_.size(); ++i)
+  {
+    sorted_poses_[i] = decode(space, sorted_genomes_[i]);
+  }
+}
+
+GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generations, const std::vector<Pose>* seeds,
+                                         double stop_fitness, bool carry)
+{
+  GaLevelRequest level;
+  level.space = packSpace(space);
+  level.generations = generations;
+  level.stop_fitness = stop_fitness;
+  level.run = run_++;
+  const std::size_t n = static_cast<std::size_t>(params_.population);
+  std::vector<Genome> start;
+  if (carry && sorted_genomes_.size() == n)
+  {
+    start = sorted_genomes_;
+  }
+  else if (seeds)
+  {
+    for (std::size_t i = 0; i < n && i < seeds->size(); ++i)
+    {
+      start.push_back(encode(level.space, (*seeds)[i]));
+    }
+  }
+  const GaLevelOutcome o = runLevel(level, start);
+  GaOutcome whole;
+  whole.population = sorted_genomes_;
+  whole.fitness = sorted_fitness_;
+  whole.best_counts = best_counts_;
+  adopt(level.space, whole);
+  Result r;
+  r.best = sorted_poses_[0];
+  r.fitness = sorted_fitness_[0];
+  r.counts = best_counts_;
+  r.generations = o.generations;
+  r.best_per_generation = o.best_fitness;
+  for (const Genome& g : o.best_genome)
+  {
+    r.best_pose_per_generation.push_back(decode(level.space, g));
+  }
+  return r;
 }
 
 }  // namespace stereo_ga_pose

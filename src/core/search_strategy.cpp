@@ -19,6 +19,20 @@ std::uint64_t nextLabelsId()
   return next++;
 }
 
+// The outcome of a request as the search's result (its best individual, decoded into the last level's space).
+GeneticSearch::Result resultOf(const GeneticSearch& ga, const GaOutcome& o)
+{
+  GeneticSearch::Result r;
+  r.best = ga.population().front();
+  r.fitness = o.fitness.front();
+  r.counts = o.best_counts;
+  for (const GaLevelOutcome& l : o.levels)
+  {
+    r.generations += l.generations;
+  }
+  return r;
+}
+
 // The population near the run's best, best first: what the unrefined covariance reads.
 void keepPopulation(const GeneticSearch& ga, Candidate* c)
 {
@@ -77,13 +91,32 @@ std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std
   return levels;
 }
 
-void LabelledScorer::use(const StereoLabels& labels)
+void LabelledScorer::use(const LabelImage& left, const LabelImage& right, std::uint64_t id)
 {
-  if (labels.id == 0 || labels.id != current_)
+  if (id == 0 || id != current_)
   {
-    backend_.upload(labels.left, labels.right);
-    current_ = labels.id;
+    backend_.upload(left, right);
+    current_ = id;
   }
+}
+
+GaOutcome runGeneticRequest(SearchContext& ctx, GaRequest& request)
+{
+  request.gu = &ctx.ga.packedIntegers();
+  request.gd = &ctx.ga.packedReals();
+  const std::uint32_t first = ctx.ga.reserveRuns(static_cast<std::uint32_t>(request.levels.size()));
+  for (std::size_t l = 0; l < request.levels.size(); ++l)
+  {
+    request.levels[l].run = first + static_cast<std::uint32_t>(l);
+  }
+  GaOutcome out;
+  if (!request.levels.empty() && ctx.scorer.backend().runGeneticSearch(request, &out))
+  {
+    ctx.ga.adopt(request.levels.back().space, out);
+    ctx.scorer.assumeCurrent(request.levels.back().labels_id);
+    return out;
+  }
+  return ctx.ga.runOnHost(request, [&](const GaLevelRequest& l) { ctx.scorer.use(*l.left, *l.right, l.labels_id); });
 }
 
 StereoCounts LabelledScorer::score(const StereoLabels& labels, const Pose& pose)
@@ -160,19 +193,30 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
   const GaParams& ga = ctx.params.ga;
   const int levels = static_cast<int>(pyramid.size());
   SearchResult out;
+  const PackedSpace packed = packSpace(space);
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {
-    GeneticSearch::Result r;
+    // One request per attempt: every level, the population carried from level to level (on the device, when
+    // the backend runs the GA there).
+    GaRequest request;
     for (int level = 0; level < levels; ++level)
     {
-      const int g =
+      GaLevelRequest l;
+      l.left = &pyramid[level].left;
+      l.right = &pyramid[level].right;
+      l.labels_id = pyramid[level].id;
+      l.space = packed;
+      l.generations =
           level + 1 < levels ? ga.generations / levels : ga.generations - (levels - 1) * (ga.generations / levels);
-      ctx.scorer.use(pyramid[level]);
-      const std::vector<Pose> carried = level > 0 ? ctx.ga.population() : std::vector<Pose>();
-      r = ctx.ga.run(space, g, level > 0 ? &carried : nullptr, ga.stop_fitness);
-      out.generations += r.generations;
+      l.stop_fitness = ga.stop_fitness;
+      request.levels.push_back(l);
     }
-    const Candidate c = finish(ctx, r, pyramid.back(), &out.refine_ms);
+    const GaOutcome o = runGeneticRequest(ctx, request);
+    for (const GaLevelOutcome& lo : o.levels)
+    {
+      out.generations += lo.generations;
+    }
+    const Candidate c = finish(ctx, resultOf(ctx.ga, o), pyramid.back(), &out.refine_ms);
     if (attempt == 0 || c.fitness > out.best.fitness)
     {
       out.best = c;
@@ -206,14 +250,25 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, cons
     s.lo[i + 3] = std::max(-1.0, n[i] - rw);
     s.hi[i + 3] = std::min(1.0, n[i] + rw);
   }
-  ctx.scorer.use(labels);
-  std::vector<Pose> seeds;
-  seeds.push_back(last);
-  seeds.insert(seeds.end(), ctx.ga.population().begin(), ctx.ga.population().end());
-  const GeneticSearch::Result r = ctx.ga.run(s, ctx.params.tracking.generations, &seeds);
+  GaRequest request;
+  GaLevelRequest l;
+  l.left = &labels.left;
+  l.right = &labels.right;
+  l.labels_id = labels.id;
+  l.space = packSpace(s);
+  l.generations = ctx.params.tracking.generations;
+  request.levels.push_back(l);
+  // Seeded with the last pose and the carried population, encoded into this frame's box on the host.
+  const std::size_t size = static_cast<std::size_t>(ctx.params.ga.population);
+  request.seeds.push_back(ctx.ga.encode(l.space, last));
+  for (std::size_t i = 0; i < ctx.ga.population().size() && request.seeds.size() < size; ++i)
+  {
+    request.seeds.push_back(ctx.ga.encode(l.space, ctx.ga.population()[i]));
+  }
+  const GaOutcome o = runGeneticRequest(ctx, request);
   SearchResult out;
-  out.generations = r.generations;
-  out.best = finish(ctx, r, labels, &out.refine_ms);
+  out.generations = o.levels.back().generations;
+  out.best = finish(ctx, resultOf(ctx.ga, o), labels, &out.refine_ms);
   return out;
 }
 

@@ -1,10 +1,11 @@
 // The paper's genetic algorithm: binary-coded genes (x, y, z, n1, n2, n3) over a search space, elitism,
-// gene crossover from high-fitness parents, bit mutation. Deterministic for a given seed and call order.
+// gene crossover from high-fitness parents, bit mutation. Deterministic for a given seed and call order, and the
+// same on every backend (kernel/sgp_ga.h).
 #pragma once
 
 #include <array>
 #include <cstdint>
-#include <random>
+#include <functional>
 #include <vector>
 
 #include "stereo_ga_pose/core/fitness_backend.h"
@@ -59,6 +60,12 @@ struct SearchSpace
   std::array<double, 6> encode(const Pose& pose) const;
 };
 
+/// The search space in the layout of kernel/sgp_ga.h.
+PackedSpace packSpace(const SearchSpace& space);
+
+/// The paper's GA. Its random numbers come from a counter-based generator (Philox4x32-10) keyed by the seed,
+/// the run, the generation and the individual, and its operators are the plain C of kernel/sgp_ga.h, so the
+/// device GAs breed the same populations to the bit (FitnessBackend::runGeneticSearch).
 class GeneticSearch
 {
  public:
@@ -75,39 +82,61 @@ class GeneticSearch
   GeneticSearch(const GaParams& params, FitnessBackend& backend);
 
   /// Object-frame points the anchored turn may pivot about (usually the sphere centres).
-  void setAnchors(const std::vector<Eigen::Vector3d>& anchors) { anchors_ = anchors; }
+  void setAnchors(const std::vector<Eigen::Vector3d>& anchors);
 
-  /// Restarts the random stream from the seed (a fresh estimator and a reset one behave alike).
-  void reset();
+  /// Restarts the random stream (the run counter) from the seed: a fresh estimator and a reset one behave alike.
+  void reset() { run_ = 0; }
 
-  /// Runs `generations` generations. With `seeds`, the initial population starts from those poses
-  /// (re-encoded into `space`) and is topped up randomly; otherwise it is random.
+  /// Runs `generations` generations on the backend's current labels. With `seeds`, the initial population
+  /// starts from those poses (encoded into `space`) and is topped up randomly; with `carry`, it is the last
+  /// run's final population, genome for genome (a coarse-to-fine level carried to the next); otherwise random.
   Result run(const SearchSpace& space, int generations, const std::vector<Pose>* seeds = nullptr,
-             double stop_fitness = 2.0);
+             double stop_fitness = 2.0, bool carry = false);
+
+  /// A whole request, level after level with the population carried, on the host (`use_labels` makes a
+  /// level's labels the backend's current ones). What a device GA does, operation for operation.
+  GaOutcome runOnHost(const GaRequest& request, const std::function<void(const GaLevelRequest&)>& use_labels);
+
+  /// The next run counters, for a request a device runs; `adopt` then takes its outcome as this search's.
+  std::uint32_t reserveRuns(std::uint32_t n)
+  {
+    const std::uint32_t first = run_;
+    run_ += n;
+    return first;
+  }
+  void adopt(const PackedSpace& space, const GaOutcome& outcome);
 
   /// The final population of the last run, best first.
   const std::vector<Pose>& population() const { return sorted_poses_; }
   const std::vector<double>& populationFitness() const { return sorted_fitness_; }
+  const std::vector<Genome>& genomes() const { return sorted_genomes_; }
+
+  Pose decode(const PackedSpace& space, const Genome& g) const;
+  Genome encode(const PackedSpace& space, const Pose& p) const;
+  /// The packed configuration (kernel/sgp_ga.h) a device GA is given.
+  const std::vector<std::uint32_t>& packedIntegers() const { return gu_; }
+  const std::vector<double>& packedReals() const { return gd_; }
+  const GaParams& params() const { return params_; }
 
  private:
-  using Genome = std::array<std::uint32_t, 6>;
-  Pose decode(const SearchSpace& space, const Genome& g) const;
-  Genome encode(const SearchSpace& space, const Pose& p) const;
-  Genome randomGenome(const SearchSpace& space);
-  double uniform();
-  std::uint32_t below(std::uint32_t n);
-  void evaluate(const SearchSpace& space, const std::vector<Genome>& genomes, std::size_t first,
+  GaLevelOutcome runLevel(const GaLevelRequest& level, const std::vector<Genome>& start);
+  void evaluate(const PackedSpace& space, const std::vector<Genome>& genomes, std::size_t first,
                 std::vector<double>& fitness, std::vector<StereoCounts>& counts);
+  void pack();
 
   GaParams params_;
   FitnessBackend& backend_;
-  std::mt19937_64 rng_;
+  std::uint32_t run_ = 0;
   std::uint32_t gene_max_ = 0;
   std::vector<Eigen::Vector3d> anchors_;
+  std::vector<std::uint32_t> gu_;
+  std::vector<double> gd_;
   std::vector<Pose> scratch_poses_;
   std::vector<StereoCounts> scratch_counts_;
+  std::vector<Genome> sorted_genomes_;
   std::vector<Pose> sorted_poses_;
   std::vector<double> sorted_fitness_;
+  StereoCounts best_counts_;
 };
 
 }  // namespace stereo_ga_pose

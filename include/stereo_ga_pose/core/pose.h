@@ -13,6 +13,9 @@ struct Pose
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
 
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return q * p + t; }
+  /// The rotation of the normalized q, as every fitness backend (host and device) projects with it: one
+  /// formula in kernel/sgp_ga.h, so a pose decoded on a device scores the same counts as on the host.
+  Eigen::Matrix3d rotationMatrix() const;
 
   /// The quaternion from its vector part with w = sqrt(1 - |n|^2) >= 0; |n| > 1 is scaled to the unit
   /// sphere (w = 0), so every gene value decodes to a valid rotation.

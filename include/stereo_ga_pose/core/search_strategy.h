@@ -32,7 +32,11 @@ class LabelledScorer
  public:
   explicit LabelledScorer(FitnessBackend& backend) : backend_(backend) {}
   /// Makes `labels` the backend's current images (one upload per change).
-  void use(const StereoLabels& labels);
+  void use(const StereoLabels& labels) { use(labels.left, labels.right, labels.id); }
+  void use(const LabelImage& left, const LabelImage& right, std::uint64_t id);
+  /// The backend made the images `id` current itself (a device GA uploads its levels).
+  void assumeCurrent(std::uint64_t id) { current_ = id; }
+  FitnessBackend& backend() { return backend_; }
   /// Scores one pose on `labels`.
   StereoCounts score(const StereoLabels& labels, const Pose& pose);
   /// Forget what is uploaded (after configure()).
@@ -86,5 +90,9 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
 
 /// tracking.generations generations in a box around `last`, seeded with `last` and the carried population.
 SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, const Pose& last);
+
+/// Runs `request` (its levels' run counters reserved from ctx.ga) on the backend's device GA when it has one,
+/// else on the host: the same outcome to the bit either way. ctx.ga then holds the final population.
+GaOutcome runGeneticRequest(SearchContext& ctx, GaRequest& request);
 
 }  // namespace stereo_ga_pose
