@@ -119,7 +119,7 @@ if(SGP_WITH_OPENCL)
   add_library(stereo_ga_pose_backend_opencl src/backends/opencl_backend.cpp)
   target_include_directories(stereo_ga_pose_backend_opencl PRIVATE kernel)
   target_link_libraries(stereo_ga_pose_backend_opencl PUBLIC stereo_ga_pose_core
-    PRIVATE stereo_ga_pose_device_buffers OpenCL::OpenCL)
+    PRIVATE stereo_ga_pose_device_buffers stereo_ga_pose_backend_cpu OpenCL::OpenCL)
   list(APPEND SGP_ALL_BACKENDS stereo_ga_pose_backend_opencl)
 endif()
 if(SGP_WITH_XRT)
@@ -215,6 +215,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/test_color.cpp
     test/test_devices.cpp
+    test/test_device_ga.cpp
     test/test_fitness.cpp
     test/test_genetic_search.cpp
     test/test_model.cpp
@@ -225,6 +226,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_stereo_rig.cpp
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   target_link_libraries(test_core stereo_ga_pose_render ${SGP_BACKEND_LIBRARIES} gtest_main)
+  target_include_directories(test_core PRIVATE kernel)
   target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     $<$<BOOL:${SGP_WITH_OPENCL}>:SGP_HAVE_OPENCL> $<$<BOOL:${SGP_WITH_XRT}>:SGP_HAVE_XRT>)
   target_compile_options(test_core PRIVATE ${SGP_WARNINGS})

@@ -1,20 +1,17 @@
-/* OpenCL fitness kernel: one work-item per individual. Same counts as the CPU reference: the arithmetic is
+/* OpenCL fitness kernel: one work-item per individual (sgp_score_pose is also the GA kernel's score). Same counts as the CPU reference: the arithmetic is
  * the reference's (projection in double, point coordinates in float), in the same order, with contraction
  * into FMA switched off. Layout: sgp_fitness.h. */
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #pragma OPENCL FP_CONTRACT OFF
 
+#ifndef SGP_FITNESS_CL
+#define SGP_FITNESS_CL
 #include "sgp_fitness.h"
 
-__kernel void sgp_fitness(__global const double* cfg, __global const uchar* labels, __global const double* poses,
-                          __global int* counts, const int num_poses)
+/* The counts of one pose w (R row-major, t) into out[SGP_COUNTS_SIZE]: what both the fitness kernel and the GA
+ * kernel (sgp_ga.cl) score with. */
+static inline void sgp_score_pose(__global const double* cfg, __global const uchar* labels, const double* w, int* out)
 {
-  const int p = get_global_id(0);
-  if (p >= num_poses)
-  {
-    return;
-  }
-  __global const double* w = poses + p * SGP_POSE_SIZE;
   const int num_spheres = (int)cfg[SGP_CFG_NUM_SPHERES];
   const int n_inner = (int)cfg[SGP_CFG_N_INNER];
   const int n_outer = (int)cfg[SGP_CFG_N_OUTER];
@@ -66,8 +63,30 @@ __kernel void sgp_fitness(__global const double* cfg, __global const uchar* labe
         }
       }
     }
-    counts[p * SGP_COUNTS_SIZE + 2 * k] = inner_hits;
-    counts[p * SGP_COUNTS_SIZE + 2 * k + 1] = outer_hits;
+    out[2 * k] = inner_hits;
+    out[2 * k + 1] = outer_hits;
     label_offset += width * height;
   }
 }
+
+__kernel void sgp_fitness(__global const double* cfg, __global const uchar* labels, __global const double* poses,
+                          __global int* counts, const int num_poses)
+{
+  const int p = get_global_id(0);
+  if (p >= num_poses)
+  {
+    return;
+  }
+  double w[SGP_POSE_SIZE];
+  for (int i = 0; i < SGP_POSE_SIZE; ++i)
+  {
+    w[i] = poses[p * SGP_POSE_SIZE + i];
+  }
+  int c[SGP_COUNTS_SIZE];
+  sgp_score_pose(cfg, labels, w, c);
+  for (int i = 0; i < SGP_COUNTS_SIZE; ++i)
+  {
+    counts[p * SGP_COUNTS_SIZE + i] = c[i];
+  }
+}
+#endif

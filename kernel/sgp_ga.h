@@ -56,6 +56,15 @@ typedef uint64_t sgp_u64;
 #define SGP_SPACE_FRUSTUM 12
 #define SGP_SPACE_SIZE 13
 
+/* What a device GA writes per request (doubles, one read at the end): per level, at the level's offset,
+ * the generations run, the best fitness per generation (generations + 1 slots) and the best genome per
+ * generation; after the last level the final population (sorted, 6 genes each), its fitness and the best
+ * individual's 4 counts. */
+#define SGP_GA_LEVEL_OUT_SIZE(generations) (1 + 7 * ((generations) + 1))
+#define SGP_GA_FINAL_OUT_SIZE(population) (7 * (population) + 4)
+/* What goes in per request (doubles): the space, then the seeds' genes. */
+#define SGP_GA_RUN_IN_SIZE(population) (SGP_SPACE_SIZE + 6 * (population))
+
 /* ---- Philox4x32-10 ---- */
 typedef struct
 {

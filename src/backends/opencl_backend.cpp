@@ -3,11 +3,14 @@
 #define CL_TARGET_OPENCL_VERSION 120
 #include <CL/cl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <sstream>
 
 #include "sgp_fitness.h"
+#include "sgp_ga.h"
+#include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
 #include "stereo_ga_pose/core/data_paths.h"
@@ -81,7 +84,8 @@ cl_device_type deviceType(const std::string& t)
 class OpenClBackend : public FitnessBackend
 {
  public:
-  explicit OpenClBackend(const OpenClOptions& o)
+  /// `program`: the kernel source file (sgp_fitness.cl; sgp_ga.cl holds the GA kernel and includes it).
+  explicit OpenClBackend(const OpenClOptions& o, const std::string& program = "sgp_fitness.cl")
   {
     cl_uint np = 0;
     if (clGetPlatformIDs(0, nullptr, &np) != CL_SUCCESS || np == 0)
@@ -117,7 +121,7 @@ class OpenClBackend : public FitnessBackend
     queue_ = clCreateCommandQueue(ctx_, device_, CL_QUEUE_PROFILING_ENABLE, &e);
     check(e, "clCreateCommandQueue");
     const std::string dir = o.kernel_dir.empty() ? installedKernelDir() : o.kernel_dir;
-    const std::string src = readText(dir + "/sgp_fitness.cl");
+    const std::string src = readText(dir + "/" + program);
     const char* s = src.c_str();
     program_ = clCreateProgramWithSource(ctx_, 1, &s, nullptr, &e);
     check(e, "clCreateProgramWithSource");
@@ -128,7 +132,7 @@ class OpenClBackend : public FitnessBackend
       clGetProgramBuildInfo(program_, device_, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
       std::string log(n, '\0');
       clGetProgramBuildInfo(program_, device_, CL_PROGRAM_BUILD_LOG, n, &log[0], nullptr);
-      throw BackendUnavailable("opencl: building " + dir + "/sgp_fitness.cl for " + device_name_ +
+      throw BackendUnavailable("opencl: building " + dir + "/" + program + " for " + device_name_ +
                                " failed; build log:\n" + log);
     }
     kernel_ = clCreateKernel(program_, "sgp_fitness", &e);
@@ -172,6 +176,7 @@ class OpenClBackend : public FitnessBackend
     cfg_ = replace(cfg_, cfg.size() * sizeof(double), CL_MEM_READ_ONLY, "config buffer");
     check(clEnqueueWriteBuffer(queue_, cfg_, CL_TRUE, 0, cfg.size() * sizeof(double), cfg.data(), 0, nullptr, nullptr),
           "writing the config");
+    ++transfers_;
   }
 
   void upload(const LabelImage& left, const LabelImage& right) override
@@ -184,6 +189,8 @@ class OpenClBackend : public FitnessBackend
     }
     check(clEnqueueWriteBuffer(queue_, labels_, CL_TRUE, 0, l.size(), l.data(), 0, nullptr, nullptr),
           "uploading the label images");
+    ++transfers_;
+    current_labels_ = labels_;
   }
 
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override
@@ -205,7 +212,7 @@ class OpenClBackend : public FitnessBackend
     host_counts_.resize(n * SGP_COUNTS_SIZE);
     const cl_int num = static_cast<cl_int>(n);
     check(clSetKernelArg(kernel_, 0, sizeof(cl_mem), &cfg_), "clSetKernelArg");
-    check(clSetKernelArg(kernel_, 1, sizeof(cl_mem), &labels_), "clSetKernelArg");
+    check(clSetKernelArg(kernel_, 1, sizeof(cl_mem), &current_labels_), "clSetKernelArg");
     check(clSetKernelArg(kernel_, 2, sizeof(cl_mem), &poses_), "clSetKernelArg");
     check(clSetKernelArg(kernel_, 3, sizeof(cl_mem), &counts_), "clSetKernelArg");
     check(clSetKernelArg(kernel_, 4, sizeof(cl_int), &num), "clSetKernelArg");
@@ -219,6 +226,7 @@ class OpenClBackend : public FitnessBackend
     check(clEnqueueReadBuffer(queue_, counts_, CL_TRUE, 0, host_counts_.size() * sizeof(cl_int), host_counts_.data(), 0,
                               nullptr, nullptr),
           "reading the counts");
+    transfers_ += 2;
     cl_ulong start = 0, end = 0;
     clGetEventProfilingInfo(run, CL_PROFILING_COMMAND_START, sizeof(start), &start, nullptr);
     clGetEventProfilingInfo(run, CL_PROFILING_COMMAND_END, sizeof(end), &end, nullptr);
@@ -235,9 +243,12 @@ class OpenClBackend : public FitnessBackend
     *t = timing_;
     return true;
   }
+  long transfers() const override { return transfers_; }
 
- private:
+ protected:
   DeviceTiming timing_;
+  long transfers_ = 0;
+  cl_mem current_labels_ = nullptr;  // what evaluate() scores on: labels_, or a GA level's cached labels
 
   cl_mem replace(cl_mem old, std::size_t bytes, cl_mem_flags flags, const char* what)
   {
@@ -263,8 +274,309 @@ class OpenClBackend : public FitnessBackend
   std::vector<double> host_poses_;
   std::vector<cl_int> host_counts_;
 };
+
+// The whole genetic search on the device (kernel/sgp_ga.cl): one enqueue per level, the population kept in
+// device memory from level to level, the labels of each level uploaded once per frame (kept by their id),
+// and one read per request. Single poses (the refinement's check) are scored on the host CPU backend, which
+// gives the same counts without a round trip.
+class OpenClGaBackend : public OpenClBackend
+{
+ public:
+  explicit OpenClGaBackend(const OpenClOptions& o) : OpenClBackend(o, "sgp_ga.cl"), cpu_(1)
+  {
+    cl_int e = CL_SUCCESS;
+    ga_kernel_ = clCreateKernel(program_, "sgp_ga_level", &e);
+    check(e, "clCreateKernel(sgp_ga_level)");
+    check(clGetKernelWorkGroupInfo(ga_kernel_, device_, CL_KERNEL_WORK_GROUP_SIZE, sizeof(max_group_), &max_group_,
+                                   nullptr),
+          "clGetKernelWorkGroupInfo");
+    check(clGetDeviceInfo(device_, CL_DEVICE_LOCAL_MEM_SIZE, sizeof(local_mem_), &local_mem_, nullptr),
+          "clGetDeviceInfo(CL_DEVICE_LOCAL_MEM_SIZE)");
+  }
+  ~OpenClGaBackend() override
+  {
+    for (auto& c : cache_)
+    {
+      clReleaseMemObject(c.mem);
+    }
+    for (cl_mem m : {gu_mem_, gd_mem_, pop_mem_, fit_mem_, cnt_mem_, out_mem_})
+    {
+      if (m)
+      {
+        clReleaseMemObject(m);
+      }
+    }
+    for (cl_mem m : run_in_mem_)
+    {
+      clReleaseMemObject(m);
+    }
+    if (ga_kernel_)
+    {
+      clReleaseKernel(ga_kernel_);
+    }
+  }
+
+  std::string name() const override { return "opencl_ga"; }
+
+  void configure(const EvaluationSetup& setup) override
+  {
+    OpenClBackend::configure(setup);
+    cpu_.configure(setup);
+    for (auto& c : cache_)
+    {
+      clReleaseMemObject(c.mem);
+    }
+    cache_.clear();
+  }
+
+  void upload(const LabelImage& left, const LabelImage& right) override
+  {
+    OpenClBackend::upload(left, right);
+    cpu_.upload(left, right);
+  }
+
+  void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override
+  {
+    if (poses.size() <= kHostPoses)
+    {
+      cpu_.evaluate(poses, counts);
+      return;
+    }
+    OpenClBackend::evaluate(poses, counts);
+  }
+
+  bool runGeneticSearch(const GaRequest& req, GaOutcome* out) override
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<std::uint32_t>& gu = *req.gu;
+    const int n = static_cast<int>(gu[SGP_GU_POPULATION]);
+    int n2 = 1;
+    while (n2 < n)
+    {
+      n2 <<= 1;
+    }
+    // What the kernel cannot take runs on the host, with the same outcome.
+    if (n > SGP_MAX_POPULATION || gu[SGP_GU_NUM_ANCHORS] > SGP_GA_MAX_ANCHORS ||
+        static_cast<cl_ulong>(n2) * (sizeof(cl_double) + sizeof(cl_uint)) > local_mem_ / 2)
+    {
+      return false;
+    }
+    writeIfChanged(gu_mem_, gu_host_, std::vector<std::uint32_t>(gu.begin(), gu.end()), "the GA configuration");
+    std::vector<double> gd(SGP_GD_SIZE, 0.0);
+    std::copy(req.gd->begin(), req.gd->end(), gd.begin());
+    writeIfChanged(gd_mem_, gd_host_, gd, "the GA anchors");
+    if (n != population_)
+    {
+      population_ = n;
+      pop_mem_ = replace(pop_mem_, 2 * 6 * n * sizeof(cl_uint), CL_MEM_READ_WRITE, "population buffer");
+      fit_mem_ = replace(fit_mem_, 2 * n * sizeof(cl_double), CL_MEM_READ_WRITE, "fitness buffer");
+      cnt_mem_ = replace(cnt_mem_, 2 * 4 * n * sizeof(cl_int), CL_MEM_READ_WRITE, "count buffer");
+    }
+    std::vector<int> level_out;
+    int size = 0;
+    for (const GaLevelRequest& l : req.levels)
+    {
+      level_out.push_back(size);
+      size += SGP_GA_LEVEL_OUT_SIZE(l.generations);
+    }
+    const int final_out = size;
+    size += SGP_GA_FINAL_OUT_SIZE(n);
+    if (static_cast<std::size_t>(size) > out_size_)
+    {
+      out_size_ = static_cast<std::size_t>(size);
+      out_mem_ = replace(out_mem_, out_size_ * sizeof(cl_double), CL_MEM_READ_WRITE, "result buffer");
+    }
+    run_in_mem_.resize(std::max(run_in_mem_.size(), req.levels.size()), nullptr);
+    run_in_host_.resize(run_in_mem_.size());
+    const std::size_t group = std::min<std::size_t>({static_cast<std::size_t>(n2), max_group_, kMaxGroup});
+    const int points = setup_.pointsPerCamera();
+    for (std::size_t l = 0; l < req.levels.size(); ++l)
+    {
+      const GaLevelRequest& lv = req.levels[l];
+      std::vector<double> in(lv.space.begin(), lv.space.end());
+      const int num_seeds = l == 0 ? static_cast<int>(std::min<std::size_t>(req.seeds.size(), n)) : 0;
+      for (int i = 0; i < num_seeds; ++i)
+      {
+        in.insert(in.end(), req.seeds[i].begin(), req.seeds[i].end());
+      }
+      writeIfChanged(run_in_mem_[l], run_in_host_[l], in, "the search space and seeds");
+      cl_mem labels = labelsFor(lv);
+      const cl_int carry = l > 0 ? 1 : 0;
+      const cl_uint run = lv.run;
+      const cl_int generations = lv.generations, lo = level_out[l], fo = final_out, nn2 = n2;
+      const cl_double stop = lv.stop_fitness;
+      int a = 0;
+      const auto arg = [&](std::size_t bytes, const void* v)
+      { check(clSetKernelArg(ga_kernel_, a++, bytes, v), "clSetKernelArg"); };
+      arg(sizeof(cl_mem), &cfg_);
+      arg(sizeof(cl_mem), &labels);
+      arg(sizeof(cl_mem), &gu_mem_);
+      arg(sizeof(cl_mem), &gd_mem_);
+      arg(sizeof(cl_mem), &run_in_mem_[l]);
+      arg(sizeof(cl_int), &num_seeds);
+      arg(sizeof(cl_int), &carry);
+      arg(sizeof(cl_uint), &run);
+      arg(sizeof(cl_int), &generations);
+      arg(sizeof(cl_double), &stop);
+      arg(sizeof(cl_int), &points);
+      arg(sizeof(cl_mem), &pop_mem_);
+      arg(sizeof(cl_mem), &fit_mem_);
+      arg(sizeof(cl_mem), &cnt_mem_);
+      arg(sizeof(cl_mem), &out_mem_);
+      arg(sizeof(cl_int), &lo);
+      arg(sizeof(cl_int), &fo);
+      arg(sizeof(cl_int), &nn2);
+      arg(n2 * sizeof(cl_double), nullptr);
+      arg(n2 * sizeof(cl_uint), nullptr);
+      check(clEnqueueNDRangeKernel(queue_, ga_kernel_, 1, nullptr, &group, &group, 0, nullptr, nullptr),
+            "running the GA kernel");
+    }
+    std::vector<double> res(static_cast<std::size_t>(size));
+    check(
+        clEnqueueReadBuffer(queue_, out_mem_, CL_TRUE, 0, res.size() * sizeof(double), res.data(), 0, nullptr, nullptr),
+        "reading the GA result");
+    ++transfers_;
+    unpack(req, res, level_out, final_out, n, out);
+    // The last level's labels are now the current ones, on the device and for the host's single poses.
+    const GaLevelRequest& last = req.levels.back();
+    cpu_.upload(*last.left, *last.right);
+    current_labels_ = labelsFor(last);
+    timing_.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    timing_.transfer_ms = 0.0;
+    return true;
+  }
+
+ private:
+  static constexpr std::size_t kHostPoses = 4;
+  static constexpr std::size_t kMaxGroup = 256;
+  static constexpr std::size_t kCachedLabels = 6;
+
+  struct CachedLabels
+  {
+    std::uint64_t id = 0;
+    cl_mem mem = nullptr;
+    std::vector<std::uint8_t> host;  // kept alive: the write does not block
+    std::uint64_t used = 0;
+  };
+
+  template <typename T>
+  void writeIfChanged(cl_mem& mem, std::vector<T>& host, const std::vector<T>& now, const char* what)
+  {
+    if (mem && host == now)
+    {
+      return;
+    }
+    if (!mem || host.size() != now.size())
+    {
+      mem = replace(mem, std::max<std::size_t>(1, now.size()) * sizeof(T), CL_MEM_READ_ONLY, what);
+    }
+    host = now;
+    check(clEnqueueWriteBuffer(queue_, mem, CL_FALSE, 0, host.size() * sizeof(T), host.data(), 0, nullptr, nullptr),
+          what);
+    ++transfers_;
+  }
+
+  // The device buffer of a level's labels: uploaded the first time its id is seen (ids change every frame).
+  cl_mem labelsFor(const GaLevelRequest& lv)
+  {
+    ++clock_;
+    for (auto& c : cache_)
+    {
+      if (lv.labels_id != 0 && c.id == lv.labels_id)
+      {
+        c.used = clock_;
+        return c.mem;
+      }
+    }
+    CachedLabels* slot = nullptr;
+    if (cache_.size() < kCachedLabels)
+    {
+      cache_.emplace_back();
+      slot = &cache_.back();
+    }
+    else
+    {
+      slot = &*std::min_element(cache_.begin(), cache_.end(),
+                                [](const CachedLabels& a, const CachedLabels& b) { return a.used < b.used; });
+    }
+    slot->host = device_buffers::packLabels(setup_, *lv.left, *lv.right);
+    if (!slot->mem)
+    {
+      slot->mem = replace(nullptr, 2 * SGP_MAX_WIDTH * SGP_MAX_HEIGHT, CL_MEM_READ_ONLY, "label cache buffer");
+    }
+    check(
+        clEnqueueWriteBuffer(queue_, slot->mem, CL_FALSE, 0, slot->host.size(), slot->host.data(), 0, nullptr, nullptr),
+        "uploading a level's label images");
+    ++transfers_;
+    slot->id = lv.labels_id;
+    slot->used = clock_;
+    return slot->mem;
+  }
+
+  static Genome genomeAt(const std::vector<double>& res, std::size_t at)
+  {
+    Genome g;
+    for (int k = 0; k < 6; ++k)
+    {
+      g[k] = static_cast<std::uint32_t>(res[at + k]);
+    }
+    return g;
+  }
+
+  void unpack(const GaRequest& req, const std::vector<double>& res, const std::vector<int>& level_out, int final_out,
+              int n, GaOutcome* out) const
+  {
+    out->levels.clear();
+    for (std::size_t l = 0; l < req.levels.size(); ++l)
+    {
+      const int at = level_out[l], g = req.levels[l].generations;
+      GaLevelOutcome o;
+      o.generations = static_cast<int>(res[at]);
+      for (int k = 0; k <= o.generations; ++k)
+      {
+        o.best_fitness.push_back(res[at + 1 + k]);
+        o.best_genome.push_back(genomeAt(res, at + 1 + (g + 1) + 6 * k));
+      }
+      out->levels.push_back(o);
+    }
+    out->population.resize(n);
+    out->fitness.resize(n);
+    for (int i = 0; i < n; ++i)
+    {
+      out->population[i] = genomeAt(res, final_out + 6 * i);
+      out->fitness[i] = res[final_out + 6 * n + i];
+    }
+    std::vector<std::int32_t> c(4);
+    for (int k = 0; k < 4; ++k)
+    {
+      c[k] = static_cast<std::int32_t>(res[final_out + 7 * n + k]);
+    }
+    std::vector<StereoCounts> sc;
+    device_buffers::unpackCounts(c, setup_, sc);
+    out->best_counts = sc[0];
+  }
+
+  CpuFastBackend cpu_;
+  cl_kernel ga_kernel_ = nullptr;
+  std::size_t max_group_ = 1;
+  cl_ulong local_mem_ = 0;
+  cl_mem gu_mem_ = nullptr, gd_mem_ = nullptr, pop_mem_ = nullptr, fit_mem_ = nullptr, cnt_mem_ = nullptr,
+         out_mem_ = nullptr;
+  std::vector<std::uint32_t> gu_host_;
+  std::vector<double> gd_host_;
+  std::vector<cl_mem> run_in_mem_;
+  std::vector<std::vector<double>> run_in_host_;
+  std::vector<CachedLabels> cache_;
+  std::uint64_t clock_ = 0;
+  int population_ = 0;
+  std::size_t out_size_ = 0;
+};
 }  // namespace
 
 std::unique_ptr<FitnessBackend> makeOpenClBackend(const OpenClOptions& o) { return std::make_unique<OpenClBackend>(o); }
+std::unique_ptr<FitnessBackend> makeOpenClGaBackend(const OpenClOptions& o)
+{
+  return std::make_unique<OpenClGaBackend>(o);
+}
 
 }  // namespace stereo_ga_pose

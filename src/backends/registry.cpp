@@ -35,11 +35,15 @@ const std::vector<Entry>& entries()
 #ifdef SGP_HAVE_OPENCL
       {{"opencl", true, true, "kernel/sgp_fitness.cl on an OpenCL device (falls back to cpu)"},
        [](const BackendOptions& o) { return makeOpenClBackend(o.opencl); }},
+      {{"opencl_ga", true, true,
+        "the whole GA on an OpenCL device, one enqueue per search level (kernel/sgp_ga.cl; falls back to cpu)"},
+       [](const BackendOptions& o) { return makeOpenClGaBackend(o.opencl); }},
 #else
       {{"opencl", false, true,
         "not built: configured with SGP_WITH_OPENCL=OFF or without OpenCL headers and ICD loader "
         "(apt-get install ocl-icd-opencl-dev opencl-headers)"},
        nullptr},
+      {{"opencl_ga", false, true, "not built: configured without OpenCL, like opencl"}, nullptr},
 #endif
 #ifdef SGP_HAVE_XRT
       {{"xrt", true, true, "the FPGA kernel through XRT, needs an xclbin and a board (falls back to cpu)"},
@@ -103,6 +107,19 @@ class FallbackBackend : public FitnessBackend
     }
     cpu_->evaluate(poses, counts);
   }
+  bool runGeneticSearch(const GaRequest& request, GaOutcome* outcome) override
+  {
+    // A device GA that fails hands the request back: the host GA runs it, with the same outcome. The CPU
+    // backend is given the last level's labels, as the device would have made them current.
+    bool ran = false;
+    if (!failed_ && guarded([&] { ran = device_->runGeneticSearch(request, outcome); }) && ran)
+    {
+      cpu_->upload(*request.levels.back().left, *request.levels.back().right);
+      return true;
+    }
+    return false;
+  }
+  long transfers() const override { return device_->transfers(); }
   bool deviceTiming(DeviceTiming* t) const override { return !failed_ && device_->deviceTiming(t); }
   std::string failure() const override { return failed_ ? failure_ : std::string(); }
 

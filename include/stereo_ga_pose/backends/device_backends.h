@@ -11,5 +11,7 @@
 namespace stereo_ga_pose
 {
 std::unique_ptr<FitnessBackend> makeOpenClBackend(const OpenClOptions& o);
+/// The whole genetic search on the OpenCL device (kernel/sgp_ga.cl), bit-identical to the host GA.
+std::unique_ptr<FitnessBackend> makeOpenClGaBackend(const OpenClOptions& o);
 std::unique_ptr<FitnessBackend> makeXrtBackend(const XrtOptions& o);
 }  // namespace stereo_ga_pose
