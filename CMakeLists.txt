@@ -101,7 +101,7 @@ target_link_libraries(stereo_ga_pose_backend_cpu PUBLIC stereo_ga_pose_core Thre
 
 # The FPGA kernel's C++, compiled for the host as Vitis HLS C simulation does (kernel/README.md), and the
 # buffer packing every device host shares.
-add_library(stereo_ga_pose_kernel_csim STATIC kernel/sgp_fitness_hls.cpp)
+add_library(stereo_ga_pose_kernel_csim STATIC kernel/sgp_fitness_hls.cpp kernel/sgp_ga_hls.cpp)
 target_include_directories(stereo_ga_pose_kernel_csim PUBLIC kernel PRIVATE kernel/host)
 target_compile_options(stereo_ga_pose_kernel_csim PRIVATE -Wno-unknown-pragmas -Wno-unused-label)
 add_library(stereo_ga_pose_device_buffers STATIC src/backends/device_buffers.cpp)

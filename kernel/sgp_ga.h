@@ -27,6 +27,7 @@ typedef uint64_t sgp_u64;
 #define SGP_GENES 6
 #define SGP_GA_MAX_BITS 180 /* 6 genes x 30 bits */
 #define SGP_GA_MAX_ANCHORS 16
+#define SGP_HLS_GA_MAX_POP 1024 /* the HLS GA's BRAM population and sort-network width */
 
 /* The GA's integer configuration (sgp_u32[SGP_GU_SIZE]). */
 #define SGP_GU_POPULATION 0
@@ -408,5 +409,19 @@ static inline int sgp_ranks_before(double fa, sgp_u32 ia, double fb, sgp_u32 ib)
 {
   return fa > fb || (fa == fb && ia < ib);
 }
+
+#ifndef __OPENCL_VERSION__
+#ifdef __cplusplus
+extern "C"
+{
+#endif
+  /* The Vitis HLS GA kernel (sgp_ga_hls.cpp): one search level; the layout of every buffer is above. */
+  void sgp_ga(const double* config, const unsigned char* labels, const sgp_u32* gu, const double* gd,
+              const double* run_in, int num_seeds, int carry, sgp_u32 run, int generations, double stop_fitness,
+              int points, double* out, int level_out, int final_out);
+#ifdef __cplusplus
+}
+#endif
+#endif
 
 #endif

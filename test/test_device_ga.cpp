@@ -4,6 +4,7 @@
 // generation's best, every estimate, cold and tracking; and its transfers per frame are counted.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <random>
 
 #include "sgp_ga.h"
@@ -22,7 +23,9 @@ namespace
 std::unique_ptr<FitnessBackend> deviceGa(const std::string& name, std::string* why)
 {
   BackendOptions o = namedBackend(name);
-  o.opencl.device_type = "any";
+  // scripts/gpu_check.sh sets gpu: the GPU's platform rather than the first one (PoCL's CPU device).
+  const char* type = std::getenv("SGP_TEST_OPENCL_DEVICE_TYPE");
+  o.opencl.device_type = type ? type : "any";
   try
   {
     return makeBackend(o);
@@ -166,8 +169,9 @@ TEST(DeviceGa, EveryDeviceGaBreedsTheHostGasPopulations)
     }
     host.setAnchors(anchors);
     device.setAnchors(anchors);
-    for (const Frame& f : fs)
+    for (std::size_t fi = 0; fi < fs.size(); ++fi)
     {
+      const Frame& f = fs[fi];
       const StereoLabels exact(classify(f.left, PixelOrder::BGR, model.colors),
                                classify(f.right, PixelOrder::BGR, model.colors));
       const std::vector<StereoLabels> pyramid = buildLabelPyramid(exact, params.dilation_px, model.colors.size());
@@ -208,7 +212,7 @@ TEST(DeviceGa, EveryDeviceGaBreedsTheHostGasPopulations)
       EXPECT_EQ(got.best_counts, want.best_counts) << name;
       EXPECT_GT(want.fitness.front(), 0.3) << "the search found the marker";
       // Transfers: each level's labels once, the seeds and space, one read (the configuration only once).
-      if (compared > 0)
+      if (fi > 0)
       {
         EXPECT_LE(dev->transfers() - before, static_cast<long>(pyramid.size()) + 2) << name;
       }

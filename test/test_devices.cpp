@@ -148,7 +148,7 @@ TEST(Registry, ListsEveryBackendAndWhyOneIsMissing)
   EXPECT_FALSE(by_name["xrt"].built);
   EXPECT_NE(by_name["xrt"].description.find("SGP_WITH_XRT"), std::string::npos);
 #endif
-  EXPECT_EQ(hostBackends(), (std::vector<std::string>{"cpu", "cpu_reference", "hls_csim"}));
+  EXPECT_EQ(hostBackends(), (std::vector<std::string>{"cpu", "cpu_reference", "hls_csim", "hls_ga_csim"}));
 }
 
 TEST(HlsKernel, CSimulationGivesTheReferenceCounts)
@@ -226,11 +226,18 @@ TEST(OpenCl, BadKernelFolderAndBuildErrorsAreSpecific)
 #endif
 
 #ifdef SGP_HAVE_XRT
-TEST(Xrt, EachFailureIsSpecificAndFallsBackToTheCpu)
+class XrtHosts : public ::testing::TestWithParam<const char*>
+{
+};
+
+// Both XRT hosts (the fitness kernel, xrt, and the whole GA, xrt_ga) meet the same boundary here.
+INSTANTIATE_TEST_SUITE_P(Xrt, XrtHosts, ::testing::Values("xrt", "xrt_ga"));
+
+TEST_P(XrtHosts, EachFailureIsSpecificAndFallsBackToTheCpu)
 {
   const ScopedEnv xrt_env("XILINX_XRT"), emu_env("XCL_EMULATION_MODE");
   BackendOptions o;
-  o.name = "xrt";
+  o.name = GetParam();
   // No xclbin at all.
   BackendChoice c = selectBackend(o);
   EXPECT_EQ(c.backend->name(), "cpu");

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "sgp_fitness.h"
+#include "sgp_ga.h"
 #include "stereo_ga_pose/core/errors.h"
 
 namespace stereo_ga_pose
@@ -121,6 +122,75 @@ void unpackCounts(const std::vector<std::int32_t>& raw, const EvaluationSetup& s
       out[i].cam[k].points = points;
     }
   }
+}
+int gaOutputLayout(const GaRequest& request, int population, std::vector<int>* level_out, int* final_out)
+{
+  level_out->clear();
+  int size = 0;
+  for (const GaLevelRequest& l : request.levels)
+  {
+    level_out->push_back(size);
+    size += SGP_GA_LEVEL_OUT_SIZE(l.generations);
+  }
+  *final_out = size;
+  return size + SGP_GA_FINAL_OUT_SIZE(population);
+}
+
+std::vector<double> gaRunInput(const GaRequest& request, std::size_t level, int population, int* num_seeds)
+{
+  std::vector<double> in(request.levels[level].space.begin(), request.levels[level].space.end());
+  *num_seeds = level == 0 ? static_cast<int>(std::min<std::size_t>(request.seeds.size(), population)) : 0;
+  for (int i = 0; i < *num_seeds; ++i)
+  {
+    in.insert(in.end(), request.seeds[i].begin(), request.seeds[i].end());
+  }
+  return in;
+}
+
+namespace
+{
+Genome genomeAt(const std::vector<double>& res, std::size_t at)
+{
+  Genome g;
+  for (int k = 0; k < 6; ++k)
+  {
+    g[k] = static_cast<std::uint32_t>(res[at + k]);
+  }
+  return g;
+}
+}  // namespace
+
+void unpackGaOutcome(const GaRequest& request, const std::vector<double>& res, const std::vector<int>& level_out,
+                     int final_out, int n, const EvaluationSetup& setup, GaOutcome* out)
+{
+  out->levels.clear();
+  for (std::size_t l = 0; l < request.levels.size(); ++l)
+  {
+    const int at = level_out[l], g = request.levels[l].generations;
+    GaLevelOutcome o;
+    o.generations = static_cast<int>(res[at]);
+    for (int k = 0; k <= o.generations; ++k)
+    {
+      o.best_fitness.push_back(res[at + 1 + k]);
+      o.best_genome.push_back(genomeAt(res, at + 1 + (g + 1) + 6 * k));
+    }
+    out->levels.push_back(o);
+  }
+  out->population.resize(n);
+  out->fitness.resize(n);
+  for (int i = 0; i < n; ++i)
+  {
+    out->population[i] = genomeAt(res, final_out + 6 * i);
+    out->fitness[i] = res[final_out + 6 * n + i];
+  }
+  std::vector<std::int32_t> c(SGP_COUNTS_SIZE);
+  for (int k = 0; k < SGP_COUNTS_SIZE; ++k)
+  {
+    c[k] = static_cast<std::int32_t>(res[final_out + 7 * n + k]);
+  }
+  std::vector<StereoCounts> sc;
+  unpackCounts(c, setup, sc);
+  out->best_counts = sc[0];
 }
 }  // namespace device_buffers
 }  // namespace stereo_ga_pose

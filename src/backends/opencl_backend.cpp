@@ -373,14 +373,8 @@ class OpenClGaBackend : public OpenClBackend
       cnt_mem_ = replace(cnt_mem_, 2 * 4 * n * sizeof(cl_int), CL_MEM_READ_WRITE, "count buffer");
     }
     std::vector<int> level_out;
-    int size = 0;
-    for (const GaLevelRequest& l : req.levels)
-    {
-      level_out.push_back(size);
-      size += SGP_GA_LEVEL_OUT_SIZE(l.generations);
-    }
-    const int final_out = size;
-    size += SGP_GA_FINAL_OUT_SIZE(n);
+    int final_out = 0;
+    const int size = device_buffers::gaOutputLayout(req, n, &level_out, &final_out);
     if (static_cast<std::size_t>(size) > out_size_)
     {
       out_size_ = static_cast<std::size_t>(size);
@@ -393,12 +387,8 @@ class OpenClGaBackend : public OpenClBackend
     for (std::size_t l = 0; l < req.levels.size(); ++l)
     {
       const GaLevelRequest& lv = req.levels[l];
-      std::vector<double> in(lv.space.begin(), lv.space.end());
-      const int num_seeds = l == 0 ? static_cast<int>(std::min<std::size_t>(req.seeds.size(), n)) : 0;
-      for (int i = 0; i < num_seeds; ++i)
-      {
-        in.insert(in.end(), req.seeds[i].begin(), req.seeds[i].end());
-      }
+      int num_seeds = 0;
+      const std::vector<double> in = device_buffers::gaRunInput(req, l, n, &num_seeds);
       writeIfChanged(run_in_mem_[l], run_in_host_[l], in, "the search space and seeds");
       cl_mem labels = labelsFor(lv);
       const cl_int carry = l > 0 ? 1 : 0;
@@ -436,7 +426,7 @@ class OpenClGaBackend : public OpenClBackend
         clEnqueueReadBuffer(queue_, out_mem_, CL_TRUE, 0, res.size() * sizeof(double), res.data(), 0, nullptr, nullptr),
         "reading the GA result");
     ++transfers_;
-    unpack(req, res, level_out, final_out, n, out);
+    device_buffers::unpackGaOutcome(req, res, level_out, final_out, n, setup_, out);
     // The last level's labels are now the current ones, on the device and for the host's single poses.
     const GaLevelRequest& last = req.levels.back();
     cpu_.upload(*last.left, *last.right);
@@ -511,49 +501,6 @@ class OpenClGaBackend : public OpenClBackend
     slot->id = lv.labels_id;
     slot->used = clock_;
     return slot->mem;
-  }
-
-  static Genome genomeAt(const std::vector<double>& res, std::size_t at)
-  {
-    Genome g;
-    for (int k = 0; k < 6; ++k)
-    {
-      g[k] = static_cast<std::uint32_t>(res[at + k]);
-    }
-    return g;
-  }
-
-  void unpack(const GaRequest& req, const std::vector<double>& res, const std::vector<int>& level_out, int final_out,
-              int n, GaOutcome* out) const
-  {
-    out->levels.clear();
-    for (std::size_t l = 0; l < req.levels.size(); ++l)
-    {
-      const int at = level_out[l], g = req.levels[l].generations;
-      GaLevelOutcome o;
-      o.generations = static_cast<int>(res[at]);
-      for (int k = 0; k <= o.generations; ++k)
-      {
-        o.best_fitness.push_back(res[at + 1 + k]);
-        o.best_genome.push_back(genomeAt(res, at + 1 + (g + 1) + 6 * k));
-      }
-      out->levels.push_back(o);
-    }
-    out->population.resize(n);
-    out->fitness.resize(n);
-    for (int i = 0; i < n; ++i)
-    {
-      out->population[i] = genomeAt(res, final_out + 6 * i);
-      out->fitness[i] = res[final_out + 6 * n + i];
-    }
-    std::vector<std::int32_t> c(4);
-    for (int k = 0; k < 4; ++k)
-    {
-      c[k] = static_cast<std::int32_t>(res[final_out + 7 * n + k]);
-    }
-    std::vector<StereoCounts> sc;
-    device_buffers::unpackCounts(c, setup_, sc);
-    out->best_counts = sc[0];
   }
 
   CpuFastBackend cpu_;

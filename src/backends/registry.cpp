@@ -32,6 +32,9 @@ const std::vector<Entry>& entries()
        [](const BackendOptions&) { return std::make_unique<CpuReferenceBackend>(); }},
       {{"hls_csim", true, false, "the FPGA kernel's C++ run on the host (Vitis HLS C simulation)"},
        [](const BackendOptions&) { return std::make_unique<HlsCsimBackend>(); }},
+      {{"hls_ga_csim", true, false,
+        "the FPGA GA kernel's C++ (kernel/sgp_ga_hls.cpp) run on the host: whole search levels, C simulation"},
+       [](const BackendOptions&) { return std::make_unique<HlsGaCsimBackend>(); }},
 #ifdef SGP_HAVE_OPENCL
       {{"opencl", true, true, "kernel/sgp_fitness.cl on an OpenCL device (falls back to cpu)"},
        [](const BackendOptions& o) { return makeOpenClBackend(o.opencl); }},
@@ -48,9 +51,13 @@ const std::vector<Entry>& entries()
 #ifdef SGP_HAVE_XRT
       {{"xrt", true, true, "the FPGA kernel through XRT, needs an xclbin and a board (falls back to cpu)"},
        [](const BackendOptions& o) { return makeXrtBackend(o.xrt); }},
+      {{"xrt_ga", true, true,
+        "the whole GA on the FPGA through XRT (sgp_ga in the xclbin), needs a board (falls back to cpu)"},
+       [](const BackendOptions& o) { return makeXrtGaBackend(o.xrt); }},
 #else
       {{"xrt", false, true, "not built: configured with SGP_WITH_XRT=OFF or without XRT (apt-get install libxrt-dev)"},
        nullptr},
+      {{"xrt_ga", false, true, "not built: configured without XRT, like xrt"}, nullptr},
 #endif
   };
   return e;

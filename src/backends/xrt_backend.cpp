@@ -5,11 +5,13 @@
 #include <xrt/xrt_device.h>
 #include <xrt/xrt_kernel.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
 
 #include "sgp_fitness.h"
+#include "sgp_ga.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
 #include "stereo_ga_pose/core/data_paths.h"
@@ -22,7 +24,7 @@ namespace
 class XrtBackend : public FitnessBackend
 {
  public:
-  explicit XrtBackend(const XrtOptions& o) : opt_(o)
+  explicit XrtBackend(const XrtOptions& o, const char* name = "xrt") : opt_(o), name_(name)
   {
     if (o.xclbin.empty())
     {
@@ -47,8 +49,8 @@ class XrtBackend : public FitnessBackend
     }
     try
     {
-      const xrt::uuid uuid = device_.load_xclbin(o.xclbin);
-      kernel_ = xrt::kernel(device_, uuid, o.kernel);
+      uuid_ = device_.load_xclbin(o.xclbin);
+      kernel_ = xrt::kernel(device_, uuid_, o.kernel);
     }
     catch (const std::exception& e)
     {
@@ -67,7 +69,7 @@ class XrtBackend : public FitnessBackend
     }
   }
 
-  std::string name() const override { return "xrt"; }
+  std::string name() const override { return name_; }
 
   void configure(const EvaluationSetup& setup) override
   {
@@ -75,6 +77,7 @@ class XrtBackend : public FitnessBackend
     const std::vector<double> c = device_buffers::packConfig(setup);
     cfg_.write(c.data(), c.size() * sizeof(double), 0);
     cfg_.sync(XCL_BO_SYNC_BO_TO_DEVICE);
+    ++transfers_;
   }
 
   void upload(const LabelImage& left, const LabelImage& right) override
@@ -83,6 +86,7 @@ class XrtBackend : public FitnessBackend
     labels_.write(l.data(), l.size(), 0);
     labels_.sync(XCL_BO_SYNC_BO_TO_DEVICE, l.size(), 0);
     load_labels_ = 1;  // the next run copies them into on-chip memory
+    ++transfers_;
   }
 
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override
@@ -110,6 +114,7 @@ class XrtBackend : public FitnessBackend
       raw_.resize(part.size() * SGP_COUNTS_SIZE);
       counts_.sync(XCL_BO_SYNC_BO_FROM_DEVICE, raw_.size() * sizeof(int), 0);
       counts_.read(raw_.data(), raw_.size() * sizeof(int), 0);
+      transfers_ += 2;
       const auto t3 = std::chrono::steady_clock::now();
       std::vector<StereoCounts> c;
       device_buffers::unpackCounts(raw_, setup_, c);
@@ -125,11 +130,15 @@ class XrtBackend : public FitnessBackend
     *t = timing_;
     return true;
   }
+  long transfers() const override { return transfers_; }
 
- private:
+ protected:
   DeviceTiming timing_;
+  long transfers_ = 0;
 
   XrtOptions opt_;
+  std::string name_;
+  xrt::uuid uuid_;
   xrt::device device_;
   xrt::kernel kernel_;
   xrt::bo cfg_, labels_, poses_, counts_;
@@ -138,8 +147,133 @@ class XrtBackend : public FitnessBackend
   std::vector<std::int32_t> raw_;
   int load_labels_ = 1;
 };
+
+// The GA kernel (kernel/sgp_ga_hls.cpp, in the same xclbin as sgp_fitness) driven like the fitness kernel: one
+// run per search level, the population kept in BRAM between levels; per frame each level's labels go into
+// their own DDR buffer once, the space and seeds when they change, and one result read comes back.
+class XrtGaBackend : public XrtBackend
+{
+ public:
+  explicit XrtGaBackend(const XrtOptions& o) : XrtBackend(o, "xrt_ga")
+  {
+    try
+    {
+      ga_ = xrt::kernel(device_, uuid_, "sgp_ga");
+    }
+    catch (const std::exception& e)
+    {
+      throw BackendUnavailable("xrt_ga: the xclbin '" + o.xclbin +
+                               "' has no kernel 'sgp_ga' (build it with kernel/Makefile's all target): " + e.what());
+    }
+    try
+    {
+      gu_ = xrt::bo(device_, SGP_GU_SIZE * sizeof(sgp_u32), ga_.group_id(2));
+      gd_ = xrt::bo(device_, SGP_GD_SIZE * sizeof(double), ga_.group_id(3));
+      out_ = xrt::bo(device_, 65536 * sizeof(double), ga_.group_id(11));
+    }
+    catch (const std::exception& e)
+    {
+      throw BackendUnavailable(std::string("xrt_ga: cannot allocate device buffers: ") + e.what());
+    }
+  }
+
+  bool runGeneticSearch(const GaRequest& req, GaOutcome* out) override
+  {
+    const int n = static_cast<int>((*req.gu)[SGP_GU_POPULATION]);
+    std::vector<int> level_out;
+    int final_out = 0;
+    const int size = device_buffers::gaOutputLayout(req, n, &level_out, &final_out);
+    if (n > SGP_HLS_GA_MAX_POP || (*req.gu)[SGP_GU_NUM_ANCHORS] > SGP_GA_MAX_ANCHORS || size > 65536)
+    {
+      return false;  // beyond the kernel's BRAM: the host GA runs it, with the same outcome
+    }
+    if (gu_host_ != *req.gu)
+    {
+      gu_host_ = *req.gu;
+      gu_.write(gu_host_.data(), gu_host_.size() * sizeof(sgp_u32), 0);
+      gu_.sync(XCL_BO_SYNC_BO_TO_DEVICE);
+      ++transfers_;
+    }
+    std::vector<double> gd(SGP_GD_SIZE, 0.0);
+    std::copy(req.gd->begin(), req.gd->end(), gd.begin());
+    if (gd_host_ != gd)
+    {
+      gd_host_ = gd;
+      gd_.write(gd_host_.data(), gd_host_.size() * sizeof(double), 0);
+      gd_.sync(XCL_BO_SYNC_BO_TO_DEVICE);
+      ++transfers_;
+    }
+    while (run_in_.size() < req.levels.size())
+    {
+      run_in_.emplace_back(device_, SGP_GA_RUN_IN_SIZE(1024) * sizeof(double), ga_.group_id(4));
+      run_in_host_.emplace_back();
+    }
+    for (std::size_t l = 0; l < req.levels.size(); ++l)
+    {
+      const GaLevelRequest& lv = req.levels[l];
+      int num_seeds = 0;
+      const std::vector<double> in = device_buffers::gaRunInput(req, l, n, &num_seeds);
+      if (run_in_host_[l] != in)
+      {
+        run_in_host_[l] = in;
+        run_in_[l].write(in.data(), in.size() * sizeof(double), 0);
+        run_in_[l].sync(XCL_BO_SYNC_BO_TO_DEVICE, in.size() * sizeof(double), 0);
+        ++transfers_;
+      }
+      xrt::bo& labels = labelsFor(lv);
+      xrt::run run = ga_(cfg_, labels, gu_, gd_, run_in_[l], num_seeds, l > 0 ? 1 : 0, lv.run, lv.generations,
+                         lv.stop_fitness, setup_.pointsPerCamera(), out_, level_out[l], final_out);
+      const auto state = run.wait(std::chrono::milliseconds(opt_.timeout_ms));
+      if (state != ERT_CMD_STATE_COMPLETED)
+      {
+        throw BackendUnavailable("xrt_ga: GA run did not complete within " + std::to_string(opt_.timeout_ms) +
+                                 " ms (state " + std::to_string(static_cast<int>(state)) + ")");
+      }
+    }
+    std::vector<double> res(static_cast<std::size_t>(size));
+    out_.sync(XCL_BO_SYNC_BO_FROM_DEVICE, res.size() * sizeof(double), 0);
+    out_.read(res.data(), res.size() * sizeof(double), 0);
+    ++transfers_;
+    device_buffers::unpackGaOutcome(req, res, level_out, final_out, n, setup_, out);
+    // The fitness kernel's on-chip labels were replaced by the GA's levels: evaluate() reloads the last one.
+    const GaLevelRequest& last = req.levels.back();
+    upload(*last.left, *last.right);
+    return true;
+  }
+
+ private:
+  xrt::bo& labelsFor(const GaLevelRequest& lv)
+  {
+    for (auto& c : cache_)
+    {
+      if (lv.labels_id != 0 && c.first == lv.labels_id)
+      {
+        return c.second;
+      }
+    }
+    if (cache_.size() >= 6)
+    {
+      cache_.erase(cache_.begin());
+    }
+    const std::vector<std::uint8_t> l = device_buffers::packLabels(setup_, *lv.left, *lv.right);
+    cache_.emplace_back(lv.labels_id, xrt::bo(device_, 2 * SGP_MAX_WIDTH * SGP_MAX_HEIGHT, ga_.group_id(1)));
+    cache_.back().second.write(l.data(), l.size(), 0);
+    cache_.back().second.sync(XCL_BO_SYNC_BO_TO_DEVICE, l.size(), 0);
+    ++transfers_;
+    return cache_.back().second;
+  }
+
+  xrt::kernel ga_;
+  xrt::bo gu_, gd_, out_;
+  std::vector<xrt::bo> run_in_;
+  std::vector<std::vector<double>> run_in_host_;
+  std::vector<std::uint32_t> gu_host_;
+  std::vector<double> gd_host_;
+  std::vector<std::pair<std::uint64_t, xrt::bo>> cache_;
+};
 }  // namespace
 
 std::unique_ptr<FitnessBackend> makeXrtBackend(const XrtOptions& o) { return std::make_unique<XrtBackend>(o); }
+std::unique_ptr<FitnessBackend> makeXrtGaBackend(const XrtOptions& o) { return std::make_unique<XrtGaBackend>(o); }
 
 }  // namespace stereo_ga_pose

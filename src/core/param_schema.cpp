@@ -162,7 +162,8 @@ std::vector<ParamSpec> build()
       "no restarts, no refinement); the other keys still override it"));
   v.push_back(text(
       "backend", [](P& p) -> std::string& { return p.backend; }, {},
-      "fitness backend: cpu, cpu_reference, hls_csim, opencl, xrt or auto (`estimate --list-backends`); "
+      "fitness backend: cpu, cpu_reference, hls_csim, hls_ga_csim, opencl, opencl_ga, xrt, xrt_ga or auto "
+      "(`estimate --list-backends`; the _ga ones run the whole GA on the device); "
       "a device that cannot start or fails falls back to cpu"));
   v.push_back(integer<int>(
       "threads", [](P& p) -> int& { return p.threads; }, 0, 256,

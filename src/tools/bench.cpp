@@ -6,6 +6,7 @@
 // code with a few iterations per case (sanitizer builds), whose figures mean nothing.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -169,6 +170,82 @@ void BM_FitnessRaw(benchmark::State& st, SimdLevel level)
   fitnessGeneration(st, std::make_unique<CpuFastBackend>(0, level), 40, 24, true);
 }
 
+// The paper workload (40 individuals, 24 points per area, one level) as a whole search of 50 generations that
+// never stops early, on the device GA `name` or the host GA (cpu): the time per generation, transfers included.
+void BM_GaGeneration(benchmark::State& st, const std::string& name)
+{
+  Scene& s = scene();
+  std::unique_ptr<FitnessBackend> backend;
+  try
+  {
+    BackendOptions o = namedBackend(name);
+    const char* type = std::getenv("SGP_TEST_OPENCL_DEVICE_TYPE");  // scripts/gpu_check.sh: the GPU
+    o.opencl.device_type = type ? type : "any";
+    backend = makeBackend(o);
+  }
+  catch (const std::exception& e)
+  {
+    st.SkipWithError(e.what());
+    for (auto _ : st)
+    {
+    }
+    return;
+  }
+  const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
+  backend->configure(setup);
+  GeneticSearch ga(GaParams::paperPreset(), *backend);
+  const StereoLabels labels(s.labels[0], s.labels[1]);
+  LabelledScorer scorer(*backend);
+  constexpr int kGenerations = 50;
+  bool warm = false;
+  double wall_us = 0.0;
+  long runs = 0;
+  for (auto _ : st)
+  {
+    if (!warm)
+    {
+      // The first launch compiles the kernel for its work-group size (PoCL): not part of a generation.
+      st.PauseTiming();
+      GaRequest w;
+      w.gu = &ga.packedIntegers();
+      w.gd = &ga.packedReals();
+      GaLevelRequest l;
+      l.left = &labels.left;
+      l.right = &labels.right;
+      l.labels_id = labels.id;
+      l.space = packSpace(coldSearchSpace(EstimatorParams(), rig()));
+      l.generations = 1;
+      w.levels.push_back(l);
+      GaOutcome o;
+      backend->runGeneticSearch(w, &o);
+      warm = true;
+      st.ResumeTiming();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    GaRequest req;
+    req.gu = &ga.packedIntegers();
+    req.gd = &ga.packedReals();
+    GaLevelRequest l;
+    l.left = &labels.left;
+    l.right = &labels.right;
+    l.labels_id = labels.id;
+    l.space = packSpace(coldSearchSpace(EstimatorParams(), rig()));
+    l.generations = kGenerations;
+    l.run = ga.reserveRuns(1);
+    req.levels.push_back(l);
+    GaOutcome out;
+    if (!backend->runGeneticSearch(req, &out))
+    {
+      out = ga.runOnHost(req, [&](const GaLevelRequest& lv) { scorer.use(*lv.left, *lv.right, lv.labels_id); });
+    }
+    benchmark::DoNotOptimize(out.fitness.data());
+    wall_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    ++runs;
+  }
+  // Wall time (a device works while the host thread waits), per generation.
+  st.counters["us_per_generation"] = wall_us / static_cast<double>(std::max(1L, runs) * kGenerations);
+}
+
 // Refinement after the GA on the bench scene: blob centroids with the conic correction, triangulation, rigid fit.
 void BM_Refine(benchmark::State& st)
 {
@@ -188,25 +265,70 @@ void BM_FitnessKernel(benchmark::State& st, SimdLevel level, int threads, int po
   fitnessGeneration(st, std::make_unique<CpuFastBackend>(threads, level), population, points);
 }
 
-void BM_Frame(benchmark::State& st, const EstimatorParams& params)
+// A frame's estimator on the backend `params.backend`; a device that cannot start skips the case (its
+// summary keys print nan) rather than measuring the CPU fallback under the device's name.
+std::unique_ptr<PoseEstimator> frameEstimator(benchmark::State& st, const EstimatorParams& params)
 {
   Scene& s = scene();
-  const auto est = makePoseEstimator(s.model, rig(), params);
+  EstimatorParams p = params;
+  if (const char* type = std::getenv("SGP_TEST_OPENCL_DEVICE_TYPE"))  // scripts/gpu_check.sh: the GPU
+  {
+    p.opencl.device_type = type;
+  }
+  auto est = makePoseEstimator(s.model, rig(), p);
+  if (est->backend().name() != params.backend)
+  {
+    st.SkipWithError(("backend " + params.backend + " not usable: " + est->backendReason()).c_str());
+    return nullptr;
+  }
+  // Warm up: PoCL compiles a kernel for its work-group size at the first launch (seconds), a GPU driver
+  // likewise; a robot pays that once at start-up, not per frame.
+  est->estimate(s.left, s.right, PixelOrder::BGR);
+  est->reset();
+  return est;
+}
+
+void BM_Frame(benchmark::State& st, EstimatorParams params, const std::string& backend)
+{
+  Scene& s = scene();
+  params.backend = backend;
+  const auto est = frameEstimator(st, params);
+  if (!est)
+  {
+    for (auto _ : st)
+    {
+    }
+    return;
+  }
+  const long before = est->backend().transfers();
+  long frames = 0;
   for (auto _ : st)
   {
     est->reset();
     benchmark::DoNotOptimize(est->estimate(s.left, s.right, PixelOrder::BGR));
+    ++frames;
   }
+  // Host<->device transfers (buffer writes and reads) per frame, the first frame's configuration included.
+  st.counters["transfers_per_frame"] =
+      static_cast<double>(est->backend().transfers() - before) / static_cast<double>(std::max(1L, frames));
 }
 
 // Tracked frames: a moving sequence played forth and back (no jumps), the population carried over; the per-
 // frame median and p99 and the valid share as counters.
-void BM_FrameTracking(benchmark::State& st)
+void BM_FrameTracking(benchmark::State& st, const std::string& backend)
 {
   Scene& s = scene();
   EstimatorParams p;
   p.tracking.enabled = true;
-  const auto est = makePoseEstimator(s.model, rig(), p);
+  p.backend = backend;
+  const auto est = frameEstimator(st, p);
+  if (!est)
+  {
+    for (auto _ : st)
+    {
+    }
+    return;
+  }
   const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
   std::vector<cv::Mat> ls, rs;
   for (const Pose& pose : seq)
@@ -220,6 +342,7 @@ void BM_FrameTracking(benchmark::State& st)
   std::vector<double> ms;
   int valid = 0, k = 1;
   const int n = static_cast<int>(seq.size()), period = 2 * n - 2;
+  const long before = est->backend().transfers();
   for (auto _ : st)
   {
     const int i = k % period < n ? k % period : period - k % period;
@@ -228,6 +351,8 @@ void BM_FrameTracking(benchmark::State& st)
     valid += e.valid;
     ++k;
   }
+  st.counters["transfers_per_frame"] = static_cast<double>(est->backend().transfers() - before) /
+                                       static_cast<double>(std::max<std::size_t>(1, ms.size()));
   st.counters["median_ms"] = median(ms);
   st.counters["p99_ms"] = percentile(ms, 0.99);
   st.counters["valid_fraction"] = static_cast<double>(valid) / static_cast<double>(std::max<std::size_t>(1, ms.size()));
@@ -324,9 +449,23 @@ std::vector<Case> registerCases()
       ->Unit(benchmark::kMicrosecond);
   add("BM_FitnessKernel/96_points/40", BM_FitnessKernel, SimdLevel::kBest, 0, 40, 96)->Unit(benchmark::kMicrosecond);
   add("BM_Refine", BM_Refine)->Unit(benchmark::kMillisecond);
-  add("BM_FrameTracking", BM_FrameTracking)->Iterations(300)->Unit(benchmark::kMillisecond);
-  add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset())->Unit(benchmark::kMillisecond);
-  add("BM_Frame/defaults", BM_Frame, EstimatorParams())->Unit(benchmark::kMillisecond);
+  add("BM_FrameTracking", BM_FrameTracking, "cpu")->Iterations(300)->Unit(benchmark::kMillisecond);
+  add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset(), "cpu")->Unit(benchmark::kMillisecond);
+  add("BM_Frame/defaults", BM_Frame, EstimatorParams(), "cpu")->Unit(benchmark::kMillisecond);
+  // The same frames on every other backend of this build (the devices: when they start here).
+  for (const BackendInfo& b : listBackends())
+  {
+    if (!b.built || b.name == "cpu" || b.name == "xrt" || b.name == "xrt_ga")
+    {
+      continue;
+    }
+    add("BM_Frame/defaults_" + b.name, BM_Frame, EstimatorParams(), b.name)->Unit(benchmark::kMillisecond);
+    add("BM_FrameTracking/" + b.name, BM_FrameTracking, b.name)->Iterations(60)->Unit(benchmark::kMillisecond);
+  }
+  for (const char* name : {"cpu", "opencl_ga", "hls_ga_csim"})
+  {
+    add(std::string("BM_GaGeneration/") + name, BM_GaGeneration, std::string(name))->Unit(benchmark::kMillisecond);
+  }
   add("BM_FrameColdRandom/defaults", BM_FrameColdRandom)->Iterations(72)->Unit(benchmark::kMillisecond);
   return c;
 }
@@ -389,7 +528,8 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   Collector col;
   benchmark::RunSpecifiedBenchmarks(&col,
                                     "BM_Classify|BM_Dilate|BM_FitnessGeneration/[a-z_]+/40/|"
-                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_FitnessRaw|BM_Refine|BM_Frame");
+                                    "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_FitnessRaw|BM_Refine|BM_Frame|"
+                                    "BM_GaGeneration");
   const auto fig = [&](const std::string& name) -> const Collector::Figure*
   {
     const auto it = col.figures.find(name);
@@ -475,6 +615,23 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   time("frame_ms_paper_preset", "BM_Frame/paper_preset", "%.3f");
   time("frame_ms_defaults", "BM_Frame/defaults", "%.3f");
   time("refine_ms", "BM_Refine", "%.4f");
+  // Each backend on the same frames, one run (issue 14): frame time, tracking, host<->device transfers.
+  counter("transfers_per_frame_cpu", "BM_Frame/defaults", "transfers_per_frame", "%.1f");
+  counter("transfers_per_frame_tracking_cpu", "BM_FrameTracking", "transfers_per_frame", "%.1f");
+  for (const BackendInfo& b : listBackends())
+  {
+    if (!b.built || b.name == "cpu" || b.name == "xrt" || b.name == "xrt_ga")
+    {
+      continue;
+    }
+    time("frame_ms_defaults_" + b.name, "BM_Frame/defaults_" + b.name, "%.3f");
+    counter("frame_ms_tracking_" + b.name, "BM_FrameTracking/" + b.name, "median_ms");
+    counter("transfers_per_frame_" + b.name, "BM_Frame/defaults_" + b.name, "transfers_per_frame", "%.1f");
+    counter("transfers_per_frame_tracking_" + b.name, "BM_FrameTracking/" + b.name, "transfers_per_frame", "%.1f");
+  }
+  counter("ga_us_per_generation_paper_cpu", "BM_GaGeneration/cpu", "us_per_generation");
+  counter("fitness_us_per_generation_paper_opencl_ga", "BM_GaGeneration/opencl_ga", "us_per_generation");
+  counter("fitness_us_per_generation_paper_hls_ga_csim", "BM_GaGeneration/hls_ga_csim", "us_per_generation");
   counter("frame_ms_cold_random_median", "BM_FrameColdRandom/defaults", "median_ms");
   counter("frame_ms_cold_random_classify_median", "BM_FrameColdRandom/defaults", "classify_median_ms");
   counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");

@@ -14,4 +14,6 @@ std::unique_ptr<FitnessBackend> makeOpenClBackend(const OpenClOptions& o);
 /// The whole genetic search on the OpenCL device (kernel/sgp_ga.cl), bit-identical to the host GA.
 std::unique_ptr<FitnessBackend> makeOpenClGaBackend(const OpenClOptions& o);
 std::unique_ptr<FitnessBackend> makeXrtBackend(const XrtOptions& o);
+/// The GA kernel (sgp_ga, kernel/sgp_ga_hls.cpp) through XRT: whole search levels on the FPGA.
+std::unique_ptr<FitnessBackend> makeXrtGaBackend(const XrtOptions& o);
 }  // namespace stereo_ga_pose

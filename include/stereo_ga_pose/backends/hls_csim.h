@@ -17,12 +17,31 @@ class HlsCsimBackend : public FitnessBackend
   void upload(const LabelImage& left, const LabelImage& right) override;
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override;
 
- private:
+ protected:
   EvaluationSetup setup_;
   std::vector<double> config_, poses_;
   std::vector<std::uint8_t> labels_;
   std::vector<std::int32_t> counts_;
   bool labels_dirty_ = false;
+};
+
+/// The FPGA GA kernel's C++ (kernel/sgp_ga_hls.cpp) run on the host as C simulation: each search level in one
+/// call of sgp_ga(), the population kept "on chip" between levels. Counts the transfers its XRT host makes
+/// (xrt_ga): each level's labels once per frame, the space and seeds when they change, one result read.
+class HlsGaCsimBackend : public HlsCsimBackend
+{
+ public:
+  std::string name() const override { return "hls_ga_csim"; }
+  void configure(const EvaluationSetup& setup) override;
+  bool runGeneticSearch(const GaRequest& request, GaOutcome* outcome) override;
+  long transfers() const override { return transfers_; }
+
+ private:
+  long transfers_ = 0;
+  std::vector<std::uint32_t> gu_;
+  std::vector<double> gd_;
+  std::vector<std::vector<double>> run_in_;
+  std::vector<std::uint64_t> label_ids_;  // the label sets a board would hold in DDR (kept by id)
 };
 
 }  // namespace stereo_ga_pose

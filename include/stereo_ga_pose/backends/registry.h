@@ -23,7 +23,8 @@ struct BackendInfo
 
 /// Every backend name, in a fixed order, with whether this build has it (and why not). `auto` is not listed.
 std::vector<BackendInfo> listBackends();
-/// The names of the backends this build has that need no device (always usable): cpu, cpu_reference, hls_csim.
+/// The names of the backends this build has that need no device (always usable): cpu, cpu_reference, hls_csim,
+/// hls_ga_csim.
 std::vector<std::string> hostBackends();
 
 /// Default options for the backend `name`.
