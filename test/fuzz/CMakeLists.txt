@@ -12,7 +12,7 @@ set(SAN "-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=
 set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} -O1 -g ${SAN} -fsanitize=fuzzer-no-link -ffp-contract=off")
 file(GLOB CORE_SOURCES ${SGP_ROOT}/src/core/*.cpp)
 add_library(sgp_core_fuzz STATIC ${CORE_SOURCES})
-target_include_directories(sgp_core_fuzz PUBLIC ${SGP_ROOT}/include ${SGP_ROOT}/src/core)
+target_include_directories(sgp_core_fuzz PUBLIC ${SGP_ROOT}/include ${SGP_ROOT}/src/core ${SGP_ROOT}/kernel)
 target_include_directories(sgp_core_fuzz SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(sgp_core_fuzz PUBLIC opencv_core opencv_imgproc yaml-cpp ${CMAKE_DL_LIBS})
 separate_arguments(SAN_LIST UNIX_COMMAND "${SAN}")
