@@ -8,6 +8,25 @@
 #define SGP_FITNESS_CL
 #include "sgp_fitness.h"
 
+/* Hits of one area's points of one sphere: pointCoordinate, (c + r * o) + 0.5 in float from the double centre,
+ * radius and offset. Branch-free (a point outside the image reads pixel 0 and does not count), so the
+ * compiler can vectorize it over the points. */
+static inline int sgp_count_area(__global const uchar* img, int width, int height, uchar bit, float uf, float vf,
+                                 float rxf, float ryf, __global const double* ox, __global const double* oy, int n)
+{
+  const float fw = (float)width, fh = (float)height;
+  int hits = 0;
+  for (int j = 0; j < n; ++j)
+  {
+    const float uu = uf + rxf * (float)ox[j] + 0.5f;
+    const float vv = vf + ryf * (float)oy[j] + 0.5f;
+    const int in = uu >= 0.0f && vv >= 0.0f && uu < fw && vv < fh;
+    const int at = in ? (int)vv * width + (int)uu : 0;
+    hits += (in && (img[at] & bit) != 0) ? 1 : 0;
+  }
+  return hits;
+}
+
 /* The counts of one pose w (R row-major, t) into out[SGP_COUNTS_SIZE]: what both the fitness kernel and the GA
  * kernel (sgp_ga.cl) score with. */
 static inline void sgp_score_pose(__global const double* cfg, __global const uchar* labels, const double* w, int* out)
@@ -42,26 +61,11 @@ static inline void sgp_score_pose(__global const double* cfg, __global const uch
       const double kk = sp[3] / sqrt(d2 - r2);
       const double rx = cam[0] * kk, ry = cam[5] * kk;
       const uchar bit = (uchar)sp[4];
-      for (int i = 0; i < n_inner + n_outer; ++i)
-      {
-        const int inner = i < n_inner;
-        const int j = inner ? i : i - n_inner;
-        /* pointCoordinate: (c + r * o) + 0.5 in float, from the double centre, radius and offset. */
-        const float uu = (float)u + (float)rx * (float)cfg[(inner ? SGP_CFG_INNER_X : SGP_CFG_OUTER_X) + j] + 0.5f;
-        const float vv = (float)v + (float)ry * (float)cfg[(inner ? SGP_CFG_INNER_Y : SGP_CFG_OUTER_Y) + j] + 0.5f;
-        if (uu >= 0.0f && vv >= 0.0f && uu < (float)width && vv < (float)height &&
-            (img[(int)vv * width + (int)uu] & bit) != 0)
-        {
-          if (inner)
-          {
-            ++inner_hits;
-          }
-          else
-          {
-            ++outer_hits;
-          }
-        }
-      }
+      const float uf = (float)u, vf = (float)v, rxf = (float)rx, ryf = (float)ry;
+      inner_hits += sgp_count_area(img, width, height, bit, uf, vf, rxf, ryf, cfg + SGP_CFG_INNER_X,
+                                   cfg + SGP_CFG_INNER_Y, n_inner);
+      outer_hits += sgp_count_area(img, width, height, bit, uf, vf, rxf, ryf, cfg + SGP_CFG_OUTER_X,
+                                   cfg + SGP_CFG_OUTER_Y, n_outer);
     }
     out[2 * k] = inner_hits;
     out[2 * k + 1] = outer_hits;
