@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <functional>
 #include <random>
 
 #include "sgp_ga.h"
@@ -81,6 +82,26 @@ std::vector<Frame> frames(const StereoRenderer& r, int independent, int sequence
   return out;
 }
 
+// Runs `check` on each device GA this build has and this machine can start (a skip line for the others);
+// returns how many ran.
+int forEachDeviceGa(const std::function<void(const std::string&, std::unique_ptr<FitnessBackend>)>& check)
+{
+  int ran = 0;
+  for (const std::string& name : deviceGaNames())
+  {
+    std::string why;
+    std::unique_ptr<FitnessBackend> dev = deviceGa(name, &why);
+    if (!dev)
+    {
+      std::cout << "[ SKIPPED  ] " << name << ": " << why << "\n";
+      continue;
+    }
+    check(name, std::move(dev));
+    ++ran;
+  }
+  return ran;
+}
+
 void expectSameEstimate(const PoseEstimate& a, const PoseEstimate& b, const std::string& what)
 {
   EXPECT_EQ(a.valid, b.valid) << what;
@@ -145,80 +166,72 @@ TEST(DeviceGa, EveryDeviceGaBreedsTheHostGasPopulations)
   StereoRenderer renderer(model, RenderOptions());
   const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
   const std::vector<Frame> fs = frames(renderer, 2, 0);
-  int compared = 0;
-  for (const std::string& name : deviceGaNames())
-  {
-    std::string why;
-    std::unique_ptr<FitnessBackend> dev = deviceGa(name, &why);
-    if (!dev)
-    {
-      std::cout << "[ SKIPPED  ] " << name << ": " << why << "\n";
-      continue;
-    }
-    dev->configure(setup);
-    CpuFastBackend cpu(1);
-    cpu.configure(setup);
-    EstimatorParams params;
-    GaParams gp = params.ga;
-    gp.seed = 99;
-    GeneticSearch host(gp, cpu), device(gp, *dev);
-    std::vector<Eigen::Vector3d> anchors;
-    for (const auto& s : model.spheres)
-    {
-      anchors.push_back(s.center);
-    }
-    host.setAnchors(anchors);
-    device.setAnchors(anchors);
-    for (std::size_t fi = 0; fi < fs.size(); ++fi)
-    {
-      const Frame& f = fs[fi];
-      const StereoLabels exact(classify(f.left, PixelOrder::BGR, model.colors),
-                               classify(f.right, PixelOrder::BGR, model.colors));
-      const std::vector<StereoLabels> pyramid = buildLabelPyramid(exact, params.dilation_px, model.colors.size());
-      GaRequest req;
-      req.gu = &host.packedIntegers();
-      req.gd = &host.packedReals();
-      for (std::size_t l = 0; l < pyramid.size(); ++l)
+  const int compared = forEachDeviceGa(
+      [&](const std::string& name, std::unique_ptr<FitnessBackend> dev)
       {
-        GaLevelRequest lv;
-        lv.left = &pyramid[l].left;
-        lv.right = &pyramid[l].right;
-        lv.labels_id = pyramid[l].id;
-        lv.space = packSpace(coldSearchSpace(params, renderer.rig()));
-        lv.generations = 20;
-        lv.stop_fitness = l + 1 < pyramid.size() ? 2.0 : 0.45;
-        lv.run = host.reserveRuns(1);
-        req.levels.push_back(lv);
-      }
-      // Seeds too: the truth and a shifted copy, as tracking would give them.
-      Pose shifted = f.truth;
-      shifted.t.x() += 0.01;
-      req.seeds = {host.encode(req.levels[0].space, f.truth), host.encode(req.levels[0].space, shifted)};
-      LabelledScorer scorer(cpu);
-      const GaOutcome want =
-          host.runOnHost(req, [&](const GaLevelRequest& l) { scorer.use(*l.left, *l.right, l.labels_id); });
-      GaOutcome got;
-      const long before = dev->transfers();
-      ASSERT_TRUE(dev->runGeneticSearch(req, &got)) << name << " handed the request back";
-      ASSERT_EQ(got.levels.size(), want.levels.size());
-      for (std::size_t l = 0; l < want.levels.size(); ++l)
-      {
-        EXPECT_EQ(got.levels[l].generations, want.levels[l].generations) << name << " level " << l;
-        EXPECT_EQ(got.levels[l].best_fitness, want.levels[l].best_fitness) << name << " level " << l;
-        EXPECT_EQ(got.levels[l].best_genome, want.levels[l].best_genome) << name << " level " << l;
-      }
-      EXPECT_EQ(got.population, want.population) << name;
-      EXPECT_EQ(got.fitness, want.fitness) << name;
-      EXPECT_EQ(got.best_counts, want.best_counts) << name;
-      EXPECT_GT(want.fitness.front(), 0.3) << "the search found the marker";
-      // Transfers: each level's labels once, the seeds and space, one read (the configuration only once).
-      if (fi > 0)
-      {
-        EXPECT_LE(dev->transfers() - before, static_cast<long>(pyramid.size()) + 2) << name;
-      }
-      ++compared;
-    }
-  }
+        dev->configure(setup);
+        CpuFastBackend cpu(1);
+        cpu.configure(setup);
+        EstimatorParams params;
+        GaParams gp = params.ga;
+        gp.seed = 99;
+        GeneticSearch host(gp, cpu), device(gp, *dev);
+        std::vector<Eigen::Vector3d> anchors;
+        for (const auto& s : model.spheres)
+        {
+          anchors.push_back(s.center);
+        }
+        host.setAnchors(anchors);
+        device.setAnchors(anchors);
+        for (std::size_t fi = 0; fi < fs.size(); ++fi)
+        {
+          const Frame& f = fs[fi];
+          const StereoLabels exact(classify(f.left, PixelOrder::BGR, model.colors),
+                                   classify(f.right, PixelOrder::BGR, model.colors));
+          const std::vector<StereoLabels> pyramid = buildLabelPyramid(exact, params.dilation_px, model.colors.size());
+          GaRequest req;
+          req.gu = &host.packedIntegers();
+          req.gd = &host.packedReals();
+          for (std::size_t l = 0; l < pyramid.size(); ++l)
+          {
+            GaLevelRequest lv;
+            lv.left = &pyramid[l].left;
+            lv.right = &pyramid[l].right;
+            lv.labels_id = pyramid[l].id;
+            lv.space = packSpace(coldSearchSpace(params, renderer.rig()));
+            lv.generations = 20;
+            lv.stop_fitness = l + 1 < pyramid.size() ? 2.0 : 0.45;
+            lv.run = host.reserveRuns(1);
+            req.levels.push_back(lv);
+          }
+          // Seeds too: the truth and a shifted copy, as tracking would give them.
+          Pose shifted = f.truth;
+          shifted.t.x() += 0.01;
+          req.seeds = {host.encode(req.levels[0].space, f.truth), host.encode(req.levels[0].space, shifted)};
+          LabelledScorer scorer(cpu);
+          const GaOutcome want =
+              host.runOnHost(req, [&](const GaLevelRequest& l) { scorer.use(*l.left, *l.right, l.labels_id); });
+          GaOutcome got;
+          const long before = dev->transfers();
+          ASSERT_TRUE(dev->runGeneticSearch(req, &got)) << name << " handed the request back";
+          ASSERT_EQ(got.levels.size(), want.levels.size());
+          for (std::size_t l = 0; l < want.levels.size(); ++l)
+          {
+            EXPECT_EQ(got.levels[l].generations, want.levels[l].generations) << name << " level " << l;
+            EXPECT_EQ(got.levels[l].best_fitness, want.levels[l].best_fitness) << name << " level " << l;
+            EXPECT_EQ(got.levels[l].best_genome, want.levels[l].best_genome) << name << " level " << l;
+          }
+          EXPECT_EQ(got.population, want.population) << name;
+          EXPECT_EQ(got.fitness, want.fitness) << name;
+          EXPECT_EQ(got.best_counts, want.best_counts) << name;
+          EXPECT_GT(want.fitness.front(), 0.3) << "the search found the marker";
+          // Transfers: each level's labels once, the seeds and space, one read (the configuration only once).
+          if (fi > 0)
+          {
+            EXPECT_LE(dev->transfers() - before, static_cast<long>(pyramid.size()) + 2) << name;
+          }
+        }
+      });
   if (compared == 0)
   {
     GTEST_SKIP() << "no device GA usable here";
@@ -230,48 +243,40 @@ TEST(DeviceGa, EveryDeviceGaGivesTheCpusEstimatesColdAndTracking)
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
   const std::vector<Frame> fs = frames(renderer, testShort() ? 2 : 4, testShort() ? 4 : 8);
-  int compared = 0;
-  for (const std::string& name : deviceGaNames())
-  {
-    std::string why;
-    std::unique_ptr<FitnessBackend> dev = deviceGa(name, &why);
-    if (!dev)
-    {
-      std::cout << "[ SKIPPED  ] " << name << ": " << why << "\n";
-      continue;
-    }
-    EstimatorParams params;
-    params.tracking.enabled = true;
-    PoseEstimator cpu(model, renderer.rig(), params, makeBackend(namedBackend("cpu")));
-    PoseEstimator device(model, renderer.rig(), params, std::move(dev));
-    const int independent = testShort() ? 2 : 4;
-    for (std::size_t i = 0; i < fs.size(); ++i)
-    {
-      if (static_cast<int>(i) <= independent)
+  const int compared = forEachDeviceGa(
+      [&](const std::string& name, std::unique_ptr<FitnessBackend> dev)
       {
-        cpu.reset();  // independent pairs, then the sequence starts cold on both
-        device.reset();
-      }
-      const long before = device.backend().transfers();
-      const PoseEstimate a = cpu.estimate(fs[i].left, fs[i].right, PixelOrder::BGR);
-      const PoseEstimate b = device.estimate(fs[i].left, fs[i].right, PixelOrder::BGR);
-      expectSameEstimate(a, b, name + " frame " + std::to_string(i));
-      EXPECT_EQ(b.backend, name);
-      EXPECT_TRUE(b.valid) << name << " frame " << i;
-      EXPECT_EQ(b.tracked, static_cast<int>(i) > independent) << name << " frame " << i;
-      if (i == 0)
-      {
-        continue;  // the first frame also writes the configuration
-      }
-      // At most 2 + levels per frame (issue 14), against about 2 x generations for a fitness-only device; a
-      // restarted cold search adds one read per further attempt.
-      const int attempts = b.tracked ? 1 : (b.generations + params.ga.generations - 1) / params.ga.generations;
-      EXPECT_LE(device.backend().transfers() - before,
-                2 + static_cast<long>(params.dilation_px.size()) + (attempts - 1))
-          << name << " frame " << i;
-    }
-    ++compared;
-  }
+        EstimatorParams params;
+        params.tracking.enabled = true;
+        PoseEstimator cpu(model, renderer.rig(), params, makeBackend(namedBackend("cpu")));
+        PoseEstimator device(model, renderer.rig(), params, std::move(dev));
+        const int independent = testShort() ? 2 : 4;
+        for (std::size_t i = 0; i < fs.size(); ++i)
+        {
+          if (static_cast<int>(i) <= independent)
+          {
+            cpu.reset();  // independent pairs, then the sequence starts cold on both
+            device.reset();
+          }
+          const long before = device.backend().transfers();
+          const PoseEstimate a = cpu.estimate(fs[i].left, fs[i].right, PixelOrder::BGR);
+          const PoseEstimate b = device.estimate(fs[i].left, fs[i].right, PixelOrder::BGR);
+          expectSameEstimate(a, b, name + " frame " + std::to_string(i));
+          EXPECT_EQ(b.backend, name);
+          EXPECT_TRUE(b.valid) << name << " frame " << i;
+          EXPECT_EQ(b.tracked, static_cast<int>(i) > independent) << name << " frame " << i;
+          if (i == 0)
+          {
+            continue;  // the first frame also writes the configuration
+          }
+          // At most 2 + levels per frame (issue 14), against about 2 x generations for a fitness-only device; a
+          // restarted cold search adds one read per further attempt.
+          const int attempts = b.tracked ? 1 : (b.generations + params.ga.generations - 1) / params.ga.generations;
+          EXPECT_LE(device.backend().transfers() - before,
+                    2 + static_cast<long>(params.dilation_px.size()) + (attempts - 1))
+              << name << " frame " << i;
+        }
+      });
   if (compared == 0)
   {
     GTEST_SKIP() << "no device GA usable here";

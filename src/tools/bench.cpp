@@ -197,6 +197,21 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
   const StereoLabels labels(s.labels[0], s.labels[1]);
   LabelledScorer scorer(*backend);
   constexpr int kGenerations = 50;
+  const auto request = [&](int generations)
+  {
+    GaRequest req;
+    req.gu = &ga.packedIntegers();
+    req.gd = &ga.packedReals();
+    GaLevelRequest l;
+    l.left = &labels.left;
+    l.right = &labels.right;
+    l.labels_id = labels.id;
+    l.space = packSpace(coldSearchSpace(EstimatorParams(), rig()));
+    l.generations = generations;
+    l.run = ga.reserveRuns(1);
+    req.levels.push_back(l);
+    return req;
+  };
   bool warm = false;
   double wall_us = 0.0;
   long runs = 0;
@@ -206,33 +221,13 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
     {
       // The first launch compiles the kernel for its work-group size (PoCL): not part of a generation.
       st.PauseTiming();
-      GaRequest w;
-      w.gu = &ga.packedIntegers();
-      w.gd = &ga.packedReals();
-      GaLevelRequest l;
-      l.left = &labels.left;
-      l.right = &labels.right;
-      l.labels_id = labels.id;
-      l.space = packSpace(coldSearchSpace(EstimatorParams(), rig()));
-      l.generations = 1;
-      w.levels.push_back(l);
       GaOutcome o;
-      backend->runGeneticSearch(w, &o);
+      backend->runGeneticSearch(request(1), &o);
       warm = true;
       st.ResumeTiming();
     }
     const auto t0 = std::chrono::steady_clock::now();
-    GaRequest req;
-    req.gu = &ga.packedIntegers();
-    req.gd = &ga.packedReals();
-    GaLevelRequest l;
-    l.left = &labels.left;
-    l.right = &labels.right;
-    l.labels_id = labels.id;
-    l.space = packSpace(coldSearchSpace(EstimatorParams(), rig()));
-    l.generations = kGenerations;
-    l.run = ga.reserveRuns(1);
-    req.levels.push_back(l);
+    const GaRequest req = request(kGenerations);
     GaOutcome out;
     if (!backend->runGeneticSearch(req, &out))
     {
