@@ -128,7 +128,7 @@ if(SGP_WITH_XRT)
   target_include_directories(stereo_ga_pose_backend_xrt PRIVATE kernel)
   target_include_directories(stereo_ga_pose_backend_xrt SYSTEM PRIVATE ${XRT_INCLUDE_DIR})
   target_link_libraries(stereo_ga_pose_backend_xrt PUBLIC stereo_ga_pose_core
-    PRIVATE stereo_ga_pose_device_buffers ${XRT_COREUTIL_LIBRARY} uuid)
+    PRIVATE stereo_ga_pose_device_buffers stereo_ga_pose_backend_cpu ${XRT_COREUTIL_LIBRARY} uuid)
   list(APPEND SGP_ALL_BACKENDS stereo_ga_pose_backend_xrt)
 endif()
 

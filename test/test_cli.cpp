@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 namespace
@@ -259,11 +260,24 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
   for (const char* k :
        {"classify_ms_640x480: ", "fitness_us_per_generation_paper: ", "frame_ms_paper_preset: ", "frame_ms_defaults: ",
         "frame_ms_tracking: ", "fitness_us_per_generation_paper_cpu_reference: ", "frame_ms_cold_random_median: ",
-        "dilate_ms_640x480_r12: ", "fitness_us_per_generation_pop4000: ", "refine_ms: "})
+        "dilate_ms_640x480_r12: ", "fitness_us_per_generation_pop4000: ", "refine_ms: ",
+        "frame_ms_defaults_hls_ga_csim: ", "frame_ms_tracking_hls_ga_csim: ", "ga_us_per_generation_paper_cpu: ",
+        "ga_us_per_generation_paper_hls_ga_csim: ", "transfers_per_frame_hls_ga_csim: "})
   {
     const auto pos = r.out.find(k);
     ASSERT_NE(pos, std::string::npos) << k << "\n" << r.out;
     EXPECT_GT(std::stod(r.out.substr(pos + std::strlen(k))), 0.0) << k;
+  }
+  // A whole-GA device moves a cold frame in at most 2 + levels transfers (the first frame's set-up amortized).
+  const auto t = r.out.find("transfers_per_frame_hls_ga_csim: ");
+  EXPECT_LE(std::stod(r.out.substr(t + std::strlen("transfers_per_frame_hls_ga_csim: "))), 5.5);
+  // Every key once: scripts read the summary as a map.
+  std::istringstream lines(r.out);
+  std::set<std::string> keys;
+  for (std::string line; std::getline(lines, line);)
+  {
+    const std::string key = line.substr(0, line.find(':'));
+    EXPECT_TRUE(keys.insert(key).second) << "key printed twice: " << key;
   }
   EXPECT_NE(r.out.find("cpu_simd_level: "), std::string::npos) << r.out;
   const CmdResult bad = run(std::string(SGP_BENCH_BIN) + " --repeat 0");

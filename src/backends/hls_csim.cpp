@@ -12,12 +12,14 @@ void HlsCsimBackend::configure(const EvaluationSetup& setup)
 {
   setup_ = setup;
   config_ = device_buffers::packConfig(setup);
+  ++transfers_;
 }
 
 void HlsCsimBackend::upload(const LabelImage& left, const LabelImage& right)
 {
   labels_ = device_buffers::packLabels(setup_, left, right);
   labels_dirty_ = true;
+  ++transfers_;
 }
 
 void HlsCsimBackend::evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts)
@@ -32,6 +34,7 @@ void HlsCsimBackend::evaluate(const std::vector<Pose>& poses, std::vector<Stereo
     sgp_fitness(config_.data(), labels_.data(), poses_.data(), counts_.data(), static_cast<int>(part.size()),
                 labels_dirty_ ? 1 : 0);
     labels_dirty_ = false;
+    transfers_ += 2;
     std::vector<StereoCounts> c;
     device_buffers::unpackCounts(counts_, setup_, c);
     counts.insert(counts.end(), c.begin(), c.end());
@@ -42,7 +45,6 @@ void HlsGaCsimBackend::configure(const EvaluationSetup& setup)
 {
   HlsCsimBackend::configure(setup);
   label_ids_.clear();
-  ++transfers_;  // the configuration buffer
 }
 
 bool HlsGaCsimBackend::runGeneticSearch(const GaRequest& req, GaOutcome* out)

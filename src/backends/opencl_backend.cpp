@@ -10,9 +10,9 @@
 
 #include "sgp_fitness.h"
 #include "sgp_ga.h"
-#include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
+#include "stereo_ga_pose/backends/host_single_poses.h"
 #include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/core/errors.h"
 
@@ -277,12 +277,12 @@ class OpenClBackend : public FitnessBackend
 
 // The whole genetic search on the device (kernel/sgp_ga.cl): one enqueue per level, the population kept in
 // device memory from level to level, the labels of each level uploaded once per frame (kept by their id),
-// and one read per request. Single poses (the refinement's check) are scored on the host CPU backend, which
-// gives the same counts without a round trip.
+// and one read per request. Single poses (the refinement's check) are scored on the host
+// (HostScoresSinglePoses), which gives the same counts without a round trip.
 class OpenClGaBackend : public OpenClBackend
 {
  public:
-  explicit OpenClGaBackend(const OpenClOptions& o) : OpenClBackend(o, "sgp_ga.cl"), cpu_(1)
+  explicit OpenClGaBackend(const OpenClOptions& o) : OpenClBackend(o, "sgp_ga.cl")
   {
     cl_int e = CL_SUCCESS;
     ga_kernel_ = clCreateKernel(program_, "sgp_ga_level", &e);
@@ -321,28 +321,11 @@ class OpenClGaBackend : public OpenClBackend
   void configure(const EvaluationSetup& setup) override
   {
     OpenClBackend::configure(setup);
-    cpu_.configure(setup);
     for (auto& c : cache_)
     {
       clReleaseMemObject(c.mem);
     }
     cache_.clear();
-  }
-
-  void upload(const LabelImage& left, const LabelImage& right) override
-  {
-    OpenClBackend::upload(left, right);
-    cpu_.upload(left, right);
-  }
-
-  void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override
-  {
-    if (poses.size() <= kHostPoses)
-    {
-      cpu_.evaluate(poses, counts);
-      return;
-    }
-    OpenClBackend::evaluate(poses, counts);
   }
 
   bool runGeneticSearch(const GaRequest& req, GaOutcome* out) override
@@ -427,17 +410,13 @@ class OpenClGaBackend : public OpenClBackend
         "reading the GA result");
     ++transfers_;
     device_buffers::unpackGaOutcome(req, res, level_out, final_out, n, setup_, out);
-    // The last level's labels are now the current ones, on the device and for the host's single poses.
-    const GaLevelRequest& last = req.levels.back();
-    cpu_.upload(*last.left, *last.right);
-    current_labels_ = labelsFor(last);
+    current_labels_ = labelsFor(req.levels.back());  // the last level's labels are now the current ones
     timing_.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     timing_.transfer_ms = 0.0;
     return true;
   }
 
  private:
-  static constexpr std::size_t kHostPoses = 4;
   static constexpr std::size_t kMaxGroup = 256;
   static constexpr std::size_t kCachedLabels = 6;
 
@@ -503,7 +482,6 @@ class OpenClGaBackend : public OpenClBackend
     return slot->mem;
   }
 
-  CpuFastBackend cpu_;
   cl_kernel ga_kernel_ = nullptr;
   std::size_t max_group_ = 1;
   cl_ulong local_mem_ = 0;
@@ -523,7 +501,7 @@ class OpenClGaBackend : public OpenClBackend
 std::unique_ptr<FitnessBackend> makeOpenClBackend(const OpenClOptions& o) { return std::make_unique<OpenClBackend>(o); }
 std::unique_ptr<FitnessBackend> makeOpenClGaBackend(const OpenClOptions& o)
 {
-  return std::make_unique<OpenClGaBackend>(o);
+  return std::make_unique<HostScoresSinglePoses<OpenClGaBackend>>(o);
 }
 
 }  // namespace stereo_ga_pose

@@ -4,6 +4,7 @@
 
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/hls_csim.h"
+#include "stereo_ga_pose/backends/host_single_poses.h"
 #include "stereo_ga_pose/core/cpu_reference.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/simd_level.h"
@@ -34,7 +35,7 @@ const std::vector<Entry>& entries()
        [](const BackendOptions&) { return std::make_unique<HlsCsimBackend>(); }},
       {{"hls_ga_csim", true, false,
         "the FPGA GA kernel's C++ (kernel/sgp_ga_hls.cpp) run on the host: whole search levels, C simulation"},
-       [](const BackendOptions&) { return std::make_unique<HlsGaCsimBackend>(); }},
+       [](const BackendOptions&) { return std::make_unique<HostScoresSinglePoses<HlsGaCsimBackend>>(); }},
 #ifdef SGP_HAVE_OPENCL
       {{"opencl", true, true, "kernel/sgp_fitness.cl on an OpenCL device (falls back to cpu)"},
        [](const BackendOptions& o) { return makeOpenClBackend(o.opencl); }},

@@ -14,6 +14,7 @@
 #include "sgp_ga.h"
 #include "stereo_ga_pose/backends/device_backends.h"
 #include "stereo_ga_pose/backends/device_buffers.h"
+#include "stereo_ga_pose/backends/host_single_poses.h"
 #include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/core/errors.h"
 
@@ -86,11 +87,21 @@ class XrtBackend : public FitnessBackend
     labels_.write(l.data(), l.size(), 0);
     labels_.sync(XCL_BO_SYNC_BO_TO_DEVICE, l.size(), 0);
     load_labels_ = 1;  // the next run copies them into on-chip memory
+    pending_labels_.clear();
     ++transfers_;
   }
 
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override
   {
+    if (!pending_labels_.empty())
+    {
+      // A GA request left its last level's labels for the fitness kernel: they go in with this first run.
+      labels_.write(pending_labels_.data(), pending_labels_.size(), 0);
+      labels_.sync(XCL_BO_SYNC_BO_TO_DEVICE, pending_labels_.size(), 0);
+      load_labels_ = 1;
+      ++transfers_;
+      pending_labels_.clear();
+    }
     counts.clear();
     timing_ = DeviceTiming();
     const std::size_t chunk = SGP_MAX_POPULATION;
@@ -146,6 +157,7 @@ class XrtBackend : public FitnessBackend
   std::vector<double> host_poses_;
   std::vector<std::int32_t> raw_;
   int load_labels_ = 1;
+  std::vector<std::uint8_t> pending_labels_;
 };
 
 // The GA kernel (kernel/sgp_ga_hls.cpp, in the same xclbin as sgp_fitness) driven like the fitness kernel: one
@@ -235,9 +247,9 @@ class XrtGaBackend : public XrtBackend
     out_.read(res.data(), res.size() * sizeof(double), 0);
     ++transfers_;
     device_buffers::unpackGaOutcome(req, res, level_out, final_out, n, setup_, out);
-    // The fitness kernel's on-chip labels were replaced by the GA's levels: evaluate() reloads the last one.
-    const GaLevelRequest& last = req.levels.back();
-    upload(*last.left, *last.right);
+    // The fitness kernel's on-chip labels were replaced by the GA's levels: its next run reloads the last
+    // level's (single poses are scored on the host, HostScoresSinglePoses).
+    pending_labels_ = device_buffers::packLabels(setup_, *req.levels.back().left, *req.levels.back().right);
     return true;
   }
 
@@ -274,6 +286,9 @@ class XrtGaBackend : public XrtBackend
 }  // namespace
 
 std::unique_ptr<FitnessBackend> makeXrtBackend(const XrtOptions& o) { return std::make_unique<XrtBackend>(o); }
-std::unique_ptr<FitnessBackend> makeXrtGaBackend(const XrtOptions& o) { return std::make_unique<XrtGaBackend>(o); }
+std::unique_ptr<FitnessBackend> makeXrtGaBackend(const XrtOptions& o)
+{
+  return std::make_unique<HostScoresSinglePoses<XrtGaBackend>>(o);
+}
 
 }  // namespace stereo_ga_pose

@@ -624,9 +624,11 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
     counter("transfers_per_frame_" + b.name, "BM_Frame/defaults_" + b.name, "transfers_per_frame", "%.1f");
     counter("transfers_per_frame_tracking_" + b.name, "BM_FrameTracking/" + b.name, "transfers_per_frame", "%.1f");
   }
+  // A whole GA generation (breed, score, rank) of the paper workload: the host GA, and the device GA (whose
+  // key the issue names fitness_us_per_generation_paper_opencl_ga).
   counter("ga_us_per_generation_paper_cpu", "BM_GaGeneration/cpu", "us_per_generation");
   counter("fitness_us_per_generation_paper_opencl_ga", "BM_GaGeneration/opencl_ga", "us_per_generation");
-  counter("fitness_us_per_generation_paper_hls_ga_csim", "BM_GaGeneration/hls_ga_csim", "us_per_generation");
+  counter("ga_us_per_generation_paper_hls_ga_csim", "BM_GaGeneration/hls_ga_csim", "us_per_generation");
   counter("frame_ms_cold_random_median", "BM_FrameColdRandom/defaults", "median_ms");
   counter("frame_ms_cold_random_classify_median", "BM_FrameColdRandom/defaults", "classify_median_ms");
   counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");

@@ -16,8 +16,11 @@ class HlsCsimBackend : public FitnessBackend
   void configure(const EvaluationSetup& setup) override;
   void upload(const LabelImage& left, const LabelImage& right) override;
   void evaluate(const std::vector<Pose>& poses, std::vector<StereoCounts>& counts) override;
+  /// The transfers its XRT host (xrt) would make: the configuration, each upload, poses in and counts out.
+  long transfers() const override { return transfers_; }
 
  protected:
+  long transfers_ = 0;
   EvaluationSetup setup_;
   std::vector<double> config_, poses_;
   std::vector<std::uint8_t> labels_;
@@ -34,10 +37,8 @@ class HlsGaCsimBackend : public HlsCsimBackend
   std::string name() const override { return "hls_ga_csim"; }
   void configure(const EvaluationSetup& setup) override;
   bool runGeneticSearch(const GaRequest& request, GaOutcome* outcome) override;
-  long transfers() const override { return transfers_; }
 
  private:
-  long transfers_ = 0;
   std::vector<std::uint32_t> gu_;
   std::vector<double> gd_;
   std::vector<std::vector<double>> run_in_;
