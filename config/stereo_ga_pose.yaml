@@ -10,7 +10,8 @@
 preset: default
 
 # Fitness backend: cpu (fast CPU path) | cpu_reference (the plainly correct yardstick) | hls_csim (the FPGA
-# kernel's C++ on the host) | opencl | xrt | auto (XRT, else an OpenCL GPU/accelerator, else the CPU).
+# kernel's C++ on the host) | opencl | xrt | auto (XRT, else an OpenCL GPU/accelerator, else the CPU); the whole
+# GA on the device, bit-identical to cpu: opencl_ga | xrt_ga | hls_ga_csim (its C simulation).
 # A device that cannot start or fails while running falls back to cpu, with the reason logged once.
 backend: cpu
 
