@@ -267,7 +267,7 @@ GaOutcome GeneticSearch::runOnHost(const GaRequest& request,
   out.best_counts = best_counts_;
   if (!request.levels.empty())
   {
-    adopt(request.levels.back().space, out);
+    decodePopulation(request.levels.back().space);
   }
   return out;
 }
@@ -277,6 +277,11 @@ void GeneticSearch::adopt(const PackedSpace& space, const GaOutcome& outcome)
   sorted_genomes_ = outcome.population;
   sorted_fitness_ = outcome.fitness;
   best_counts_ = outcome.best_counts;
+  decodePopulation(space);
+}
+
+void GeneticSearch::decodePopulation(const PackedSpace& space)
+{
   sorted_poses_.resize(sorted_genomes_.size());
   for (std::size_t i = 0; i < sorted_genomes_.size(); ++i)
   {
@@ -285,7 +290,7 @@ void GeneticSearch::adopt(const PackedSpace& space, const GaOutcome& outcome)
 }
 
 GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generations, const std::vector<Pose>* seeds,
-                                         double stop_fitness, bool carry)
+                                         double stop_fitness)
 {
   GaLevelRequest level;
   level.space = packSpace(space);
@@ -294,11 +299,7 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
   level.run = run_++;
   const std::size_t n = static_cast<std::size_t>(params_.population);
   std::vector<Genome> start;
-  if (carry && sorted_genomes_.size() == n)
-  {
-    start = sorted_genomes_;
-  }
-  else if (seeds)
+  if (seeds)
   {
     for (std::size_t i = 0; i < n && i < seeds->size(); ++i)
     {
@@ -306,11 +307,7 @@ GeneticSearch::Result GeneticSearch::run(const SearchSpace& space, int generatio
     }
   }
   const GaLevelOutcome o = runLevel(level, start);
-  GaOutcome whole;
-  whole.population = sorted_genomes_;
-  whole.fitness = sorted_fitness_;
-  whole.best_counts = best_counts_;
-  adopt(level.space, whole);
+  decodePopulation(level.space);
   Result r;
   r.best = sorted_poses_[0];
   r.fitness = sorted_fitness_[0];

@@ -88,10 +88,10 @@ class GeneticSearch
   void reset() { run_ = 0; }
 
   /// Runs `generations` generations on the backend's current labels. With `seeds`, the initial population
-  /// starts from those poses (encoded into `space`) and is topped up randomly; with `carry`, it is the last
-  /// run's final population, genome for genome (a coarse-to-fine level carried to the next); otherwise random.
+  /// starts from those poses (encoded into `space`) and is topped up randomly; otherwise it is random.
+  /// (The searches of a frame go through runOnHost or a device GA, which carry the population by levels.)
   Result run(const SearchSpace& space, int generations, const std::vector<Pose>* seeds = nullptr,
-             double stop_fitness = 2.0, bool carry = false);
+             double stop_fitness = 2.0);
 
   /// A whole request, level after level with the population carried, on the host (`use_labels` makes a
   /// level's labels the backend's current ones). What a device GA does, operation for operation.
@@ -109,20 +109,20 @@ class GeneticSearch
   /// The final population of the last run, best first.
   const std::vector<Pose>& population() const { return sorted_poses_; }
   const std::vector<double>& populationFitness() const { return sorted_fitness_; }
-  const std::vector<Genome>& genomes() const { return sorted_genomes_; }
 
   Pose decode(const PackedSpace& space, const Genome& g) const;
   Genome encode(const PackedSpace& space, const Pose& p) const;
   /// The packed configuration (kernel/sgp_ga.h) a device GA is given.
   const std::vector<std::uint32_t>& packedIntegers() const { return gu_; }
   const std::vector<double>& packedReals() const { return gd_; }
-  const GaParams& params() const { return params_; }
 
  private:
   GaLevelOutcome runLevel(const GaLevelRequest& level, const std::vector<Genome>& start);
   void evaluate(const PackedSpace& space, const std::vector<Genome>& genomes, std::size_t first,
                 std::vector<double>& fitness, std::vector<StereoCounts>& counts);
   void pack();
+  /// The decoded poses of the final population (what population() returns), in the last level's space.
+  void decodePopulation(const PackedSpace& space);
 
   GaParams params_;
   FitnessBackend& backend_;
