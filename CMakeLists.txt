@@ -7,7 +7,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-set(SGP_ROS_DEPS roscpp roslib nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
+set(SGP_ROS_DEPS roscpp roslib nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
   diagnostic_updater dynamic_reconfigure image_transport cv_bridge message_filters tf2_ros rosbag)
 find_package(catkin REQUIRED COMPONENTS ${SGP_ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
@@ -18,6 +18,7 @@ find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 
 add_message_files(FILES Estimate.msg)
+add_service_files(FILES SetColor.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg)
 
@@ -68,6 +69,7 @@ endforeach()
 # The method: Eigen, OpenCV core/imgproc and yaml-cpp only; no ROS, backend or device header (DESIGN.md).
 add_library(stereo_ga_pose_core
   src/core/color.cpp
+  src/core/color_calibration.cpp
   src/core/cpu_reference.cpp
   src/core/data_paths.cpp
   src/core/estimator_params.cpp
@@ -149,7 +151,7 @@ add_library(stereo_ga_pose_tools_common src/tools/common.cpp)
 target_link_libraries(stereo_ga_pose_tools_common PUBLIC stereo_ga_pose_render nlohmann_json::nlohmann_json)
 target_compile_options(stereo_ga_pose_tools_common PRIVATE ${SGP_WARNINGS})
 
-foreach(tool accuracy estimate paper_experiment render)
+foreach(tool accuracy calibrate_colors estimate paper_experiment render)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} stereo_ga_pose_tools_common CLI11::CLI11)
   target_compile_options(${tool} PRIVATE ${SGP_WARNINGS})
@@ -207,13 +209,14 @@ install(TARGETS stereo_ga_pose_core ${SGP_ALL_BACKENDS} stereo_ga_pose_render st
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS accuracy bench estimate paper_experiment render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS accuracy bench calibrate_colors estimate paper_experiment render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config kernel DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/test_color.cpp
+    test/test_color_calibration.cpp
     test/test_devices.cpp
     test/test_device_ga.cpp
     test/test_fitness.cpp
@@ -235,8 +238,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_cli stereo_ga_pose_tools_common gtest_main)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
-    SGP_BENCH_BIN="$<TARGET_FILE:bench>" SGP_PAPER_EXPERIMENT_BIN="$<TARGET_FILE:paper_experiment>")
-  add_dependencies(test_cli estimate render bench paper_experiment)
+    SGP_BENCH_BIN="$<TARGET_FILE:bench>" SGP_PAPER_EXPERIMENT_BIN="$<TARGET_FILE:paper_experiment>"
+    SGP_CALIBRATE_COLORS_BIN="$<TARGET_FILE:calibrate_colors>")
+  add_dependencies(test_cli estimate render bench paper_experiment calibrate_colors)
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 
   find_package(rostest REQUIRED)

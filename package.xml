@@ -20,6 +20,7 @@
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>

@@ -1,10 +1,12 @@
 # The default marker: four coloured balls (metres, hue in degrees). See README "Object model".
+# min_saturation 0.5: the balls are saturated (about 0.8); 0.5 keeps a grey background out under a +-15 % white-balance
+# cast and under dim light with noise (README, "Colour calibration"); calibrate_colors refits all four to a camera.
 frame_id: marker                 # child frame of the published pose
 colors:
-  red:    {hue_deg: [340, 20], min_saturation: 0.35, min_value: 0.15}   # window may wrap
-  green:  {hue_deg: [90, 150], min_saturation: 0.35, min_value: 0.15}
-  blue:   {hue_deg: [205, 250], min_saturation: 0.35, min_value: 0.15}
-  yellow: {hue_deg: [40, 70], min_saturation: 0.35, min_value: 0.15}
+  red:    {hue_deg: [340, 20], min_saturation: 0.5, min_value: 0.15}   # window may wrap
+  green:  {hue_deg: [90, 150], min_saturation: 0.5, min_value: 0.15}
+  blue:   {hue_deg: [205, 250], min_saturation: 0.5, min_value: 0.15}
+  yellow: {hue_deg: [40, 70], min_saturation: 0.5, min_value: 0.15}
 spheres:
   - {name: red_ball,    color: red,    center: [0.060,  0.000,  0.000], radius: 0.015}
   - {name: green_ball,  color: green,  center: [-0.030, 0.052,  0.000], radius: 0.015}

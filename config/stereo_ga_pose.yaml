@@ -45,6 +45,8 @@ ga:
   anchor_max_angle_deg: 45.0  # largest such turn
   stop_fitness: 0.47     # a run stops once its best reaches this
   max_restarts: 6        # cold runs ending below stop_fitness start again (best run wins)
+  agreement_m: 0.003     # stop restarting once a restart finds the best attempt's pose again (0: never)
+  max_frame_ms: 15.0     # search budget per frame (0: none); no restart that would end past it
   seed: 1                # same inputs + same seed = same pose
 
 search:
@@ -73,6 +75,7 @@ refine:
 
 # ROS node only (the estimate CLI ignores these).
 model: ""                # object model YAML; empty: the package's config/model_4ball.yaml
+colors_file: ""          # ~calibrate_colors writes the refitted model here; empty: $ROS_HOME/stereo_ga_pose_model.yaml
 publish_tf: true         # broadcast the pose on tf
 frame_id: ""             # overrides the image header's frame_id when not empty
 child_frame_id: ""       # tf child frame; empty: the model's frame_id

@@ -57,15 +57,16 @@ std::vector<std::string> lines(const std::string& s)
   return out;
 }
 
-/// `cmd` must exit 2 with exactly one `estimate: error:` line that contains `needle`.
-void expectBad(const std::string& cmd, const std::string& needle, bool no_output = true)
+/// `cmd` must exit `status` (2: bad input) with exactly one `TOOL: error:` line that contains `needle`.
+void expectBad(const std::string& cmd, const std::string& needle, bool no_output = true,
+               const std::string& tool = "estimate", int status = 2)
 {
   const CmdResult r = run(cmd);
-  EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
+  EXPECT_EQ(r.status, status) << cmd << "\n" << r.err;
   int error_lines = 0;
   for (const auto& l : lines(r.err))
   {
-    error_lines += l.rfind("estimate: error: ", 0) == 0;
+    error_lines += l.rfind(tool + ": error: ", 0) == 0;
   }
   EXPECT_EQ(error_lines, 1) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
@@ -118,10 +119,15 @@ TEST_F(Cli, EstimatePrintsOneJsonObjectPerPair)
     EXPECT_TRUE(j["ok"].get<bool>());
     ASSERT_EQ(j["t_m"].size(), 3u);
     ASSERT_EQ(j["q_xyzw"].size(), 4u);
-    for (const char* k : {"fitness", "generations", "ms"})
+    for (const char* k : {"fitness", "generations", "ms", "attempts"})
     {
       EXPECT_TRUE(j.contains(k)) << k;
     }
+    // Why the search ended: found pairs stop at ga.stop_fitness or when two attempts agree; offline there is
+    // no budget unless --max-frame-ms asks for one.
+    const std::string stop = j["stop"].get<std::string>();
+    EXPECT_TRUE(stop == "stop_fitness" || stop == "agreement" || stop == "restarts") << ls[i];
+    EXPECT_GE(j["attempts"].get<int>(), 1);
     // The covariance as geometry_msgs/PoseWithCovariance: row-major 6x6, symmetric, positive variances of
     // sub-millimetre to millimetre size at this range.
     ASSERT_EQ(j["cov"].size(), 36u) << ls[i];
@@ -249,6 +255,58 @@ TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)
   const nlohmann::json gt = nlohmann::json::parse(gtf);
   EXPECT_EQ(gt["frames"].size(), 3u);
   EXPECT_EQ(gt["frame_id"], "marker");
+}
+
+// calibrate_colors (issue 12): a camera with a badly wrong white balance, one pair refitted, the written model
+// finds the marker in every pair; bad input exits 2 naming it, a marker found nowhere exits 3 saying why.
+TEST(CalibrateColors, RefitsAWrongWhiteBalanceAndWritesTheModel)
+{
+  const std::string dir = std::filesystem::temp_directory_path() / ("sgp_cal_" + std::to_string(::getpid()));
+  ASSERT_EQ(run(std::string(SGP_RENDER_BIN) + " --out " + dir + " --count 3 --seed 31 --cast 1.4 1 0.65").status, 0);
+  const std::string cal =
+      std::string(SGP_CALIBRATE_COLORS_BIN) + " --left-info " + dir + "/left.yaml --right-info " + dir + "/right.yaml ";
+  const std::string model = std::string("--model ") + SGP_SOURCE_DIR + "/config/model_4ball.yaml ";
+  const auto img = [&](const char* side, int i) { return dir + "/" + side + "_000" + std::to_string(i) + ".png "; };
+  const CmdResult r = run(cal + model + "--out " + dir + "/fitted.yaml " + img("left", 0) + img("right", 0));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("found: "), std::string::npos) << r.out;
+  // The written model, checked on all three pairs by estimate.
+  const CmdResult e = run(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir + "/left.yaml --right-info " + dir +
+                          "/right.yaml --model " + dir + "/fitted.yaml " + img("left", 0) + img("right", 0) +
+                          img("left", 1) + img("right", 1) + img("left", 2) + img("right", 2));
+  ASSERT_EQ(e.status, 0) << e.err;
+  for (const std::string& l : lines(e.out))
+  {
+    EXPECT_TRUE(nlohmann::json::parse(l)["ok"].get<bool>()) << l;
+  }
+  // Boxes: a malformed file and a ball the model lacks are named.
+  {
+    std::ofstream(dir + "/bad_boxes.yaml")
+        << "boxes:\n  - {pair: 0, camera: left, sphere: pink_ball, box: [1, 2, 30, 30]}\n";
+    std::ofstream(dir + "/far_boxes.yaml")
+        << "boxes:\n  - {pair: 5, camera: left, sphere: red_ball, box: [1, 2, 30, 30]}\n";
+  }
+  const std::string pair0 = img("left", 0) + img("right", 0);
+  expectBad(cal + model + "--out " + dir + "/x.yaml --boxes " + dir + "/bad_boxes.yaml " + pair0, "pink_ball", true,
+            "calibrate_colors");
+  expectBad(cal + model + "--out " + dir + "/x.yaml --boxes " + dir + "/far_boxes.yaml " + pair0, "boxes[0].pair", true,
+            "calibrate_colors");
+  expectBad(cal + model + "--out " + dir + "/x.yaml " + dir + "/nope.png " + img("right", 0), "nope.png", true,
+            "calibrate_colors");
+  expectBad(cal + model + "--out " + dir + "/x.yaml " + img("left", 0), "pairs", true, "calibrate_colors");
+  expectBad(cal + model + "--out /nonexistent_dir/x.yaml " + pair0, "/nonexistent_dir/x.yaml", false,
+            "calibrate_colors");
+  // A model of colours the scene does not have: found in no pair, exit 3 and why.
+  {
+    std::ofstream(dir + "/purple.yaml") << "colors:\n  purple: {hue_deg: [275, 295], min_saturation: 0.5}\n  cyan: "
+                                           "{hue_deg: [175, 190], min_saturation: 0.5}\n"
+                                           "spheres:\n  - {color: purple, center: [0.06, 0, 0], radius: 0.015}\n"
+                                           "  - {color: cyan, center: [-0.03, 0.052, 0], radius: 0.015}\n"
+                                           "  - {color: purple, center: [-0.03, -0.052, 0], radius: 0.015}\n";
+  }
+  expectBad(cal + "--model " + dir + "/purple.yaml --out " + dir + "/x.yaml " + pair0, "found in no pair", true,
+            "calibrate_colors", 3);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(BenchSummary, PrintsTheHeadlineFigures)

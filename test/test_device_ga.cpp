@@ -246,7 +246,7 @@ TEST(DeviceGa, EveryDeviceGaGivesTheCpusEstimatesColdAndTracking)
   const int compared = forEachDeviceGa(
       [&](const std::string& name, std::unique_ptr<FitnessBackend> dev)
       {
-        EstimatorParams params;
+        EstimatorParams params = unbudgeted();  // a budget would cut the slower backend's search elsewhere
         params.tracking.enabled = true;
         PoseEstimator cpu(model, renderer.rig(), params, makeBackend(namedBackend("cpu")));
         PoseEstimator device(model, renderer.rig(), params, std::move(dev));

@@ -54,7 +54,7 @@ struct Frame
 TEST(GeneticSearch, DeterministicForASeed)
 {
   Frame f;
-  for (const EstimatorParams& params : {EstimatorParams(), EstimatorParams::paperPreset()})
+  for (const EstimatorParams& params : {unbudgeted(), EstimatorParams::paperPreset()})
   {
     const auto pa = makePoseEstimator(f.model, f.renderer.rig(), params);
     const auto pb = makePoseEstimator(f.model, f.renderer.rig(), params);

@@ -2,9 +2,15 @@
 // inputs; ~debug_image is produced only while someone subscribes.
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
+#include <std_srvs/Trigger.h>
+
+#include <fstream>
+#include <sstream>
 
 #include "ros_test_util.h"
 #include "stereo_ga_pose/Estimate.h"
+#include "stereo_ga_pose/SetColor.h"
+#include "stereo_ga_pose/core/object_model.h"
 
 using namespace stereo_ga_pose;
 using namespace stereo_ga_pose::rostest_util;
@@ -97,6 +103,55 @@ TEST(Interface, DebugImageOnlyWithASubscriber)
   ASSERT_TRUE(
       feed.spinFeeding([&] { return !diag.value("standalone: pose estimation", "debug image").empty(); }, 10.0));
   EXPECT_EQ(diag.value("standalone: pose estimation", "debug image"), "off");
+}
+
+// ~set_color changes one colour live and refuses bad fields by name; ~calibrate_colors refits every colour to
+// the balls at the current valid pose, writes the model to ~colors_file and keeps estimating with it.
+TEST(Interface, ColourServices)
+{
+  Feed feed;
+  ASSERT_TRUE(ros::service::waitForService("/standalone/set_color", ros::Duration(20.0)));
+  SetColor bad;
+  bad.request.name = "magenta";
+  ASSERT_TRUE(ros::service::call("/standalone/set_color", bad));
+  EXPECT_FALSE(bad.response.success);
+  EXPECT_NE(bad.response.message.find("no colour 'magenta'"), std::string::npos) << bad.response.message;
+  bad.request.name = "green";
+  bad.request.hue_lo_deg = 90;
+  bad.request.hue_hi_deg = 400;
+  ASSERT_TRUE(ros::service::call("/standalone/set_color", bad));
+  EXPECT_FALSE(bad.response.success);
+  EXPECT_NE(bad.response.message.find("hue_hi_deg"), std::string::npos) << bad.response.message;
+
+  SetColor green;
+  green.request.name = "green";
+  green.request.hue_lo_deg = 85;
+  green.request.hue_hi_deg = 155;
+  green.request.min_saturation = 0.4f;
+  green.request.min_value = 0.1f;
+  ASSERT_TRUE(ros::service::call("/standalone/set_color", green));
+  EXPECT_TRUE(green.response.success) << green.response.message;
+  EXPECT_NE(green.response.message.find("green: hue [85.0, 155.0] S >= 0.40 V >= 0.10"), std::string::npos)
+      << green.response.message;
+
+  // Calibration needs a valid pose: refused before one, then done on the latest.
+  std::vector<geometry_msgs::PoseStamped> got;
+  ros::Subscriber sub = feed.nh.subscribe<geometry_msgs::PoseStamped>(
+      "/standalone/pose", 10, [&](const geometry_msgs::PoseStampedConstPtr& m) { got.push_back(*m); });
+  ASSERT_TRUE(feed.spinFeeding([&] { return got.size() >= 2; }, 30.0)) << "no poses with the changed green";
+  std_srvs::Trigger cal;
+  ASSERT_TRUE(ros::service::call("/standalone/calibrate_colors", cal));
+  EXPECT_TRUE(cal.response.success) << cal.response.message;
+  EXPECT_NE(cal.response.message.find("/tmp/sgp_interface_colors.yaml"), std::string::npos) << cal.response.message;
+  std::ifstream f("/tmp/sgp_interface_colors.yaml");
+  std::stringstream text;
+  text << f.rdbuf();
+  const ObjectModel fitted = ObjectModel::fromYamlString(text.str(), "/tmp/sgp_interface_colors.yaml");
+  ASSERT_EQ(fitted.colors.size(), 4u);
+  EXPECT_GT(fitted.colors[1].hue_lo_deg, 85.0f) << "green refitted tighter than the hand-set window";
+  // The node keeps publishing with the refitted colours.
+  got.clear();
+  ASSERT_TRUE(feed.spinFeeding([&] { return got.size() >= 2; }, 30.0)) << "no poses after calibrating";
 }
 
 int main(int argc, char** argv)

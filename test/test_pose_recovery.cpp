@@ -27,7 +27,7 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  const auto estp = makePoseEstimator(model, renderer.rig(), EstimatorParams());
+  const auto estp = makePoseEstimator(model, renderer.rig(), unbudgeted());
   PoseEstimator& est = *estp;
   const Pose poses[] = {makePose(0.0, 0.0, 0.6, 1, 0, 0, 0), makePose(0.1, -0.05, 0.9, 0, 1, 0, 30),
                         makePose(-0.15, 0.08, 0.75, 1, 1, 0, 40), makePose(0.05, 0.1, 0.5, 0, 0, 1, 90),
@@ -58,7 +58,7 @@ TEST(PoseRecovery, RandomPosesMeetTheTarget)
 {
   AccuracyOptions o;  // 30 pairs, 0.5-1.0 m, up to 45 degrees, 640x480, f = 600 px, baseline 0.1 m
   o.pairs = testShort() ? 4 : o.pairs;
-  const AccuracyReport r = measureAccuracy(defaultModel(), EstimatorParams(), o);
+  const AccuracyReport r = measureAccuracy(defaultModel(), unbudgeted(), o);
   EXPECT_GE(r.success_rate, testShort() ? 0.75 : 0.9);
   EXPECT_LE(r.median_translation_m, 0.002);
   EXPECT_LE(r.median_rotation_deg, 1.0);
@@ -71,7 +71,7 @@ TEST(PoseRecovery, SameHueDistractors)
   o.pairs = testShort() ? 2 : 10;
   o.seed = 3;
   o.render.distractors = 3;
-  const AccuracyReport r = measureAccuracy(defaultModel(), EstimatorParams(), o);
+  const AccuracyReport r = measureAccuracy(defaultModel(), unbudgeted(), o);
   EXPECT_GE(r.success_rate, testShort() ? 0.0 : 0.9);
   for (const auto& f : r.frames)
   {
@@ -86,7 +86,7 @@ TEST(PoseRecovery, DimLightAndNoise)
   o.seed = 3;
   o.render.light_level = 0.6;
   o.render.noise_sigma = 4.0;
-  const AccuracyReport r = measureAccuracy(defaultModel(), EstimatorParams(), o);
+  const AccuracyReport r = measureAccuracy(defaultModel(), unbudgeted(), o);
   EXPECT_GE(r.success_rate, testShort() ? 0.0 : 0.7);  // measured 7 of 10 here; clean scenes reach 95 % and more
 }
 
@@ -106,6 +106,59 @@ TEST(PoseRecovery, NothingToSeeIsNotValid)
   EXPECT_TRUE(e.pose.t.allFinite());
   // No marker colour in view: no pose can reach min_fitness, so the search does not restart.
   EXPECT_EQ(e.generations, EstimatorParams().ga.generations);
+}
+
+// ga.max_frame_ms on a clock that advances 4 ms per reading, so the budget cuts the same way on any machine:
+// the frame start, then two readings per attempt (its start and its end), so every attempt "costs" 4 ms.
+TEST(PoseEstimator, FrameBudgetBoundsAFrameWithoutTheMarker)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  // Only same-hue discs on the background, no marker: the colours are in view, so the fitness bound allows
+  // restarts, and without a budget every attempt runs.
+  Pose away;
+  away.t = Eigen::Vector3d(0, 0, -1.0);
+  Pose centre;
+  centre.t = Eigen::Vector3d(0, 0, 0.8);
+  SceneExtras extras;
+  const double hues[] = {0.0, 120.0, 228.0, 55.0};
+  for (int i = 0; i < 4; ++i)
+  {
+    extras.distractors.push_back({Eigen::Vector3d(-0.3 + 0.2 * i, 0.1 * (i % 2), 2.4), 0.03, hues[i]});
+  }
+  cv::Mat l, r;
+  renderer.render(away, extras, 1, &l, &r);
+  EstimatorParams params = unbudgeted();
+  params.ga.max_frame_ms = 0.0;
+  const auto unbounded = makePoseEstimator(model, renderer.rig(), params);
+  const PoseEstimate all = unbounded->estimate(l, r, PixelOrder::BGR);
+  EXPECT_FALSE(all.valid);
+  ASSERT_EQ(all.stop, StopReason::Restarts) << stopReasonName(all.stop);
+  EXPECT_EQ(all.attempts, params.ga.max_restarts + 1);
+
+  params.ga.max_frame_ms = 30.0;
+  const auto budgeted = makePoseEstimator(model, renderer.rig(), params);
+  double now = 0.0;
+  budgeted->setClock([&now] { return (now += 4.0) - 4.0; });
+  const PoseEstimate cut = budgeted->estimate(l, r, PixelOrder::BGR);
+  // Attempts start at 4, 12, 20 ms and end at 8, 16, 24 ms; the fourth would start at 28 and end at 32 > 30.
+  EXPECT_EQ(cut.attempts, 3);
+  EXPECT_EQ(cut.stop, StopReason::Budget) << stopReasonName(cut.stop);
+  EXPECT_EQ(cut.generations, 3 * params.ga.generations);
+  EXPECT_FALSE(cut.valid);
+  EXPECT_TRUE(cut.pose.t.allFinite());
+  // The same attempts as the unbudgeted search's first three: the budget only drops the later ones.
+  EXPECT_LE(cut.fitness, all.fitness);
+
+  // A found marker stops at ga.stop_fitness; a live change of the budget (here: none) applies.
+  renderer.render(centre, SceneExtras(), 2, &l, &r);
+  budgeted->setFrameBudget(0.0);
+  budgeted->reset();
+  const PoseEstimate found = budgeted->estimate(l, r, PixelOrder::BGR);
+  EXPECT_TRUE(found.valid);
+  EXPECT_EQ(found.stop, StopReason::StopFitness) << stopReasonName(found.stop);
+  EXPECT_LE(found.attempts, params.ga.max_restarts + 1);
+  EXPECT_THROW(budgeted->setFrameBudget(-1.0), ConfigError);
 }
 
 TEST(PoseEstimator, FitnessBoundCountsTheColoursInView)
@@ -142,7 +195,7 @@ TEST(Tracking, FollowsAMovingSequence)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  EstimatorParams params;
+  EstimatorParams params = unbudgeted();
   params.tracking.enabled = true;
   const auto estp = makePoseEstimator(model, renderer.rig(), params);
   PoseEstimator& est = *estp;
@@ -177,7 +230,7 @@ TEST(Tracking, RegionOfInterestChangesNothingButTheWork)
   // The tracked search with the ROI must give exactly what it gives on fully classified images.
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  EstimatorParams params;
+  EstimatorParams params = unbudgeted();
   params.tracking.enabled = true;
   const auto pw = makePoseEstimator(model, renderer.rig(), params),
              pf = makePoseEstimator(model, renderer.rig(), params);
@@ -205,7 +258,7 @@ TEST(Tracking, LostTargetWidensTheSearchAgain)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  EstimatorParams params;
+  EstimatorParams params = unbudgeted();
   params.tracking.enabled = true;
   const auto estp = makePoseEstimator(model, renderer.rig(), params);
   PoseEstimator& est = *estp;

@@ -66,7 +66,7 @@ TEST(Primitives, DiscsDrawnWithOpenCvGiveThePose)
   const ObjectModel model = defaultModel();
   const double baseline = 0.12;
   const StereoRig rig(camera(0.0), camera(baseline));
-  EstimatorParams params;
+  EstimatorParams params = unbudgeted();
   const auto est = makePoseEstimator(model, rig, params);
   std::mt19937_64 rng(3);
   int within = 0;

@@ -285,12 +285,12 @@ TEST(RawCamera, VergedRigAccuracyRawAndRectified)
   AccuracyOptions o;
   o.pairs = testShort() ? 6 : 40;
   o.seed = 7;
-  const AccuracyReport ideal = measureAccuracy(model, EstimatorParams(), o);
+  const AccuracyReport ideal = measureAccuracy(model, unbudgeted(), o);
   o.render = RenderOptions::verged();
   for (const char* input : {"raw", "rectified"})
   {
     o.input = input;
-    const AccuracyReport rep = measureAccuracy(model, EstimatorParams(), o);
+    const AccuracyReport rep = measureAccuracy(model, unbudgeted(), o);
     std::printf("[   INFO   ] verged %s: success %.1f %%, median %.2f mm %.2f deg (ideal: %.1f %%, %.2f mm)\n", input,
                 100 * rep.success_rate, 1000 * rep.median_translation_m, rep.median_rotation_deg,
                 100 * ideal.success_rate, 1000 * ideal.median_translation_m);

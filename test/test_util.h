@@ -11,6 +11,7 @@
 
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/estimator_params.h"
 #include "stereo_ga_pose/core/evaluation.h"
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/core/pose.h"
@@ -23,6 +24,14 @@ inline std::string sourcePath(const std::string& rel) { return std::string(SGP_S
 /// SGP_TEST_SHORT=1 (the sanitizer job): the slow accuracy tests run fewer frames. They still run every code
 /// path; their statistical thresholds apply to the full run only.
 inline bool testShort() { return std::getenv("SGP_TEST_SHORT") != nullptr; }
+
+/// The defaults without ga.max_frame_ms: a wall-clock budget cuts hard frames short on a loaded or sanitized
+/// machine, so tests with statistical thresholds or identities run unbudgeted (the budget has its own test).
+inline EstimatorParams unbudgeted(EstimatorParams p = EstimatorParams())
+{
+  p.ga.max_frame_ms = 0.0;
+  return p;
+}
 
 inline ObjectModel defaultModel() { return ObjectModel::loadFile(sourcePath("config/model_4ball.yaml")); }
 

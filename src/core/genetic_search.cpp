@@ -23,6 +23,8 @@ GaParams GaParams::paperPreset()
   p.anchor_rate = 0.0;
   p.stop_fitness = 2.0;
   p.max_restarts = 0;
+  p.agreement_m = 0.0;
+  p.max_frame_ms = 0.0;  // the paper's 50 generations, whatever they cost
   return p;
 }
 

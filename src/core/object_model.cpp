@@ -197,6 +197,39 @@ ObjectModel ObjectModel::fromYamlString(const std::string& yaml_text, const std:
   return m;
 }
 
+std::string ObjectModel::toYaml() const
+{
+  YAML::Emitter e;
+  e.SetFloatPrecision(6);
+  e.SetDoublePrecision(9);
+  e << YAML::BeginMap << YAML::Key << "frame_id" << YAML::Value << frame_id;
+  e << YAML::Key << "colors" << YAML::Value << YAML::BeginMap;
+  for (const ColorClass& c : colors)
+  {
+    e << YAML::Key << c.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    e << YAML::Key << "hue_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.hue_lo_deg << c.hue_hi_deg
+      << YAML::EndSeq;
+    e << YAML::Key << "min_saturation" << YAML::Value << c.min_saturation;
+    e << YAML::Key << "min_value" << YAML::Value << c.min_value << YAML::EndMap;
+  }
+  e << YAML::EndMap << YAML::Key << "spheres" << YAML::Value << YAML::BeginSeq;
+  for (const Sphere& sp : spheres)
+  {
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << sp.name;
+    e << YAML::Key << "color" << YAML::Value << colors[static_cast<std::size_t>(sp.color)].name;
+    e << YAML::Key << "center" << YAML::Value << YAML::Flow << YAML::BeginSeq << sp.center.x() << sp.center.y()
+      << sp.center.z() << YAML::EndSeq;
+    e << YAML::Key << "radius" << YAML::Value << sp.radius << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::Key << "sampling" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  e << YAML::Key << "inner_points" << YAML::Value << sampling.inner_points;
+  e << YAML::Key << "outer_points" << YAML::Value << sampling.outer_points;
+  e << YAML::Key << "inner_radii" << YAML::Value << YAML::Flow << sampling.inner_radii;
+  e << YAML::Key << "outer_radii" << YAML::Value << YAML::Flow << sampling.outer_radii << YAML::EndMap;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
 ObjectModel ObjectModel::loadFile(const std::string& path)
 {
   return fromYamlString(yaml_util::readFile(path, "model file"), path);

@@ -229,6 +229,19 @@ std::vector<ParamSpec> build()
   v.push_back(integer<int>(
       "ga.max_restarts", [](P& p) -> int& { return p.ga.max_restarts; }, 0, 100,
       "cold runs ending below stop_fitness start again (best run wins)", "ga_max_restarts"));
+  v.push_back(real(
+      "ga.agreement_m", [](P& p) -> double& { return p.ga.agreement_m; }, 0, 1,
+      "a cold search stops when a restart finds the best earlier attempt's pose again (every sphere centre "
+      "within this, metres) at min_fitness or above; 0: never"));
+  {
+    ParamSpec s = real(
+        "ga.max_frame_ms", [](P& p) -> double& { return p.ga.max_frame_ms; }, 0, 100000,
+        "a frame's search budget in ms, from classification on (0: none): no restart that would end past it; "
+        "the estimate's `stop` says when it cut the search",
+        "ga_max_frame_ms");
+    s.rebuilds = false;
+    v.push_back(s);
+  }
   {
     ParamSpec s = integer<std::uint64_t>(
         "ga.seed", [](P& p) -> std::uint64_t& { return p.ga.seed; }, 0, 0, "same inputs + same seed = same pose");
@@ -332,6 +345,10 @@ std::vector<ParamSpec> build()
   node(text(
       "model", [](P& p) -> std::string& { return p.node.model; }, {},
       "object model YAML; empty: the package's config/model_4ball.yaml"));
+  node(text(
+      "colors_file", [](P& p) -> std::string& { return p.node.colors_file; }, {},
+      "where ~calibrate_colors writes the model with its refitted colours; empty: "
+      "$ROS_HOME/stereo_ga_pose_model.yaml (ROS_HOME defaults to ~/.ros)"));
   node(boolean(
       "publish_tf", [](P& p) -> bool& { return p.node.publish_tf; }, "broadcast the pose on tf", "publish_tf"));
   node(text(

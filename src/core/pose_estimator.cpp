@@ -12,6 +12,7 @@ namespace
 {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double steadyMs() { return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count(); }
 }  // namespace
 
 PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, const EstimatorParams& params,
@@ -21,7 +22,8 @@ PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, con
       rig_(rig),
       params_(params),
       backend_(std::move(backend)),
-      backend_reason_(std::move(backend_reason))
+      backend_reason_(std::move(backend_reason)),
+      clock_(steadyMs)
 {
   params_.validate(params_.source);
   if (model_.spheres.empty())
@@ -77,6 +79,16 @@ void PoseEstimator::setMinFitness(double min_fitness)
   params_ = p;
 }
 
+void PoseEstimator::setFrameBudget(double max_frame_ms)
+{
+  EstimatorParams p = params_;
+  p.ga.max_frame_ms = max_frame_ms;
+  p.validate("ga.max_frame_ms");
+  params_ = p;
+}
+
+void PoseEstimator::setClock(std::function<double()> now_ms) { clock_ = now_ms ? std::move(now_ms) : steadyMs; }
+
 SearchSpace PoseEstimator::coldSpace() const { return coldSearchSpace(params_, rig_); }
 
 LabelImage PoseEstimator::classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const
@@ -108,6 +120,7 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
                                      const FrameOptions& opt)
 {
   const auto t0 = Clock::now();
+  const double frame_start_ms = clock_();
   // A tracked frame can only look near the last pose: classify just that region of each image.
   const bool roi = params_.tracking.enabled && have_track_;
   cv::Rect region[2];
@@ -119,7 +132,7 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   const LabelImage l = classifyCamera(left, order, 0, region[0]);
   const LabelImage r = classifyCamera(right, order, 1, region[1]);
   const double classify_ms = msSince(t0);
-  PoseEstimate e = estimateFromLabels(l, r, opt);
+  PoseEstimate e = search(l, r, opt, frame_start_ms);
   e.timing.classify_ms = classify_ms;
   e.classified_fraction = static_cast<double>(region[0].area() + region[1].area()) /  // both clipped to the image
                           (static_cast<double>(left.total()) + static_cast<double>(right.total()));
@@ -129,9 +142,15 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
 
 PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const LabelImage& right, const FrameOptions& opt)
 {
+  return search(left, right, opt, clock_());
+}
+
+PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& right, const FrameOptions& opt,
+                                   double frame_start_ms)
+{
   const auto t0 = Clock::now();
   const StereoLabels exact(left, right);
-  SearchContext ctx{setup_, params_, *search_, *scorer_};
+  SearchContext ctx{setup_, params_, *search_, *scorer_, [this, frame_start_ms] { return clock_() - frame_start_ms; }};
   const bool tracked = params_.tracking.enabled && have_track_;
   const SearchResult s =
       tracked ? trackingSearch(ctx, exact, last_pose_)
@@ -146,6 +165,8 @@ PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const Lab
   e.backend = backend_->name();
   e.tracked = tracked;
   e.generations = s.generations;
+  e.attempts = s.attempts;
+  e.stop = s.stop;
   e.timing.refine_ms = s.refine_ms;
   e.timing.search_ms = msSince(t0) - s.refine_ms;
   e.covariance = estimateCovariance(s.best, model_, rig_);

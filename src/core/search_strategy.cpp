@@ -43,6 +43,18 @@ void keepPopulation(const GeneticSearch& ga, Candidate* c)
   c->population_fitness.assign(fit.begin(), fit.begin() + static_cast<std::ptrdiff_t>(k));
 }
 
+// The largest distance between a sphere centre placed by `a` and by `b` (metres): position and rotation in one.
+double sphereDistance(const EvaluationSetup& setup, const Pose& a, const Pose& b)
+{
+  const Eigen::Matrix3d ra = a.rotationMatrix(), rb = b.rotationMatrix();
+  double d = (a.t - b.t).norm();
+  for (const auto& s : setup.spheres)
+  {
+    d = std::max(d, (ra * s.center + a.t - rb * s.center - b.t).norm());
+  }
+  return d;
+}
+
 // The search's result as a candidate; refined (on the exact labels) when refinement is on, and the
 // refinement kept unless it loses more than refine.fitness_tolerance of fitness.
 Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const StereoLabels& exact, double* refine_ms)
@@ -76,6 +88,26 @@ Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const Stere
   return c;
 }
 }  // namespace
+
+const char* stopReasonName(StopReason r)
+{
+  switch (r)
+  {
+    case StopReason::StopFitness:
+      return "stop_fitness";
+    case StopReason::Restarts:
+      return "restarts";
+    case StopReason::Agreement:
+      return "agreement";
+    case StopReason::FitnessBound:
+      return "fitness_bound";
+    case StopReason::Budget:
+      return "budget";
+    case StopReason::Generations:
+      break;
+  }
+  return "generations";
+}
 
 StereoLabels::StereoLabels(LabelImage l, LabelImage r) : left(std::move(l)), right(std::move(r)), id(nextLabelsId()) {}
 
@@ -193,9 +225,18 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
   const GaParams& ga = ctx.params.ga;
   const int levels = static_cast<int>(pyramid.size());
   SearchResult out;
+  out.stop = StopReason::Restarts;
   const PackedSpace packed = packSpace(space);
+  const bool budgeted = ga.max_frame_ms > 0.0 && ctx.frame_ms;
+  double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {
+    const double start_ms = budgeted ? ctx.frame_ms() : 0.0;
+    if (attempt > 0 && budgeted && start_ms + longest_ms > ga.max_frame_ms)
+    {
+      out.stop = StopReason::Budget;
+      break;
+    }
     // One request per attempt: every level, the population carried from level to level (on the device, when
     // the backend runs the GA there).
     GaRequest request;
@@ -217,12 +258,26 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
       out.generations += lo.generations;
     }
     const Candidate c = finish(ctx, resultOf(ctx.ga, o), pyramid.back(), &out.refine_ms);
+    ++out.attempts;
+    if (budgeted)
+    {
+      longest_ms = std::max(longest_ms, ctx.frame_ms() - start_ms);
+    }
+    const bool agrees = attempt > 0 && ga.agreement_m > 0.0 &&
+                        std::max(c.fitness, out.best.fitness) >= ctx.params.min_fitness &&
+                        sphereDistance(ctx.setup, c.pose, out.best.pose) <= ga.agreement_m;
     if (attempt == 0 || c.fitness > out.best.fitness)
     {
       out.best = c;
     }
     if (out.best.fitness >= ga.stop_fitness)
     {
+      out.stop = StopReason::StopFitness;
+      break;
+    }
+    if (agrees)
+    {
+      out.stop = StopReason::Agreement;
       break;
     }
     // Restarts cannot make a frame valid when the colours in view cannot reach min_fitness at any pose: a frame
@@ -230,6 +285,7 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
     // first attempt never pay for it.
     if (attempt == 0 && fitnessBound(ctx.setup, pyramid.back()) < ctx.params.min_fitness)
     {
+      out.stop = StopReason::FitnessBound;
       break;
     }
   }
@@ -268,6 +324,8 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, cons
   const GaOutcome o = runGeneticRequest(ctx, request);
   SearchResult out;
   out.generations = o.levels.back().generations;
+  out.attempts = 1;
+  out.stop = StopReason::Generations;  // a tracked frame has no stop fitness: it refines the track to the end
   out.best = finish(ctx, resultOf(ctx.ga, o), labels, &out.refine_ms);
   return out;
 }

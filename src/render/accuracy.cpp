@@ -20,6 +20,8 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
   f.valid = e.valid;
   f.success = e.valid && f.translation_m <= o.success_translation_m && f.rotation_deg <= o.success_rotation_deg;
   f.ms = e.timing.total_ms;
+  f.attempts = e.attempts;
+  f.stop = e.stop;
   const Eigen::AngleAxisd turn((e.pose.q.normalized() * truth.q.normalized().conjugate()).normalized());
   const Eigen::Vector3d rot = turn.angle() * turn.axis();
   const auto nees = [](const Eigen::Vector3d& err, const Eigen::Matrix3d& S)
@@ -35,7 +37,8 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
 
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
 {
-  StereoRenderer renderer(model, o.render);
+  const ObjectModel& scene = o.scene_model ? *o.scene_model : model;
+  StereoRenderer renderer(scene, o.render);
   if (o.input != "raw" && o.input != "rectified")
   {
     throw ConfigError("accuracy input must be raw or rectified, got '" + o.input + "'");
@@ -49,7 +52,7 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
   // same poses for a seed and their errors compare frame by frame.
   RenderOptions ideal = o.render;
   ideal.calibrated_rig = false;
-  const StereoRenderer poser(model, ideal);
+  const StereoRenderer poser(scene, ideal);
   PoseEstimator& estimator = *est;
   std::mt19937_64 rng(o.seed);
   AccuracyReport rep;

@@ -70,6 +70,7 @@ RenderOptions RenderOptions::verged(const RenderOptions& scene)
   o.occluders = scene.occluders;
   o.noise_sigma = scene.noise_sigma;
   o.light_level = scene.light_level;
+  o.channel_gain = scene.channel_gain;
   o.calibrated_rig = true;
   o.cameras[0] = {612.0, 598.0, 331.5, 232.0, {-0.28, 0.09, 0.0008, -0.0005, -0.012}, 1.2, 0.0, 0.4};
   o.cameras[1] = {604.0, 611.0, 309.0, 247.5, {-0.27, 0.085, -0.0006, 0.0004, -0.011}, -0.8, 0.0, 0.0};
@@ -295,6 +296,18 @@ void StereoRenderer::render(const Pose& pose, const SceneExtras& extras, std::ui
             cv::Vec3b(static_cast<std::uint8_t>((acc[0] + n / 2) / n), static_cast<std::uint8_t>((acc[1] + n / 2) / n),
                       static_cast<std::uint8_t>((acc[2] + n / 2) / n));
       }
+    }
+    if (opt_.channel_gain != std::array<double, 3>{1.0, 1.0, 1.0})
+    {
+      // BGR order: blue, green, red gains.
+      img.forEach<cv::Vec3b>(
+          [&](cv::Vec3b& px, const int*)
+          {
+            for (int c = 0; c < 3; ++c)
+            {
+              px[c] = cv::saturate_cast<std::uint8_t>(std::lround(px[c] * opt_.channel_gain[2 - c]));
+            }
+          });
     }
     if (opt_.noise_sigma > 0)
     {

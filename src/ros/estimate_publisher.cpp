@@ -73,6 +73,8 @@ void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& h
   msg.tracking = e.tracked;
   msg.fitness = e.fitness;
   msg.generations = e.generations;
+  msg.attempts = e.attempts;
+  msg.stop = stopReasonName(e.stop);
   msg.compute_ms = e.timing.total_ms;
   msg.classify_ms = e.timing.classify_ms;
   msg.search_ms = e.timing.search_ms;

@@ -15,6 +15,7 @@ Config toConfig(const EstimatorParams& p)
   c.ga_mutation_rate = p.ga.mutation_rate;
   c.ga_crossover_rate = p.ga.crossover_rate;
   c.ga_max_restarts = p.ga.max_restarts;
+  c.ga_max_frame_ms = p.ga.max_frame_ms;
   c.tracking_enabled = p.tracking.enabled;
   c.tracking_generations = p.tracking.generations;
   c.refine_enabled = p.refine.enabled;
@@ -31,6 +32,7 @@ EstimatorParams fromConfig(const Config& c, EstimatorParams p)
   p.ga.mutation_rate = c.ga_mutation_rate;
   p.ga.crossover_rate = c.ga_crossover_rate;
   p.ga.max_restarts = c.ga_max_restarts;
+  p.ga.max_frame_ms = c.ga_max_frame_ms;
   p.tracking.enabled = c.tracking_enabled;
   p.tracking.generations = c.tracking_generations;
   p.refine.enabled = c.refine_enabled;

@@ -90,7 +90,9 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   }
   else if (!s.last_valid)
   {
-    stat.summary(DiagnosticStatus::WARN, "target not found (fitness below min_fitness)");
+    stat.summary(DiagnosticStatus::WARN, s.last_stop == "budget"
+                                             ? "target not found within ga.max_frame_ms (search cut at the budget)"
+                                             : "target not found (fitness below min_fitness)");
   }
   else
   {
@@ -105,6 +107,7 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("processing time median (ms)", median_ms);
   stat.add("processing time p99 (ms)", percentile(ms, 0.99));
   stat.add("fitness", s.last_fitness);
+  stat.add("search stopped by", s.last_stop);
   stat.add("tracking", s.tracking_enabled ? (s.last_tracked ? "locked" : "searching") : "off");
   stat.add("backend", s.backend);
   stat.add("backend reason", s.backend_reason);

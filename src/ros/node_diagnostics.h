@@ -24,6 +24,7 @@ struct NodeState
   std::uint64_t left_in = 0, right_in = 0, frames = 0, valid = 0;
   bool have_estimate = false, last_valid = false, last_tracked = false, tracking_enabled = false;
   double last_fitness = 0.0;
+  std::string last_stop;  // why the last search ended (stopReasonName)
   std::string backend, backend_reason;
   bool debug_active = false;
 };

@@ -14,10 +14,16 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <stereo_ga_pose/SetColor.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
 #include <pluginlib/class_loader.hpp>
@@ -26,6 +32,7 @@
 #include "live_parameters.h"
 #include "node_diagnostics.h"
 #include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/color_calibration.h"
 #include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/ros/conversions.h"
@@ -89,6 +96,11 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   StereoRig buildRig(const CameraCalibration cal[2], const Image& l, const Image& r);
   std::string topicOf(Input culprit) const;
   NodeState snapshot();
+  bool calibrateColors(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool setColor(SetColor::Request& req, SetColor::Response& res);
+  /// The model's colours changed: the estimator is rebuilt with them on the next frame.
+  void useColors(const std::vector<ColorClass>& colors);
+  std::string colorsText() const;
 
   std::mutex mutex_;  // frame callback, reconfigure and diagnostics
   ros::NodeHandle nh_, pnh_;
@@ -111,6 +123,13 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::string model_path_;
   NodeState state_;
+  ros::ServiceServer calibrate_service_, set_color_service_;
+  // The latest frame with a valid pose, for ~calibrate_colors: the messages themselves (no copy) and the pose in
+  // the search frame.
+  ImageConstPtr valid_left_, valid_right_;
+  PixelOrder valid_order_ = PixelOrder::BGR;
+  Pose valid_search_pose_;
+  ros::WallTime valid_time_;
 };
 
 void StereoGaPoseNodelet::onInit()
@@ -133,6 +152,8 @@ void StereoGaPoseNodelet::onInit()
     reconfigure_->setCallback([this](Config& cfg, uint32_t) { reconfigure(cfg); });
   }
   subscribe();
+  calibrate_service_ = pnh_.advertiseService("calibrate_colors", &StereoGaPoseNodelet::calibrateColors, this);
+  set_color_service_ = pnh_.advertiseService("set_color", &StereoGaPoseNodelet::setColor, this);
   NODELET_INFO("%s: model '%s' (%zu spheres), backend %s, input %s%s, %s sync, queue %d, listening on %s and %s",
                getName().c_str(), model_path_.c_str(), model_.spheres.size(), params_.backend.c_str(),
                params_.node.input.c_str(),
@@ -255,6 +276,7 @@ void StereoGaPoseNodelet::reconfigure(const Config& c)
   else if (estimator_)
   {
     estimator_->setMinFitness(params_.min_fitness);
+    estimator_->setFrameBudget(params_.ga.max_frame_ms);
   }
 }
 
@@ -452,10 +474,120 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
   state_.last_valid = e.valid;
   state_.last_tracked = e.tracked;
   state_.last_fitness = e.fitness;
+  state_.last_stop = stopReasonName(e.stop);
+  if (e.valid)
+  {
+    valid_left_ = l;
+    valid_right_ = r;
+    valid_order_ = order;
+    valid_search_pose_ = estimator_->rig().fromCameraFrame(e.pose);
+    valid_time_ = ros::WallTime::now();
+  }
   state_.valid += e.valid;
   state_.backend = estimator_->backend().name();
   state_.backend_reason = estimator_->backendReason();
   diagnostics_->frameDone(l->header.stamp, (ros::WallTime::now() - t0).toSec() * 1000.0);
+}
+
+std::string StereoGaPoseNodelet::colorsText() const
+{
+  std::string out;
+  for (const ColorClass& c : model_.colors)
+  {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s%s: hue [%.1f, %.1f] S >= %.2f V >= %.2f", out.empty() ? "" : "; ",
+                  c.name.c_str(), c.hue_lo_deg, c.hue_hi_deg, c.min_saturation, c.min_value);
+    out += buf;
+  }
+  return out;
+}
+
+void StereoGaPoseNodelet::useColors(const std::vector<ColorClass>& colors)
+{
+  model_.colors = colors;  // the publisher keeps its marker colours: re-advertising would drop subscribers
+  estimator_.reset();      // rebuilt with the new colours on the next frame (the track restarts)
+  valid_left_.reset();
+  valid_right_.reset();
+}
+
+bool StereoGaPoseNodelet::calibrateColors(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  res.success = false;
+  if (!estimator_ || !valid_left_ || (ros::WallTime::now() - valid_time_).toSec() > 2.0)
+  {
+    res.message =
+        "no valid pose in the last 2 s: point the cameras at the marker until the node finds it (the "
+        "model's windows must find it once; else run calibrate_colors with --boxes on saved images)";
+    return true;
+  }
+  try
+  {
+    const cv::Mat images[2] = {cv_bridge::toCvShare(valid_left_)->image, cv_bridge::toCvShare(valid_right_)->image};
+    std::vector<ColorSamples> samples;
+    sampleAtPose(model_, estimator_->rig(), images, valid_order_, valid_search_pose_, &samples);
+    const ColorCalibration cal = fitColors(model_, samples);
+    ObjectModel fitted = model_;
+    fitted.colors = cal.colors();
+    std::string path = params_.node.colors_file;
+    if (path.empty())
+    {
+      const char* ros_home = std::getenv("ROS_HOME");
+      const char* home = std::getenv("HOME");
+      path =
+          std::string(ros_home ? ros_home : (std::string(home ? home : ".") + "/.ros")) + "/stereo_ga_pose_model.yaml";
+    }
+    std::ofstream out(path);
+    out << "# " << model_path_ << " with its colours refitted by " << getName() << "'s ~calibrate_colors\n"
+        << fitted.toYaml();
+    out.close();
+    if (!out)
+    {
+      res.message = "cannot write the refitted model to '" + path + "' (~colors_file)";
+      return true;
+    }
+    useColors(fitted.colors);
+    res.success = true;
+    res.message = "refitted and in use; written to " + path + " (set ~model to it to keep it): " + colorsText();
+    NODELET_INFO("%s: ~calibrate_colors: %s", getName().c_str(), res.message.c_str());
+  }
+  catch (const std::exception& e)
+  {
+    res.message = std::string("cannot fit the colours: ") + e.what();
+  }
+  return true;
+}
+
+bool StereoGaPoseNodelet::setColor(SetColor::Request& req, SetColor::Response& res)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  res.success = false;
+  std::vector<ColorClass> colors = model_.colors;
+  const auto it = std::find_if(colors.begin(), colors.end(), [&](const ColorClass& c) { return c.name == req.name; });
+  const auto inRange = [](float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  if (it == colors.end())
+  {
+    res.message = "field 'name': the model has no colour '" + req.name + "' (" + colorsText() + ")";
+  }
+  else if (!inRange(req.hue_lo_deg, 0.0f, 360.0f) || !inRange(req.hue_hi_deg, 0.0f, 360.0f))
+  {
+    res.message = "fields 'hue_lo_deg', 'hue_hi_deg' must be hues in [0, 360] degrees";
+  }
+  else if (!inRange(req.min_saturation, 0.0f, 1.0f) || !inRange(req.min_value, 0.0f, 1.0f))
+  {
+    res.message = "fields 'min_saturation', 'min_value' must be in [0, 1]";
+  }
+  else
+  {
+    it->hue_lo_deg = req.hue_lo_deg;
+    it->hue_hi_deg = req.hue_hi_deg;
+    it->min_saturation = req.min_saturation;
+    it->min_value = req.min_value;
+    useColors(colors);
+    res.success = true;
+    res.message = colorsText();
+  }
+  return true;
 }
 
 NodeState StereoGaPoseNodelet::snapshot()

@@ -17,6 +17,10 @@ int main(int argc, char** argv)
   bool json = false, verbose = false;
   app.add_flag("-v,--verbose", verbose, "one line per pair");
   app.add_option("--model", model_path, "object model YAML (default: the package's 4-ball marker)");
+  std::string scene_model_path;
+  app.add_option("--scene-model", scene_model_path,
+                 "model the scenes are drawn with (default: --model); e.g. the original model when --model is "
+                 "its calibrate_colors refit");
   app.add_option("--params", params_path, "parameter YAML; without it both the paper preset and the defaults run");
   app.add_option("--pairs", o.pairs, "number of rendered pairs")->capture_default_str();
   app.add_option("--seed", o.seed, "scene seed")->capture_default_str();
@@ -25,6 +29,11 @@ int main(int argc, char** argv)
   app.add_option("--occluders", o.render.occluders, "occluding boards per frame")->capture_default_str();
   app.add_option("--noise", o.render.noise_sigma, "pixel noise sigma")->capture_default_str();
   app.add_option("--light", o.render.light_level, "light level")->capture_default_str();
+  app.add_option_function<std::vector<double>>(
+         "--cast", [&](const std::vector<double>& g) { std::copy(g.begin(), g.end(), o.render.channel_gain.begin()); },
+         "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")
+      ->expected(3)
+      ->check(CLI::Range(0.0, 4.0));
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
   std::string rig_kind = "ideal";
   app.add_option(
@@ -43,6 +52,10 @@ int main(int argc, char** argv)
   try
   {
     const ObjectModel model = tools::loadModelOrDefault(model_path);
+    if (!scene_model_path.empty())
+    {
+      o.scene_model = ObjectModel::loadFile(scene_model_path);
+    }
     std::vector<std::pair<std::string, EstimatorParams>> configs;
     if (params_path.empty())
     {
@@ -60,9 +73,11 @@ int main(int argc, char** argv)
         for (std::size_t i = 0; i < r.frames.size(); ++i)
         {
           const auto& f = r.frames[i];
-          std::printf("  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms\n", i,
-                      f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness,
-                      f.ms);
+          std::printf(
+              "  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms  %d attempt(s), "
+              "stop %s\n",
+              i, f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness, f.ms,
+              f.attempts, stopReasonName(f.stop));
         }
       }
       if (json)

@@ -396,6 +396,41 @@ void BM_FrameColdRandom(benchmark::State& st)
   st.counters["success_fraction"] = static_cast<double>(ok) / std::max(1, first_round);
 }
 
+// A frame without the marker but with its four hues in view (same-hue discs on the background): the fitness
+// bound allows restarts, so without ga.max_frame_ms every attempt runs. `budget_ms` < 0: the default budget.
+void BM_FrameNoMarker(benchmark::State& st, double budget_ms)
+{
+  Scene& s = scene();
+  Pose away;
+  away.t = Eigen::Vector3d(0, 0, -1.0);
+  SceneExtras extras;
+  const double hues[] = {0.0, 120.0, 228.0, 55.0};
+  for (int i = 0; i < 4; ++i)
+  {
+    extras.distractors.push_back({Eigen::Vector3d(-0.3 + 0.2 * i, 0.1 * (i % 2), 2.4), 0.03, hues[i]});
+  }
+  cv::Mat l, r;
+  s.renderer->render(away, extras, 3, &l, &r);
+  EstimatorParams p;
+  if (budget_ms >= 0.0)
+  {
+    p.ga.max_frame_ms = budget_ms;
+  }
+  const auto est = makePoseEstimator(s.model, rig(), p);
+  std::vector<double> ms;
+  int valid = 0;
+  for (auto _ : st)
+  {
+    est->reset();
+    const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+    ms.push_back(e.timing.total_ms);
+    valid += e.valid;
+  }
+  st.counters["median_ms"] = median(ms);
+  st.counters["max_ms"] = percentile(ms, 1.0);
+  st.counters["valid_fraction"] = static_cast<double>(valid) / static_cast<double>(std::max<std::size_t>(1, ms.size()));
+}
+
 // The cases, registered in main so the summary can set repetitions; `lines` maps each to its summary keys.
 struct Case
 {
@@ -462,6 +497,8 @@ std::vector<Case> registerCases()
     add(std::string("BM_GaGeneration/") + name, BM_GaGeneration, std::string(name))->Unit(benchmark::kMillisecond);
   }
   add("BM_FrameColdRandom/defaults", BM_FrameColdRandom)->Iterations(72)->Unit(benchmark::kMillisecond);
+  add("BM_FrameNoMarker/default_budget", BM_FrameNoMarker, -1.0)->Iterations(20)->Unit(benchmark::kMillisecond);
+  add("BM_FrameNoMarker/unbudgeted", BM_FrameNoMarker, 0.0)->Iterations(10)->Unit(benchmark::kMillisecond);
   return c;
 }
 
@@ -511,11 +548,14 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   for (Case& c : cases)
   {
     c.bm->Repetitions(repeat)->ReportAggregatesOnly(repeat > 1);
+    // Cases with a fixed iteration count (a frame sequence, the 24 random pairs, the no-marker frame) keep it.
+    const bool counted = c.name.rfind("BM_FrameTracking", 0) == 0 || c.name.rfind("BM_FrameColdRandom", 0) == 0 ||
+                         c.name.rfind("BM_FrameNoMarker", 0) == 0;
     if (quick)
     {
       c.bm->Iterations(c.name.rfind("BM_FrameColdRandom", 0) == 0 ? 24 : 3);
     }
-    else if (c.name.rfind("BM_FrameTracking", 0) != 0 && c.name.rfind("BM_FrameColdRandom", 0) != 0)
+    else if (!counted)
     {
       c.bm->MinTime(c.name.rfind("BM_Frame/", 0) == 0 ? 2.0 : 0.5);
     }
@@ -634,6 +674,11 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");
   counter("frame_ms_cold_random_p90", "BM_FrameColdRandom/defaults", "p90_ms");
   counter("cold_random_success_fraction", "BM_FrameColdRandom/defaults", "success_fraction");
+  // ga.max_frame_ms (issue 12): what a frame without the marker costs with the default budget and without one.
+  std::printf("max_frame_ms_default: %.1f\n", EstimatorParams().ga.max_frame_ms);
+  counter("frame_ms_no_marker_median", "BM_FrameNoMarker/default_budget", "median_ms");
+  counter("frame_ms_no_marker_max", "BM_FrameNoMarker/default_budget", "max_ms");
+  counter("frame_ms_no_marker_unbudgeted_median", "BM_FrameNoMarker/unbudgeted", "median_ms");
   std::printf("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
   std::printf("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
   return 0;

@@ -24,6 +24,8 @@ nlohmann::json estimateJson(int frame, const PoseEstimate& e)
   j["q_xyzw"] = p["q_xyzw"];
   j["fitness"] = e.fitness;
   j["generations"] = e.generations;
+  j["attempts"] = e.attempts;
+  j["stop"] = stopReasonName(e.stop);  // why the search ended; "budget": ga.max_frame_ms cut it short
   j["ms"] = e.timing.total_ms;
   // Row-major 6x6 as geometry_msgs/PoseWithCovariance: x, y, z (m) then rotations about the parent frame's fixed
   // X, Y, Z axes (rad). Only a valid estimate has one.

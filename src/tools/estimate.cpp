@@ -31,6 +31,11 @@ int main(int argc, char** argv)
   app.add_flag("--track", track,
                "treat the pairs as consecutive video frames (tracking mode); without it pairs are independent, "
                "whatever tracking.enabled says");
+  double max_frame_ms = 0.0;
+  auto* budget_opt = app.add_option("--max-frame-ms", max_frame_ms,
+                                    "search budget per pair in ms, as the node's ga.max_frame_ms (default: none, so "
+                                    "that the same pair and seed give the same pose on any machine)")
+                         ->check(CLI::Range(0.0, 100000.0));
   std::string input, extrinsics_path;
   auto* input_opt =
       app.add_option("--input", input,
@@ -140,6 +145,8 @@ int main(int argc, char** argv)
       }
       params.ga.seed = v;
     }
+    // Offline, a wall-clock budget would make the pose depend on the machine's load: none unless asked for.
+    params.ga.max_frame_ms = *budget_opt ? max_frame_ms : 0.0;
     params.tracking.enabled = track;  // pairs on a command line are independent unless --track says otherwise
     estimator = makePoseEstimator(model, rig, params);
     std::cerr << "estimate: " << estimator->backendReason() << std::endl;

@@ -26,7 +26,8 @@ struct TrackingParams
 /// describe a node completely. The estimator ignores them.
 struct NodeParams
 {
-  std::string model;  // object model YAML; empty: the package's config/model_4ball.yaml
+  std::string model;        // object model YAML; empty: the package's config/model_4ball.yaml
+  std::string colors_file;  // ~calibrate_colors writes here; empty: $ROS_HOME/stereo_ga_pose_model.yaml
   bool publish_tf = true;
   std::string frame_id;                    // overrides the image header's frame_id when not empty
   std::string child_frame_id;              // tf child frame; empty: the model's frame_id

@@ -33,6 +33,16 @@ struct GaParams
   /// Cold searches that end below stop_fitness start again from a fresh random population (the search
   /// either locks on or stalls on a plateau, so a new draw beats more generations); the best run wins.
   int max_restarts = 6;
+  /// A cold search also stops once a restart lands on the best earlier attempt's pose again: every sphere
+  /// centre within this distance (metres), with fitness at min_fitness or above. Two independent runs that
+  /// agree have found the frame's optimum even when it stays below stop_fitness (shading, a ball at the
+  /// border); 0: never.
+  double agreement_m = 0.003;
+  /// Wall-clock budget of one frame's search, from the start of classification (0: none). A cold search starts
+  /// no further attempt that its longest attempt so far says would end past it (the first attempt always
+  /// runs). Makes the pose depend on the machine's speed when it cuts a search short: set 0 where runs must
+  /// repeat to the bit (tests comparing backends or runs).
+  double max_frame_ms = 15.0;
   std::uint64_t seed = 1;
 
   /// The paper's settings: 40 individuals, 50 generations.

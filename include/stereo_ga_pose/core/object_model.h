@@ -42,6 +42,8 @@ struct ObjectModel
   /// Throws ConfigError naming `source` and the field when the model is malformed.
   static ObjectModel fromYamlString(const std::string& yaml_text, const std::string& source = "<string>");
   static ObjectModel loadFile(const std::string& path);
+  /// The model as YAML in the documented format; fromYamlString(toYaml()) gives this model back.
+  std::string toYaml() const;
 
   int pointsPerCamera() const
   {

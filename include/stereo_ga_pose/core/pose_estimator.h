@@ -4,6 +4,7 @@
 // the registry (backends/registry.h: makePoseEstimator).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -37,6 +38,8 @@ struct PoseEstimate
   int spheres_refined = 0;           // refined: the spheres the rigid fit kept
   double classified_fraction = 1.0;  // share of image pixels classified (below 1 with the tracking ROI)
   int generations = 0;
+  int attempts = 0;                           // cold: runs from a fresh population; tracked: 1
+  StopReason stop = StopReason::Generations;  // why the search ended (stopReasonName: the JSON's `stop`)
   StereoCounts counts;
   StageTiming timing;
   std::string backend;
@@ -71,6 +74,10 @@ class PoseEstimator
   void setRig(const StereoRig& rig, bool keep_track = false);
   /// Settings that need no new search (see the schema's `rebuilds`): applied from the next frame on.
   void setMinFitness(double min_fitness);
+  void setFrameBudget(double max_frame_ms);
+  /// The clock ga.max_frame_ms is measured on, in milliseconds (default: std::chrono::steady_clock). Tests give
+  /// one that advances by a fixed step per reading, so that a budget cuts a search the same way on any machine.
+  void setClock(std::function<double()> now_ms);
 
   const ObjectModel& model() const { return model_; }
   const StereoRig& rig() const { return rig_; }
@@ -85,6 +92,7 @@ class PoseEstimator
 
  private:
   LabelImage classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const;
+  PoseEstimate search(const LabelImage& left, const LabelImage& right, const FrameOptions& opt, double frame_start_ms);
 
   ObjectModel model_;
   LabelClassifier classifier_;
@@ -97,6 +105,7 @@ class PoseEstimator
   std::unique_ptr<GeneticSearch> search_;
   bool have_track_ = false;
   Pose last_pose_;
+  std::function<double()> clock_;
 };
 
 }  // namespace stereo_ga_pose

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "stereo_ga_pose/core/estimator_params.h"
@@ -61,10 +62,25 @@ struct Candidate
   std::vector<double> population_fitness;
 };
 
+/// Why a frame's search ended.
+enum class StopReason
+{
+  StopFitness,   // a run reached ga.stop_fitness
+  Restarts,      // every cold attempt ran (ga.max_restarts + 1) without reaching it
+  Agreement,     // a restart found the best earlier attempt's pose again (ga.agreement_m)
+  FitnessBound,  // the colours in view cannot reach min_fitness at any pose: no restart
+  Budget,        // ga.max_frame_ms: a further attempt would have ended past the frame's budget
+  Generations    // a tracked frame ran its tracking.generations
+};
+/// "stop_fitness", "restarts", "agreement", "fitness_bound", "budget" or "generations" (the `estimate` JSON's `stop`).
+const char* stopReasonName(StopReason r);
+
 struct SearchResult
 {
   Candidate best;
   int generations = 0;
+  int attempts = 0;  // cold: runs from a fresh population; tracking: 1
+  StopReason stop = StopReason::Generations;
   double refine_ms = 0.0;
 };
 
@@ -75,6 +91,8 @@ struct SearchContext
   const EstimatorParams& params;
   GeneticSearch& ga;
   LabelledScorer& scorer;
+  /// Milliseconds since the frame began (ga.max_frame_ms counts from there); null: no budget applies.
+  std::function<double()> frame_ms;
 };
 
 /// The search space of a cold start: the left image's frustum (or the configured box) over the depth range.
@@ -85,7 +103,8 @@ SearchSpace coldSearchSpace(const EstimatorParams& params, const StereoRig& rig)
 double fitnessBound(const EvaluationSetup& setup, const StereoLabels& labels);
 
 /// Coarse to fine over `pyramid`, the population carried from level to level; an attempt that ends below
-/// ga.stop_fitness restarts from a fresh population, the best attempt wins.
+/// ga.stop_fitness restarts from a fresh population, the best attempt wins. With ga.max_frame_ms and
+/// ctx.frame_ms, no attempt starts that would end past the budget by the longest attempt so far.
 SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyramid, const SearchSpace& space);
 
 /// tracking.generations generations in a box around `last`, seeded with `last` and the carried population.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct AccuracyOptions
   /// stereo_image_proc does, and estimates through P. Either way the error is taken in the left camera's
   /// optical frame.
   std::string input = "rectified";
+  /// The model the scenes are drawn with (the balls' true colours); none: the estimator's model. A model with
+  /// refitted colours (calibrate_colors) is checked on the scenes of the model it was fitted from.
+  std::optional<ObjectModel> scene_model;
 };
 
 struct FrameError
@@ -35,6 +39,8 @@ struct FrameError
   bool valid;
   bool success;
   double ms;
+  int attempts = 0;  // cold search attempts (PoseEstimate::attempts)
+  StopReason stop = StopReason::Generations;
   double fitness;        // of the estimate
   double truth_fitness;  // of the ground-truth pose: what the search could have reached
   /// Normalized estimation error squared against the estimate's own covariance: position e^T S^-1 e over the

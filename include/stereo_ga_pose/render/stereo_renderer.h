@@ -31,8 +31,11 @@ struct RenderOptions
   double baseline_m = 0.1;
   double light_level = 1.0;  // multiplies every radiance; 0.5 is a dim scene
   double noise_sigma = 2.0;  // Gaussian pixel noise, 8-bit units
-  int distractors = 0;       // same-hue discs on the background plane
-  int occluders = 0;         // grey boards between camera and object
+  /// A camera's white balance: gains on red, green and blue applied before the noise (1, 1, 1: neutral;
+  /// {1.15, 1, 0.8} a warm cast).
+  std::array<double, 3> channel_gain{1.0, 1.0, 1.0};
+  int distractors = 0;  // same-hue discs on the background plane
+  int occluders = 0;    // grey boards between camera and object
   double background_depth_m = 2.5;
   double background_saturation = 0.12;  // kept under the model's min_saturation
   int supersample = 2;                  // rays per pixel side (anti-aliased rims)
