@@ -51,7 +51,7 @@ ga:
 
 search:
   mode: frustum          # frustum: x, y genes are x/z, y/z over the left image; box: metres
-  z_range: [0.3, 1.5]    # depth of the object origin, metres
+  z_range: [0.3, 2.0]    # depth of the object origin, metres
   x_range: [-1.0, 1.0]   # box mode only, metres
   y_range: [-1.0, 1.0]   # box mode only, metres
   max_n: 1.0             # |n1|, |n2|, |n3| <= max_n; 1.0 = any orientation
@@ -72,6 +72,12 @@ refine:
   max_area_ratio: 1.5
   max_residual_m: 0.002  # a sphere missing the rigid fit by more is dropped (occluded blob), fit redone
   fitness_tolerance: 0.02  # refined pose kept unless its fitness drops by more than this
+
+occlusion:                 # a pose below min_fitness is still valid when part of the marker is hidden, if:
+  min_spheres: 3           # this many spheres are seen in both images and kept by the rigid fit (0: off)
+  min_fitness: 0.2         # and its fitness reaches this
+  min_inner_share: 0.3     # seen: this share of a sphere's inner points has its colour
+  max_outer_share: 0.2     # and at most this share of its background ring
 
 # ROS node only (the estimate CLI ignores these).
 model: ""                # object model YAML; empty: the package's config/model_4ball.yaml

@@ -233,3 +233,32 @@ TEST(Classify, DilationGrowsEachColourSeparately)
   EXPECT_EQ(d.bits.at<std::uint8_t>(0, 0), 0);
   EXPECT_EQ(cv::countNonZero(d.bits), 9 + 9 - 3);
 }
+
+// The opening of the coarse levels: erodeLabels3 equals OpenCV's 3x3 erosion colour by colour (edge pixels
+// repeated), and removes a lone noise pixel while a ball-sized blob survives.
+TEST(Classify, ErosionKeepsOnlyWholeNeighbourhoods)
+{
+  cv::RNG rng(9);
+  for (cv::Size size : {cv::Size(640, 480), cv::Size(37, 23), cv::Size(2, 9)})
+  {
+    LabelImage l;
+    l.bits.create(size, CV_8UC1);
+    rng.fill(l.bits, cv::RNG::UNIFORM, 0, 256);
+    cv::Mat want = cv::Mat::zeros(size, CV_8UC1), mask, eroded;
+    for (int c = 0; c < 8; ++c)
+    {
+      cv::bitwise_and(l.bits, cv::Scalar(1 << c), mask);
+      cv::erode(mask, eroded, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+      cv::bitwise_or(want, eroded, want);
+    }
+    EXPECT_EQ(cv::countNonZero(erodeLabels3(l).bits != want), 0) << size;
+  }
+  LabelImage l;
+  l.bits = cv::Mat::zeros(40, 40, CV_8UC1);
+  l.bits.at<std::uint8_t>(5, 5) = 1;                            // noise
+  cv::circle(l.bits, cv::Point(25, 25), 5, cv::Scalar(2), -1);  // a small ball
+  const LabelImage e = erodeLabels3(l);
+  EXPECT_EQ(e.bits.at<std::uint8_t>(5, 5), 0);
+  EXPECT_EQ(e.bits.at<std::uint8_t>(25, 25), 2);
+  EXPECT_EQ(dilateLabels(e, 1, 2).bits.at<std::uint8_t>(25, 29), 2) << "the opening gives the blob back";
+}

@@ -114,6 +114,7 @@ EstimatorParams EstimatorParams::paperPreset()
   EstimatorParams p;
   p.ga = GaParams::paperPreset();
   p.refine.enabled = false;
+  p.occlusion.min_spheres = 0;  // the paper's validity: the fitness alone
   p.dilation_px = {0};
   return p;
 }

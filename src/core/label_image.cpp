@@ -283,6 +283,44 @@ void windowOr(std::vector<std::uint8_t>& in, std::size_t unit, int window, std::
 }
 }  // namespace
 
+LabelImage erodeLabels3(const LabelImage& labels)
+{
+  // AND over the 3x3 neighbourhood, bit by bit: rows, then columns; the border repeats the edge pixels.
+  const int w = labels.bits.cols, h = labels.bits.rows;
+  LabelImage out;
+  out.bits.create(h, w, CV_8UC1);
+  if (w < 2 || h < 2)
+  {
+    labels.bits.copyTo(out.bits);
+    return out;
+  }
+  thread_local std::vector<std::uint8_t> rows;
+  rows.resize(static_cast<std::size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+  {
+    const std::uint8_t* p = labels.bits.ptr<std::uint8_t>(y);
+    std::uint8_t* t = rows.data() + static_cast<std::size_t>(y) * w;
+    t[0] = p[0] & p[1];
+    for (int x = 1; x + 1 < w; ++x)
+    {
+      t[x] = p[x - 1] & p[x] & p[x + 1];
+    }
+    t[w - 1] = p[w - 2] & p[w - 1];
+  }
+  for (int y = 0; y < h; ++y)
+  {
+    const std::uint8_t* a = rows.data() + static_cast<std::size_t>(std::max(0, y - 1)) * w;
+    const std::uint8_t* b = rows.data() + static_cast<std::size_t>(y) * w;
+    const std::uint8_t* c = rows.data() + static_cast<std::size_t>(std::min(h - 1, y + 1)) * w;
+    std::uint8_t* o = out.bits.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x)
+    {
+      o[x] = a[x] & b[x] & c[x];
+    }
+  }
+  return out;
+}
+
 LabelImage dilateLabels(const LabelImage& labels, int radius_px, int num_colors)
 {
   if (radius_px <= 0)

@@ -336,6 +336,20 @@ std::vector<ParamSpec> build()
       "refine.fitness_tolerance", [](P& p) -> double& { return p.refine.fitness_tolerance; }, 0, 1,
       "refined pose kept unless its fitness drops by more than this"));
 
+  v.push_back(integer<int>(
+      "occlusion.min_spheres", [](P& p) -> int& { return p.occlusion.min_spheres; }, 0, 64,
+      "a pose below min_fitness is still valid when this many spheres are each seen in both images and kept by the "
+      "refinement's rigid fit (a box or pole hides part of the marker); 0: min_fitness alone decides"));
+  v.push_back(real(
+      "occlusion.min_fitness", [](P& p) -> double& { return p.occlusion.min_fitness; }, -0.5, 0.5,
+      "...with at least this fitness"));
+  v.push_back(real(
+      "occlusion.min_inner_share", [](P& p) -> double& { return p.occlusion.min_inner_share; }, 0, 1,
+      "a sphere is seen in an image when this share of its inner points has its colour..."));
+  v.push_back(real(
+      "occlusion.max_outer_share", [](P& p) -> double& { return p.occlusion.max_outer_share; }, 0, 1,
+      "...and at most this share of its background ring"));
+
   const auto node = [&](ParamSpec s)
   {
     s.node_only = true;

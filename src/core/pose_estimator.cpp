@@ -12,6 +12,31 @@ namespace
 {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+// Spheres seen in both images: in each, enough of the inner points have the sphere's colour and little of its ring.
+int spheresSeen(const std::vector<EvaluationPoint>& points, int spheres, const OcclusionParams& occ)
+{
+  std::vector<int> inner(2 * spheres, 0), inner_hit(2 * spheres, 0), outer(2 * spheres, 0), outer_hit(2 * spheres, 0);
+  for (const EvaluationPoint& p : points)
+  {
+    const int k = 2 * p.sphere + p.camera;
+    (p.inner ? inner : outer)[k] += 1;
+    (p.inner ? inner_hit : outer_hit)[k] += p.hit;
+  }
+  int seen = 0;
+  for (int s = 0; s < spheres; ++s)
+  {
+    bool both = true;
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      const int k = 2 * s + cam;
+      both = both && inner[k] > 0 && inner_hit[k] >= occ.min_inner_share * inner[k] &&
+             outer_hit[k] <= occ.max_outer_share * std::max(1, outer[k]);
+    }
+    seen += both;
+  }
+  return seen;
+}
+
 double steadyMs() { return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count(); }
 }  // namespace
 
@@ -181,12 +206,23 @@ PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& rig
     B.bottomRightCorner<3, 3>() = rig_.rectification().transpose();
     e.covariance = B * e.covariance * B.transpose();
   }
-  e.valid = std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() &&
-            e.covariance.allFinite() && e.fitness >= params_.min_fitness;
+  const bool finite =
+      std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() && e.covariance.allFinite();
+  const LabelImage labels[2] = {left, right};
+  std::vector<EvaluationPoint> points;
+  const OcclusionParams& occ = params_.occlusion;
+  const bool occlusion_rule = occ.min_spheres > 0 && e.fitness < params_.min_fitness && e.fitness >= occ.min_fitness;
+  if (opt.evaluation_points || occlusion_rule)
+  {
+    countPose(setup_, labels, s.best.pose, &points);
+    e.spheres_seen = spheresSeen(points, static_cast<int>(model_.spheres.size()), occ);
+  }
+  e.valid = finite &&
+            (e.fitness >= params_.min_fitness || (occlusion_rule && e.spheres_seen >= occ.min_spheres &&
+                                                  (!params_.refine.enabled || e.spheres_refined >= occ.min_spheres)));
   if (opt.evaluation_points)
   {
-    const LabelImage labels[2] = {left, right};
-    countPose(setup_, labels, s.best.pose, &e.points);
+    e.points = std::move(points);
   }
   have_track_ = params_.tracking.enabled && e.valid;
   if (have_track_)

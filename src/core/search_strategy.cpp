@@ -114,10 +114,16 @@ StereoLabels::StereoLabels(LabelImage l, LabelImage r) : left(std::move(l)), rig
 std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors)
 {
   std::vector<StereoLabels> levels;
-  for (std::size_t level = 0; level + 1 < dilation_px.size(); ++level)
+  if (dilation_px.size() > 1)
   {
-    const int d = dilation_px[level];
-    levels.emplace_back(dilateLabels(exact.left, d, colors), dilateLabels(exact.right, d, colors));
+    // The coarse levels grow the labels after an opening: isolated pixels (noise) are not grown into blobs that a
+    // small, far pose could match.
+    const LabelImage opened[2] = {erodeLabels3(exact.left), erodeLabels3(exact.right)};
+    for (std::size_t level = 0; level + 1 < dilation_px.size(); ++level)
+    {
+      const int d = dilation_px[level] + 1;
+      levels.emplace_back(dilateLabels(opened[0], d, colors), dilateLabels(opened[1], d, colors));
+    }
   }
   levels.push_back(exact);
   return levels;
@@ -264,7 +270,7 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
       longest_ms = std::max(longest_ms, ctx.frame_ms() - start_ms);
     }
     const bool agrees = attempt > 0 && ga.agreement_m > 0.0 &&
-                        std::max(c.fitness, out.best.fitness) >= ctx.params.min_fitness &&
+                        std::max(c.fitness, out.best.fitness) >= ctx.params.validityFloor() &&
                         sphereDistance(ctx.setup, c.pose, out.best.pose) <= ga.agreement_m;
     if (attempt == 0 || c.fitness > out.best.fitness)
     {
@@ -283,7 +289,7 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
     // Restarts cannot make a frame valid when the colours in view cannot reach min_fitness at any pose: a frame
     // without the marker then costs one attempt. Checked only once a restart is due, so frames found at the
     // first attempt never pay for it.
-    if (attempt == 0 && fitnessBound(ctx.setup, pyramid.back()) < ctx.params.min_fitness)
+    if (attempt == 0 && fitnessBound(ctx.setup, pyramid.back()) < ctx.params.validityFloor())
     {
       out.stop = StopReason::FitnessBound;
       break;

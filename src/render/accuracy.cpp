@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <functional>
 #include <limits>
 
 #include "stereo_ga_pose/backends/registry.h"
@@ -21,6 +22,8 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
   f.success = e.valid && f.translation_m <= o.success_translation_m && f.rotation_deg <= o.success_rotation_deg;
   f.ms = e.timing.total_ms;
   f.attempts = e.attempts;
+  f.spheres_refined = e.refined ? e.spheres_refined : 0;
+  f.spheres_seen = e.spheres_seen;
   f.stop = e.stop;
   const Eigen::AngleAxisd turn((e.pose.q.normalized() * truth.q.normalized().conjugate()).normalized());
   const Eigen::Vector3d rot = turn.angle() * turn.axis();
@@ -33,6 +36,44 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
   f.nees_position = nees(f.error_m, e.covariance.topLeftCorner<3, 3>());
   f.nees_rotation = nees(rot, e.covariance.bottomRightCorner<3, 3>());
   return f;
+}
+
+std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const AccuracyOptions& base)
+{
+  std::vector<std::pair<std::string, AccuracyOptions>> c;
+  const auto add = [&](const std::string& name, const std::function<void(AccuracyOptions&)>& change)
+  {
+    AccuracyOptions o = base;
+    change(o);
+    c.emplace_back(name, o);
+  };
+  add("clean", [](AccuracyOptions&) {});
+  add("warm_cast", [](AccuracyOptions& o) { o.render.channel_gain = {1.15, 1.0, 0.8}; });
+  add("cool_cast", [](AccuracyOptions& o) { o.render.channel_gain = {0.85, 1.0, 1.2}; });
+  add("ball_hidden", [](AccuracyOptions& o) { o.render.hidden_balls = 1; });
+  add("pole", [](AccuracyOptions& o) { o.render.poles = 1; });
+  add("distractors", [](AccuracyOptions& o) { o.render.distractors = 4; });
+  add("motion_blur", [](AccuracyOptions& o) { o.render.motion_blur_px = 9.0; });
+  add("far",
+      [](AccuracyOptions& o)
+      {
+        o.z_min = 1.4;
+        o.z_max = 2.0;
+      });
+  add("near",
+      [](AccuracyOptions& o)
+      {
+        o.z_min = 0.32;
+        o.z_max = 0.45;
+        o.margin_radii = -0.5;
+      });
+  add("dim_noise",
+      [](AccuracyOptions& o)
+      {
+        o.render.light_level = 0.6;
+        o.render.noise_sigma = 8.0;
+      });
+  return c;
 }
 
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
@@ -60,7 +101,7 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
   int ok = 0;
   for (int i = 0; i < o.pairs; ++i)
   {
-    const Pose truth = poser.randomPose(rng, o.z_min, o.z_max, o.max_angle_deg);
+    const Pose truth = poser.randomPose(rng, o.z_min, o.z_max, o.max_angle_deg, o.margin_radii);
     cv::Mat l, r;
     renderer.render(truth, renderer.randomExtras(truth, rng), o.seed * 1000 + i, &l, &r);
     if (rectify)

@@ -71,6 +71,9 @@ RenderOptions RenderOptions::verged(const RenderOptions& scene)
   o.noise_sigma = scene.noise_sigma;
   o.light_level = scene.light_level;
   o.channel_gain = scene.channel_gain;
+  o.hidden_balls = scene.hidden_balls;
+  o.poles = scene.poles;
+  o.motion_blur_px = scene.motion_blur_px;
   o.calibrated_rig = true;
   o.cameras[0] = {612.0, 598.0, 331.5, 232.0, {-0.28, 0.09, 0.0008, -0.0005, -0.012}, 1.2, 0.0, 0.4};
   o.cameras[1] = {604.0, 611.0, 309.0, 247.5, {-0.27, 0.085, -0.0006, 0.0004, -0.011}, -0.8, 0.0, 0.0};
@@ -297,6 +300,10 @@ void StereoRenderer::render(const Pose& pose, const SceneExtras& extras, std::ui
                       static_cast<std::uint8_t>((acc[2] + n / 2) / n));
       }
     }
+    if (opt_.motion_blur_px >= 2.0)
+    {
+      cv::blur(img, img, cv::Size(static_cast<int>(std::lround(opt_.motion_blur_px)), 1));
+    }
     if (opt_.channel_gain != std::array<double, 3>{1.0, 1.0, 1.0})
     {
       // BGR order: blue, green, red gains.
@@ -344,6 +351,56 @@ SceneExtras StereoRenderer::randomExtras(const Pose& pose, std::mt19937_64& rng)
     const double cy = c.y() * z / c.z();
     const double half = 0.02 * z;
     ex.occluders.push_back({z, cx - half, cx + half, cy - half, cy + half});
+  }
+  const std::size_t n = model_.spheres.size();
+  for (int i = 0; i < opt_.hidden_balls && n > 0; ++i)
+  {
+    // A box just in front of one ball, wide enough to hide it from both optical centres.
+    const auto& s = model_.spheres[static_cast<std::size_t>(U(rng) * n) % n];
+    const Eigen::Vector3d c = pose.apply(s.center);
+    const double z = c.z() - 2.5 * s.radius, k = z / c.z();
+    const double xl = c.x() * k, xr = opt_.baseline_m + (c.x() - opt_.baseline_m) * k;
+    ex.occluders.push_back({z, std::min(xl, xr) - 1.4 * s.radius, std::max(xl, xr) + 1.4 * s.radius,
+                            c.y() * k - 1.4 * s.radius, c.y() * k + 1.4 * s.radius});
+  }
+  for (int i = 0; i < opt_.poles && n > 1; ++i)
+  {
+    // A thin pole (one ball radius wide) across the two balls closest to each other in x (a vertical pole) or in
+    // y (a horizontal one), midway between them, just in front of the nearer.
+    double best = 1e9;
+    std::size_t a = 0, b = 1;
+    int axis = 0;
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      for (std::size_t q = p + 1; q < n; ++q)
+      {
+        const Eigen::Vector3d cp = pose.apply(model_.spheres[p].center), cq = pose.apply(model_.spheres[q].center);
+        for (int ax = 0; ax < 2; ++ax)
+        {
+          const double d = std::abs(cp[ax] / cp.z() - cq[ax] / cq.z());
+          if (d < best)
+          {
+            best = d;
+            a = p;
+            b = q;
+            axis = ax;
+          }
+        }
+      }
+    }
+    const Eigen::Vector3d ca = pose.apply(model_.spheres[a].center), cb = pose.apply(model_.spheres[b].center);
+    const double r = model_.spheres[a].radius;
+    const double z = std::min(ca.z(), cb.z()) - 3.0 * r;
+    const double mid = 0.5 * (ca[axis] / ca.z() + cb[axis] / cb.z()) * z;
+    const double half = 0.5 * r * z / std::min(ca.z(), cb.z());
+    if (axis == 0)
+    {
+      ex.occluders.push_back({z, mid - half, mid + half, -10.0, 10.0});
+    }
+    else
+    {
+      ex.occluders.push_back({z, -10.0, 10.0, mid - half, mid + half});
+    }
   }
   return ex;
 }

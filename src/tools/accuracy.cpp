@@ -3,6 +3,7 @@
 #include "stereo_ga_pose/render/accuracy.h"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <iostream>
 
 #include "common.h"
@@ -34,6 +35,23 @@ int main(int argc, char** argv)
          "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")
       ->expected(3)
       ->check(CLI::Range(0.0, 4.0));
+  app.add_option("--hidden-balls", o.render.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
+  app.add_option("--poles", o.render.poles, "thin poles across two balls")->capture_default_str();
+  app.add_option("--blur", o.render.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
+  app.add_option_function<std::vector<double>>(
+         "--z-range",
+         [&](const std::vector<double>& z)
+         {
+           o.z_min = z[0];
+           o.z_max = z[1];
+         },
+         "depth range of the poses, metres (default 0.5 1.0)")
+      ->expected(2)
+      ->check(CLI::Range(0.05, 20.0));
+  bool conditions = false;
+  app.add_flag("--conditions", conditions,
+               "one table row per room condition (clean, casts, a hidden ball, a pole, distractors, blur, far, "
+               "near, dim light with noise), --pairs each, instead of one set");
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
   std::string rig_kind = "ideal";
   app.add_option(
@@ -65,6 +83,45 @@ int main(int argc, char** argv)
     {
       configs = {{params_path, EstimatorParams::loadFile(params_path)}};
     }
+    if (conditions)
+    {
+      for (const auto& [name, params] : configs)
+      {
+        if (!json)
+        {
+          std::printf(
+              "%s, %d pairs per condition\n| condition | success | median mm | median deg | p90 mm | median ms "
+              "|\n|---|---|---|---|---|---|\n",
+              name.c_str(), o.pairs);
+        }
+        for (const auto& [condition, co] : roomConditions(o))
+        {
+          const AccuracyReport r = measureAccuracy(model, params, co);
+          const int ok = static_cast<int>(std::lround(r.success_rate * co.pairs));
+          if (json)
+          {
+            std::cout << nlohmann::json{{"config", name},
+                                        {"condition", condition},
+                                        {"pairs", co.pairs},
+                                        {"success_rate", r.success_rate},
+                                        {"median_translation_mm", 1000 * r.median_translation_m},
+                                        {"median_rotation_deg", r.median_rotation_deg},
+                                        {"p90_translation_mm", 1000 * r.p90_translation_m},
+                                        {"median_ms", r.median_ms}}
+                             .dump()
+                      << std::endl;
+          }
+          else
+          {
+            std::printf("| %s | %d/%d (%.1f %%) | %.2f | %.2f | %.2f | %.1f |\n", condition.c_str(), ok, co.pairs,
+                        100 * r.success_rate, 1000 * r.median_translation_m, r.median_rotation_deg,
+                        1000 * r.p90_translation_m, r.median_ms);
+            std::fflush(stdout);
+          }
+        }
+      }
+      return 0;
+    }
     for (const auto& [name, params] : configs)
     {
       const AccuracyReport r = measureAccuracy(model, params, o);
@@ -75,9 +132,9 @@ int main(int argc, char** argv)
           const auto& f = r.frames[i];
           std::printf(
               "  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms  %d attempt(s), "
-              "stop %s\n",
+              "stop %s, %d refined, %d seen\n",
               i, f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness, f.ms,
-              f.attempts, stopReasonName(f.stop));
+              f.attempts, stopReasonName(f.stop), f.spheres_refined, f.spheres_seen);
         }
       }
       if (json)

@@ -37,6 +37,9 @@ int main(int argc, char** argv)
   app.add_option("--occluders", ro.occluders, "boards hiding part of a sphere")->capture_default_str();
   app.add_option("--noise", ro.noise_sigma, "pixel noise sigma (8-bit units)")->capture_default_str();
   app.add_option("--light", ro.light_level, "light level (1 = normal)")->capture_default_str();
+  app.add_option("--hidden-balls", ro.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
+  app.add_option("--poles", ro.poles, "thin poles across two balls")->capture_default_str();
+  app.add_option("--blur", ro.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
   app.add_option_function<std::vector<double>>(
          "--cast", [&](const std::vector<double>& g) { std::copy(g.begin(), g.end(), ro.channel_gain.begin()); },
          "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")

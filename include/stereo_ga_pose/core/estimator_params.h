@@ -3,6 +3,7 @@
 // (core/param_schema.h); nothing else parses or checks them.
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,18 @@ struct TrackingParams
   int generations = 8;              // per tracked frame
   double position_window_m = 0.04;  // search box half-width around the last estimate
   double rotation_window = 0.12;    // half-width for each of n1, n2, n3
+};
+
+/// When a pose below min_fitness is still valid: part of the marker hidden (a box, a pole across two balls, a
+/// ball outside one view) costs fitness, but the balls that are seen still agree with the model.
+struct OcclusionParams
+{
+  /// A pose is also valid when at least this many spheres are each seen in both images and the refinement's
+  /// rigid fit kept at least as many; 0: min_fitness alone decides.
+  int min_spheres = 3;
+  double min_fitness = 0.2;      // ...and its fitness reaches this
+  double min_inner_share = 0.3;  // a sphere is seen in an image when this share of its inner points has its colour
+  double max_outer_share = 0.2;  // ...and at most this share of its ring
 };
 
 /// Settings only the ROS node reads; kept in the same schema so that one file and one `rosparam dump`
@@ -48,7 +61,7 @@ struct EstimatorParams
   double min_fitness = 0.35;
   GaParams ga;
   SearchSpace::Mode search_mode = SearchSpace::Mode::Frustum;
-  double z_min = 0.3, z_max = 1.5;
+  double z_min = 0.3, z_max = 2.0;
   double x_min = -1.0, x_max = 1.0, y_min = -1.0, y_max = 1.0;  // Box mode only, metres
   double n_max = 1.0;                                           // |n_i| <= n_max (1: any orientation)
   /// Coarse-to-fine levels of a cold search: label dilation in pixels per level, the generations split
@@ -57,6 +70,7 @@ struct EstimatorParams
   std::vector<int> dilation_px{12, 4, 0};
   TrackingParams tracking;
   RefineParams refine;
+  OcclusionParams occlusion;
   NodeParams node;
   /// Where these parameters came from (file name or "parameters of /node"): errors found later name it.
   std::string source = "estimator parameters";
@@ -69,6 +83,11 @@ struct EstimatorParams
   /// Ranges from the schema and the checks across fields. Throws ConfigError naming the field.
   void validate(const std::string& source) const;
   BackendOptions backendOptions() const { return {backend, threads, opencl, xrt}; }
+  /// The lowest fitness a valid pose can have (min_fitness, or occlusion.min_fitness when that rule is on).
+  double validityFloor() const
+  {
+    return occlusion.min_spheres > 0 ? std::min(min_fitness, occlusion.min_fitness) : min_fitness;
+  }
 };
 
 }  // namespace stereo_ga_pose

@@ -74,4 +74,9 @@ class LabelClassifier
 /// search use it: a sphere projected near, not on, its blob already scores, which widens the basin.
 LabelImage dilateLabels(const LabelImage& labels, int radius_px, int num_colors);
 
+/// Each colour bit kept only where its whole 3x3 neighbourhood has it (the image's edge pixels repeated): with a
+/// dilation by one more pixel, an opening that removes isolated pixels (sensor noise in dim light) before the
+/// coarse levels grow them into blobs.
+LabelImage erodeLabels3(const LabelImage& labels);
+
 }  // namespace stereo_ga_pose

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stereo_ga_pose/core/pose_estimator.h"
@@ -18,6 +19,7 @@ struct AccuracyOptions
   std::uint64_t seed = 7;
   double z_min = 0.5, z_max = 1.0;
   double max_angle_deg = 45.0;
+  double margin_radii = 2.0;  // every ball this many projected radii inside both images (< 0: partly outside)
   double success_translation_m = 0.010;
   double success_rotation_deg = 5.0;
   RenderOptions render;
@@ -39,7 +41,8 @@ struct FrameError
   bool valid;
   bool success;
   double ms;
-  int attempts = 0;  // cold search attempts (PoseEstimate::attempts)
+  int attempts = 0;                           // cold search attempts (PoseEstimate::attempts)
+  int spheres_refined = 0, spheres_seen = 0;  // PoseEstimate's (0 seen: the occlusion rule was not needed)
   StopReason stop = StopReason::Generations;
   double fitness;        // of the estimate
   double truth_fitness;  // of the ground-truth pose: what the search could have reached
@@ -65,6 +68,11 @@ struct AccuracyReport
   double nees_position_mean = 0.0, nees_position_above95 = 0.0;
   double nees_rotation_mean = 0.0, nees_rotation_above95 = 0.0;
 };
+
+/// The named conditions of a real room (issue 12), each `base` with one change: clean, warm and cool white-balance
+/// casts (+-15 %), one ball hidden behind a box, a thin pole across two balls, four same-hue distractors, motion
+/// blur, far (1.4-2.0 m), near (0.32-0.45 m, a ball may leave a view) and dim light with noise.
+std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const AccuracyOptions& base);
 
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o);

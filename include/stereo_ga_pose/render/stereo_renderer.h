@@ -34,8 +34,11 @@ struct RenderOptions
   /// A camera's white balance: gains on red, green and blue applied before the noise (1, 1, 1: neutral;
   /// {1.15, 1, 0.8} a warm cast).
   std::array<double, 3> channel_gain{1.0, 1.0, 1.0};
-  int distractors = 0;  // same-hue discs on the background plane
-  int occluders = 0;    // grey boards between camera and object
+  int distractors = 0;          // same-hue discs on the background plane
+  int occluders = 0;            // grey boards between camera and object
+  int hidden_balls = 0;         // boxes just in front of a ball that hide it in both views
+  int poles = 0;                // thin poles just in front of the two balls closest in x (or y), each partly hidden
+  double motion_blur_px = 0.0;  // horizontal motion blur: a box filter this long (pixels)
   double background_depth_m = 2.5;
   double background_saturation = 0.12;  // kept under the model's min_saturation
   int supersample = 2;                  // rays per pixel side (anti-aliased rims)
