@@ -272,7 +272,7 @@ TEST_P(XrtHosts, EachFailureIsSpecificAndFallsBackToTheCpu)
 TEST(Xrt, EstimatorKeepsProducingPosesOnTheFallback)
 {
   Scene s;
-  EstimatorParams p;
+  EstimatorParams p = unbudgeted();  // the sanitizer build is slow enough for a budget to cut the search
   p.backend = "xrt";
   p.xrt.xclbin = "/nonexistent/sgp.xclbin";
   const auto estp = makePoseEstimator(s.model, s.renderer.rig(), p);
