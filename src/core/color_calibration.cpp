@@ -225,9 +225,7 @@ ColorCalibration fitColors(const ObjectModel& model, const std::vector<ColorSamp
       }
     }
     f.inner_match_before = matchShare(f.before, s.inner);
-    f.inner_match_after = matchShare(f.after, s.inner);
-    f.ring_match_before = matchShare(f.before, s.ring);
-    f.ring_match_after = matchShare(f.after, s.ring);
+    f.ring_match_before = matchShare(f.before, s.ring);  // the after shares follow the overlap split below
     out.fits.push_back(f);
   }
   // Colours must not share hues: where only the margins overlap, the boundary goes midway between the cores;

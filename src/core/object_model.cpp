@@ -1,5 +1,6 @@
 #include "stereo_ga_pose/core/object_model.h"
 
+#include <fstream>
 #include <map>
 
 #include "stereo_ga_pose/core/errors.h"
@@ -228,6 +229,17 @@ std::string ObjectModel::toYaml() const
   e << YAML::Key << "outer_radii" << YAML::Value << YAML::Flow << sampling.outer_radii << YAML::EndMap;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
+}
+
+void ObjectModel::saveFile(const std::string& path, const std::string& comment) const
+{
+  std::ofstream out(path);
+  out << "# " << comment << "\n" << toYaml();
+  out.close();
+  if (!out)
+  {
+    throw ConfigError("cannot write the model file '" + path + "'");
+  }
 }
 
 ObjectModel ObjectModel::loadFile(const std::string& path)

@@ -23,7 +23,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
 #include <pluginlib/class_loader.hpp>
@@ -537,13 +536,13 @@ bool StereoGaPoseNodelet::calibrateColors(std_srvs::Trigger::Request&, std_srvs:
       path =
           std::string(ros_home ? ros_home : (std::string(home ? home : ".") + "/.ros")) + "/stereo_ga_pose_model.yaml";
     }
-    std::ofstream out(path);
-    out << "# " << model_path_ << " with its colours refitted by " << getName() << "'s ~calibrate_colors\n"
-        << fitted.toYaml();
-    out.close();
-    if (!out)
+    try
     {
-      res.message = "cannot write the refitted model to '" + path + "' (~colors_file)";
+      fitted.saveFile(path, model_path_ + " with its colours refitted by " + getName() + "'s ~calibrate_colors");
+    }
+    catch (const ConfigError& e)
+    {
+      res.message = std::string(e.what()) + " (~colors_file)";
       return true;
     }
     useColors(fitted.colors);

@@ -6,11 +6,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 
 #include "common.h"
 #include "stereo_ga_pose/backends/registry.h"
@@ -167,11 +166,12 @@ int main(int argc, char** argv)
     }
     for (std::size_t i = 0; i < images.size(); ++i)
     {
-      cv::Mat m = cv::imread(images[i], cv::IMREAD_COLOR);
+      std::string why;
+      cv::Mat m = tools::readImage(images[i], &why);
       const CameraCalibration& c = rig->camera(static_cast<int>(i % 2));
       if (m.empty())
       {
-        throw ConfigError("cannot read image '" + images[i] + "' (missing or not an image)");
+        throw ConfigError("cannot read image '" + images[i] + "' (" + why + ")");
       }
       if (m.cols != c.width || m.rows != c.height)
       {
@@ -190,6 +190,8 @@ int main(int argc, char** argv)
   // The pixels of each colour's balls.
   std::vector<ColorSamples> samples(model.colors.size());
   std::vector<bool> used(pairs, false);
+  // The model's own windows: the first finder, and the "before" of the report.
+  const std::unique_ptr<PoseEstimator> as_is = makePoseEstimator(model, *rig, params);
   if (!boxes.empty())
   {
     for (const Box& b : boxes)
@@ -213,26 +215,31 @@ int main(int argc, char** argv)
   {
     // Finders, most faithful first: the model's windows, widened windows, each on the images as they are and
     // on grey-world balanced copies.
+    // Each estimator is built once, the balanced copies once per pair when first needed.
+    const std::unique_ptr<PoseEstimator> widened = makePoseEstimator(widenedColors(model, 15.0, 0.8), *rig, params);
     struct Finder
     {
       std::string what;
-      ObjectModel model;
+      PoseEstimator* estimator;
       bool balance;
     };
-    const std::vector<Finder> finders = {
-        {"the model's windows", model, false},
-        {"windows widened by 15 degrees", widenedColors(model, 15.0, 0.8), false},
-        {"the model's windows on grey-world balanced images", model, true},
-        {"widened windows on grey-world balanced images", widenedColors(model, 15.0, 0.8), true}};
+    const std::vector<Finder> finders = {{"the model's windows", as_is.get(), false},
+                                         {"windows widened by 15 degrees", widened.get(), false},
+                                         {"the model's windows on grey-world balanced images", as_is.get(), true},
+                                         {"widened windows on grey-world balanced images", widened.get(), true}};
     double best_fitness = -1.0;
     for (std::size_t i = 0; i < pairs; ++i)
     {
+      std::array<cv::Mat, 2> balanced;
       for (const Finder& f : finders)
       {
-        const auto est = makePoseEstimator(f.model, *rig, params);
-        const cv::Mat l = f.balance ? greyWorldBalanced(img[i][0]) : img[i][0];
-        const cv::Mat r = f.balance ? greyWorldBalanced(img[i][1]) : img[i][1];
-        const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+        if (f.balance && balanced[0].empty())
+        {
+          balanced = {greyWorldBalanced(img[i][0]), greyWorldBalanced(img[i][1])};
+        }
+        const std::array<cv::Mat, 2>& in = f.balance ? balanced : img[i];
+        f.estimator->reset();  // pairs are independent
+        const PoseEstimate e = f.estimator->estimate(in[0], in[1], PixelOrder::BGR);
         best_fitness = std::max(best_fitness, e.fitness);
         if (e.valid)
         {
@@ -272,15 +279,14 @@ int main(int argc, char** argv)
   }
   ObjectModel fitted = model;
   fitted.colors = cal.colors();
+  try
   {
-    std::ofstream out(out_path);
-    out << "# " << model_path << " with its colours refitted by calibrate_colors to " << images[0] << " ...\n"
-        << fitted.toYaml();
-    if (!out)
-    {
-      std::cerr << "calibrate_colors: error: cannot write '" << out_path << "'" << std::endl;
-      return tools::kBadInput;
-    }
+    fitted.saveFile(out_path, model_path + " with its colours refitted by calibrate_colors to " + images[0] + " ...");
+  }
+  catch (const ConfigError& e)
+  {
+    std::cerr << "calibrate_colors: error: " << e.what() << std::endl;
+    return tools::kBadInput;
   }
 
   std::printf(
@@ -295,7 +301,7 @@ int main(int argc, char** argv)
   }
   // Before and after on every pair given (the pairs used for the fit are marked).
   int valid_before = 0, valid_after = 0;
-  const auto before = makePoseEstimator(model, *rig, params);
+  PoseEstimator* before = as_is.get();
   const auto after = makePoseEstimator(fitted, *rig, params);
   for (std::size_t i = 0; i < pairs; ++i)
   {

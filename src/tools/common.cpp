@@ -1,6 +1,7 @@
 #include "common.h"
 
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 
 #include "stereo_ga_pose/core/data_paths.h"
 
@@ -46,6 +47,22 @@ nlohmann::json estimateJson(int frame, const PoseEstimate& e)
     j["cov"] = nullptr;
   }
   return j;
+}
+
+cv::Mat readImage(const std::string& path, std::string* why)
+{
+  cv::Mat img;
+  *why = "missing or not an image";
+  try
+  {
+    img = cv::imread(path, cv::IMREAD_COLOR);
+  }
+  catch (const cv::Exception& e)
+  {
+    *why = "OpenCV refused it: " + e.err;  // e.err is one line; e.what() spans several
+    img = cv::Mat();
+  }
+  return img;
 }
 
 std::string defaultModelPath() { return packageDataFile("config/model_4ball.yaml"); }

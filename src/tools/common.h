@@ -17,6 +17,10 @@ constexpr int kBadInput = 2;
 nlohmann::json poseJson(const Pose& p);
 nlohmann::json estimateJson(int frame, const PoseEstimate& e);
 
+/// A colour image (BGR), or an empty Mat with `why` set to one line: missing or not an image, or what OpenCV
+/// refused (a header claiming more than CV_IO_MAX_IMAGE_PIXELS pixels throws).
+cv::Mat readImage(const std::string& path, std::string* why);
+
 /// The model at `path`, or the package's config/model_4ball.yaml when `path` is empty.
 ObjectModel loadModelOrDefault(const std::string& path);
 std::string defaultModelPath();

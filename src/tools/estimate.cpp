@@ -4,7 +4,6 @@
 #include <cerrno>
 #include <cstdlib>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 
 #include "common.h"
 #include "stereo_ga_pose/backends/registry.h"
@@ -170,17 +169,8 @@ int main(int argc, char** argv)
     cv::Mat img[2];
     for (int k = 0; k < 2; ++k)
     {
-      std::string why = "missing or not an image";
-      try
-      {
-        // OpenCV throws for a header that claims more than CV_IO_MAX_IMAGE_PIXELS (2^30) pixels.
-        img[k] = cv::imread(images[i + k], cv::IMREAD_COLOR);
-      }
-      catch (const cv::Exception& e)
-      {
-        why = "OpenCV refused it: " + e.err;  // e.err is one line; e.what() spans several
-        img[k] = cv::Mat();
-      }
+      std::string why;
+      img[k] = tools::readImage(images[i + k], &why);
       if (img[k].empty())
       {
         std::cerr << "estimate: error: cannot read image '" << images[i + k] << "' (" << why << ")" << std::endl;

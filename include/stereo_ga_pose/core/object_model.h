@@ -44,6 +44,8 @@ struct ObjectModel
   static ObjectModel loadFile(const std::string& path);
   /// The model as YAML in the documented format; fromYamlString(toYaml()) gives this model back.
   std::string toYaml() const;
+  /// Writes toYaml() to `path` after a `# comment` line; throws ConfigError naming the file when it cannot.
+  void saveFile(const std::string& path, const std::string& comment) const;
 
   int pointsPerCamera() const
   {
