@@ -10,5 +10,6 @@
   <node pkg="stereo_ga_pose" type="pose_evaluator" name="pose_evaluator" output="screen" required="true">
     <remap from="pose" to="/stereo_ga_pose/pose"/>
     <remap from="estimate" to="/stereo_ga_pose/estimate"/>
+    <remap from="pose_with_covariance" to="/stereo_ga_pose/pose_with_covariance"/>
   </node>
 </launch>

@@ -160,7 +160,7 @@ struct ReplayRecorder
   std::vector<ros::Time> pose_stamps;
   ros::WallTime last_msg = ros::WallTime::now();
   bool started = false;
-  ros::Subscriber gt, pose, est;
+  ros::Subscriber gt, pose, est, cov;
 
   explicit ReplayRecorder(ros::NodeHandle& nh)
   {
@@ -176,6 +176,9 @@ struct ReplayRecorder
                                                     });
     est = nh.subscribe<stereo_ga_pose::Estimate>(
         "/stereo_ga_pose/estimate", 200, [this](const stereo_ga_pose::EstimateConstPtr& m) { stats.addEstimate(*m); });
+    cov = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
+        "/stereo_ga_pose/pose_with_covariance", 200,
+        [this](const geometry_msgs::PoseWithCovarianceStampedConstPtr& m) { stats.addPoseWithCovariance(*m); });
   }
   /// Waits for poses to begin (the bag starts after a delay), then for them to stop for `quiet_s`.
   void waitForTheEnd(double timeout_s, double quiet_s = 3.0)

@@ -4,6 +4,7 @@
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
+#include "stereo_ga_pose/core/refinement.h"
 #include "stereo_ga_pose/render/accuracy.h"
 #include "test_util.h"
 
@@ -46,7 +47,7 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
     EXPECT_EQ(e.backend, "cpu");
     EXPECT_GT(e.generations, 0);
     EXPECT_GE(e.timing.total_ms, e.timing.search_ms);
-    // The covariance is a real estimate: positive definite, at least the quarter-pixel floor, and not absurd.
+    // The covariance is a real estimate: positive definite, depth less certain than lateral position, not absurd.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(e.covariance);
     EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
     EXPECT_GT(e.covariance(2, 2), e.covariance(0, 0)) << "depth is less certain than lateral position";
@@ -293,4 +294,68 @@ TEST(PoseEstimator, RejectsBadImages)
                           {"right image", "320x240", "640x480"});
   expectError<InputError>([&] { est.estimate(cv::Mat(480, 640, CV_8UC1), good, PixelOrder::BGR); },
                           {"left image", "3 channels"});
+}
+
+// The refinement's Gauss-Newton steps stand on this derivative: with measurements at the exact projections of a
+// pose, the gradient is zero there, and a small step (dt, dtheta) away, with dtheta a rotation about the parent
+// frame's fixed axes (R <- exp(dtheta) R), gives g = H (dt, dtheta) to first order.
+TEST(Refinement, ReprojectionDerivativeMatchesTheConvention)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  const Pose truth = makePose(0.05, -0.03, 0.7, 1, 2, 0, 25);
+  std::vector<SphereMeasurement> m;
+  for (std::size_t k = 0; k < model.spheres.size(); ++k)
+  {
+    SphereMeasurement sm;
+    sm.sphere = static_cast<int>(k);
+    sm.center = model.spheres[k].center;
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      sm.uv[cam] = setup.rig.project(cam, truth.apply(sm.center));
+      sm.sigma_px[cam] = Eigen::Vector2d(0.1, 0.2);
+    }
+    m.push_back(sm);
+  }
+  const ReprojectionSystem at = reprojectionSystem(setup.rig, m, truth);
+  EXPECT_LT(at.chi2, 1e-12);
+  EXPECT_LT(at.g.norm(), 1e-3);
+  EXPECT_EQ(at.residuals, 16);
+  Eigen::Matrix<double, 6, 1> d;
+  d << 2e-5, -1e-5, 4e-5, 3e-5, -2e-5, 1e-5;
+  Pose moved = truth;
+  moved.t += d.head<3>();
+  moved.q =
+      (Eigen::Quaterniond(Eigen::AngleAxisd(d.tail<3>().norm(), d.tail<3>().normalized())) * truth.q).normalized();
+  const ReprojectionSystem off = reprojectionSystem(setup.rig, m, moved);
+  const Eigen::Matrix<double, 6, 1> predicted = at.H * d;
+  EXPECT_LT((off.g - predicted).norm(), 0.02 * predicted.norm())
+      << off.g.transpose() << " vs " << predicted.transpose();
+}
+
+// The covariance the estimator reports is honest on renders: the NEES of its errors has the mean a consistent
+// 3-D Gaussian gives (3) within sampling (README, "The covariance"), clean and with blur. Renders and searches
+// are deterministic, so these figures are fixed for a build; the bands hold the measured values with room.
+TEST(Refinement, CovarianceIsConsistentOnRenders)
+{
+  AccuracyOptions o;
+  o.pairs = testShort() ? 4 : 20;
+  const AccuracyReport clean = measureAccuracy(defaultModel(), unbudgeted(), o);
+  ASSERT_GE(clean.success_rate, 0.9);
+  EXPECT_LE(clean.median_translation_m, 0.0004);
+  EXPECT_LE(clean.median_rotation_deg, 0.3);
+  if (testShort())
+  {
+    return;  // four pairs say nothing about a mean of chi-square values
+  }
+  EXPECT_GT(clean.nees_position_mean, 1.5);
+  EXPECT_LT(clean.nees_position_mean, 4.5);
+  EXPECT_GT(clean.nees_rotation_mean, 1.5);
+  EXPECT_LT(clean.nees_rotation_mean, 5.0);
+  EXPECT_LT(clean.centre_normalized_rms, 1.6) << "the blobs' sigmas describe their centres' errors";
+  o.render.motion_blur_px = 9.0;
+  const AccuracyReport blur = measureAccuracy(defaultModel(), unbudgeted(), o);
+  EXPECT_GE(blur.success_rate, 0.9);
+  EXPECT_LT(blur.nees_position_mean, 8.0) << "blur widens the covariance through the fit's residuals";
 }

@@ -5,6 +5,8 @@
 #include <ros/ros.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <cstdio>
+
 #include "ros_test_util.h"
 #include "stereo_ga_pose/ros/replay_stats.h"
 
@@ -27,6 +29,16 @@ TEST(Replay, SampleBagThroughTheNodelet)
                            << s.median_r_deg << " deg";
   EXPECT_EQ(s.matched, s.poses) << "every pose stamp equals an image stamp";
   EXPECT_LT(s.median_t_mm, 3.0);
+  std::printf(
+      "sample bag: %zu poses with covariance, position NEES mean %.2f (%.0f %% above the 95 %% bound), "
+      "rotation NEES mean %.2f (%.0f %% above)\n",
+      s.nees_frames, s.nees_position_mean, 100 * s.nees_position_above95, s.nees_rotation_mean,
+      100 * s.nees_rotation_above95);
+  EXPECT_GE(s.nees_frames, 81u) << "every valid pose also comes with its covariance";
+  // Measured 3.8 (3 % above) at issue 11's reprojection fit; a consistent covariance gives 3. The band leaves
+  // room for replay timing (which frames track) without letting an over-confident model (15.5 before) pass.
+  EXPECT_GT(s.nees_position_mean, 1.5);
+  EXPECT_LT(s.nees_position_mean, 6.0);
   for (const auto& f : stats.frameIds())
   {
     ASSERT_EQ(f, "stereo_left_optical");

@@ -317,7 +317,7 @@ std::vector<ParamSpec> build()
 
   v.push_back(boolean(
       "refine.enabled", [](P& p) -> bool& { return p.refine.enabled; },
-      "sub-pixel refinement after the GA (blob centroids + rigid fit)", "refine_enabled"));
+      "sub-pixel refinement after the GA (blob centroids + reprojection fit in both images)", "refine_enabled"));
   v.push_back(integer<int>(
       "refine.iterations", [](P& p) -> int& { return p.refine.iterations; }, 1, 100, "refinement passes"));
   v.push_back(real(
@@ -325,13 +325,14 @@ std::vector<ParamSpec> build()
       "blob search window, projected sphere radii (> 1)"));
   v.push_back(real(
       "refine.min_area_ratio", [](P& p) -> double& { return p.refine.min_area_ratio; }, 0, 10,
-      "blob pixels / projected disc area accepted per sphere"));
+      "blob pixels / predicted ellipse area accepted per sphere"));
   v.push_back(real(
       "refine.max_area_ratio", [](P& p) -> double& { return p.refine.max_area_ratio; }, 0, 100,
       "upper bound of that ratio (> min_area_ratio)"));
   v.push_back(real(
       "refine.max_residual_m", [](P& p) -> double& { return p.refine.max_residual_m; }, 0, 1,
-      "a sphere missing the rigid fit by more is dropped (occluded blob) and the fit redone"));
+      "a sphere whose centre misses the fit by more (across the line of sight, either image) is dropped and the fit "
+      "redone"));
   v.push_back(real(
       "refine.fitness_tolerance", [](P& p) -> double& { return p.refine.fitness_tolerance; }, 0, 1,
       "refined pose kept unless its fitness drops by more than this"));
@@ -339,7 +340,7 @@ std::vector<ParamSpec> build()
   v.push_back(integer<int>(
       "occlusion.min_spheres", [](P& p) -> int& { return p.occlusion.min_spheres; }, 0, 64,
       "a pose below min_fitness is still valid when this many spheres are each seen in both images and kept by the "
-      "refinement's rigid fit (a box or pole hides part of the marker); 0: min_fitness alone decides"));
+      "refinement's fit (a box or pole hides part of the marker); 0: min_fitness alone decides"));
   v.push_back(real(
       "occlusion.min_fitness", [](P& p) -> double& { return p.occlusion.min_fitness; }, -0.5, 0.5,
       "...with at least this fitness"));

@@ -1,5 +1,6 @@
 #include "stereo_ga_pose/core/refinement.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -8,45 +9,255 @@ namespace stereo_ga_pose
 {
 namespace
 {
-// Centroid of the pixels carrying `bit` inside the ellipse (u, v, wx, wy); returns the pixel count.
-int blobCentroid(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& uv, double wx, double wy,
-                 Eigen::Vector2d* centroid)
+// The centroid noise of a binary blob comes from its rim: each rim pixel's label is a coin flip between
+// "ball" and "background" (anti-aliasing, sensor noise, JPEG, blur), and a flip at (u, v) moves the centroid by
+// ((u, v) - centroid) / n. So the centroid's variance along u is kRimFlipVariance * sum over rim pixels of
+// (u - centroid)^2 / n^2, with n the pixel count. The factor was measured on renders (shading, noise, blur,
+// glossy highlights, JPEG): `accuracy --centroid-noise` prints the ratio of measured to predicted error.
+constexpr double kRimFlipVariance = 0.25;
+// A blob whose pixel count strays from the predicted ellipse's area is partly hidden (or merged with a
+// neighbour): its centroid moves by about the missing share times the radius (a cap of the disc, centred about
+// 0.8 radii out, over the 1 - share that remain). Counts within kAreaSlack of the ellipse are the rim's own
+// jitter (renders: 0.98-1.005 for whole balls), already in the rim term.
+constexpr double kAreaSlack = 0.03;
+constexpr double kAreaShift = 1.0;
+
+struct Blob
 {
+  int n = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  Eigen::Vector2d rim_moment = Eigen::Vector2d::Zero();  // sum over rim pixels of (u - cu)^2, (v - cv)^2
+  Eigen::Vector2d variance = Eigen::Vector2d::Zero();    // of the blob's pixels along u and v
+};
+
+// The pixels carrying `bit` inside the ellipse (u, v, wx, wy): their count, centroid and rim moments. A rim
+// pixel is a blob pixel with a 4-neighbour outside the blob.
+Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& uv, double wx, double wy)
+{
+  Blob b;
   // Clamped in double before any conversion: a window far outside the image (or not finite) must not
   // overflow the int cast.
   if (!uv.allFinite() || !std::isfinite(wx) || !std::isfinite(wy) || !(wx > 0.0) || !(wy > 0.0))
   {
-    return 0;
+    return b;
   }
   const auto clampTo = [](double x, int hi) { return static_cast<int>(std::min(std::max(x, -1.0), hi + 1.0)); };
   const int u0 = std::max(0, clampTo(std::floor(uv.x() - wx), bits.cols));
   const int u1 = std::min(bits.cols - 1, clampTo(std::ceil(uv.x() + wx), bits.cols));
   const int v0 = std::max(0, clampTo(std::floor(uv.y() - wy), bits.rows));
   const int v1 = std::min(bits.rows - 1, clampTo(std::ceil(uv.y() + wy), bits.rows));
-  double su = 0.0, sv = 0.0;
-  int n = 0;
+  const auto in = [&](int u, int v)
+  {
+    if (u < u0 || u > u1 || v < v0 || v > v1)
+    {
+      return false;
+    }
+    const double du = (u - uv.x()) / wx, dv = (v - uv.y()) / wy;
+    return (bits.ptr<std::uint8_t>(v)[u] & bit) && du * du + dv * dv <= 1.0;
+  };
+  double su = 0.0, sv = 0.0, suu = 0.0, svv = 0.0;
+  // Rim sums about the window's centre, moved to the centroid at the end.
+  double ru = 0.0, rv = 0.0, ruu = 0.0, rvv = 0.0;
+  int rim = 0;
   for (int v = v0; v <= v1; ++v)
   {
-    const std::uint8_t* row = bits.ptr<std::uint8_t>(v);
-    const double dv = (v - uv.y()) / wy;
     for (int u = u0; u <= u1; ++u)
     {
-      const double du = (u - uv.x()) / wx;
-      if ((row[u] & bit) && du * du + dv * dv <= 1.0)
+      if (!in(u, v))
       {
-        su += u;
-        sv += v;
-        ++n;
+        continue;
+      }
+      su += u - uv.x();
+      sv += v - uv.y();
+      suu += (u - uv.x()) * (u - uv.x());
+      svv += (v - uv.y()) * (v - uv.y());
+      ++b.n;
+      if (!in(u - 1, v) || !in(u + 1, v) || !in(u, v - 1) || !in(u, v + 1))
+      {
+        const double du = u - uv.x(), dv = v - uv.y();
+        ru += du;
+        rv += dv;
+        ruu += du * du;
+        rvv += dv * dv;
+        ++rim;
       }
     }
   }
-  if (n > 0)
+  if (b.n > 0)
   {
-    *centroid = Eigen::Vector2d(su / n, sv / n);
+    const Eigen::Vector2d c(su / b.n, sv / b.n);  // the centroid relative to the window's centre
+    b.centroid = uv + c;
+    b.variance = Eigen::Vector2d(suu / b.n - c.x() * c.x(), svv / b.n - c.y() * c.y());
+    b.rim_moment =
+        Eigen::Vector2d(ruu - 2 * c.x() * ru + rim * c.x() * c.x(), rvv - 2 * c.y() * rv + rim * c.y() * c.y());
   }
-  return n;
+  return b;
+}
+
+// projectSphere's radii are the cone's angular radius, tan(alpha), times the focal length: the disc a sphere
+// on the optical axis projects to. Off the axis, at angle theta, the cone cuts the image plane in an ellipse
+// with semi-axes sin(alpha) cos(alpha) / (cos^2 theta - sin^2 alpha) and sin(alpha) / sqrt(cos^2 theta -
+// sin^2 alpha): an area larger by cos^3 alpha / (cos^2 theta - sin^2 alpha)^(3/2), about 1 / cos^3 theta (1.2 at
+// 20 degrees), which is what a blob's pixel count is compared with.
+double ellipseAreaFactor(const StereoRig& rig, int cam, const Eigen::Vector3d& p, double radius)
+{
+  double depth = 0.0;
+  rig.project(cam, p, &depth);
+  const double d = (p - rig.centre(cam)).norm();
+  const double cos_theta = depth / d, sin_alpha = radius / d;
+  const double cos2_alpha = 1.0 - sin_alpha * sin_alpha;
+  const double denom = cos_theta * cos_theta - sin_alpha * sin_alpha;
+  return denom > 0.0 ? std::pow(cos2_alpha / denom, 1.5) : 1.0;
+}
+
+// The start of the fit: the rigid alignment (Kabsch) of the model's centres to the measured ones triangulated.
+// Closed form, so a GA pose tens of degrees off still starts the Gauss-Newton steps near the optimum; `fallback`
+// where it is not finite.
+Pose kabschStart(const StereoRig& rig, const std::vector<SphereMeasurement>& m, const Pose& fallback)
+{
+  Eigen::Matrix3Xd src(3, m.size()), dst(3, m.size());
+  for (std::size_t j = 0; j < m.size(); ++j)
+  {
+    src.col(static_cast<Eigen::Index>(j)) = m[j].center;
+    dst.col(static_cast<Eigen::Index>(j)) = rig.triangulate(m[j].uv[0], m[j].uv[1]);
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
+  if (!T.allFinite())
+  {
+    return fallback;
+  }
+  Pose p;
+  p.q = Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized();
+  p.t = T.topRightCorner<3, 1>();
+  return p;
+}
+
+// One Gauss-Newton solve of the weighted reprojection problem from `pose`; false if it is singular or not finite.
+bool solveReprojection(const StereoRig& rig, const std::vector<SphereMeasurement>& m, Pose* pose)
+{
+  constexpr int kSteps = 8;
+  for (int step = 0; step < kSteps; ++step)
+  {
+    const ReprojectionSystem s = reprojectionSystem(rig, m, *pose);
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(s.H);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive())
+    {
+      return false;
+    }
+    const Eigen::Matrix<double, 6, 1> d = -ldlt.solve(s.g);
+    if (!d.allFinite())
+    {
+      return false;
+    }
+    pose->t += d.head<3>();
+    const double angle = d.tail<3>().norm();
+    if (angle > 0.0)
+    {
+      pose->q = (Eigen::Quaterniond(Eigen::AngleAxisd(angle, d.tail<3>() / angle)) * pose->q).normalized();
+    }
+    if (d.head<3>().norm() < 1e-8 && angle < 1e-8)
+    {
+      break;
+    }
+  }
+  return true;
 }
 }  // namespace
+
+std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const LabelImage labels[2],
+                                              const Pose& pose, const RefineParams& params)
+{
+  std::vector<SphereMeasurement> out;
+  for (std::size_t k = 0; k < setup.spheres.size(); ++k)
+  {
+    const auto& sp = setup.spheres[k];
+    const Eigen::Vector3d p = pose.apply(sp.center);
+    SphereMeasurement m;
+    m.sphere = static_cast<int>(k);
+    m.center = sp.center;
+    bool ok = true;
+    for (int cam = 0; cam < 2 && ok; ++cam)
+    {
+      Eigen::Vector2d uv, conic;
+      double rx, ry;
+      if (!setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry) || rx < 1.0 || ry < 1.0 ||
+          !setup.rig.silhouetteCentre(cam, p, sp.radius, &conic))
+      {
+        ok = false;
+        break;
+      }
+      // A ball cut by the image's border has a clipped blob whose centroid is pulled inwards. (Off the axis the
+      // ellipse's long semi-axis exceeds the disc's radius by about 1 / cos theta: 1.1 covers 25 degrees.)
+      const double reach = 1.1 * std::max(rx, ry) + 1.0;
+      if (uv.x() - reach < 0.0 || uv.y() - reach < 0.0 || uv.x() + reach > labels[cam].bits.cols - 1 ||
+          uv.y() + reach > labels[cam].bits.rows - 1)
+      {
+        ok = false;
+        break;
+      }
+      const Blob b =
+          measureBlob(labels[cam].bits, sp.color_bit, uv, params.window_scale * rx, params.window_scale * ry);
+      const double ratio = b.n / (M_PI * rx * ry * ellipseAreaFactor(setup.rig, cam, p, sp.radius));
+      ok = ratio >= params.min_area_ratio && ratio <= params.max_area_ratio;
+      if (!ok)
+      {
+        break;
+      }
+      // The blob's centroid is its ellipse's centre, displaced from the projection of the sphere's centre
+      // (the conic's shift, 1 / (1 - R^2 / z^2), different in each camera, so it biases disparity and depth):
+      // take off the shift the current pose predicts, so that the fit sees the centres' projections.
+      m.uv[cam] = b.centroid - (conic - setup.rig.project(cam, p));
+      m.area_ratio[cam] = ratio;
+      const double n2 = static_cast<double>(b.n) * b.n;
+      const double shape = kAreaShift * std::max(0.0, std::abs(1.0 - ratio) - kAreaSlack);
+      const Eigen::Vector2d shift(shape * rx, shape * ry);
+      m.sigma_px[cam] = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
+      // A floor: a blob is never located better than its pixels' own quantization allows.
+      m.sigma_px[cam] = m.sigma_px[cam].cwiseMax(0.02);
+    }
+    if (ok)
+    {
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<SphereMeasurement>& m, const Pose& pose)
+{
+  ReprojectionSystem s;
+  const Eigen::Matrix3d R = pose.q.normalized().toRotationMatrix();
+  constexpr double h = 1e-6;  // metres: the forward difference of the projection
+  for (const SphereMeasurement& sm : m)
+  {
+    const Eigen::Vector3d q = R * sm.center;
+    const Eigen::Vector3d p = q + pose.t;
+    Eigen::Matrix<double, 3, 6> dp;  // d p / d(dt, dtheta): [I, -[q]x]
+    dp.leftCols<3>().setIdentity();
+    dp.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      const Eigen::Vector2d uv = rig.project(cam, p);
+      Eigen::Matrix<double, 2, 3> dpi;
+      for (int a = 0; a < 3; ++a)
+      {
+        Eigen::Vector3d pa = p;
+        pa[a] += h;
+        dpi.col(a) = (rig.project(cam, pa) - uv) / h;
+      }
+      const Eigen::Matrix<double, 2, 6> J = dpi * dp;
+      const Eigen::Vector2d r = uv - sm.uv[cam];
+      const Eigen::Vector2d w = sm.sigma_px[cam].cwiseAbs2().cwiseInverse();
+      s.H += J.transpose() * w.asDiagonal() * J;
+      s.g += J.transpose() * w.cwiseProduct(r);
+      s.chi2 += r.dot(w.cwiseProduct(r));
+      s.common_u += J.row(0).transpose() * w.x();
+      s.common_v += J.row(1).transpose() * w.y();
+      s.residuals += 2;
+    }
+  }
+  return s;
+}
 
 RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& start,
                                const RefineParams& params)
@@ -54,82 +265,62 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
   RefineResult res;
   res.pose = start;
   Pose pose = start;
+  std::vector<SphereMeasurement> m;
   for (int it = 0; it < params.iterations; ++it)
   {
-    Eigen::Matrix3Xd src(3, setup.spheres.size()), dst(3, setup.spheres.size());
-    std::vector<int> index;  // sphere of each column
-    int used = 0;
-    for (std::size_t k = 0; k < setup.spheres.size(); ++k)
-    {
-      const auto& sp = setup.spheres[k];
-      const Eigen::Vector3d p = pose.apply(sp.center);
-      Eigen::Vector2d centroid[2];
-      bool ok = true;
-      for (int cam = 0; cam < 2 && ok; ++cam)
-      {
-        Eigen::Vector2d uv;
-        double rx, ry;
-        if (!setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry) || rx < 1.0 || ry < 1.0)
-        {
-          ok = false;
-          break;
-        }
-        const int n = blobCentroid(labels[cam].bits, sp.color_bit, uv, params.window_scale * rx,
-                                   params.window_scale * ry, &centroid[cam]);
-        const double ratio = n / (M_PI * rx * ry);
-        ok = ratio >= params.min_area_ratio && ratio <= params.max_area_ratio;
-        // The blob's centroid is its ellipse's centre, displaced from the projection of the sphere's centre
-        // (the conic's shift, 1 / (1 - R^2 / z^2), different in each camera, so it biases disparity and depth):
-        // take off the shift the current pose predicts, so that triangulation sees the centres' projections.
-        Eigen::Vector2d conic;
-        if (ok && setup.rig.silhouetteCentre(cam, p, sp.radius, &conic))
-        {
-          centroid[cam] -= conic - setup.rig.project(cam, p);
-        }
-      }
-      if (ok)
-      {
-        src.col(used) = sp.center;
-        dst.col(used) = setup.rig.triangulate(centroid[0], centroid[1]);
-        index.push_back(static_cast<int>(k));
-        ++used;
-      }
-    }
-    Eigen::Matrix4d T;
+    m = measureSpheres(setup, labels, pose, params);
+    Pose fit;
     for (;;)
     {
-      if (used < 3)
+      if (m.size() < 3)
       {
-        return res;  // too few spheres seen cleanly: the rigid fit would be ill-posed
+        return res;  // too few spheres seen cleanly: the pose would be ill-posed
       }
-      T = Eigen::umeyama(src.leftCols(used), dst.leftCols(used), false);
-      if (!T.allFinite())
+      fit = kabschStart(setup.rig, m, pose);
+      if (!solveReprojection(setup.rig, m, &fit) || !fit.t.allFinite())
       {
         return res;
       }
-      const Eigen::Matrix3Xd moved =
-          (T.topLeftCorner<3, 3>() * src.leftCols(used)).colwise() + T.topRightCorner<3, 1>();
-      const Eigen::VectorXd residual = (moved - dst.leftCols(used)).colwise().norm();
-      Eigen::Index worst;
-      if (residual.maxCoeff(&worst) <= params.max_residual_m)
+      // Each sphere's miss across the line of sight, in metres at its depth, in the worse of the two images.
+      std::size_t worst = 0;
+      double worst_m = -1.0, sum_px2 = 0.0, sum_m2 = 0.0;
+      for (std::size_t j = 0; j < m.size(); ++j)
       {
-        res.rms_m = std::sqrt(residual.squaredNorm() / used);
+        const Eigen::Vector3d p = fit.apply(m[j].center);
+        double miss = 0.0;
+        for (int cam = 0; cam < 2; ++cam)
+        {
+          double depth = 0.0;
+          const Eigen::Vector2d r = setup.rig.project(cam, p, &depth) - m[j].uv[cam];
+          const double metres = r.norm() * depth / setup.rig.fx(cam);
+          miss = std::max(miss, metres);
+          sum_px2 += r.squaredNorm();
+          sum_m2 += metres * metres;
+        }
+        if (miss > worst_m)
+        {
+          worst_m = miss;
+          worst = j;
+        }
+      }
+      if (worst_m <= params.max_residual_m)
+      {
+        res.rms_px = std::sqrt(sum_px2 / (4.0 * m.size()));
+        res.rms_m = std::sqrt(sum_m2 / (2.0 * m.size()));
         break;
       }
-      // Drop the worst sphere (swap it to the end) and fit again.
-      src.col(worst).swap(src.col(used - 1));
-      dst.col(worst).swap(dst.col(used - 1));
-      std::swap(index[worst], index[used - 1]);
-      --used;
+      m.erase(m.begin() + static_cast<std::ptrdiff_t>(worst));
     }
-    pose.q = Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized();
-    pose.t = T.topRightCorner<3, 1>();
-    res.spheres_used = used;
-    res.spheres_kept.assign(index.begin(), index.begin() + used);
-    std::sort(res.spheres_kept.begin(), res.spheres_kept.end());
+    pose = fit;
   }
   res.pose = pose;
   res.ok = true;
+  res.spheres_used = static_cast<int>(m.size());
+  for (const SphereMeasurement& sm : m)
+  {
+    res.spheres_kept.push_back(sm.sphere);
+  }
+  res.measurements = std::move(m);
   return res;
 }
 

@@ -82,6 +82,7 @@ Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const Stere
       c.counts = counts;
       c.refined = true;
       c.spheres_kept = rr.spheres_kept;
+      c.measurements = rr.measurements;
     }
   }
   *refine_ms += msSince(t1);

@@ -1,7 +1,7 @@
 #include "stereo_ga_pose/core/uncertainty.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -9,8 +9,12 @@ namespace stereo_ga_pose
 {
 namespace
 {
-// The spread of the search's own population near its optimum, plus a quarter pixel of image error turned into
-// metres and radians at this depth (a population that converged to one point still has that much doubt).
+constexpr double kUnrefinedPx = 2.0;
+
+// The spread of the search's own population near its optimum, plus kUnrefinedPx of image error turned into
+// metres and radians at this depth (a population that converged to one point still has that much doubt: the
+// GA's pose is not sub-pixel, and a frame refinement could not take holds a hidden or clipped ball. On renders
+// its unrefined poses that pass the validity rule miss by 3-8 mm at 0.4-0.8 m, about 2 px).
 PoseCovariance populationCovariance(const Candidate& c, const ObjectModel& model, const StereoRig& rig)
 {
   PoseCovariance C = PoseCovariance::Zero();
@@ -37,7 +41,7 @@ PoseCovariance populationCovariance(const Candidate& c, const ObjectModel& model
   {
     extent = std::max(extent, s.center.norm());
   }
-  const double f = rig.fx(0), z = std::max(c.pose.t.z(), 1e-3), px = 0.25;
+  const double f = rig.fx(0), z = std::max(c.pose.t.z(), 1e-3), px = kUnrefinedPx;
   const double s_xy = px * z / f, s_z = px * z * z / (f * std::abs(rig.baseline()));
   const double s_rot = px * z / (f * std::max(extent, 1e-3));
   const double floor[6] = {s_xy, s_xy, s_z, s_rot, s_rot, s_rot};
@@ -51,31 +55,39 @@ PoseCovariance populationCovariance(const Candidate& c, const ObjectModel& model
 
 PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, const StereoRig& rig)
 {
-  if (!c.refined || c.spheres_kept.size() < 3)
+  if (!c.refined || c.measurements.size() < 3)
   {
     return populationCovariance(c, model, rig);
   }
-  // The refined pose is a least-squares rigid fit to the triangulated centres of the spheres it kept. Each
-  // centre is a blob centroid seen with about kCentroidPx of error per image axis, i.e. sigma_x = sigma_y =
-  // s z / f and sigma_z = s z^2 / (f b) in metres; linearizing p' = p + dt + dtheta x (R c) gives
-  // J = [I, -[R c]x] and the pose covariance (sum J^T W J)^-1 over those spheres.
-  constexpr double kCentroidPx = 0.15;
-  const double f = rig.fx(0), b = std::abs(rig.baseline());
-  const Eigen::Matrix3d R = c.pose.q.normalized().toRotationMatrix();
-  PoseCovariance H = PoseCovariance::Zero();
-  for (int k : c.spheres_kept)
+  // The refined pose minimizes the weighted reprojection error of the spheres it kept, each blob's centroid
+  // weighted by the uncertainty its own rim and area give (measureSpheres). Linearized at the optimum, the
+  // pose's covariance is H^-1, H = sum J^T W J. The blobs' sigmas are a model; the fit's own residuals say how
+  // well it held in this frame: chi2 / dof estimates the factor they were off by. With four spheres that has
+  // only 10 degrees of freedom, so it is pooled with a prior of kPriorDof degrees at 1 (the model right),
+  // and it never shrinks the covariance below the model's.
+  constexpr double kPriorDof = 8.0;
+  const ReprojectionSystem s = reprojectionSystem(rig, c.measurements, c.pose);
+  const Eigen::LDLT<PoseCovariance> ldlt(s.H);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive())
   {
-    const Eigen::Vector3d q = R * model.spheres[static_cast<std::size_t>(k)].center;
-    const double z = std::max((q + c.pose.t).z(), 1e-3);
-    const double sxy = kCentroidPx * z / f, sz = kCentroidPx * z * z / (f * b);
-    const Eigen::Vector3d w(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (sz * sz));
-    Eigen::Matrix<double, 3, 6> J;
-    J.leftCols<3>().setIdentity();
-    J.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
-    H += J.transpose() * w.asDiagonal() * J;
+    return populationCovariance(c, model, rig);
   }
-  const Eigen::FullPivLU<PoseCovariance> lu(H);
-  return lu.isInvertible() ? PoseCovariance(lu.inverse()) : populationCovariance(c, model, rig);
+  const double dof = std::max(0, s.residuals - 6);
+  const double scale = std::max(1.0, (kPriorDof + s.chi2) / (kPriorDof + dof));
+  // An error every blob shares, which no residual can show: the rims' shading and blur move all centroids the
+  // same way (towards the light, along the smear) in both images. On renders its size per image axis is about
+  // kCommonRatio times the blobs' own sigma (per-frame mean of the centre errors, less what independent errors
+  // give: 0.075 against 0.076 px clean, 0.29 against 0.32 px with 9 px of blur), so it takes the same scale.
+  // It enters as a sandwich term, H^-1 (common common^T) H^-1 sigma_c^2, mostly across the line of sight.
+  constexpr double kCommonRatio = 1.1;
+  double mean_var = 0.0;
+  for (const SphereMeasurement& m : c.measurements)
+  {
+    mean_var += (m.sigma_px[0].squaredNorm() + m.sigma_px[1].squaredNorm()) / (4.0 * c.measurements.size());
+  }
+  const double common_var = kCommonRatio * kCommonRatio * mean_var * scale;
+  const Eigen::Matrix<double, 6, 1> du = ldlt.solve(s.common_u), dv = ldlt.solve(s.common_v);
+  return scale * ldlt.solve(PoseCovariance::Identity()) + common_var * (du * du.transpose() + dv * dv.transpose());
 }
 
 }  // namespace stereo_ga_pose

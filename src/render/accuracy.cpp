@@ -73,6 +73,13 @@ std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const Accura
         o.render.light_level = 0.6;
         o.render.noise_sigma = 8.0;
       });
+  add("glossy_jpeg",
+      [](AccuracyOptions& o)
+      {
+        o.render.specular = 0.6;
+        o.render.noise_sigma = 3.0;
+        o.render.jpeg_quality = 85;
+      });
   return c;
 }
 
@@ -99,6 +106,7 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
   AccuracyReport rep;
   std::vector<double> te, re, ms;
   int ok = 0;
+  double centre_px2 = 0.0, centre_z2 = 0.0;
   for (int i = 0; i < o.pairs; ++i)
   {
     const Pose truth = poser.randomPose(rng, o.z_min, o.z_max, o.max_angle_deg, o.margin_radii);
@@ -117,11 +125,26 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
     // The truth in the search frame (the rectified frame for rectified input).
     const Pose search_truth = rig.fromCameraFrame(truth);
     f.truth_fitness = fitnessFromCounts(countPose(estimator.setup(), labels, search_truth));
+    for (const SphereMeasurement& m : measureSpheres(estimator.setup(), labels, search_truth, params.refine))
+    {
+      for (int cam = 0; cam < 2; ++cam)
+      {
+        const Eigen::Vector2d err = m.uv[cam] - rig.project(cam, search_truth.apply(m.center));
+        centre_px2 += err.squaredNorm();
+        centre_z2 += err.cwiseQuotient(m.sigma_px[cam]).squaredNorm();
+        rep.centres_measured += 2;
+      }
+    }
     rep.frames.push_back(f);
     te.push_back(f.translation_m);
     re.push_back(f.rotation_deg);
     ms.push_back(f.ms);
     ok += f.success;
+  }
+  if (rep.centres_measured > 0)
+  {
+    rep.centre_rms_px = std::sqrt(centre_px2 / rep.centres_measured);
+    rep.centre_normalized_rms = std::sqrt(centre_z2 / rep.centres_measured);
   }
   rep.success_rate = o.pairs > 0 ? static_cast<double>(ok) / o.pairs : 0.0;
   rep.median_translation_m = median(te);

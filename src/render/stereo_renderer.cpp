@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace stereo_ga_pose
@@ -74,6 +75,8 @@ RenderOptions RenderOptions::verged(const RenderOptions& scene)
   o.hidden_balls = scene.hidden_balls;
   o.poles = scene.poles;
   o.motion_blur_px = scene.motion_blur_px;
+  o.specular = scene.specular;
+  o.jpeg_quality = scene.jpeg_quality;
   o.calibrated_rig = true;
   o.cameras[0] = {612.0, 598.0, 331.5, 232.0, {-0.28, 0.09, 0.0008, -0.0005, -0.012}, 1.2, 0.0, 0.4};
   o.cameras[1] = {604.0, 611.0, 309.0, 247.5, {-0.27, 0.085, -0.0006, 0.0004, -0.011}, -0.8, 0.0, 0.0};
@@ -257,7 +260,18 @@ cv::Vec3b StereoRenderer::shade(int cam, const Eigen::Vector3d& d, const Pose& p
     const Eigen::Vector3d n = (C + best_t * d - S).normalized();
     const double diffuse = std::max(0.0, n.dot(L));
     const double value = std::min(1.0, (0.5 + 0.5 * diffuse) * opt_.light_level);
-    return bgrFromHsv(sphere_hue_[hit_sphere], 0.8, value);
+    const cv::Vec3b body = bgrFromHsv(sphere_hue_[hit_sphere], 0.8, value);
+    if (opt_.specular <= 0.0)
+    {
+      return body;
+    }
+    // A glossy ball: the highlight's share of white, where the normal meets the half-way vector.
+    const Eigen::Vector3d h = (L - d.normalized()).normalized();
+    const double s = std::min(1.0, opt_.specular * std::pow(std::max(0.0, n.dot(h)), 40.0));
+    const double white = 255.0 * std::min(1.0, opt_.light_level);
+    return cv::Vec3b(cv::saturate_cast<std::uint8_t>(body[0] * (1 - s) + white * s),
+                     cv::saturate_cast<std::uint8_t>(body[1] * (1 - s) + white * s),
+                     cv::saturate_cast<std::uint8_t>(body[2] * (1 - s) + white * s));
   }
   const Eigen::Vector3d P = C + (opt_.background_depth_m - C.z()) * d;
   for (const auto& ds : extras.distractors)
@@ -324,6 +338,12 @@ void StereoRenderer::render(const Pose& pose, const SceneExtras& extras, std::ui
       img.convertTo(sum, CV_16SC3);
       sum += n;
       sum.convertTo(img, CV_8UC3);
+    }
+    if (opt_.jpeg_quality > 0)
+    {
+      std::vector<std::uint8_t> jpeg;
+      cv::imencode(".jpg", img, jpeg, {cv::IMWRITE_JPEG_QUALITY, std::min(100, opt_.jpeg_quality)});
+      img = cv::imdecode(jpeg, cv::IMREAD_COLOR);
     }
     *(cam == 0 ? left : right) = img;
   }

@@ -27,6 +27,9 @@ int main(int argc, char** argv)
                                                                     stats.addPose(*m);
                                                                     touch();
                                                                   });
+  ros::Subscriber cov = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
+      "pose_with_covariance", 100,
+      [&](const geometry_msgs::PoseWithCovarianceStampedConstPtr& m) { stats.addPoseWithCovariance(*m); });
   ros::Subscriber est = nh.subscribe<stereo_ga_pose::Estimate>("estimate", 100,
                                                                [&](const stereo_ga_pose::EstimateConstPtr& m)
                                                                {
@@ -55,6 +58,11 @@ int main(int argc, char** argv)
   std::printf("within 5 mm and 3 deg: %zu of %zu frames (%.1f %%)\n", s.within, s.truth_frames,
               s.truth_frames ? 100.0 * s.within / s.truth_frames : 0.0);
   std::printf("compute time per frame: median %.2f ms\n", s.median_compute_ms);
+  std::printf(
+      "covariance (NEES over %zu poses; consistent: mean 3, 5 %% above the 95 %% bound): position mean %.2f, "
+      "%.0f %% above; rotation mean %.2f, %.0f %% above\n",
+      s.nees_frames, s.nees_position_mean, 100 * s.nees_position_above95, s.nees_rotation_mean,
+      100 * s.nees_rotation_above95);
   std::fflush(stdout);
   return s.poses > 0 ? 0 : 1;
 }

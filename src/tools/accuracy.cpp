@@ -38,6 +38,12 @@ int main(int argc, char** argv)
   app.add_option("--hidden-balls", o.render.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
   app.add_option("--poles", o.render.poles, "thin poles across two balls")->capture_default_str();
   app.add_option("--blur", o.render.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
+  app.add_option("--specular", o.render.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--jpeg", o.render.jpeg_quality, "JPEG quality each image goes through (0: none)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   app.add_option_function<std::vector<double>>(
          "--z-range",
          [&](const std::vector<double>& z)
@@ -51,7 +57,9 @@ int main(int argc, char** argv)
   bool conditions = false;
   app.add_flag("--conditions", conditions,
                "one table row per room condition (clean, casts, a hidden ball, a pole, distractors, blur, far, "
-               "near, dim light with noise), --pairs each, instead of one set");
+               "near, dim light with noise, glossy balls through JPEG), --pairs each, instead of one set");
+  std::string only;
+  app.add_option("--condition", only, "with --conditions: only this row (e.g. far)");
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
   std::string rig_kind = "ideal";
   app.add_option(
@@ -67,6 +75,18 @@ int main(int argc, char** argv)
   {
     o.render = RenderOptions::verged(o.render);
   }
+  const auto printFrames = [](const AccuracyReport& r)
+  {
+    for (std::size_t i = 0; i < r.frames.size(); ++i)
+    {
+      const auto& f = r.frames[i];
+      std::printf(
+          "  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms  %d attempt(s), "
+          "stop %s, %d refined, %d seen, NEES %.1f %.1f\n",
+          i, f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness, f.ms,
+          f.attempts, stopReasonName(f.stop), f.spheres_refined, f.spheres_seen, f.nees_position, f.nees_rotation);
+    }
+  };
   try
   {
     const ObjectModel model = tools::loadModelOrDefault(model_path);
@@ -90,13 +110,22 @@ int main(int argc, char** argv)
         if (!json)
         {
           std::printf(
-              "%s, %d pairs per condition\n| condition | success | median mm | median deg | p90 mm | median ms "
-              "|\n|---|---|---|---|---|---|\n",
+              "%s, %d pairs per condition\n| condition | success | median mm | median deg | p90 mm | bias z mm "
+              "| NEES pos (> 95 %%) | NEES rot (> 95 %%) | centre px (/ sigma) | median ms |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n",
               name.c_str(), o.pairs);
         }
         for (const auto& [condition, co] : roomConditions(o))
         {
+          if (!only.empty() && condition != only)
+          {
+            continue;
+          }
           const AccuracyReport r = measureAccuracy(model, params, co);
+          if (verbose)
+          {
+            printFrames(r);
+          }
           const int ok = static_cast<int>(std::lround(r.success_rate * co.pairs));
           if (json)
           {
@@ -107,15 +136,28 @@ int main(int argc, char** argv)
                                         {"median_translation_mm", 1000 * r.median_translation_m},
                                         {"median_rotation_deg", r.median_rotation_deg},
                                         {"p90_translation_mm", 1000 * r.p90_translation_m},
+                                        {"mean_error_mm",
+                                         {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(),
+                                          1000 * r.mean_error_m.z()}},
+                                        {"nees_position_mean", r.nees_position_mean},
+                                        {"nees_position_above95", r.nees_position_above95},
+                                        {"nees_rotation_mean", r.nees_rotation_mean},
+                                        {"nees_rotation_above95", r.nees_rotation_above95},
+                                        {"centre_rms_px", r.centre_rms_px},
+                                        {"centre_normalized_rms", r.centre_normalized_rms},
                                         {"median_ms", r.median_ms}}
                              .dump()
                       << std::endl;
           }
           else
           {
-            std::printf("| %s | %d/%d (%.1f %%) | %.2f | %.2f | %.2f | %.1f |\n", condition.c_str(), ok, co.pairs,
-                        100 * r.success_rate, 1000 * r.median_translation_m, r.median_rotation_deg,
-                        1000 * r.p90_translation_m, r.median_ms);
+            std::printf(
+                "| %s | %d/%d (%.1f %%) | %.2f | %.2f | %.2f | %+.2f | %.2f (%.0f %%) | %.2f (%.0f %%) | %.3f (%.2f) | "
+                "%.1f |\n",
+                condition.c_str(), ok, co.pairs, 100 * r.success_rate, 1000 * r.median_translation_m,
+                r.median_rotation_deg, 1000 * r.p90_translation_m, 1000 * r.mean_error_m.z(), r.nees_position_mean,
+                100 * r.nees_position_above95, r.nees_rotation_mean, 100 * r.nees_rotation_above95, r.centre_rms_px,
+                r.centre_normalized_rms, r.median_ms);
             std::fflush(stdout);
           }
         }
@@ -127,15 +169,7 @@ int main(int argc, char** argv)
       const AccuracyReport r = measureAccuracy(model, params, o);
       if (verbose)
       {
-        for (std::size_t i = 0; i < r.frames.size(); ++i)
-        {
-          const auto& f = r.frames[i];
-          std::printf(
-              "  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms  %d attempt(s), "
-              "stop %s, %d refined, %d seen\n",
-              i, f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness, f.ms,
-              f.attempts, stopReasonName(f.stop), f.spheres_refined, f.spheres_seen);
-        }
+        printFrames(r);
       }
       if (json)
       {
@@ -156,7 +190,9 @@ int main(int argc, char** argv)
                                     {"nees_position_mean", r.nees_position_mean},
                                     {"nees_position_above95", r.nees_position_above95},
                                     {"nees_rotation_mean", r.nees_rotation_mean},
-                                    {"nees_rotation_above95", r.nees_rotation_above95}}
+                                    {"nees_rotation_above95", r.nees_rotation_above95},
+                                    {"centre_rms_px", r.centre_rms_px},
+                                    {"centre_normalized_rms", r.centre_normalized_rms}}
                          .dump()
                   << std::endl;
       }
@@ -175,6 +211,8 @@ int main(int argc, char** argv)
             " (consistent: 3, 5 %%)\n",
             "", r.nees_position_mean, 100 * r.nees_position_above95, r.nees_rotation_mean,
             100 * r.nees_rotation_above95);
+        std::printf("%-14s blob centres at the true pose: %.3f px RMS, %.2f of their sigma (%d measured)\n", "",
+                    r.centre_rms_px, r.centre_normalized_rms, r.centres_measured);
       }
     }
   }

@@ -241,7 +241,8 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
   st.counters["us_per_generation"] = wall_us / static_cast<double>(std::max(1L, runs) * kGenerations);
 }
 
-// Refinement after the GA on the bench scene: blob centroids with the conic correction, triangulation, rigid fit.
+// Refinement after the GA on the bench scene: blob centroids with the conic correction, then the weighted
+// reprojection fit in both images.
 void BM_Refine(benchmark::State& st)
 {
   Scene& s = scene();

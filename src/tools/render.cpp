@@ -40,6 +40,12 @@ int main(int argc, char** argv)
   app.add_option("--hidden-balls", ro.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
   app.add_option("--poles", ro.poles, "thin poles across two balls")->capture_default_str();
   app.add_option("--blur", ro.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
+  app.add_option("--specular", ro.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--jpeg", ro.jpeg_quality, "JPEG quality each image goes through before it is written (0: none)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   app.add_option_function<std::vector<double>>(
          "--cast", [&](const std::vector<double>& g) { std::copy(g.begin(), g.end(), ro.channel_gain.begin()); },
          "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")

@@ -28,7 +28,7 @@ struct TrackingParams
 struct OcclusionParams
 {
   /// A pose is also valid when at least this many spheres are each seen in both images and the refinement's
-  /// rigid fit kept at least as many; 0: min_fitness alone decides.
+  /// refinement's fit kept at least as many; 0: min_fitness alone decides.
   int min_spheres = 3;
   double min_fitness = 0.2;      // ...and its fitness reaches this
   double min_inner_share = 0.3;  // a sphere is seen in an image when this share of its inner points has its colour

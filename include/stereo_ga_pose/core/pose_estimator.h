@@ -35,7 +35,7 @@ struct PoseEstimate
   bool valid = false;                // fitness >= min_fitness, or part hidden (occlusion.*)
   bool tracked = false;              // this frame ran the tracking search
   bool refined = false;              // the centroid refinement was applied
-  int spheres_refined = 0;           // refined: the spheres the rigid fit kept
+  int spheres_refined = 0;           // refined: the spheres the fit kept
   int spheres_seen = 0;              // spheres seen in both images at `pose` (occlusion.min_inner_share, ...)
   double classified_fraction = 1.0;  // share of image pixels classified (below 1 with the tracking ROI)
   int generations = 0;

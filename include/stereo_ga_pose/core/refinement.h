@@ -1,7 +1,11 @@
-// Local refinement after the GA: the GA's pose puts each sphere near its blob in both label images; the
-// centroids of those blobs, triangulated and aligned to the model (Kabsch), give a sub-pixel pose.
+// Local refinement after the GA: the GA's pose puts each sphere near its blob in both label images. Each blob's
+// centroid, less the conic's shift, is a measurement of where the sphere's centre projects, with an uncertainty
+// read off the blob itself; the pose that best reprojects the sphere centres onto those measurements in both
+// images (weighted least squares, Gauss-Newton) is the refined pose, and its normal equations are what the
+// uncertainty model inverts.
 #pragma once
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "stereo_ga_pose/core/evaluation.h"
@@ -15,19 +19,55 @@ struct RefineParams
   double window_scale = 1.6;    // blob search window radius, in projected sphere radii
   double min_area_ratio = 0.5;  // blob pixel count / projected disc area accepted for a sphere
   double max_area_ratio = 1.5;
-  /// A sphere whose triangulated centre misses the rigid fit by more than this (a partly occluded blob
-  /// has a shifted centroid) is dropped and the fit redone, as long as three spheres remain.
+  /// A sphere whose measured centre misses the fitted pose's reprojection by more than this, across the line of
+  /// sight at the sphere's depth, in either image (a partly occluded blob has a shifted centroid), is dropped
+  /// and the fit redone, as long as three spheres remain.
   double max_residual_m = 0.002;
   double fitness_tolerance = 0.02;  // refined pose kept unless its fitness drops by more than this
 };
+
+/// One sphere seen in both images.
+struct SphereMeasurement
+{
+  int sphere = -1;                // index into the model's spheres
+  Eigen::Vector3d center;         // in the model frame
+  Eigen::Vector2d uv[2];          // where the centre projects, as seen: the blob's centroid less the conic's shift
+  Eigen::Vector2d sigma_px[2];    // its standard deviation along u and v, from the blob's own shape
+  double area_ratio[2] = {0, 0};  // blob pixels / area of the predicted ellipse
+};
+
+/// The blob evidence of every sphere near its projection at `pose`: those whose blob is missing, clipped or of
+/// the wrong size (refine.min/max_area_ratio) in either image are left out.
+std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const LabelImage labels[2],
+                                              const Pose& pose, const RefineParams& params);
+
+/// The weighted reprojection problem at `pose`: H = sum J^T W J, g = sum J^T W r, chi2 = sum r^T W r over the
+/// measurements (residual r = projection - measurement, W = diag(1 / sigma^2)), with J the derivative of the
+/// pixel by (dt, dtheta): a translation and a rotation about the parent frame's fixed axes, applied as
+/// R <- exp(dtheta) R, t <- t + dt. `residuals` is the number of scalar residuals (4 per measurement).
+struct ReprojectionSystem
+{
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  double chi2 = 0.0;
+  int residuals = 0;
+  /// sum J^T W e over the measurements for a shift e of every centre by one pixel along u (along v) in both
+  /// images: how an error common to all blobs (shading moves every rim towards the light) moves the solution,
+  /// dx = -H^-1 common_u per pixel.
+  Eigen::Matrix<double, 6, 1> common_u = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> common_v = Eigen::Matrix<double, 6, 1>::Zero();
+};
+ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<SphereMeasurement>& m, const Pose& pose);
 
 struct RefineResult
 {
   Pose pose;
   bool ok = false;
   int spheres_used = 0;
-  std::vector<int> spheres_kept;  // indices into the model's spheres that the final fit used
-  double rms_m = 0.0;             // residual of the rigid alignment
+  std::vector<int> spheres_kept;                // indices into the model's spheres that the final fit used
+  std::vector<SphereMeasurement> measurements;  // theirs, as the final fit used them
+  double rms_px = 0.0;                          // unweighted reprojection residual of the final fit, per image axis
+  double rms_m = 0.0;                           // the same across the line of sight, in metres at each sphere's depth
 };
 
 RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& start,

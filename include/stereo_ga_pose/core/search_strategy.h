@@ -56,7 +56,8 @@ struct Candidate
   double fitness = -1.0;
   StereoCounts counts;
   bool refined = false;
-  std::vector<int> spheres_kept;  // refined: the spheres the rigid fit used
+  std::vector<int> spheres_kept;                // refined: the spheres the fit used
+  std::vector<SphereMeasurement> measurements;  // refined: their blobs, as the fit used them
   /// The run's final population near its best (best first) and their fitness: the search's own spread.
   std::vector<Pose> population;
   std::vector<double> population_fitness;

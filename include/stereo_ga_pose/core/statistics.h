@@ -1,4 +1,5 @@
-// The one median/percentile helper of the package (bench, accuracy, replay summary, node diagnostics).
+// The one median/percentile helper of the package (bench, accuracy, replay summary, node diagnostics), and the
+// NEES bound both accuracy and the replay summary judge a covariance by.
 #pragma once
 
 #include <algorithm>
@@ -22,5 +23,8 @@ inline double percentile(std::vector<double> v, double q)
 }
 
 inline double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
+
+/// The chi-square 95 % bound for 3 degrees of freedom: a consistent covariance puts 5 % of NEES values above it.
+constexpr double kNees95Bound3 = 7.8147;
 
 }  // namespace stereo_ga_pose

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "stereo_ga_pose/core/pose_estimator.h"
+#include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
 namespace stereo_ga_pose
@@ -51,8 +52,6 @@ struct FrameError
   /// block. A consistent covariance gives chi-square with 3 degrees of freedom: mean 3, 5 % above 7.81.
   double nees_position = 0.0, nees_rotation = 0.0;
 };
-/// The chi-square 95 % bound for 3 degrees of freedom.
-constexpr double kNees95Bound3 = 7.8147;
 
 struct AccuracyReport
 {
@@ -67,11 +66,17 @@ struct AccuracyReport
   /// Over the successful frames: mean NEES and the share above kNees95Bound3, for position and rotation.
   double nees_position_mean = 0.0, nees_position_above95 = 0.0;
   double nees_rotation_mean = 0.0, nees_rotation_above95 = 0.0;
+  /// The refinement's measurement model checked at the true pose, over every blob it accepts in every frame:
+  /// the RMS error of the measured centre projections (pixels, per image axis), and the RMS of that error
+  /// divided by the sigma the blob was given (1 when the model is right).
+  double centre_rms_px = 0.0, centre_normalized_rms = 0.0;
+  int centres_measured = 0;
 };
 
 /// The named conditions of a real room (issue 12), each `base` with one change: clean, warm and cool white-balance
 /// casts (+-15 %), one ball hidden behind a box, a thin pole across two balls, four same-hue distractors, motion
-/// blur, far (1.4-2.0 m), near (0.32-0.45 m, a ball may leave a view) and dim light with noise.
+/// blur, far (1.4-2.0 m), near (0.32-0.45 m, a ball may leave a view), dim light with noise, and glossy balls (a
+/// specular highlight) through JPEG at quality 85 with noise 3.
 std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const AccuracyOptions& base);
 
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);

@@ -3,9 +3,13 @@
 #pragma once
 
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -25,6 +29,11 @@ class ReplayStats
     valid_ += e.valid;
     compute_ms_.push_back(e.compute_ms);
   }
+  /// The node's pose_with_covariance: NEES against the truth at the same stamp.
+  void addPoseWithCovariance(const geometry_msgs::PoseWithCovarianceStamped& p)
+  {
+    covariances_[p.header.stamp] = p.pose;
+  }
   void addPose(const geometry_msgs::PoseStamped& p)
   {
     poses_.push_back(p);
@@ -35,6 +44,11 @@ class ReplayStats
   {
     std::size_t truth_frames = 0, estimates = 0, valid = 0, poses = 0, matched = 0, within = 0;
     double median_t_mm = 0, max_t_mm = 0, median_r_deg = 0, max_r_deg = 0, median_compute_ms = 0, rate_hz = 0;
+    /// Over the poses with a covariance and a truth: NEES mean and the share above kNees95Bound3 (position:
+    /// the 3x3 block; rotation: the rotation vector of estimate * truth^-1, rotations about the parent frame's
+    /// fixed axes, against the lower 3x3 block). Consistent: mean 3, 5 % above.
+    std::size_t nees_frames = 0;
+    double nees_position_mean = 0, nees_position_above95 = 0, nees_rotation_mean = 0, nees_rotation_above95 = 0;
   };
 
   /// `t_mm`, `r_deg`: the tolerance that counts a pose as within.
@@ -65,6 +79,42 @@ class ReplayStats
       re.push_back(r);
       s.within += t <= t_mm && r <= r_deg;
     }
+    for (const auto& [stamp, pc] : covariances_)
+    {
+      const auto it = truth_.find(stamp);
+      if (it == truth_.end())
+      {
+        continue;
+      }
+      const auto& a = pc.pose;
+      const auto& b = it->second;
+      const Eigen::Vector3d dt(a.position.x - b.position.x, a.position.y - b.position.y, a.position.z - b.position.z);
+      const Eigen::Quaterniond qa(a.orientation.w, a.orientation.x, a.orientation.y, a.orientation.z);
+      const Eigen::Quaterniond qb(b.orientation.w, b.orientation.x, b.orientation.y, b.orientation.z);
+      const Eigen::AngleAxisd turn((qa.normalized() * qb.normalized().conjugate()).normalized());
+      const Eigen::Vector3d dr = turn.angle() * turn.axis();
+      const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> C(pc.covariance.data());
+      const auto nees = [](const Eigen::Vector3d& e, const Eigen::Matrix3d& S)
+      {
+        const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+        return ldlt.info() == Eigen::Success && ldlt.isPositive() ? e.dot(ldlt.solve(e))
+                                                                  : std::numeric_limits<double>::infinity();
+      };
+      const double np = nees(dt, C.topLeftCorner<3, 3>()), nr = nees(dr, C.bottomRightCorner<3, 3>());
+      ++s.nees_frames;
+      s.nees_position_mean += np;
+      s.nees_rotation_mean += nr;
+      s.nees_position_above95 += np > kNees95Bound3;
+      s.nees_rotation_above95 += nr > kNees95Bound3;
+    }
+    if (s.nees_frames > 0)
+    {
+      const double n = static_cast<double>(s.nees_frames);
+      s.nees_position_mean /= n;
+      s.nees_rotation_mean /= n;
+      s.nees_position_above95 /= n;
+      s.nees_rotation_above95 /= n;
+    }
     s.median_t_mm = median(te);
     s.median_r_deg = median(re);
     s.max_t_mm = te.empty() ? 0 : *std::max_element(te.begin(), te.end());
@@ -81,6 +131,7 @@ class ReplayStats
 
  private:
   std::map<ros::Time, geometry_msgs::Pose> truth_;
+  std::map<ros::Time, geometry_msgs::PoseWithCovariance> covariances_;
   std::vector<geometry_msgs::PoseStamped> poses_;
   std::vector<std::string> frame_ids_;
   std::vector<double> compute_ms_;
