@@ -65,18 +65,18 @@ tracking:
   rotation_window: 0.12  # half-width of n1, n2, n3 around the last pose
 
 refine:
-  enabled: true          # sub-pixel refinement after the GA (blob centroids + rigid fit)
+  enabled: true          # sub-pixel refinement after the GA (blob centres + reprojection fit in both images)
   iterations: 3
   window_scale: 1.6      # blob search window, projected sphere radii
-  min_area_ratio: 0.5    # blob pixels / projected disc area accepted per sphere
+  min_area_ratio: 0.25   # blob pixels / predicted ellipse area accepted per sphere (a pole leaves ~0.4)
   max_area_ratio: 1.5
-  max_residual_m: 0.002  # a sphere missing the rigid fit by more is dropped (occluded blob), fit redone
+  max_residual_m: 0.002  # a sphere whose centre misses the fit by more (across the line of sight) is dropped
   fitness_tolerance: 0.02  # refined pose kept unless its fitness drops by more than this
 
 occlusion:                 # a pose below min_fitness is still valid when part of the marker is hidden, if:
-  min_spheres: 3           # this many spheres are seen in both images and kept by the rigid fit (0: off)
+  min_spheres: 3           # the refinement's fit kept this many spheres (refinement off: seen in both images) (0: off)
   min_fitness: 0.2         # and its fitness reaches this
-  min_inner_share: 0.3     # seen: this share of a sphere's inner points has its colour
+  min_inner_share: 0.3     # seen (refinement off): this share of a sphere's inner points has its colour
   max_outer_share: 0.2     # and at most this share of its background ring
 
 # ROS node only (the estimate CLI ignores these).

@@ -360,3 +360,24 @@ TEST(Refinement, CovarianceIsConsistentOnRenders)
   EXPECT_GE(blur.success_rate, 0.9);
   EXPECT_LT(blur.nees_position_mean, 8.0) << "blur widens the covariance through the fit's residuals";
 }
+
+// A thin pole across two balls hides more than half of each. Their visible arcs still locate them (the arc fit
+// in measureSpheres), the fit keeps all four, and the occlusion rule accepts the pose on that evidence; no pose
+// reported valid misses the truth (README, "occlusion.*" and "refine.enabled").
+TEST(Refinement, PoleAcrossTwoBallsIsFoundAndNothingWrongIsValid)
+{
+  AccuracyOptions o;
+  o.pairs = testShort() ? 3 : 12;
+  o.render.poles = 1;
+  const AccuracyReport pole = measureAccuracy(defaultModel(), unbudgeted(), o);
+  EXPECT_EQ(pole.valid_but_wrong, 0);
+  EXPECT_LT(pole.centre_normalized_rms, 1.6) << "the arcs' sigmas describe their centres' errors";
+  if (!testShort())
+  {
+    EXPECT_GE(pole.success_rate, 0.7);  // measured: 27 of 30 (README, "The marker in a real room")
+  }
+  o.render.poles = 0;
+  o.render.hidden_balls = 1;
+  const AccuracyReport hidden = measureAccuracy(defaultModel(), unbudgeted(), o);
+  EXPECT_EQ(hidden.valid_but_wrong, 0);
+}

@@ -317,7 +317,9 @@ std::vector<ParamSpec> build()
 
   v.push_back(boolean(
       "refine.enabled", [](P& p) -> bool& { return p.refine.enabled; },
-      "sub-pixel refinement after the GA (blob centroids + reprojection fit in both images)", "refine_enabled"));
+      "sub-pixel refinement after the GA (blob centres + reprojection fit in both images); on, a pose it cannot fit is "
+      "not valid",
+      "refine_enabled"));
   v.push_back(integer<int>(
       "refine.iterations", [](P& p) -> int& { return p.refine.iterations; }, 1, 100, "refinement passes"));
   v.push_back(real(
@@ -339,14 +341,15 @@ std::vector<ParamSpec> build()
 
   v.push_back(integer<int>(
       "occlusion.min_spheres", [](P& p) -> int& { return p.occlusion.min_spheres; }, 0, 64,
-      "a pose below min_fitness is still valid when this many spheres are each seen in both images and kept by the "
-      "refinement's fit (a box or pole hides part of the marker); 0: min_fitness alone decides"));
+      "a pose below min_fitness is still valid when the refinement's fit kept this many spheres (with refinement "
+      "off: this many seen in both images), as when a box or pole hides part of the marker; 0: min_fitness alone "
+      "decides"));
   v.push_back(real(
       "occlusion.min_fitness", [](P& p) -> double& { return p.occlusion.min_fitness; }, -0.5, 0.5,
       "...with at least this fitness"));
   v.push_back(real(
       "occlusion.min_inner_share", [](P& p) -> double& { return p.occlusion.min_inner_share; }, 0, 1,
-      "a sphere is seen in an image when this share of its inner points has its colour..."));
+      "refinement off: a sphere is seen in an image when this share of its inner points has its colour..."));
   v.push_back(real(
       "occlusion.max_outer_share", [](P& p) -> double& { return p.occlusion.max_outer_share; }, 0, 1,
       "...and at most this share of its background ring"));

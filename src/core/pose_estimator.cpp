@@ -217,9 +217,12 @@ PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& rig
     countPose(setup_, labels, s.best.pose, &points);
     e.spheres_seen = spheresSeen(points, static_cast<int>(model_.spheres.size()), occ);
   }
-  e.valid = finite &&
-            (e.fitness >= params_.min_fitness || (occlusion_rule && e.spheres_seen >= occ.min_spheres &&
-                                                  (!params_.refine.enabled || e.spheres_refined >= occ.min_spheres)));
+  // Under the occlusion rule, refinement's kept spheres are the evidence: each was found in both images, of
+  // the right size, where one rigid pose reprojects it within refine.max_residual_m. Without refinement the
+  // photometric test (spheres seen) decides.
+  const int evidence = params_.refine.enabled ? e.spheres_refined : e.spheres_seen;
+  e.valid = finite && (!params_.refine.enabled || e.refined) &&
+            (e.fitness >= params_.min_fitness || (occlusion_rule && evidence >= occ.min_spheres));
   if (opt.evaluation_points)
   {
     e.points = std::move(points);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -27,7 +28,9 @@ struct Blob
   int n = 0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   Eigen::Vector2d rim_moment = Eigen::Vector2d::Zero();  // sum over rim pixels of (u - cu)^2, (v - cv)^2
-  Eigen::Vector2d variance = Eigen::Vector2d::Zero();    // of the blob's pixels along u and v
+  /// The rim pixels themselves, each with the sum of the directions to its neighbours outside the blob (which
+  /// side the background is on: outwards on the ball's outline, inwards along an occluder's edge).
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rim;
 };
 
 // The pixels carrying `bit` inside the ellipse (u, v, wx, wy): their count, centroid and rim moments. A rim
@@ -55,7 +58,7 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
     const double du = (u - uv.x()) / wx, dv = (v - uv.y()) / wy;
     return (bits.ptr<std::uint8_t>(v)[u] & bit) && du * du + dv * dv <= 1.0;
   };
-  double su = 0.0, sv = 0.0, suu = 0.0, svv = 0.0;
+  double su = 0.0, sv = 0.0;
   // Rim sums about the window's centre, moved to the centroid at the end.
   double ru = 0.0, rv = 0.0, ruu = 0.0, rvv = 0.0;
   int rim = 0;
@@ -69,10 +72,9 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
       }
       su += u - uv.x();
       sv += v - uv.y();
-      suu += (u - uv.x()) * (u - uv.x());
-      svv += (v - uv.y()) * (v - uv.y());
       ++b.n;
-      if (!in(u - 1, v) || !in(u + 1, v) || !in(u, v - 1) || !in(u, v + 1))
+      const bool l = in(u - 1, v), r = in(u + 1, v), t = in(u, v - 1), d = in(u, v + 1);
+      if (!l || !r || !t || !d)
       {
         const double du = u - uv.x(), dv = v - uv.y();
         ru += du;
@@ -80,6 +82,8 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
         ruu += du * du;
         rvv += dv * dv;
         ++rim;
+        b.rim.emplace_back(Eigen::Vector2d(u, v),
+                           Eigen::Vector2d((l ? 0 : -1) + (r ? 0 : 1), (t ? 0 : -1) + (d ? 0 : 1)));
       }
     }
   }
@@ -87,11 +91,93 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
   {
     const Eigen::Vector2d c(su / b.n, sv / b.n);  // the centroid relative to the window's centre
     b.centroid = uv + c;
-    b.variance = Eigen::Vector2d(suu / b.n - c.x() * c.x(), svv / b.n - c.y() * c.y());
     b.rim_moment =
         Eigen::Vector2d(ruu - 2 * c.x() * ru + rim * c.x() * c.x(), rvv - 2 * c.y() * rv + rim * c.y() * c.y());
   }
   return b;
+}
+
+// A ball partly hidden (a pole, a box's edge) keeps part of its outline, and that arc says where its centre
+// is, where the blob's centroid (pulled away from the hidden part) does not. The ball's image is taken as the
+// circle of the predicted ellipse's area, semi-axes (ax, ay) along u and v; rim pixels sit about half a pixel
+// inside the true edge. Gauss-Newton on the centre over the rim pixels within [-1.5, +2] px of that circle
+// whose background side faces outwards (an occluder's edge lies inside, with the background on its inner side). The
+// centre's covariance is the fit's: s^2 (sum n n^T)^-1 with n the radial directions and s the residual spread (at least
+// kArcEdgePx), plus a radius error of kArcRadiusPx along the arc's mean direction (a half arc moves its centre with the
+// radius, a whole one does not).
+constexpr double kArcEdgePx = 1.2;
+constexpr double kArcRadiusPx = 0.3;
+constexpr int kArcMinPixels = 12;
+// Only blobs clearly short of their ellipse: blur and JPEG shrink whole blobs by up to ~10 %, and a circle fitted
+// to a smeared outline is worse than its centroid.
+constexpr double kArcBelowRatio = 0.85;
+
+bool fitVisibleArc(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& rim, const Eigen::Vector2d& start,
+                   double ax, double ay, Eigen::Vector2d* centre, Eigen::Vector2d* sigma)
+{
+  const double fx = std::max(ax - 0.5, 1.0), fy = std::max(ay - 0.5, 1.0), r = 0.5 * (fx + fy);
+  Eigen::Vector2d c = start;
+  Eigen::Matrix2d N = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
+  double sum_e2 = 0.0;
+  int n = 0;
+  for (int it = 0; it < 8; ++it)
+  {
+    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    N.setZero();
+    mean_dir.setZero();
+    sum_e2 = 0.0;
+    n = 0;
+    for (const auto& [p, outwards] : rim)
+    {
+      // In the circle's scaled frame: distance from the centre in units of the radius, residual in pixels.
+      const Eigen::Vector2d d((p.x() - c.x()) / fx, (p.y() - c.y()) / fy);
+      const double rho = d.norm();
+      const double e = (rho - 1.0) * r;
+      if (!(rho > 0.0) || e < -1.5 || e > 2.0)
+      {
+        continue;
+      }
+      const Eigen::Vector2d dir = d / rho;
+      if (outwards.dot(dir) < 0.3 * outwards.norm())
+      {
+        continue;
+      }
+      const Eigen::Vector2d J(-dir.x() * r / fx, -dir.y() * r / fy);  // d e / d c
+      H += J * J.transpose();
+      g += J * e;
+      N += dir * dir.transpose();
+      mean_dir += dir;
+      sum_e2 += e * e;
+      ++n;
+    }
+    if (n < kArcMinPixels || std::abs(H.determinant()) < 1e-9)
+    {
+      return false;
+    }
+    const Eigen::Vector2d step = -H.ldlt().solve(g);
+    if (!step.allFinite())
+    {
+      return false;
+    }
+    c += step;
+    if (step.norm() < 1e-4)
+    {
+      break;
+    }
+  }
+  if ((c - start).norm() > 0.5 * r)
+  {
+    return false;  // not the ball the window was put on
+  }
+  const double s2 = std::max(kArcEdgePx * kArcEdgePx, sum_e2 / std::max(1, n - 2));
+  const Eigen::Matrix2d cov = s2 * N.inverse();
+  mean_dir /= n;
+  const Eigen::Vector2d radius_part = kArcRadiusPx * mean_dir.cwiseAbs();
+  *centre = c;
+  *sigma = (cov.diagonal() + radius_part.cwiseAbs2()).cwiseSqrt();
+  return sigma->allFinite();
 }
 
 // projectSphere's radii are the cone's angular radius, tan(alpha), times the focal length: the disc a sphere
@@ -206,12 +292,24 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       // The blob's centroid is its ellipse's centre, displaced from the projection of the sphere's centre
       // (the conic's shift, 1 / (1 - R^2 / z^2), different in each camera, so it biases disparity and depth):
       // take off the shift the current pose predicts, so that the fit sees the centres' projections.
-      m.uv[cam] = b.centroid - (conic - setup.rig.project(cam, p));
-      m.area_ratio[cam] = ratio;
       const double n2 = static_cast<double>(b.n) * b.n;
       const double shape = kAreaShift * std::max(0.0, std::abs(1.0 - ratio) - kAreaSlack);
       const Eigen::Vector2d shift(shape * rx, shape * ry);
-      m.sigma_px[cam] = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
+      Eigen::Vector2d centre = b.centroid;
+      Eigen::Vector2d sigma = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
+      // A blob short of its ellipse: its visible arc may locate the centre better than its centroid does.
+      Eigen::Vector2d arc_centre, arc_sigma;
+      const double equal_area = std::sqrt(ellipseAreaFactor(setup.rig, cam, p, sp.radius));
+      if (ratio < kArcBelowRatio &&
+          fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma) &&
+          arc_sigma.squaredNorm() < sigma.squaredNorm())
+      {
+        centre = arc_centre;
+        sigma = arc_sigma;
+      }
+      m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
+      m.area_ratio[cam] = ratio;
+      m.sigma_px[cam] = sigma;
       // A floor: a blob is never located better than its pixels' own quantization allows.
       m.sigma_px[cam] = m.sigma_px[cam].cwiseMax(0.02);
     }

@@ -140,6 +140,7 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
     re.push_back(f.rotation_deg);
     ms.push_back(f.ms);
     ok += f.success;
+    rep.valid_but_wrong += f.valid && !f.success;
   }
   if (rep.centres_measured > 0)
   {

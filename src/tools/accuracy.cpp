@@ -110,9 +110,10 @@ int main(int argc, char** argv)
         if (!json)
         {
           std::printf(
-              "%s, %d pairs per condition\n| condition | success | median mm | median deg | p90 mm | bias z mm "
+              "%s, %d pairs per condition\n| condition | success | valid but wrong | median mm | median deg | p90 mm | "
+              "bias z mm "
               "| NEES pos (> 95 %%) | NEES rot (> 95 %%) | centre px (/ sigma) | median ms |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n",
+              "|---|---|---|---|---|---|---|---|---|---|---|\n",
               name.c_str(), o.pairs);
         }
         for (const auto& [condition, co] : roomConditions(o))
@@ -133,6 +134,7 @@ int main(int argc, char** argv)
                                         {"condition", condition},
                                         {"pairs", co.pairs},
                                         {"success_rate", r.success_rate},
+                                        {"valid_but_wrong", r.valid_but_wrong},
                                         {"median_translation_mm", 1000 * r.median_translation_m},
                                         {"median_rotation_deg", r.median_rotation_deg},
                                         {"p90_translation_mm", 1000 * r.p90_translation_m},
@@ -152,9 +154,10 @@ int main(int argc, char** argv)
           else
           {
             std::printf(
-                "| %s | %d/%d (%.1f %%) | %.2f | %.2f | %.2f | %+.2f | %.2f (%.0f %%) | %.2f (%.0f %%) | %.3f (%.2f) | "
+                "| %s | %d/%d (%.1f %%) | %d | %.2f | %.2f | %.2f | %+.2f | %.2f (%.0f %%) | %.2f (%.0f %%) | %.3f "
+                "(%.2f) | "
                 "%.1f |\n",
-                condition.c_str(), ok, co.pairs, 100 * r.success_rate, 1000 * r.median_translation_m,
+                condition.c_str(), ok, co.pairs, 100 * r.success_rate, r.valid_but_wrong, 1000 * r.median_translation_m,
                 r.median_rotation_deg, 1000 * r.p90_translation_m, 1000 * r.mean_error_m.z(), r.nees_position_mean,
                 100 * r.nees_position_above95, r.nees_rotation_mean, 100 * r.nees_rotation_above95, r.centre_rms_px,
                 r.centre_normalized_rms, r.median_ms);

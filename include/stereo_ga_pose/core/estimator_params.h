@@ -27,11 +27,12 @@ struct TrackingParams
 /// ball outside one view) costs fitness, but the balls that are seen still agree with the model.
 struct OcclusionParams
 {
-  /// A pose is also valid when at least this many spheres are each seen in both images and the refinement's
-  /// refinement's fit kept at least as many; 0: min_fitness alone decides.
+  /// A pose below min_fitness is also valid when the refinement's fit kept at least this many spheres (each found
+  /// in both images where one rigid pose reprojects it); with refinement off, when this many are each seen in
+  /// both images. 0: min_fitness alone decides.
   int min_spheres = 3;
   double min_fitness = 0.2;      // ...and its fitness reaches this
-  double min_inner_share = 0.3;  // a sphere is seen in an image when this share of its inner points has its colour
+  double min_inner_share = 0.3;  // refinement off: seen in an image when this share of its inner points has its colour
   double max_outer_share = 0.2;  // ...and at most this share of its ring
 };
 

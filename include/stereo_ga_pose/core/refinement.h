@@ -16,8 +16,10 @@ struct RefineParams
 {
   bool enabled = true;
   int iterations = 3;
-  double window_scale = 1.6;    // blob search window radius, in projected sphere radii
-  double min_area_ratio = 0.5;  // blob pixel count / projected disc area accepted for a sphere
+  double window_scale = 1.6;  // blob search window radius, in projected sphere radii
+  /// Blob pixel count / predicted ellipse area accepted for a sphere. Low, because a ball a pole crosses keeps
+  /// about 40 % of its pixels and its visible arc still locates it; the blob's sigma grows with what is missing.
+  double min_area_ratio = 0.25;
   double max_area_ratio = 1.5;
   /// A sphere whose measured centre misses the fitted pose's reprojection by more than this, across the line of
   /// sight at the sphere's depth, in either image (a partly occluded blob has a shifted centroid), is dropped

@@ -57,6 +57,7 @@ struct AccuracyReport
 {
   std::vector<FrameError> frames;
   double success_rate = 0.0;
+  int valid_but_wrong = 0;  // frames reported valid that miss the success bounds: what a user would act on wrongly
   double median_translation_m = 0.0;
   double median_rotation_deg = 0.0;
   double median_ms = 0.0;
