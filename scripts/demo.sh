@@ -56,7 +56,7 @@ echo ">> replaying $REPO/rosbag/sample.bag through the stereo_ga_pose nodelet (l
 # Not a pipeline: under pipefail a failing roslaunch would end the script before its cause is printed.
 rc=0
 roslaunch stereo_ga_pose demo.launch >"$WS/demo.log" 2>&1 || rc=$?
-sed -n '/=== stereo_ga_pose replay summary ===/,/compute time/p' "$WS/demo.log"
+sed -n '/=== stereo_ga_pose replay summary ===/,/^covariance (NEES/p' "$WS/demo.log"
 if ! grep -q "=== stereo_ga_pose replay summary ===" "$WS/demo.log"; then
   echo "!! the demo printed no summary (roslaunch exit status $rc)" >&2
   show_tail "$WS/demo.log" 60
