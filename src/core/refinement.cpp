@@ -14,7 +14,8 @@ namespace
 // "ball" and "background" (anti-aliasing, sensor noise, JPEG, blur), and a flip at (u, v) moves the centroid by
 // ((u, v) - centroid) / n. So the centroid's variance along u is kRimFlipVariance * sum over rim pixels of
 // (u - centroid)^2 / n^2, with n the pixel count. The factor was measured on renders (shading, noise, blur,
-// glossy highlights, JPEG): `accuracy --centroid-noise` prints the ratio of measured to predicted error.
+// glossy highlights, JPEG): `accuracy --conditions` prints the ratio of measured to predicted error (its
+// "centre px (/ sigma)" column).
 constexpr double kRimFlipVariance = 0.25;
 // A blob whose pixel count strays from the predicted ellipse's area is partly hidden (or merged with a
 // neighbour): its centroid moves by about the missing share times the radius (a cap of the disc, centred about
@@ -59,9 +60,6 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
     return (bits.ptr<std::uint8_t>(v)[u] & bit) && du * du + dv * dv <= 1.0;
   };
   double su = 0.0, sv = 0.0;
-  // Rim sums about the window's centre, moved to the centroid at the end.
-  double ru = 0.0, rv = 0.0, ruu = 0.0, rvv = 0.0;
-  int rim = 0;
   for (int v = v0; v <= v1; ++v)
   {
     for (int u = u0; u <= u1; ++u)
@@ -76,12 +74,6 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
       const bool l = in(u - 1, v), r = in(u + 1, v), t = in(u, v - 1), d = in(u, v + 1);
       if (!l || !r || !t || !d)
       {
-        const double du = u - uv.x(), dv = v - uv.y();
-        ru += du;
-        rv += dv;
-        ruu += du * du;
-        rvv += dv * dv;
-        ++rim;
         b.rim.emplace_back(Eigen::Vector2d(u, v),
                            Eigen::Vector2d((l ? 0 : -1) + (r ? 0 : 1), (t ? 0 : -1) + (d ? 0 : 1)));
       }
@@ -89,10 +81,11 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
   }
   if (b.n > 0)
   {
-    const Eigen::Vector2d c(su / b.n, sv / b.n);  // the centroid relative to the window's centre
-    b.centroid = uv + c;
-    b.rim_moment =
-        Eigen::Vector2d(ruu - 2 * c.x() * ru + rim * c.x() * c.x(), rvv - 2 * c.y() * rv + rim * c.y() * c.y());
+    b.centroid = uv + Eigen::Vector2d(su / b.n, sv / b.n);
+    for (const auto& rp : b.rim)
+    {
+      b.rim_moment += (rp.first - b.centroid).cwiseAbs2();
+    }
   }
   return b;
 }
@@ -283,7 +276,8 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       }
       const Blob b =
           measureBlob(labels[cam].bits, sp.color_bit, uv, params.window_scale * rx, params.window_scale * ry);
-      const double ratio = b.n / (M_PI * rx * ry * ellipseAreaFactor(setup.rig, cam, p, sp.radius));
+      const double area_factor = ellipseAreaFactor(setup.rig, cam, p, sp.radius);
+      const double ratio = b.n / (M_PI * rx * ry * area_factor);
       ok = ratio >= params.min_area_ratio && ratio <= params.max_area_ratio;
       if (!ok)
       {
@@ -299,7 +293,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       Eigen::Vector2d sigma = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
       // A blob short of its ellipse: its visible arc may locate the centre better than its centroid does.
       Eigen::Vector2d arc_centre, arc_sigma;
-      const double equal_area = std::sqrt(ellipseAreaFactor(setup.rig, cam, p, sp.radius));
+      const double equal_area = std::sqrt(area_factor);
       if (ratio < kArcBelowRatio &&
           fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma) &&
           arc_sigma.squaredNorm() < sigma.squaredNorm())
@@ -308,7 +302,6 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         sigma = arc_sigma;
       }
       m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
-      m.area_ratio[cam] = ratio;
       m.sigma_px[cam] = sigma;
       // A floor: a blob is never located better than its pixels' own quantization allows.
       m.sigma_px[cam] = m.sigma_px[cam].cwiseMax(0.02);
@@ -381,7 +374,7 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
       }
       // Each sphere's miss across the line of sight, in metres at its depth, in the worse of the two images.
       std::size_t worst = 0;
-      double worst_m = -1.0, sum_px2 = 0.0, sum_m2 = 0.0;
+      double worst_m = -1.0, sum_m2 = 0.0;
       for (std::size_t j = 0; j < m.size(); ++j)
       {
         const Eigen::Vector3d p = fit.apply(m[j].center);
@@ -392,7 +385,6 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
           const Eigen::Vector2d r = setup.rig.project(cam, p, &depth) - m[j].uv[cam];
           const double metres = r.norm() * depth / setup.rig.fx(cam);
           miss = std::max(miss, metres);
-          sum_px2 += r.squaredNorm();
           sum_m2 += metres * metres;
         }
         if (miss > worst_m)
@@ -403,7 +395,6 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
       }
       if (worst_m <= params.max_residual_m)
       {
-        res.rms_px = std::sqrt(sum_px2 / (4.0 * m.size()));
         res.rms_m = std::sqrt(sum_m2 / (2.0 * m.size()));
         break;
       }

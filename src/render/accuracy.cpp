@@ -1,10 +1,8 @@
 #include "stereo_ga_pose/render/accuracy.h"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <functional>
-#include <limits>
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
@@ -27,14 +25,8 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
   f.stop = e.stop;
   const Eigen::AngleAxisd turn((e.pose.q.normalized() * truth.q.normalized().conjugate()).normalized());
   const Eigen::Vector3d rot = turn.angle() * turn.axis();
-  const auto nees = [](const Eigen::Vector3d& err, const Eigen::Matrix3d& S)
-  {
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
-    return ldlt.info() == Eigen::Success && ldlt.isPositive() ? err.dot(ldlt.solve(err))
-                                                              : std::numeric_limits<double>::infinity();
-  };
-  f.nees_position = nees(f.error_m, e.covariance.topLeftCorner<3, 3>());
-  f.nees_rotation = nees(rot, e.covariance.bottomRightCorner<3, 3>());
+  f.nees_position = nees3(f.error_m, e.covariance.topLeftCorner<3, 3>());
+  f.nees_rotation = nees3(rot, e.covariance.bottomRightCorner<3, 3>());
   return f;
 }
 

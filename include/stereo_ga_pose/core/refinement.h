@@ -31,11 +31,10 @@ struct RefineParams
 /// One sphere seen in both images.
 struct SphereMeasurement
 {
-  int sphere = -1;                // index into the model's spheres
-  Eigen::Vector3d center;         // in the model frame
-  Eigen::Vector2d uv[2];          // where the centre projects, as seen: the blob's centroid less the conic's shift
-  Eigen::Vector2d sigma_px[2];    // its standard deviation along u and v, from the blob's own shape
-  double area_ratio[2] = {0, 0};  // blob pixels / area of the predicted ellipse
+  int sphere = -1;              // index into the model's spheres
+  Eigen::Vector3d center;       // in the model frame
+  Eigen::Vector2d uv[2];        // where the centre projects, as seen: the blob's centroid less the conic's shift
+  Eigen::Vector2d sigma_px[2];  // its standard deviation along u and v, from the blob's own shape
 };
 
 /// The blob evidence of every sphere near its projection at `pose`: those whose blob is missing, clipped or of
@@ -68,8 +67,7 @@ struct RefineResult
   int spheres_used = 0;
   std::vector<int> spheres_kept;                // indices into the model's spheres that the final fit used
   std::vector<SphereMeasurement> measurements;  // theirs, as the final fit used them
-  double rms_px = 0.0;                          // unweighted reprojection residual of the final fit, per image axis
-  double rms_m = 0.0;                           // the same across the line of sight, in metres at each sphere's depth
+  double rms_m = 0.0;  // the final fit's reprojection residual across the line of sight, metres at each sphere's depth
 };
 
 RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& start,

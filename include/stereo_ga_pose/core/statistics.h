@@ -2,8 +2,11 @@
 // NEES bound both accuracy and the replay summary judge a covariance by.
 #pragma once
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace stereo_ga_pose
@@ -26,5 +29,14 @@ inline double median(std::vector<double> v) { return percentile(std::move(v), 0.
 
 /// The chi-square 95 % bound for 3 degrees of freedom: a consistent covariance puts 5 % of NEES values above it.
 constexpr double kNees95Bound3 = 7.8147;
+
+/// The normalized estimation error squared e^T S^-1 e of a 3-vector error against its covariance; infinite when
+/// S is not positive definite (a covariance that cannot be inverted explains no error).
+inline double nees3(const Eigen::Vector3d& e, const Eigen::Matrix3d& S)
+{
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+  return ldlt.info() == Eigen::Success && ldlt.isPositive() ? e.dot(ldlt.solve(e))
+                                                            : std::numeric_limits<double>::infinity();
+}
 
 }  // namespace stereo_ga_pose

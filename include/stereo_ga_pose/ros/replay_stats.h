@@ -5,11 +5,9 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -94,13 +92,7 @@ class ReplayStats
       const Eigen::AngleAxisd turn((qa.normalized() * qb.normalized().conjugate()).normalized());
       const Eigen::Vector3d dr = turn.angle() * turn.axis();
       const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> C(pc.covariance.data());
-      const auto nees = [](const Eigen::Vector3d& e, const Eigen::Matrix3d& S)
-      {
-        const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
-        return ldlt.info() == Eigen::Success && ldlt.isPositive() ? e.dot(ldlt.solve(e))
-                                                                  : std::numeric_limits<double>::infinity();
-      };
-      const double np = nees(dt, C.topLeftCorner<3, 3>()), nr = nees(dr, C.bottomRightCorner<3, 3>());
+      const double np = nees3(dt, C.topLeftCorner<3, 3>()), nr = nees3(dr, C.bottomRightCorner<3, 3>());
       ++s.nees_frames;
       s.nees_position_mean += np;
       s.nees_rotation_mean += nr;
