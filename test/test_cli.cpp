@@ -119,10 +119,12 @@ TEST_F(Cli, EstimatePrintsOneJsonObjectPerPair)
     EXPECT_TRUE(j["ok"].get<bool>());
     ASSERT_EQ(j["t_m"].size(), 3u);
     ASSERT_EQ(j["q_xyzw"].size(), 4u);
-    for (const char* k : {"fitness", "generations", "ms", "attempts"})
+    for (const char* k : {"fitness", "generations", "ms", "attempts", "seeds", "from_blobs"})
     {
       EXPECT_TRUE(j.contains(k)) << k;
     }
+    // Each pair shows the whole marker: its blobs give the first population at least one pose.
+    EXPECT_GE(j["seeds"].get<int>(), 1) << ls[i];
     // Why the search ended: found pairs stop at ga.stop_fitness or when two attempts agree; offline there is
     // no budget unless --max-frame-ms asks for one.
     const std::string stop = j["stop"].get<std::string>();

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/blob_seeds.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
 #include "stereo_ga_pose/core/refinement.h"
 #include "stereo_ga_pose/render/accuracy.h"
@@ -53,6 +54,56 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
     EXPECT_GT(e.covariance(2, 2), e.covariance(0, 0)) << "depth is less certain than lateral position";
     EXPECT_LT(std::sqrt(e.covariance(2, 2)), 0.05);
   }
+}
+
+// The blobs' poses: on frames with a pole across two balls and same-hue distractors, one of the seeds is near
+// the truth (measured: all 12 within 3.1 mm and 5.4 degrees; the GA then has it in its first population);
+// without the marker's colours there is none.
+TEST(BlobSeeds, APoseNearTheTruthDespiteAPoleAndDistractors)
+{
+  const ObjectModel model = defaultModel();
+  RenderOptions ro;
+  ro.poles = 1;
+  ro.distractors = 3;
+  StereoRenderer renderer(model, ro);
+  const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  const LabelClassifier classifier(model.colors);
+  std::mt19937_64 rng(5);
+  const int frames = 12;
+  int near = 0;
+  for (int i = 0; i < frames; ++i)
+  {
+    const Pose truth = renderer.randomPose(rng, 0.5, 1.0, 45.0);
+    cv::Mat l, r;
+    renderer.render(truth, renderer.randomExtras(truth, rng), static_cast<std::uint64_t>(i), &l, &r);
+    const LabelImage labels[2] = {classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR)};
+    const std::vector<Pose> seeds = blobSeeds(setup, labels, BlobSeedOptions());
+    EXPECT_LE(seeds.size(), 8u);
+    double best_mm = 1e9, best_deg = 1e9;
+    for (const Pose& s : seeds)
+    {
+      EXPECT_TRUE(s.t.allFinite() && std::abs(s.q.norm() - 1.0) < 1e-9);
+      if ((s.t - truth.t).norm() * 1e3 < best_mm)
+      {
+        best_mm = (s.t - truth.t).norm() * 1e3;
+        best_deg = degBetween(s, truth);
+      }
+    }
+    near += best_mm < 10.0 && best_deg < 10.0 ? 1 : 0;
+  }
+  EXPECT_GE(near, frames - 1) << "frames with a seed within 10 mm and 10 degrees of the truth";
+
+  // No marker: nothing to seed from; max_seeds 0: none asked for.
+  cv::Mat l(480, 640, CV_8UC3, cv::Scalar(90, 90, 90)), r = l.clone();
+  const LabelImage empty[2] = {classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR)};
+  EXPECT_TRUE(blobSeeds(setup, empty, BlobSeedOptions()).empty());
+  BlobSeedOptions none;
+  none.max_seeds = 0;
+  cv::Mat a, b;
+  renderer.render(renderer.randomPose(rng, 0.5, 1.0, 45.0), SceneExtras(), 1, &a, &b);
+  const LabelImage full[2] = {classifier.classify(a, PixelOrder::BGR), classifier.classify(b, PixelOrder::BGR)};
+  EXPECT_TRUE(blobSeeds(setup, full, none).empty());
+  EXPECT_FALSE(blobSeeds(setup, full, BlobSeedOptions()).empty());
 }
 
 TEST(PoseRecovery, RandomPosesMeetTheTarget)

@@ -302,6 +302,11 @@ std::vector<ParamSpec> build()
     v.push_back(s);
   }
 
+  v.push_back(integer<int>(
+      "search.blob_seeds", [](P& p) -> int& { return p.blob_seeds; }, 0, 1000,
+      "poses from the colour blobs (paired across the images, triangulated, aligned to the model) put into a cold "
+      "search's first population; 0: a random start, as in the paper"));
+
   v.push_back(boolean(
       "tracking.enabled", [](P& p) -> bool& { return p.tracking.enabled; },
       "carry the population from frame to frame (video); `estimate` sets it from --track", "tracking_enabled"));

@@ -191,6 +191,8 @@ PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& rig
   e.tracked = tracked;
   e.generations = s.generations;
   e.attempts = s.attempts;
+  e.seeds = s.seeds;
+  e.from_blobs = s.from_blobs;
   e.stop = s.stop;
   e.timing.refine_ms = s.refine_ms;
   e.timing.search_ms = msSince(t0) - s.refine_ms;

@@ -50,28 +50,40 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
   const int u1 = std::min(bits.cols - 1, clampTo(std::ceil(uv.x() + wx), bits.cols));
   const int v0 = std::max(0, clampTo(std::floor(uv.y() - wy), bits.rows));
   const int v1 = std::min(bits.rows - 1, clampTo(std::ceil(uv.y() + wy), bits.rows));
-  const auto in = [&](int u, int v)
+  if (u1 < u0 || v1 < v0)
   {
-    if (u < u0 || u > u1 || v < v0 || v > v1)
+    return b;
+  }
+  // The window's membership once (bit set and inside the ellipse), with a border of non-members, so that each pixel's
+  // four neighbours are read rather than tested again.
+  const int gw = u1 - u0 + 3, gh = v1 - v0 + 3;
+  std::vector<std::uint8_t> grid(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh), 0);
+  for (int v = v0; v <= v1; ++v)
+  {
+    const std::uint8_t* row = bits.ptr<std::uint8_t>(v);
+    std::uint8_t* g = &grid[static_cast<std::size_t>(v - v0 + 1) * gw + 1];
+    const double dv = (v - uv.y()) / wy;
+    for (int u = u0; u <= u1; ++u)
     {
-      return false;
+      const double du = (u - uv.x()) / wx;
+      g[u - u0] = (row[u] & bit) && du * du + dv * dv <= 1.0 ? 1 : 0;
     }
-    const double du = (u - uv.x()) / wx, dv = (v - uv.y()) / wy;
-    return (bits.ptr<std::uint8_t>(v)[u] & bit) && du * du + dv * dv <= 1.0;
-  };
+  }
   double su = 0.0, sv = 0.0;
   for (int v = v0; v <= v1; ++v)
   {
+    const std::uint8_t* g = &grid[static_cast<std::size_t>(v - v0 + 1) * gw + 1];
     for (int u = u0; u <= u1; ++u)
     {
-      if (!in(u, v))
+      const std::uint8_t* c = g + (u - u0);
+      if (!*c)
       {
         continue;
       }
       su += u - uv.x();
       sv += v - uv.y();
       ++b.n;
-      const bool l = in(u - 1, v), r = in(u + 1, v), t = in(u, v - 1), d = in(u, v + 1);
+      const bool l = c[-1], r = c[1], t = c[-gw], d = c[gw];
       if (!l || !r || !t || !d)
       {
         b.rim.emplace_back(Eigen::Vector2d(u, v),
@@ -173,6 +185,29 @@ bool fitVisibleArc(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>
   return sigma->allFinite();
 }
 
+// A ball mostly outside the image is left out: its arc is too short to say where its centre is.
+constexpr double kMinVisibleShare = 0.4;
+
+// The number of pixel centres of the image (cols x rows) inside the ellipse centred at uv with semi-axes ax, ay.
+double visibleArea(const Eigen::Vector2d& uv, double ax, double ay, int cols, int rows)
+{
+  if (!uv.allFinite() || !(ax > 0.0) || !(ay > 0.0))
+  {
+    return 0.0;
+  }
+  const int v0 = std::max(0, static_cast<int>(std::ceil(std::max(uv.y() - ay, -1.0))));
+  const int v1 = std::min(rows - 1, static_cast<int>(std::floor(std::min(uv.y() + ay, rows + 1.0))));
+  double n = 0.0;
+  for (int v = v0; v <= v1; ++v)
+  {
+    const double dv = (v - uv.y()) / ay;
+    const double half = ax * std::sqrt(std::max(0.0, 1.0 - dv * dv));
+    const double lo = std::max(0.0, std::ceil(uv.x() - half)), hi = std::min(cols - 1.0, std::floor(uv.x() + half));
+    n += std::max(0.0, hi - lo + 1.0);
+  }
+  return n;
+}
+
 // projectSphere's radii are the cone's angular radius, tan(alpha), times the focal length: the disc a sphere
 // on the optical axis projects to. Off the axis, at angle theta, the cone cuts the image plane in an ellipse
 // with semi-axes sin(alpha) cos(alpha) / (cos^2 theta - sin^2 alpha) and sin(alpha) / sqrt(cos^2 theta -
@@ -265,20 +300,32 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         ok = false;
         break;
       }
-      // A ball cut by the image's border has a clipped blob whose centroid is pulled inwards. (Off the axis the
-      // ellipse's long semi-axis exceeds the disc's radius by about 1 / cos theta: 1.1 covers 25 degrees.)
+      // A ball cut by the image's border has a clipped blob whose centroid is pulled inwards: only the arc of its
+      // outline inside the image locates it. (Off the axis the ellipse's long semi-axis exceeds the disc's radius
+      // by about 1 / cos theta: 1.1 covers 25 degrees.)
+      const cv::Mat& bits = labels[cam].bits;
       const double reach = 1.1 * std::max(rx, ry) + 1.0;
-      if (uv.x() - reach < 0.0 || uv.y() - reach < 0.0 || uv.x() + reach > labels[cam].bits.cols - 1 ||
-          uv.y() + reach > labels[cam].bits.rows - 1)
-      {
-        ok = false;
-        break;
-      }
-      const Blob b =
-          measureBlob(labels[cam].bits, sp.color_bit, uv, params.window_scale * rx, params.window_scale * ry);
+      const bool clipped = uv.x() - reach < 0.0 || uv.y() - reach < 0.0 || uv.x() + reach > bits.cols - 1 ||
+                           uv.y() + reach > bits.rows - 1;
+      Blob b = measureBlob(bits, sp.color_bit, uv, params.window_scale * rx, params.window_scale * ry);
       const double area_factor = ellipseAreaFactor(setup.rig, cam, p, sp.radius);
-      const double ratio = b.n / (M_PI * rx * ry * area_factor);
-      ok = ratio >= params.min_area_ratio && ratio <= params.max_area_ratio;
+      const double equal_area = std::sqrt(area_factor);
+      double expected = M_PI * rx * ry * area_factor;
+      if (clipped)
+      {
+        // What of the ellipse lies in the image, and the outline without the pixels along the image's edge.
+        expected = visibleArea(uv, rx * equal_area, ry * equal_area, bits.cols, bits.rows);
+        b.rim.erase(std::remove_if(b.rim.begin(), b.rim.end(),
+                                   [&](const auto& rp)
+                                   {
+                                     return rp.first.x() <= 0.0 || rp.first.y() <= 0.0 ||
+                                            rp.first.x() >= bits.cols - 1 || rp.first.y() >= bits.rows - 1;
+                                   }),
+                    b.rim.end());
+      }
+      const double ratio = b.n / std::max(expected, 1.0);
+      ok = expected >= kMinVisibleShare * M_PI * rx * ry * area_factor && ratio >= params.min_area_ratio &&
+           ratio <= params.max_area_ratio;
       if (!ok)
       {
         break;
@@ -291,15 +338,20 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       const Eigen::Vector2d shift(shape * rx, shape * ry);
       Eigen::Vector2d centre = b.centroid;
       Eigen::Vector2d sigma = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
-      // A blob short of its ellipse: its visible arc may locate the centre better than its centroid does.
+      // A blob short of its ellipse: its visible arc may locate the centre better than its centroid does. A clipped
+      // one: only its arc does.
       Eigen::Vector2d arc_centre, arc_sigma;
-      const double equal_area = std::sqrt(area_factor);
-      if (ratio < kArcBelowRatio &&
-          fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma) &&
-          arc_sigma.squaredNorm() < sigma.squaredNorm())
+      const bool arc = (clipped || ratio < kArcBelowRatio) &&
+                       fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma);
+      if (arc && (clipped || arc_sigma.squaredNorm() < sigma.squaredNorm()))
       {
         centre = arc_centre;
         sigma = arc_sigma;
+      }
+      else if (clipped)
+      {
+        ok = false;
+        break;
       }
       m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
       m.sigma_px[cam] = sigma;

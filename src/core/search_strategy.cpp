@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <numeric>
 
+#include "stereo_ga_pose/core/blob_seeds.h"
 #include "stereo_ga_pose/core/refinement.h"
 
 namespace stereo_ga_pose
@@ -227,6 +229,95 @@ double fitnessBound(const EvaluationSetup& setup, const StereoLabels& labels)
   return bound;
 }
 
+namespace
+{
+// The blobs' poses (core/blob_seeds.h), each brought by the reprojection fit to where its blobs say when refinement
+// is on (a half-hidden ball's centroid is pulled off, so an alignment can be 20 degrees out), and the best of them
+// by fitness on the exact labels as a candidate of its own: at the GA's coarse levels the seeds' fitness is one
+// among many saturated ones, so the GA can lose them there.
+struct BlobStart
+{
+  std::vector<Pose> poses;
+  Candidate best;
+  bool found = false;
+};
+
+// With refinement on, a pose it cannot fit is not valid: a fitted candidate beats an unfitted one, then fitness.
+bool better(const EstimatorParams& params, const Candidate& a, const Candidate& b)
+{
+  if (params.refine.enabled && a.refined != b.refined)
+  {
+    return a.refined;
+  }
+  return a.fitness > b.fitness;
+}
+
+BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refine_ms)
+{
+  BlobStart out;
+  BlobSeedOptions o;
+  o.max_seeds = std::min(ctx.params.blob_seeds, ctx.params.ga.population);
+  o.z_min = ctx.params.z_min;
+  o.z_max = ctx.params.z_max;
+  const LabelImage labels[2] = {exact.left, exact.right};
+  out.poses = blobSeeds(ctx.setup, labels, o);
+  if (out.poses.empty())
+  {
+    return out;
+  }
+  const auto t1 = Clock::now();
+  // Scored as aligned, then the best few refined (each fit costs about 0.25 ms, and the seeds of one frame mostly
+  // agree); the GA gets every seed, the refined ones as refined. Scored on the host with the reference (the counts
+  // every backend gives, bit for bit), so that a device moves nothing more per frame for them.
+  std::vector<StereoCounts> counts;
+  for (const Pose& p : out.poses)
+  {
+    counts.push_back(countPose(ctx.setup, labels, p));
+  }
+  std::vector<std::size_t> order(out.poses.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b)
+                   { return fitnessFromCounts(counts[a]) > fitnessFromCounts(counts[b]); });
+  constexpr std::size_t kRefined = 2;
+  std::vector<RefineResult> fits(out.poses.size());
+  int refined = 0;
+  for (std::size_t k = 0; k < std::min<std::size_t>(order.size(), 2 * kRefined) && ctx.params.refine.enabled &&
+                          refined < static_cast<int>(kRefined);
+       ++k)
+  {
+    const std::size_t i = order[k];
+    fits[i] = refineByCentroids(ctx.setup, labels, out.poses[i], ctx.params.refine);
+    if (fits[i].ok)
+    {
+      out.poses[i] = fits[i].pose;
+      counts[i] = countPose(ctx.setup, labels, out.poses[i]);
+      ++refined;
+    }
+  }
+  std::size_t best = order[0];
+  for (std::size_t i = 0; i < out.poses.size(); ++i)
+  {
+    // Refinement on, a pose it cannot fit is not valid: a fitted one first.
+    const bool a = fits[i].ok || !ctx.params.refine.enabled, b = fits[best].ok || !ctx.params.refine.enabled;
+    if ((a && !b) || (a == b && fitnessFromCounts(counts[i]) > fitnessFromCounts(counts[best])))
+    {
+      best = i;
+    }
+  }
+  Candidate& c = out.best;
+  c.pose = out.poses[best];
+  c.counts = counts[best];
+  c.fitness = fitnessFromCounts(counts[best]);
+  c.refined = fits[best].ok;
+  c.spheres_kept = fits[best].spheres_kept;
+  c.measurements = fits[best].measurements;
+  out.found = true;
+  *refine_ms += msSince(t1);
+  return out;
+}
+}  // namespace
+
 SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyramid, const SearchSpace& space)
 {
   const GaParams& ga = ctx.params.ga;
@@ -236,6 +327,9 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
   const PackedSpace packed = packSpace(space);
   const bool budgeted = ga.max_frame_ms > 0.0 && ctx.frame_ms;
   double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
+  BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, pyramid.back(), &out.refine_ms) : BlobStart();
+  out.seeds = static_cast<int>(blobs.poses.size());
+  bool from_blobs = false;
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {
     const double start_ms = budgeted ? ctx.frame_ms() : 0.0;
@@ -259,12 +353,28 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
       l.stop_fitness = ga.stop_fitness;
       request.levels.push_back(l);
     }
+    if (attempt == 0)
+    {
+      // The first attempt starts from the blobs' poses (the rest of its population random); restarts start fresh,
+      // so that a distractor's blobs cannot hold every attempt.
+      for (const Pose& p : blobs.poses)
+      {
+        request.seeds.push_back(ctx.ga.encode(packed, p));
+      }
+    }
     const GaOutcome o = runGeneticRequest(ctx, request);
     for (const GaLevelOutcome& lo : o.levels)
     {
       out.generations += lo.generations;
     }
-    const Candidate c = finish(ctx, resultOf(ctx.ga, o), pyramid.back(), &out.refine_ms);
+    Candidate c = finish(ctx, resultOf(ctx.ga, o), pyramid.back(), &out.refine_ms);
+    if (attempt == 0 && blobs.found && better(ctx.params, blobs.best, c))
+    {
+      std::swap(c.population, blobs.best.population);  // the search's spread is the GA's
+      std::swap(c.population_fitness, blobs.best.population_fitness);
+      std::swap(c, blobs.best);
+      from_blobs = true;
+    }
     ++out.attempts;
     if (budgeted)
     {
@@ -276,7 +386,9 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
     if (attempt == 0 || c.fitness > out.best.fitness)
     {
       out.best = c;
+      out.from_blobs = from_blobs;
     }
+    from_blobs = false;
     if (out.best.fitness >= ga.stop_fitness)
     {
       out.stop = StopReason::StopFitness;

@@ -69,6 +69,9 @@ struct EstimatorParams
   /// evenly between them, the population carried from level to level; the last level must be 0 (the
   /// paper's exact fitness). {0} is the paper's single level.
   std::vector<int> dilation_px{12, 4, 0};
+  /// Poses from the colour blobs (core/blob_seeds.h) put into a cold search's first population: at most this many
+  /// (0: none, the paper's random start).
+  int blob_seeds = 8;
   TrackingParams tracking;
   RefineParams refine;
   OcclusionParams occlusion;

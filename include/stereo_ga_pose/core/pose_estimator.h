@@ -39,7 +39,9 @@ struct PoseEstimate
   int spheres_seen = 0;              // spheres seen in both images at `pose` (occlusion.min_inner_share, ...)
   double classified_fraction = 1.0;  // share of image pixels classified (below 1 with the tracking ROI)
   int generations = 0;
-  int attempts = 0;                           // cold: runs from a fresh population; tracked: 1
+  int attempts = 0;         // cold: runs from a fresh population; tracked: 1
+  int seeds = 0;            // cold: poses from the colour blobs in the first population (search.blob_seeds)
+  bool from_blobs = false;  // the pose is a blob pose, refined, that the GA's first attempt did not beat
   StopReason stop = StopReason::Generations;  // why the search ended (stopReasonName: the JSON's `stop`)
   StereoCounts counts;
   StageTiming timing;

@@ -80,7 +80,9 @@ struct SearchResult
 {
   Candidate best;
   int generations = 0;
-  int attempts = 0;  // cold: runs from a fresh population; tracking: 1
+  int attempts = 0;         // cold: runs from a fresh population; tracking: 1
+  int seeds = 0;            // cold: poses from the colour blobs in the first population (search.blob_seeds)
+  bool from_blobs = false;  // the best is a blob pose, refined, which the GA's first attempt did not beat
   StopReason stop = StopReason::Generations;
   double refine_ms = 0.0;
 };

@@ -53,6 +53,7 @@ search:
   y_range: [-1.0, 1.0]   # box mode only, metres
   max_n: 1.0             # |n1|, |n2|, |n3| <= max_n; 1.0 = any orientation
   dilation_px: [12, 4, 0]  # coarse-to-fine label dilation per level, pixels; must end with 0
+  blob_seeds: 8          # poses from the colour blobs in a cold search's first population (0: random, the paper's)
 
 tracking:
   enabled: true          # carry the population from frame to frame: on for the node's video (the schema

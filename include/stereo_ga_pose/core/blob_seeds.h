@@ -1,0 +1,31 @@
+// Pose hypotheses for a cold search from the colour blobs in the label images: each ball's colour blobs are
+// paired across the two images (epipolar and size consistent), triangulated, combined into assignments of blobs to
+// the model's spheres whose distances match the model's, and each assignment of three or more spheres gives the
+// rigid alignment (Kabsch) of the model onto its points. They go into the first population of a cold search's
+// first attempt; the GA's fitness then decides, so a distractor's blob costs nothing but a seat in the population.
+// Where a ball is half hidden (a pole across it), its blob's centroid is pulled off and the GA, started far away,
+// rarely finds such a pose from random individuals; started near it, it does.
+#pragma once
+
+#include <vector>
+
+#include "stereo_ga_pose/core/evaluation.h"
+#include "stereo_ga_pose/core/label_image.h"
+#include "stereo_ga_pose/core/pose.h"
+
+namespace stereo_ga_pose
+{
+struct BlobSeedOptions
+{
+  int max_seeds = 8;   // at most this many poses (0: none)
+  double z_min = 0.3;  // depth range of the object origin (the search's), metres
+  double z_max = 2.0;
+  int max_blobs = 4;   // largest blobs per colour and image considered
+  int min_pixels = 4;  // smaller blobs are noise
+};
+
+/// Up to `max_seeds` distinct poses, the most spheres and the best-matching distances first. Empty for a model
+/// without spheres, fewer than three spheres in view of both cameras, or no consistent assignment.
+std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& options);
+
+}  // namespace stereo_ga_pose

@@ -1,0 +1,504 @@
+#include "stereo_ga_pose/core/blob_seeds.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <opencv2/core.hpp>
+
+namespace stereo_ga_pose
+{
+namespace
+{
+struct Blob
+{
+  Eigen::Vector2d c;
+  double radius_px;  // of the disc of its area
+};
+
+// A blob whose pixels fill less than this share of its bounding box's inscribed ellipse is partly hidden (a pole
+// across it, a box's edge): its bounding box, not its centroid, says where the ball is and how large.
+constexpr double kMinFill = 0.8;
+// A whole ball's box is about square (off the axis its ellipse is at most ~1.15 times longer one way); a box longer
+// than this one way is a ball cut along its long side.
+constexpr double kCutAspect = 1.25;
+
+// The blobs of one colour bit: connected pieces (8-connected), those of one ball cut apart by a thin occluder joined
+// again, the largest kept. A pole one ball radius wide leaves two pieces of about 0.7 ball radii (of the disc of
+// their area) a ball radius apart: pieces whose boxes come within kJoinReach such radii of each other are
+// joined when the joined box stays about square and its inscribed ellipse is filled by a third or more (the reach
+// measured in the larger piece's radii).
+constexpr double kJoinReach = 2.0;
+constexpr double kJoinAspect = 1.3;
+constexpr double kJoinFill = 0.3;
+struct Run
+{
+  int y, x0, x1;  // pixels [x0, x1) of row y
+};
+
+// A connected piece of one colour (8-connected), or several joined.
+struct Group
+{
+  cv::Rect box;
+  double area = 0.0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  std::vector<Run> runs;
+};
+
+int findRoot(std::vector<int>& parent, int i)
+{
+  while (parent[static_cast<std::size_t>(i)] != i)
+  {
+    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    i = parent[static_cast<std::size_t>(i)];
+  }
+  return i;
+}
+
+// The connected pieces of every colour bit in `colours`, from one scan of the label image: runs of each bit along
+// each row, joined with the runs of the row above that touch them (diagonals included), by union-find. A label image
+// is mostly zero, so the scan skips eight zero pixels at a time; this is what keeps it to a fraction of a
+// millisecond, where one cv::connectedComponentsWithStats per colour costs about 0.6 ms each at 640 x 480.
+std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<std::uint8_t>& colours)
+{
+  const std::size_t nc = colours.size();
+  std::vector<std::vector<Run>> runs(nc);
+  std::vector<std::vector<int>> parent(nc);
+  std::vector<std::size_t> prev_begin(nc, 0), prev_end(nc, 0);
+  std::vector<int> open(nc, -1);
+  std::vector<std::size_t> row_begin(nc);
+  for (int y = 0; y < bits.rows; ++y)
+  {
+    const std::uint8_t* row = bits.ptr<std::uint8_t>(y);
+    for (std::size_t c = 0; c < nc; ++c)
+    {
+      row_begin[c] = runs[c].size();
+    }
+    const auto close = [&](std::size_t c, int x1)
+    {
+      const int id = static_cast<int>(runs[c].size());
+      runs[c].push_back({y, open[c], x1});
+      parent[c].push_back(id);
+      open[c] = -1;
+      // Join with the runs above it that touch it, x ranges overlapping by at least a diagonal.
+      for (std::size_t k = prev_begin[c]; k < prev_end[c]; ++k)
+      {
+        const Run& up = runs[c][k];
+        if (up.x1 >= runs[c][static_cast<std::size_t>(id)].x0 && up.x0 <= x1)
+        {
+          const int ra = findRoot(parent[c], id), rb = findRoot(parent[c], static_cast<int>(k));
+          parent[c][static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+        }
+      }
+    };
+    int x = 0;
+    while (x < bits.cols)
+    {
+      std::uint64_t word = 0;
+      if (x + 8 <= bits.cols)
+      {
+        std::memcpy(&word, row + x, 8);
+      }
+      if (x + 8 <= bits.cols && word == 0)
+      {
+        for (std::size_t c = 0; c < nc; ++c)
+        {
+          if (open[c] >= 0)
+          {
+            close(c, x);
+          }
+        }
+        x += 8;
+        continue;
+      }
+      const std::uint8_t v = row[x];
+      for (std::size_t c = 0; c < nc; ++c)
+      {
+        const bool on = (v & colours[c]) != 0;
+        if (on && open[c] < 0)
+        {
+          open[c] = x;
+        }
+        else if (!on && open[c] >= 0)
+        {
+          close(c, x);
+        }
+      }
+      ++x;
+    }
+    for (std::size_t c = 0; c < nc; ++c)
+    {
+      if (open[c] >= 0)
+      {
+        close(c, bits.cols);
+      }
+      prev_begin[c] = row_begin[c];
+      prev_end[c] = runs[c].size();
+    }
+  }
+  std::vector<std::vector<Group>> out(nc);
+  for (std::size_t c = 0; c < nc; ++c)
+  {
+    std::vector<int> slot(runs[c].size(), -1);
+    for (std::size_t k = 0; k < runs[c].size(); ++k)
+    {
+      const int root = findRoot(parent[c], static_cast<int>(k));
+      int& g = slot[static_cast<std::size_t>(root)];
+      if (g < 0)
+      {
+        g = static_cast<int>(out[c].size());
+        out[c].emplace_back();
+      }
+      Group& grp = out[c][static_cast<std::size_t>(g)];
+      const Run& r = runs[c][k];
+      const double len = r.x1 - r.x0;
+      const cv::Rect box(r.x0, r.y, r.x1 - r.x0, 1);
+      grp.box = grp.runs.empty() ? box : (grp.box | box);
+      grp.area += len;
+      grp.sum += Eigen::Vector2d(len * 0.5 * (r.x0 + r.x1 - 1), len * r.y);
+      grp.runs.push_back(r);
+    }
+  }
+  return out;
+}
+
+std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o)
+{
+  groups.erase(std::remove_if(groups.begin(), groups.end(), [&](const Group& g) { return g.area < o.min_pixels; }),
+               groups.end());
+  // Sensor noise leaves many small pieces: only the largest few can be a ball or a ball's part.
+  constexpr std::size_t kMaxPieces = 48;
+  std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
+  if (groups.size() > kMaxPieces)
+  {
+    groups.resize(kMaxPieces);
+  }
+  std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
+  for (bool merged = true; merged;)
+  {
+    merged = false;
+    for (std::size_t a = 0; a < groups.size() && !merged; ++a)
+    {
+      for (std::size_t b = a + 1; b < groups.size() && !merged; ++b)
+      {
+        const int reach = static_cast<int>(std::ceil(kJoinReach * std::sqrt(groups[a].area / M_PI)));
+        const cv::Rect grown(groups[b].box.x - reach, groups[b].box.y - reach, groups[b].box.width + 2 * reach,
+                             groups[b].box.height + 2 * reach);
+        const cv::Rect joined = groups[a].box | groups[b].box;
+        const double aspect = static_cast<double>(std::max(joined.width, joined.height)) /
+                              std::max(1, std::min(joined.width, joined.height));
+        const double fill = (groups[a].area + groups[b].area) / (0.25 * M_PI * joined.width * joined.height);
+        if ((grown & groups[a].box).area() > 0 && aspect <= kJoinAspect && fill >= kJoinFill)
+        {
+          groups[a].box = joined;
+          groups[a].area += groups[b].area;
+          groups[a].sum += groups[b].sum;
+          groups[a].runs.insert(groups[a].runs.end(), groups[b].runs.begin(), groups[b].runs.end());
+          groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(b));
+          merged = true;
+        }
+      }
+    }
+  }
+  std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
+  if (groups.size() > static_cast<std::size_t>(o.max_blobs))
+  {
+    groups.resize(static_cast<std::size_t>(o.max_blobs));
+  }
+  std::vector<Blob> out;
+  for (const Group& g : groups)
+  {
+    const double w = g.box.width, h = g.box.height;
+    const double fill = g.area / (0.25 * M_PI * w * h);
+    const double aspect = std::max(w, h) / std::max(1.0, std::min(w, h));
+    if (fill >= kMinFill && aspect <= kCutAspect)
+    {
+      out.push_back({g.sum / g.area, std::sqrt(g.area / M_PI)});
+      continue;
+    }
+    // Partly hidden: the box's long side is the ball's diameter (pixel centres span it less one pixel). Pieces on
+    // both sides of a thin occluder: the box is the ball's. One piece, cut along its long side: the ball's centre is
+    // a radius in from its curved side, which is the box side with fewer of its pixels (the cut side is straight).
+    const double r = 0.5 * std::max(w, h);
+    Eigen::Vector2d c(g.box.x + 0.5 * (w - 1.0), g.box.y + 0.5 * (h - 1.0));
+    if (aspect > kCutAspect)
+    {
+      const bool vertical_cut = w < h;
+      const auto count = [&](int at)
+      {
+        int k = 0;
+        for (const Run& r : g.runs)
+        {
+          k += vertical_cut ? (r.x0 <= at && at < r.x1 ? 1 : 0) : (r.y == at ? r.x1 - r.x0 : 0);
+        }
+        return k;
+      };
+      const int lo = vertical_cut ? g.box.x : g.box.y;
+      const int hi = lo + (vertical_cut ? g.box.width : g.box.height) - 1;
+      const double centre = count(lo) > count(hi) ? hi - (r - 0.5) : lo + (r - 0.5);
+      c[vertical_cut ? 0 : 1] = centre;
+    }
+    out.push_back({c, r});
+  }
+  return out;
+}
+
+// A sphere's centre triangulated from one blob in each image.
+struct Point
+{
+  Eigen::Vector3d p;
+  double sigma_m;   // its position uncertainty, mostly depth: disparity error times Z^2 / (f b)
+  double misfit;    // |log| of the blobs' size against the sphere's at p (0: the right size)
+  int left, right;  // the blobs used
+};
+
+// Blobs of a ball can be smaller than its image (partly hidden: down to a quarter of its area, radius ratio 0.5) and
+// a little larger (blur, a neighbour's blob merged); their centroids may be pulled off by up to half a radius.
+constexpr double kMinRadiusRatio = 0.45;
+constexpr double kMaxRadiusRatio = 1.4;
+constexpr double kEpipolarPx = 1.5;
+constexpr double kCentroidShiftRadii = 0.5;
+constexpr int kMaxPointsPerSphere = 4;
+
+std::vector<Point> pointsOf(const StereoRig& rig, const EvaluationSetup::SphereTerm& s, const std::vector<Blob>& l,
+                            const std::vector<Blob>& r, const BlobSeedOptions& o)
+{
+  std::vector<Point> out;
+  const double reach = s.center.norm() + s.radius;  // the sphere's distance from the object origin
+  const double fb = rig.fx(0) * rig.baseline();
+  for (std::size_t a = 0; a < l.size(); ++a)
+  {
+    for (std::size_t b = 0; b < r.size(); ++b)
+    {
+      const Eigen::Vector3d p = rig.triangulate(l[a].c, r[b].c);
+      double depth[2] = {0.0, 0.0};
+      if (!p.allFinite())
+      {
+        continue;
+      }
+      const Eigen::Vector2d uv[2] = {rig.project(0, p, &depth[0]), rig.project(1, p, &depth[1])};
+      if (!(depth[0] > o.z_min - reach && depth[0] < o.z_max + reach) || !(depth[1] > s.radius))
+      {
+        continue;
+      }
+      double misfit = 0.0, shift_px = 0.0;
+      bool ok = true;
+      const Blob* blobs[2] = {&l[a], &r[b]};
+      for (int cam = 0; cam < 2 && ok; ++cam)
+      {
+        Eigen::Vector2d c;
+        double rx = 0.0, ry = 0.0;
+        if (!rig.projectSphere(cam, p, s.radius, &c, &rx, &ry))
+        {
+          ok = false;
+          break;
+        }
+        const double rp = 0.5 * (rx + ry), ratio = blobs[cam]->radius_px / rp;
+        ok = ratio >= kMinRadiusRatio && ratio <= kMaxRadiusRatio &&
+             (uv[cam] - blobs[cam]->c).norm() <= kEpipolarPx + kCentroidShiftRadii * rp;
+        misfit = std::max(misfit, std::abs(std::log(ratio)));
+        // A blob short of its disc has its centroid pulled towards what remains, differently in each image.
+        shift_px = std::max(shift_px, 1.0 + std::max(0.0, 1.0 - ratio) * rp);
+      }
+      if (ok)
+      {
+        const double z = depth[0];
+        out.push_back({p, z * z / fb * shift_px * std::sqrt(2.0), misfit, static_cast<int>(a), static_cast<int>(b)});
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Point& x, const Point& y) { return x.misfit < y.misfit; });
+  if (out.size() > static_cast<std::size_t>(kMaxPointsPerSphere))
+  {
+    out.resize(kMaxPointsPerSphere);
+  }
+  return out;
+}
+
+struct Assignment
+{
+  std::vector<int> point;  // per sphere: index into its points, -1 where missing
+  int present = 0;
+  double cost = 0.0;  // mean squared distance error, in units of its tolerance
+};
+
+// The rigid alignment of the model's centres onto the chosen points; false where it is degenerate.
+bool align(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& pts, const std::vector<int>& choice,
+           int skip, Pose* pose)
+{
+  std::vector<int> used;
+  for (std::size_t i = 0; i < choice.size(); ++i)
+  {
+    if (choice[i] >= 0 && static_cast<int>(i) != skip)
+    {
+      used.push_back(static_cast<int>(i));
+    }
+  }
+  if (used.size() < 3)
+  {
+    return false;
+  }
+  Eigen::Matrix3Xd src(3, used.size()), dst(3, used.size());
+  for (std::size_t j = 0; j < used.size(); ++j)
+  {
+    src.col(static_cast<Eigen::Index>(j)) = setup.spheres[used[j]].center;
+    dst.col(static_cast<Eigen::Index>(j)) = pts[used[j]][choice[used[j]]].p;
+  }
+  // Collinear centres leave the turn about their line open.
+  const Eigen::Matrix3Xd centred = src.colwise() - src.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
+  if (svd.singularValues()(1) < 1e-3 * std::max(1e-9, svd.singularValues()(0)))
+  {
+    return false;
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
+  if (!T.allFinite())
+  {
+    return false;
+  }
+  pose->q = Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized();
+  pose->t = T.topRightCorner<3, 1>();
+  return pose->t.allFinite();
+}
+
+}  // namespace
+
+std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
+{
+  std::vector<Pose> seeds;
+  const int ns = static_cast<int>(setup.spheres.size());
+  if (o.max_seeds <= 0 || ns < 3 || labels[0].bits.empty() || labels[1].bits.empty())
+  {
+    return seeds;
+  }
+  // Blobs per colour bit and image, from one scan of each image.
+  std::vector<std::uint8_t> bits;
+  for (const auto& s : setup.spheres)
+  {
+    if (std::find(bits.begin(), bits.end(), s.color_bit) == bits.end())
+    {
+      bits.push_back(s.color_bit);
+    }
+  }
+  std::vector<std::vector<Blob>> blobs[2];
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
+    {
+      blobs[cam].push_back(blobsOf(std::move(pieces), o));
+    }
+  }
+  std::vector<std::vector<Point>> pts(static_cast<std::size_t>(ns));
+  std::vector<int> colour_of(static_cast<std::size_t>(ns));
+  int with_points = 0;
+  for (int i = 0; i < ns; ++i)
+  {
+    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+    colour_of[static_cast<std::size_t>(i)] =
+        static_cast<int>(std::find(bits.begin(), bits.end(), s.color_bit) - bits.begin());
+    const int c = colour_of[static_cast<std::size_t>(i)];
+    pts[static_cast<std::size_t>(i)] = pointsOf(setup.rig, s, blobs[0][c], blobs[1][c], o);
+    with_points += pts[static_cast<std::size_t>(i)].empty() ? 0 : 1;
+  }
+  if (with_points < 3)
+  {
+    return seeds;
+  }
+
+  // Every assignment of points (or none) to spheres whose pairwise distances match the model's, with at least
+  // three spheres: a depth-first walk, at most (kMaxPointsPerSphere + 1)^spheres leaves, pruned by each pair.
+  std::vector<Assignment> found;
+  std::vector<int> choice(static_cast<std::size_t>(ns), -1);
+  const auto tolerance = [&](int i, int j, const Point& a, const Point& b)
+  {
+    const double d = (setup.spheres[i].center - setup.spheres[j].center).norm();
+    return 0.1 * d + 2.5 * std::hypot(a.sigma_m, b.sigma_m);
+  };
+  const auto walk = [&](auto&& self, int i, int present, double cost) -> void
+  {
+    if (present + (ns - i) < 3 || found.size() > 4096)
+    {
+      return;
+    }
+    if (i == ns)
+    {
+      found.push_back({choice, present, cost});
+      return;
+    }
+    const auto& mine = pts[static_cast<std::size_t>(i)];
+    for (int k = 0; k < static_cast<int>(mine.size()); ++k)
+    {
+      double add = 0.0;
+      bool ok = true;
+      for (int j = 0; j < i && ok; ++j)
+      {
+        const int cj = choice[static_cast<std::size_t>(j)];
+        if (cj < 0)
+        {
+          continue;
+        }
+        const Point& a = mine[static_cast<std::size_t>(k)];
+        const Point& b = pts[static_cast<std::size_t>(j)][static_cast<std::size_t>(cj)];
+        // Two spheres of one colour cannot share a blob.
+        if (colour_of[static_cast<std::size_t>(i)] == colour_of[static_cast<std::size_t>(j)] &&
+            (a.left == b.left || a.right == b.right))
+        {
+          ok = false;
+          break;
+        }
+        const double d = (setup.spheres[i].center - setup.spheres[j].center).norm();
+        const double e = ((a.p - b.p).norm() - d) / tolerance(i, j, a, b);
+        ok = std::abs(e) <= 1.0;
+        add += e * e;
+      }
+      if (ok)
+      {
+        choice[static_cast<std::size_t>(i)] = k;
+        self(self, i + 1, present + 1, cost + add);
+      }
+    }
+    choice[static_cast<std::size_t>(i)] = -1;
+    self(self, i + 1, present, cost);
+  };
+  walk(walk, 0, 0, 0.0);
+  std::sort(found.begin(), found.end(),
+            [](const Assignment& a, const Assignment& b)
+            { return a.present > b.present || (a.present == b.present && a.cost < b.cost); });
+
+  // Best first, each assignment's alignment and then (an occluded ball's point may be centimetres off in depth)
+  // those leaving one of its spheres out, so that one bad point does not spoil every seed.
+  const auto add = [&](const Pose& p)
+  {
+    for (const Pose& q : seeds)
+    {
+      if ((q.t - p.t).norm() < 1e-3 && q.q.angularDistance(p.q) < 0.01)
+      {
+        return;
+      }
+    }
+    seeds.push_back(p);
+  };
+  for (const Assignment& a : found)
+  {
+    for (int skip = -1; skip < ns; ++skip)
+    {
+      if (static_cast<int>(seeds.size()) >= o.max_seeds)
+      {
+        return seeds;
+      }
+      if (skip >= 0 && (a.point[static_cast<std::size_t>(skip)] < 0 || a.present <= 3))
+      {
+        continue;
+      }
+      Pose p;
+      if (align(setup, pts, a.point, skip, &p))
+      {
+        add(p);
+      }
+    }
+  }
+  return seeds;
+}
+
+}  // namespace stereo_ga_pose
