@@ -82,6 +82,7 @@ add_library(stereo_ga_pose_core
   src/core/pose.cpp
   src/core/pose_estimator.cpp
   src/core/blob_seeds.cpp
+  src/core/color_adaptation.cpp
   src/core/refinement.cpp
   src/core/search_strategy.cpp
   src/core/simd_level.cpp

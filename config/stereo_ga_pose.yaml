@@ -58,6 +58,11 @@ search:
   dilation_px: [12, 4, 0]  # coarse-to-fine label dilation per level, pixels; must end with 0
   blob_seeds: 8          # poses from the colour blobs in a cold search's first population (0: random, the paper's)
 
+colors:
+  adapt: false           # the hue windows follow the light (turned by a smoothed share of the balls' hue drift)
+  adapt_rate: 0.2        # share of the measured hue drift taken per confident frame
+  adapt_max_deg: 30.0    # largest turn of a window from the model's, degrees
+
 tracking:
   enabled: true          # carry the population from frame to frame: on for the node's video (the schema
                          # default is off; the `estimate` CLI decides by --track)

@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/color_adaptation.h"
 #include "stereo_ga_pose/core/color_calibration.h"
 #include "stereo_ga_pose/core/evaluation.h"
 #include "test_util.h"
@@ -177,4 +179,106 @@ TEST(ColorCalibration, TheWrittenModelLoadsBackUnchanged)
   EXPECT_EQ(back.frame_id, m.frame_id);
   EXPECT_EQ(back.sampling.inner_points, m.sampling.inner_points);
   EXPECT_EQ(back.sampling.inner_radii, m.sampling.inner_radii);
+}
+
+namespace
+{
+// The ramp's end: a camera whose white balance drifted to red x0.7, green x1.4. Measured over the last 10 of 40
+// frames: 2 found with the model's windows, 10 with colors.adapt (the yellow ball's hue drifts past 30 degrees).
+constexpr double kRampRed = 0.7, kRampGreen = 1.4, kRampBlue = 1.0;
+
+std::vector<cv::Vec3b> ballPixels(double hue_deg, int n = 24)
+{
+  std::vector<cv::Vec3b> v;
+  for (int i = 0; i < n; ++i)
+  {
+    const cv::Vec3b bgr = bgrFromHsv(hue_deg + 0.5 * (i % 5 - 2), 0.8, 0.4 + 0.02 * (i % 10));
+    v.emplace_back(bgr[2], bgr[1], bgr[0]);
+  }
+  return v;
+}
+}  // namespace
+
+// colors.adapt's arithmetic: the first confident frame sets the reference, the window then turns by a smoothed share
+// of the drift, never past adapt_max_deg; another colour's pixels do not move it; reset() restores the model's.
+TEST(ColorAdaptation, FollowsADriftWithinItsBoundAndResets)
+{
+  ColorClass red;
+  red.name = "red";
+  red.hue_lo_deg = 340.0f;
+  red.hue_hi_deg = 20.0f;
+  red.min_saturation = 0.5f;
+  red.min_value = 0.15f;
+  ColorAdapter a({red});
+  ColorAdaptParams p;
+  p.adapt = true;
+  p.adapt_rate = 0.5;
+  p.adapt_max_deg = 10.0;
+  EXPECT_FALSE(a.update({ballPixels(5.0)}, p)) << "the first frame only sets the reference";
+  for (int i = 0; i < 12; ++i)
+  {
+    a.update({ballPixels(9.0)}, p);
+  }
+  EXPECT_NEAR(a.offsetsDeg()[0], 4.0, 0.05);
+  EXPECT_NEAR(a.colors()[0].hue_lo_deg, 344.0, 0.1);
+  EXPECT_NEAR(a.colors()[0].hue_hi_deg, 24.0, 0.1);
+  for (int i = 0; i < 12; ++i)
+  {
+    a.update({ballPixels(40.0)}, p);  // inside the window widened by the slack: followed, up to the bound
+  }
+  EXPECT_DOUBLE_EQ(a.offsetsDeg()[0], 10.0);
+  EXPECT_FALSE(a.update({ballPixels(200.0)}, p)) << "a blue occluder's pixels are not the ball's";
+  EXPECT_FALSE(a.update({ballPixels(5.0, ColorAdapter::kMinPixels - 1)}, p)) << "too few pixels";
+  EXPECT_TRUE(a.reset());
+  EXPECT_FLOAT_EQ(a.colors()[0].hue_lo_deg, 340.0f);
+  EXPECT_FLOAT_EQ(a.colors()[0].hue_hi_deg, 20.0f);
+  EXPECT_DOUBLE_EQ(a.largestOffsetDeg(), 0.0);
+  EXPECT_FALSE(a.reset());
+}
+
+// A slow lighting ramp on a moving marker, tracked: the camera's white balance drifts from neutral to a strong cast
+// over 40 frames. With the model's fixed windows the balls' hues leave them and the track is lost; with
+// colors.adapt the windows follow. A lost track resets the windows (the adapter's own test checks that).
+TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
+{
+  const ObjectModel model = defaultModel();
+  const StereoRenderer neutral(model, RenderOptions());
+  const int frames = testShort() ? 16 : 40;  // the sanitizer job: the same path, its thresholds not applied
+  const std::vector<Pose> seq = neutral.movingSequence(frames, 30.0, 3);
+  const std::array<double, 3> cast{kRampRed, kRampGreen, kRampBlue};
+  int good_last[2] = {0, 0};
+  double shift[2] = {0.0, 0.0};
+  for (int adapt = 0; adapt < 2; ++adapt)
+  {
+    EstimatorParams p = unbudgeted();
+    p.tracking.enabled = true;
+    p.colors.adapt = adapt == 1;
+    const auto est = makePoseEstimator(model, neutral.rig(), p);
+    for (int i = 0; i < frames; ++i)
+    {
+      const double t = static_cast<double>(i) / (frames - 1);
+      RenderOptions ro;
+      for (int c = 0; c < 3; ++c)
+      {
+        ro.channel_gain[static_cast<std::size_t>(c)] = 1.0 + t * (cast[static_cast<std::size_t>(c)] - 1.0);
+      }
+      cv::Mat l, r;
+      StereoRenderer(model, ro).render(seq[static_cast<std::size_t>(i)], SceneExtras(), static_cast<std::uint64_t>(i),
+                                       &l, &r);
+      const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+      if (i >= frames - 10)
+      {
+        good_last[adapt] += e.valid && (e.pose.t - seq[static_cast<std::size_t>(i)].t).norm() < 0.01 ? 1 : 0;
+      }
+      shift[adapt] = e.hue_shift_deg;
+    }
+  }
+  EXPECT_DOUBLE_EQ(shift[0], 0.0);
+  EXPECT_LE(shift[1], EstimatorParams().colors.adapt_max_deg);
+  if (!testShort())
+  {
+    EXPECT_LE(good_last[0], 6) << "the ramp must take the balls out of the model's windows";
+    EXPECT_GE(good_last[1], 9) << "followed, the windows keep the track";
+    EXPECT_GT(shift[1], 3.0);
+  }
 }

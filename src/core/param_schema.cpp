@@ -308,6 +308,17 @@ std::vector<ParamSpec> build()
       "search's first population; 0: a random start, as in the paper"));
 
   v.push_back(boolean(
+      "colors.adapt", [](P& p) -> bool& { return p.colors.adapt; },
+      "the hue windows follow the light: on confident frames each turns (its width kept) by a smoothed share of the "
+      "drift of its balls' hue since the first confident frame; back to the model's when the target is lost"));
+  v.push_back(real(
+      "colors.adapt_rate", [](P& p) -> double& { return p.colors.adapt_rate; }, 0.001, 1,
+      "share of the measured hue drift taken per confident frame"));
+  v.push_back(real(
+      "colors.adapt_max_deg", [](P& p) -> double& { return p.colors.adapt_max_deg; }, 0, 90,
+      "largest turn of a window from the model's, degrees"));
+
+  v.push_back(boolean(
       "tracking.enabled", [](P& p) -> bool& { return p.tracking.enabled; },
       "carry the population from frame to frame (video); `estimate` sets it from --track", "tracking_enabled"));
   v.push_back(integer<int>(

@@ -48,6 +48,7 @@ PoseEstimator::PoseEstimator(const ObjectModel& model, const StereoRig& rig, con
       params_(params),
       backend_(std::move(backend)),
       backend_reason_(std::move(backend_reason)),
+      adapter_(model.colors),
       clock_(steadyMs)
 {
   params_.validate(params_.source);
@@ -85,6 +86,10 @@ void PoseEstimator::reset()
 {
   have_track_ = false;
   search_->reset();
+  if (adapter_.reset())
+  {
+    classifier_ = LabelClassifier(adapter_.colors());
+  }
 }
 
 void PoseEstimator::setRig(const StereoRig& rig, bool keep_track)
@@ -158,11 +163,52 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   const LabelImage r = classifyCamera(right, order, 1, region[1]);
   const double classify_ms = msSince(t0);
   PoseEstimate e = search(l, r, opt, frame_start_ms);
+  if (params_.colors.adapt)
+  {
+    adaptColors(left, right, order, l, r, &e);
+  }
   e.timing.classify_ms = classify_ms;
   e.classified_fraction = static_cast<double>(region[0].area() + region[1].area()) /  // both clipped to the image
                           (static_cast<double>(left.total()) + static_cast<double>(right.total()));
   e.timing.total_ms = msSince(t0);
   return e;
+}
+
+void PoseEstimator::adaptColors(const cv::Mat& left, const cv::Mat& right, PixelOrder order, const LabelImage& l,
+                                const LabelImage& r, PoseEstimate* e)
+{
+  bool changed = false;
+  if (e->valid && e->fitness >= params_.min_fitness)
+  {
+    // Confident (not valid through the occlusion rule alone): the pixels at the inner evaluation points.
+    const LabelImage labels[2] = {l, r};
+    std::vector<EvaluationPoint> points;
+    countPose(setup_, labels, last_search_pose_, &points);
+    std::vector<std::vector<cv::Vec3b>> inner(model_.colors.size());
+    const cv::Mat* images[2] = {&left, &right};
+    const bool bgr = order == PixelOrder::BGR || order == PixelOrder::BGRA;
+    for (const EvaluationPoint& p : points)
+    {
+      if (!p.inner || !p.in_image)
+      {
+        continue;
+      }
+      const cv::Mat& img = *images[p.camera];
+      const std::uint8_t* px = img.ptr<std::uint8_t>(p.v) + static_cast<std::size_t>(p.u) * img.channels();
+      inner[static_cast<std::size_t>(model_.spheres[static_cast<std::size_t>(p.sphere)].color)].push_back(
+          bgr ? cv::Vec3b(px[2], px[1], px[0]) : cv::Vec3b(px[0], px[1], px[2]));
+    }
+    changed = adapter_.update(inner, params_.colors);
+  }
+  else if (!e->valid)
+  {
+    changed = adapter_.reset();  // lost: the model's windows, and a new reference on the next confident frame
+  }
+  if (changed)
+  {
+    classifier_ = LabelClassifier(adapter_.colors());
+  }
+  e->hue_shift_deg = adapter_.largestOffsetDeg();
 }
 
 PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const LabelImage& right, const FrameOptions& opt)
@@ -229,6 +275,7 @@ PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& rig
   {
     e.points = std::move(points);
   }
+  last_search_pose_ = s.best.pose;
   have_track_ = params_.tracking.enabled && e.valid;
   if (have_track_)
   {

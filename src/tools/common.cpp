@@ -26,9 +26,10 @@ nlohmann::json estimateJson(int frame, const PoseEstimate& e)
   j["fitness"] = e.fitness;
   j["generations"] = e.generations;
   j["attempts"] = e.attempts;
-  j["seeds"] = e.seeds;                // blob poses in the first population (search.blob_seeds)
-  j["from_blobs"] = e.from_blobs;      // the pose is a refined blob pose the GA did not beat
-  j["stop"] = stopReasonName(e.stop);  // why the search ended; "budget": ga.max_frame_ms cut it short
+  j["seeds"] = e.seeds;                  // blob poses in the first population (search.blob_seeds)
+  j["from_blobs"] = e.from_blobs;        // the pose is a refined blob pose the GA did not beat
+  j["hue_shift_deg"] = e.hue_shift_deg;  // colors.adapt: the largest turn of a hue window from the model's
+  j["stop"] = stopReasonName(e.stop);    // why the search ended; "budget": ga.max_frame_ms cut it short
   j["ms"] = e.timing.total_ms;
   // Row-major 6x6 as geometry_msgs/PoseWithCovariance: x, y, z (m) then rotations about the parent frame's fixed
   // X, Y, Z axes (rad). Only a valid estimate has one.

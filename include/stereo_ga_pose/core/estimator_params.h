@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "stereo_ga_pose/core/backend_options.h"
+#include "stereo_ga_pose/core/color_adaptation.h"
 #include "stereo_ga_pose/core/genetic_search.h"
 #include "stereo_ga_pose/core/refinement.h"
 
@@ -75,6 +76,7 @@ struct EstimatorParams
   TrackingParams tracking;
   RefineParams refine;
   OcclusionParams occlusion;
+  ColorAdaptParams colors;  // colors.adapt: the hue windows follow the light (core/color_adaptation.h)
   NodeParams node;
   /// Where these parameters came from (file name or "parameters of /node"): errors found later name it.
   std::string source = "estimator parameters";

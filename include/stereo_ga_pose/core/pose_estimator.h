@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "stereo_ga_pose/core/color_adaptation.h"
 #include "stereo_ga_pose/core/estimator_params.h"
 #include "stereo_ga_pose/core/fitness_backend.h"
 #include "stereo_ga_pose/core/genetic_search.h"
@@ -39,9 +40,10 @@ struct PoseEstimate
   int spheres_seen = 0;              // spheres seen in both images at `pose` (occlusion.min_inner_share, ...)
   double classified_fraction = 1.0;  // share of image pixels classified (below 1 with the tracking ROI)
   int generations = 0;
-  int attempts = 0;         // cold: runs from a fresh population; tracked: 1
-  int seeds = 0;            // cold: poses from the colour blobs in the first population (search.blob_seeds)
-  bool from_blobs = false;  // the pose is a blob pose, refined, that the GA's first attempt did not beat
+  int attempts = 0;            // cold: runs from a fresh population; tracked: 1
+  int seeds = 0;               // cold: poses from the colour blobs in the first population (search.blob_seeds)
+  bool from_blobs = false;     // the pose is a blob pose, refined, that the GA's first attempt did not beat
+  double hue_shift_deg = 0.0;  // colors.adapt: the largest turn of a hue window from the model's, after this frame
   StopReason stop = StopReason::Generations;  // why the search ended (stopReasonName: the JSON's `stop`)
   StereoCounts counts;
   StageTiming timing;
@@ -83,6 +85,8 @@ class PoseEstimator
   void setClock(std::function<double()> now_ms);
 
   const ObjectModel& model() const { return model_; }
+  /// The colour classes the images are classified with: the model's, or turned by colors.adapt.
+  const std::vector<ColorClass>& colorsInUse() const { return adapter_.colors(); }
   const StereoRig& rig() const { return rig_; }
   const EstimatorParams& params() const { return params_; }
   const EvaluationSetup& setup() const { return setup_; }
@@ -106,8 +110,14 @@ class PoseEstimator
   std::string backend_reason_;
   std::unique_ptr<LabelledScorer> scorer_;
   std::unique_ptr<GeneticSearch> search_;
+  /// colors.adapt, after a frame: follow the balls' hue at the search-frame pose, or reset when not valid.
+  void adaptColors(const cv::Mat& left, const cv::Mat& right, PixelOrder order, const LabelImage& l,
+                   const LabelImage& r, PoseEstimate* e);
+
+  ColorAdapter adapter_;
   bool have_track_ = false;
   Pose last_pose_;
+  Pose last_search_pose_;  // the last frame's pose in the search frame
   std::function<double()> clock_;
 };
 
