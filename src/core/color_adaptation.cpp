@@ -8,30 +8,16 @@ namespace stereo_ga_pose
 {
 namespace
 {
-// Degrees in (-180, 180].
-double wrap180(double d)
-{
-  d = std::fmod(d, 360.0);
-  d = d > 180.0 ? d - 360.0 : d;
-  return d <= -180.0 ? d + 360.0 : d;
-}
-
-double wrap360(double d)
-{
-  d = std::fmod(d, 360.0);
-  return d < 0.0 ? d + 360.0 : d;
-}
-
 // The circular mean hue of the pixels the class (its window widened by `slack` each side) accepts; NaN with fewer
 // than `min_pixels`.
 double meanHue(const std::vector<cv::Vec3b>& rgb, const ColorClass& c, double slack, int min_pixels)
 {
   ColorClass wide = c;
-  const double width = wrap360(c.hue_hi_deg - c.hue_lo_deg);
+  const double width = hueWrap360(c.hue_hi_deg - c.hue_lo_deg);
   if (width + 2.0 * slack < 360.0)
   {
-    wide.hue_lo_deg = static_cast<float>(wrap360(c.hue_lo_deg - slack));
-    wide.hue_hi_deg = static_cast<float>(wrap360(c.hue_hi_deg + slack));
+    wide.hue_lo_deg = static_cast<float>(hueWrap360(c.hue_lo_deg - slack));
+    wide.hue_hi_deg = static_cast<float>(hueWrap360(c.hue_hi_deg + slack));
   }
   else
   {
@@ -55,7 +41,7 @@ double meanHue(const std::vector<cv::Vec3b>& rgb, const ColorClass& c, double sl
   {
     return std::numeric_limits<double>::quiet_NaN();
   }
-  return wrap360(std::atan2(sy, sx) * 180.0 / M_PI);
+  return hueWrap360(std::atan2(sy, sx) * 180.0 / M_PI);
 }
 }  // namespace
 
@@ -82,7 +68,7 @@ bool ColorAdapter::update(const std::vector<std::vector<cv::Vec3b>>& inner_rgb, 
       reference_[c] = hue;  // what the balls look like under the light the model's windows were set for
       continue;
     }
-    const double drift = wrap180(hue - reference_[c]);
+    const double drift = hueWrap180(hue - reference_[c]);
     offset_[c] += params.adapt_rate * (drift - offset_[c]);
     offset_[c] = std::max(-params.adapt_max_deg, std::min(params.adapt_max_deg, offset_[c]));
   }
@@ -124,11 +110,11 @@ void ColorAdapter::apply()
     current_[c] = base_[c];
     built_[c] = offset_[c];
     const bool full =
-        wrap360(base_[c].hue_hi_deg - base_[c].hue_lo_deg) == 0.0 && base_[c].hue_hi_deg != base_[c].hue_lo_deg;
+        hueWrap360(base_[c].hue_hi_deg - base_[c].hue_lo_deg) == 0.0 && base_[c].hue_hi_deg != base_[c].hue_lo_deg;
     if (offset_[c] != 0.0 && !full)
     {
-      current_[c].hue_lo_deg = static_cast<float>(wrap360(base_[c].hue_lo_deg + offset_[c]));
-      current_[c].hue_hi_deg = static_cast<float>(wrap360(base_[c].hue_hi_deg + offset_[c]));
+      current_[c].hue_lo_deg = static_cast<float>(hueWrap360(base_[c].hue_lo_deg + offset_[c]));
+      current_[c].hue_hi_deg = static_cast<float>(hueWrap360(base_[c].hue_hi_deg + offset_[c]));
     }
   }
 }

@@ -19,20 +19,6 @@ cv::Vec3b rgbAt(const cv::Mat& img, PixelOrder order, int u, int v)
   return bgr ? cv::Vec3b(p[2], p[1], p[0]) : cv::Vec3b(p[0], p[1], p[2]);
 }
 
-// Degrees in (-180, 180].
-double wrap180(double d)
-{
-  d = std::fmod(d, 360.0);
-  d = d > 180.0 ? d - 360.0 : d;
-  return d <= -180.0 ? d + 360.0 : d;
-}
-
-double wrap360(double d)
-{
-  d = std::fmod(d, 360.0);
-  return d < 0.0 ? d + 360.0 : d;
-}
-
 double matchShare(const ColorClass& c, const std::vector<cv::Vec3b>& px)
 {
   if (px.empty())
@@ -51,13 +37,13 @@ double matchShare(const ColorClass& c, const std::vector<cv::Vec3b>& px)
 struct Arc
 {
   double lo, hi;  // lo + [0, width], in degrees, lo in [0, 360)
-  double width() const { return wrap360(hi - lo); }
+  double width() const { return hueWrap360(hi - lo); }
 };
 
 // Whether two closed arcs share a hue: one starts inside the other.
 bool intersect(const Arc& a, const Arc& b)
 {
-  return wrap360(b.lo - a.lo) <= a.width() || wrap360(a.lo - b.lo) <= b.width();
+  return hueWrap360(b.lo - a.lo) <= a.width() || hueWrap360(a.lo - b.lo) <= b.width();
 }
 }  // namespace
 
@@ -173,17 +159,17 @@ ColorCalibration fitColors(const ObjectModel& model, const std::vector<ColorSamp
       sx += std::cos(h.h * M_PI / 180.0);
       sy += std::sin(h.h * M_PI / 180.0);
     }
-    const double mean = wrap360(std::atan2(sy, sx) * 180.0 / M_PI);
+    const double mean = hueWrap360(std::atan2(sy, sx) * 180.0 / M_PI);
     std::vector<double> dev;
     for (const Hsv& h : hsv)
     {
-      dev.push_back(wrap180(h.h - mean));
+      dev.push_back(hueWrap180(h.h - mean));
     }
     const double lo = percentile(dev, o.hue_trim), hi = percentile(dev, 1.0 - o.hue_trim);
-    cores.push_back({wrap360(mean + lo), wrap360(mean + hi)});
+    cores.push_back({hueWrap360(mean + lo), hueWrap360(mean + hi)});
     f.after.name = f.name;
-    f.after.hue_lo_deg = static_cast<float>(wrap360(mean + lo - o.hue_margin_deg));
-    f.after.hue_hi_deg = static_cast<float>(wrap360(mean + hi + o.hue_margin_deg));
+    f.after.hue_lo_deg = static_cast<float>(hueWrap360(mean + lo - o.hue_margin_deg));
+    f.after.hue_hi_deg = static_cast<float>(hueWrap360(mean + hi + o.hue_margin_deg));
     // Gates from the pixels inside the window.
     std::vector<double> sat, val;
     for (const Hsv& h : hsv)
@@ -250,18 +236,18 @@ ColorCalibration fitColors(const ObjectModel& model, const std::vector<ColorSamp
         throw ConfigError(buf);
       }
       // Which way round: the gap from a's core end to b's core start, or from b's end to a's start.
-      const double gap_ab = wrap360(cores[b].lo - cores[a].hi), gap_ba = wrap360(cores[a].lo - cores[b].hi);
+      const double gap_ab = hueWrap360(cores[b].lo - cores[a].hi), gap_ba = hueWrap360(cores[a].lo - cores[b].hi);
       if (gap_ab <= gap_ba)
       {
-        const double mid = wrap360(cores[a].hi + 0.5 * gap_ab);
-        ca.hue_hi_deg = static_cast<float>(wrap360(mid - 0.5));
-        cb.hue_lo_deg = static_cast<float>(wrap360(mid + 0.5));
+        const double mid = hueWrap360(cores[a].hi + 0.5 * gap_ab);
+        ca.hue_hi_deg = static_cast<float>(hueWrap360(mid - 0.5));
+        cb.hue_lo_deg = static_cast<float>(hueWrap360(mid + 0.5));
       }
       else
       {
-        const double mid = wrap360(cores[b].hi + 0.5 * gap_ba);
-        cb.hue_hi_deg = static_cast<float>(wrap360(mid - 0.5));
-        ca.hue_lo_deg = static_cast<float>(wrap360(mid + 0.5));
+        const double mid = hueWrap360(cores[b].hi + 0.5 * gap_ba);
+        cb.hue_hi_deg = static_cast<float>(hueWrap360(mid - 0.5));
+        ca.hue_lo_deg = static_cast<float>(hueWrap360(mid + 0.5));
       }
       out.fits[a].note += (out.fits[a].note.empty() ? "" : "; ") + std::string("window split with '") + cb.name + "'";
       out.fits[b].note += (out.fits[b].note.empty() ? "" : "; ") + std::string("window split with '") + ca.name + "'";
@@ -304,8 +290,8 @@ ObjectModel widenedColors(const ObjectModel& model, double hue_deg, double satur
     }
     else
     {
-      c.hue_lo_deg = static_cast<float>(wrap360(c.hue_lo_deg - hue_deg));
-      c.hue_hi_deg = static_cast<float>(wrap360(c.hue_hi_deg + hue_deg));
+      c.hue_lo_deg = static_cast<float>(hueWrap360(c.hue_lo_deg - hue_deg));
+      c.hue_hi_deg = static_cast<float>(hueWrap360(c.hue_hi_deg + hue_deg));
     }
     c.min_saturation = static_cast<float>(c.min_saturation * saturation_scale);
   }

@@ -2,6 +2,7 @@
 // class's (possibly wrapping) window and its saturation and value reach the class's minimums.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -23,6 +24,19 @@ Hsv hsvFromRgb(std::uint8_t r, std::uint8_t g, std::uint8_t b);
 /// True when `hue_deg` lies in [lo, hi] (inclusive); when lo > hi the window wraps through 0/360,
 /// e.g. [340, 20] holds 350 and 10.
 bool hueInWindow(float hue_deg, float lo_deg, float hi_deg);
+
+/// Hue differences and hues, degrees: into (-180, 180] and into [0, 360).
+inline double hueWrap180(double d)
+{
+  d = std::fmod(d, 360.0);
+  d = d > 180.0 ? d - 360.0 : d;
+  return d <= -180.0 ? d + 360.0 : d;
+}
+inline double hueWrap360(double d)
+{
+  d = std::fmod(d, 360.0);
+  return d < 0.0 ? d + 360.0 : d;
+}
 
 struct ColorClass
 {
