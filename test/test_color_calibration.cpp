@@ -214,21 +214,22 @@ TEST(ColorAdaptation, FollowsADriftWithinItsBoundAndResets)
   p.adapt = true;
   p.adapt_rate = 0.5;
   p.adapt_max_deg = 10.0;
-  EXPECT_FALSE(a.update({ballPixels(5.0)}, p)) << "the first frame only sets the reference";
+  EXPECT_FALSE(a.update({ColorSamples{ballPixels(5.0), {}}}, p)) << "the first frame only sets the reference";
   for (int i = 0; i < 12; ++i)
   {
-    a.update({ballPixels(9.0)}, p);
+    a.update({ColorSamples{ballPixels(9.0), {}}}, p);
   }
   EXPECT_NEAR(a.offsetsDeg()[0], 4.0, 0.05);
   EXPECT_NEAR(a.colors()[0].hue_lo_deg, 344.0, 0.1);
   EXPECT_NEAR(a.colors()[0].hue_hi_deg, 24.0, 0.1);
   for (int i = 0; i < 12; ++i)
   {
-    a.update({ballPixels(40.0)}, p);  // inside the window widened by the slack: followed, up to the bound
+    a.update({ColorSamples{ballPixels(40.0), {}}},
+             p);  // inside the window widened by the slack: followed, up to the bound
   }
   EXPECT_DOUBLE_EQ(a.offsetsDeg()[0], 10.0);
-  EXPECT_FALSE(a.update({ballPixels(200.0)}, p)) << "a blue occluder's pixels are not the ball's";
-  EXPECT_FALSE(a.update({ballPixels(5.0, ColorAdapter::kMinPixels - 1)}, p)) << "too few pixels";
+  EXPECT_FALSE(a.update({ColorSamples{ballPixels(200.0), {}}}, p)) << "a blue occluder's pixels are not the ball's";
+  EXPECT_FALSE(a.update({ColorSamples{ballPixels(5.0, ColorAdapter::kMinPixels - 1), {}}}, p)) << "too few pixels";
   EXPECT_TRUE(a.reset());
   EXPECT_FLOAT_EQ(a.colors()[0].hue_lo_deg, 340.0f);
   EXPECT_FLOAT_EQ(a.colors()[0].hue_hi_deg, 20.0f);

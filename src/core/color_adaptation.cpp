@@ -54,11 +54,11 @@ ColorAdapter::ColorAdapter(std::vector<ColorClass> base)
 {
 }
 
-bool ColorAdapter::update(const std::vector<std::vector<cv::Vec3b>>& inner_rgb, const ColorAdaptParams& params)
+bool ColorAdapter::update(const std::vector<ColorSamples>& samples, const ColorAdaptParams& params)
 {
-  for (std::size_t c = 0; c < base_.size() && c < inner_rgb.size(); ++c)
+  for (std::size_t c = 0; c < base_.size() && c < samples.size(); ++c)
   {
-    const double hue = meanHue(inner_rgb[c], current_[c], kSlackDeg, kMinPixels);
+    const double hue = meanHue(samples[c].inner, current_[c], kSlackDeg, kMinPixels);
     if (!std::isfinite(hue))
     {
       continue;

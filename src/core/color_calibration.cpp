@@ -60,7 +60,6 @@ std::vector<ColorClass> ColorCalibration::colors() const
 void sampleAtPose(const ObjectModel& model, const StereoRig& rig, const cv::Mat images[2], PixelOrder order,
                   const Pose& search_pose, std::vector<ColorSamples>* samples)
 {
-  samples->resize(model.colors.size());
   ObjectModel dense = model;
   dense.sampling.inner_points = 96;
   dense.sampling.outer_points = 96;
@@ -74,6 +73,13 @@ void sampleAtPose(const ObjectModel& model, const StereoRig& rig, const cv::Mat 
   }
   std::vector<EvaluationPoint> points;
   countPose(setup, labels, search_pose, &points);
+  sampleAtPoints(model, images, order, points, samples);
+}
+
+void sampleAtPoints(const ObjectModel& model, const cv::Mat images[2], PixelOrder order,
+                    const std::vector<EvaluationPoint>& points, std::vector<ColorSamples>* samples)
+{
+  samples->resize(model.colors.size());
   for (const EvaluationPoint& p : points)
   {
     if (!p.in_image)

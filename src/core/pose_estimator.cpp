@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "stereo_ga_pose/core/color_calibration.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/tracking_roi.h"
 
@@ -184,21 +185,10 @@ void PoseEstimator::adaptColors(const cv::Mat& left, const cv::Mat& right, Pixel
     const LabelImage labels[2] = {l, r};
     std::vector<EvaluationPoint> points;
     countPose(setup_, labels, last_search_pose_, &points);
-    std::vector<std::vector<cv::Vec3b>> inner(model_.colors.size());
-    const cv::Mat* images[2] = {&left, &right};
-    const bool bgr = order == PixelOrder::BGR || order == PixelOrder::BGRA;
-    for (const EvaluationPoint& p : points)
-    {
-      if (!p.inner || !p.in_image)
-      {
-        continue;
-      }
-      const cv::Mat& img = *images[p.camera];
-      const std::uint8_t* px = img.ptr<std::uint8_t>(p.v) + static_cast<std::size_t>(p.u) * img.channels();
-      inner[static_cast<std::size_t>(model_.spheres[static_cast<std::size_t>(p.sphere)].color)].push_back(
-          bgr ? cv::Vec3b(px[2], px[1], px[0]) : cv::Vec3b(px[0], px[1], px[2]));
-    }
-    changed = adapter_.update(inner, params_.colors);
+    const cv::Mat images[2] = {left, right};
+    std::vector<ColorSamples> samples;
+    sampleAtPoints(model_, images, order, points, &samples);
+    changed = adapter_.update(samples, params_.colors);
   }
   else if (!e->valid)
   {

@@ -243,13 +243,13 @@ struct BlobStart
 };
 
 // With refinement on, a pose it cannot fit is not valid: a fitted candidate beats an unfitted one, then fitness.
-bool better(const EstimatorParams& params, const Candidate& a, const Candidate& b)
+bool better(const EstimatorParams& params, bool a_refined, double a_fitness, bool b_refined, double b_fitness)
 {
-  if (params.refine.enabled && a.refined != b.refined)
+  if (params.refine.enabled && a_refined != b_refined)
   {
-    return a.refined;
+    return a_refined;
   }
-  return a.fitness > b.fitness;
+  return a_fitness > b_fitness;
 }
 
 BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refine_ms)
@@ -270,15 +270,15 @@ BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refin
   // agree); the GA gets every seed, the refined ones as refined. Scored on the host with the reference (the counts
   // every backend gives, bit for bit), so that a device moves nothing more per frame for them.
   std::vector<StereoCounts> counts;
+  std::vector<double> fitness;
   for (const Pose& p : out.poses)
   {
     counts.push_back(countPose(ctx.setup, labels, p));
+    fitness.push_back(fitnessFromCounts(counts.back()));
   }
   std::vector<std::size_t> order(out.poses.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b)
-                   { return fitnessFromCounts(counts[a]) > fitnessFromCounts(counts[b]); });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fitness[a] > fitness[b]; });
   constexpr std::size_t kRefined = 2;
   std::vector<RefineResult> fits(out.poses.size());
   int refined = 0;
@@ -292,15 +292,14 @@ BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refin
     {
       out.poses[i] = fits[i].pose;
       counts[i] = countPose(ctx.setup, labels, out.poses[i]);
+      fitness[i] = fitnessFromCounts(counts[i]);
       ++refined;
     }
   }
   std::size_t best = order[0];
   for (std::size_t i = 0; i < out.poses.size(); ++i)
   {
-    // Refinement on, a pose it cannot fit is not valid: a fitted one first.
-    const bool a = fits[i].ok || !ctx.params.refine.enabled, b = fits[best].ok || !ctx.params.refine.enabled;
-    if ((a && !b) || (a == b && fitnessFromCounts(counts[i]) > fitnessFromCounts(counts[best])))
+    if (better(ctx.params, fits[i].ok, fitness[i], fits[best].ok, fitness[best]))
     {
       best = i;
     }
@@ -308,7 +307,7 @@ BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refin
   Candidate& c = out.best;
   c.pose = out.poses[best];
   c.counts = counts[best];
-  c.fitness = fitnessFromCounts(counts[best]);
+  c.fitness = fitness[best];
   c.refined = fits[best].ok;
   c.spheres_kept = fits[best].spheres_kept;
   c.measurements = fits[best].measurements;
@@ -329,7 +328,6 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
   double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
   BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, pyramid.back(), &out.refine_ms) : BlobStart();
   out.seeds = static_cast<int>(blobs.poses.size());
-  bool from_blobs = false;
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {
     const double start_ms = budgeted ? ctx.frame_ms() : 0.0;
@@ -368,12 +366,13 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
       out.generations += lo.generations;
     }
     Candidate c = finish(ctx, resultOf(ctx.ga, o), pyramid.back(), &out.refine_ms);
-    if (attempt == 0 && blobs.found && better(ctx.params, blobs.best, c))
+    const bool from_blobs =
+        attempt == 0 && blobs.found && better(ctx.params, blobs.best.refined, blobs.best.fitness, c.refined, c.fitness);
+    if (from_blobs)
     {
       std::swap(c.population, blobs.best.population);  // the search's spread is the GA's
       std::swap(c.population_fitness, blobs.best.population_fitness);
       std::swap(c, blobs.best);
-      from_blobs = true;
     }
     ++out.attempts;
     if (budgeted)
@@ -388,7 +387,6 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
       out.best = c;
       out.from_blobs = from_blobs;
     }
-    from_blobs = false;
     if (out.best.fitness >= ga.stop_fitness)
     {
       out.stop = StopReason::StopFitness;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "stereo_ga_pose/core/color.h"
+#include "stereo_ga_pose/core/color_calibration.h"
 
 namespace stereo_ga_pose
 {
@@ -23,11 +24,12 @@ class ColorAdapter
 {
  public:
   explicit ColorAdapter(std::vector<ColorClass> base = {});
-  /// One confident frame: `inner_rgb[c]` holds the RGB of colour c's inner evaluation points (both images).
+  /// One confident frame: `samples[c].inner` holds the RGB of colour c's inner evaluation points (both images;
+  /// sampleAtPoints).
   /// Pixels that fail the colour's S and V gates, or whose hue is more than kSlackDeg outside its current window
   /// (an occluder, the background), are left out; a colour with fewer than kMinPixels keeps its window. True when
   /// a window moved by at least a quarter degree since the last true: the labels must be recomputed.
-  bool update(const std::vector<std::vector<cv::Vec3b>>& inner_rgb, const ColorAdaptParams& params);
+  bool update(const std::vector<ColorSamples>& samples, const ColorAdaptParams& params);
   /// Back to the model's windows and no reference hue; true when a window was turned.
   bool reset();
   const std::vector<ColorClass>& colors() const { return current_; }

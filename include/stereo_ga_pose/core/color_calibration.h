@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "stereo_ga_pose/core/color.h"
+#include "stereo_ga_pose/core/evaluation.h"
 #include "stereo_ga_pose/core/label_image.h"
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/core/pose.h"
@@ -58,6 +59,11 @@ struct ColorCalibration
 /// at 1.35-1.9). `samples` has one entry per model colour and is appended to.
 void sampleAtPose(const ObjectModel& model, const StereoRig& rig, const cv::Mat images[2], PixelOrder order,
                   const Pose& search_pose, std::vector<ColorSamples>* samples);
+
+/// The pixels under `points` (countPose's, for `model`'s spheres) that lie in their image: inner points into their
+/// colour's `inner`, ring points into its `ring`. `samples` has one entry per model colour and is appended to.
+void sampleAtPoints(const ObjectModel& model, const cv::Mat images[2], PixelOrder order,
+                    const std::vector<EvaluationPoint>& points, std::vector<ColorSamples>* samples);
 
 /// Pixels of one ball the user boxed in an image: inside the ellipse inscribed in 0.6 of the box, and the ring
 /// between 1.35 and 1.9 of it. Throws InputError when the box does not overlap the image.
