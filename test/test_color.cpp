@@ -118,9 +118,9 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
   colors.push_back({"odd", 12.5f, 12.75f, 0.501f, 0.999f});  // a narrow window and tight gates
   colors.push_back({"wide", 300.0f, 299.0f, 0.05f, 0.9f});   // a window wrapping through 0 almost all round
   const LabelClassifier tables(colors, SimdLevel::kScalar), avx2(colors, SimdLevel::kAvx2),
-      avx512(colors, SimdLevel::kAvx512);
-  std::printf("[   INFO   ] kernels tested: %s, %s\n", simdLevelName(avx2.simdLevel()),
-              simdLevelName(avx512.simdLevel()));
+      avx512(colors, SimdLevel::kAvx512), neon(colors, SimdLevel::kNeon);
+  std::printf("[   INFO   ] kernels tested: %s, %s, %s\n", simdLevelName(avx2.simdLevel()),
+              simdLevelName(avx512.simdLevel()), simdLevelName(neon.simdLevel()));
   // Every colour once: a 4096 x 4096 BGR image, and the reference's bits for each pixel.
   cv::Mat all(4096, 4096, CV_8UC3), want(4096, 4096, CV_8UC1);
   long table_mismatches = 0;
@@ -147,11 +147,12 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
   EXPECT_EQ(cv::countNonZero(tables.classify(all, PixelOrder::BGR).bits != want), 0);
   EXPECT_EQ(cv::countNonZero(avx2.classify(all, PixelOrder::BGR).bits != want), 0);
   EXPECT_EQ(cv::countNonZero(avx512.classify(all, PixelOrder::BGR).bits != want), 0);
+  EXPECT_EQ(cv::countNonZero(neon.classify(all, PixelOrder::BGR).bits != want), 0);
   // The default model alone (4 colours sharing one S/V gate: the kernels' specialized path); its classes are
   // the first four above, so its reference bits are the low nibble.
   cv::Mat want4;
   cv::bitwise_and(want, cv::Scalar(0x0F), want4);
-  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
   {
     const LabelClassifier model_only(m.colors, level);
     EXPECT_EQ(cv::countNonZero(model_only.classify(all, PixelOrder::BGR).bits != want4), 0) << simdLevelName(level);
@@ -161,7 +162,7 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
 TEST(Classify, FastImageEqualsReferenceImage)
 {
   const ObjectModel m = defaultModel();
-  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
   {
     const LabelClassifier fast(m.colors, level);
     for (int width : {64, 67, 5, 16, 27})  // whole SIMD steps, tails, rows shorter than one step

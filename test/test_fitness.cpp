@@ -239,7 +239,7 @@ TEST_F(Fitness, EverySimdLevelMatchesTheReferenceAtTheCorners)
     p.t = Eigen::Vector3d((u - cam.cx()) / cam.fx() * z, (v - cam.cy()) / cam.fy() * z, z) - model.spheres[0].center;
     poses.push_back(p);
   }
-  for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
   {
     CpuFastBackend be(1, k);
     be.configure(setup);

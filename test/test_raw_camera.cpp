@@ -174,9 +174,15 @@ TEST(RawCamera, EverySimdLevelMatchesTheReference)
     expectEverySimdLevelMatches(es, lab, poses, name, 100);
   }
   // Two different lenses on one rig: the AVX-512 stencil carries both cameras in its lanes (a rational lens
-  // beside a plumb_bob one divides by 1, a fisheye beside a polynomial one blends both models).
+  // beside a plumb_bob one divides by 1, a fisheye beside a polynomial one blends both models). Short mode
+  // (emulated arm64, sanitizers): the first pair only.
+  int pairs = 0;
   for (const auto& [left, right] : {std::make_pair(0, 1), std::make_pair(2, 0), std::make_pair(1, 2)})
   {
+    if (testShort() && pairs++ > 0)
+    {
+      break;
+    }
     CameraCalibration cams[2] = {r.left(), r.right()};
     cams[0].distortion_model = lenses()[left].first;
     cams[0].D = lenses()[left].second;

@@ -80,7 +80,7 @@ inline std::vector<Pose> posesAround(const Pose& truth, std::mt19937_64& rng,
 inline void expectEverySimdLevelMatches(const EvaluationSetup& es, const LabelImage labels[2],
                                         const std::vector<Pose>& poses, const std::string& what, int min_scoring)
 {
-  for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  for (SimdLevel k : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
   {
     CpuFastBackend be(1, k);
     if (be.kernel() != k)

@@ -84,6 +84,8 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
   stencil_ = RawStencil::of(setup);
   in_mask_.assign(n_padded_ / kBlock, 0);
   out_mask_.assign(n_padded_ / kBlock, 0);
+  in_lanes_.assign(n_padded_, 0);
+  out_lanes_.assign(n_padded_, 0);
   max_ox_ = max_oy_ = 0.0;
   for (std::size_t k = 0; k < n; ++k)
   {
@@ -91,6 +93,7 @@ void CpuFastBackend::configure(const EvaluationSetup& setup)
     ox_[k] = static_cast<float>(o.x());
     oy_[k] = static_cast<float>(o.y());
     (k < n_in_ ? in_mask_ : out_mask_)[k / kBlock] |= static_cast<std::uint16_t>(1u << (k % kBlock));
+    (k < n_in_ ? in_lanes_ : out_lanes_)[k] = ~0u;
     max_ox_ = std::max(max_ox_, std::abs(o.x()));
     max_oy_ = std::max(max_oy_, std::abs(o.y()));
   }
@@ -192,13 +195,13 @@ void CpuFastBackend::project(const Pose& pose, simd::ProjectedQuad* pq) const
       }
       return;
     }
+    const auto quad = kernel_ == SimdLevel::kNeon ? simd::projectQuadNeon : simd::projectQuadAvx2;
     for (int cam = 0; cam < 2; ++cam)
     {
       for (std::size_t g = 0; g < groups; ++g)
       {
-        simd::projectQuadAvx2(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
-                              *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]),
-                              &pq[cam * groups + g]);
+        quad(Rrow, t, *reinterpret_cast<const simd::SphereQuad*>(&quads_[16 * g]),
+             *reinterpret_cast<const simd::CameraGeometry*>(cam_geometry_[cam]), &pq[cam * groups + g]);
         finish(cam, &pq[cam * groups + g]);
       }
     }
@@ -325,6 +328,12 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
                                    &cc.inner_hits, &cc.outer_hits);
           continue;
         }
+        if (inside && kernel_ == SimdLevel::kNeon)
+        {
+          simd::countRawInsideNeon(img.data, w, bit, qu, qv, ox, oy, in_lanes_.data(), out_lanes_.data(), n_padded_,
+                                   &cc.inner_hits, &cc.outer_hits);
+          continue;
+        }
         cc.inner_hits += countHitsRaw(img.data, w, h, bit, qu, qv, ox, oy, n_in_);
         cc.outer_hits += countHitsRaw(img.data, w, h, bit, qu, qv, ox + n_in_, oy + n_in_, n_out_);
       }
@@ -336,6 +345,11 @@ StereoCounts CpuFastBackend::score(const simd::ProjectedQuad* pq) const
       else if (kernel_ == SimdLevel::kAvx2)
       {
         simd::countInsideAvx2(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_mask_.data(), out_mask_.data(), n_padded_,
+                              &cc.inner_hits, &cc.outer_hits);
+      }
+      else if (kernel_ == SimdLevel::kNeon)
+      {
+        simd::countInsideNeon(img.data, w, bit, cx, cy, rx, ry, ox, oy, in_lanes_.data(), out_lanes_.data(), n_padded_,
                               &cc.inner_hits, &cc.outer_hits);
       }
       else

@@ -71,6 +71,19 @@ void countRawInsideAvx2(const std::uint8_t* img, int w, std::uint8_t bit, const 
                         const float* ox, const float* oy, const std::uint16_t* in_mask, const std::uint16_t* out_mask,
                         std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
 
+/// projectQuadAvx2 on AArch64 NEON: two lanes of doubles, twice (the same operations in the same order).
+void projectQuadNeon(const double R[9], const double t[3], const SphereQuad& s, const CameraGeometry& cam,
+                     ProjectedQuad* out);
+/// countInsideAvx2 on NEON: four points a step, each label byte loaded on its own (NEON has no gather); the
+/// masks as one 32-bit lane per offset (all ones: that kind of point), so a step loads them as they are.
+void countInsideNeon(const std::uint8_t* img, int w, std::uint8_t bit, float cx, float cy, float rx, float ry,
+                     const float* ox, const float* oy, const std::uint32_t* in_lanes, const std::uint32_t* out_lanes,
+                     std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+/// countRawInsideAvx2 on NEON (fused multiply-adds, as rawPoint's std::fma).
+void countRawInsideNeon(const std::uint8_t* img, int w, std::uint8_t bit, const float qu[6], const float qv[6],
+                        const float* ox, const float* oy, const std::uint32_t* in_lanes, const std::uint32_t* out_lanes,
+                        std::size_t n_padded, std::int32_t* inner, std::int32_t* outer);
+
 /// Both raw cameras' lenses and the stencil as 16 lanes (lane j: camera (j / 4) % 2), for rawQuadPairAvx512:
 /// 4 spheres x 2 cameras x 6 stencil points fill kRawPasses passes of 16 lanes.
 constexpr int kRawPasses = kRawStencilPoints / 2;

@@ -222,6 +222,8 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
     {
       const int done = level_ == SimdLevel::kAvx512
                            ? label_simd::classifyRowAvx512(px, roi.width, step, rgb_first, *gates_, dst + roi.x)
+                       : level_ == SimdLevel::kNeon
+                           ? label_simd::classifyRowNeon(px, roi.width, step, rgb_first, *gates_, dst + roi.x)
                            : label_simd::classifyRowAvx2(px, roi.width, step, rgb_first, *gates_, dst + roi.x);
       x += done;
       px += done * step;
@@ -236,9 +238,14 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
 
 namespace
 {
-// dst[i] = a[i] | b[i]: the one operation of the dilation, compiled for the widest vectors the CPU has.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void orBytes(std::uint8_t* dst, const std::uint8_t* a,
-                                                                          const std::uint8_t* b, std::size_t n)
+// dst[i] = a[i] | b[i]: the one operation of the dilation, compiled for the widest vectors the CPU has (on
+// AArch64 the compiler's NEON loop: every arm64 CPU has it).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SGP_OR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define SGP_OR_CLONES
+#endif
+SGP_OR_CLONES void orBytes(std::uint8_t* dst, const std::uint8_t* a, const std::uint8_t* b, std::size_t n)
 {
   for (std::size_t i = 0; i < n; ++i)
   {

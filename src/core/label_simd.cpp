@@ -9,6 +9,10 @@
 #include <immintrin.h>
 #define SGP_X86_SIMD 1
 #endif
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
+#define SGP_NEON_SIMD 1
+#endif
 
 namespace stereo_ga_pose
 {
@@ -206,6 +210,150 @@ __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int 
 #else
 int classifyRowAvx512(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
 int classifyRowAvx2(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
+#endif
+#ifdef SGP_NEON_SIMD
+namespace
+{
+// The gates as vectors, once per row. kColours / kGates > 0 fix the colour and gate counts at compile time (the
+// default model's 4 and 1: the loops unroll and the gates stay in registers); 0 reads them from `gates`.
+template <int kColours, int kGates>
+struct NeonGates
+{
+  static constexpr int kC = kColours > 0 ? kColours : 8, kG = kGates > 0 ? kGates : 8;
+  explicit NeonGates(const ColourGates& gates)
+      : nc(kColours > 0 ? kColours : gates.n), ng(kGates > 0 ? kGates : gates.n_gates), gate(gates.gate)
+  {
+    for (int k = 0; k < nc; ++k)
+    {
+      lo[k] = vdupq_n_f32(gates.lo[k]);
+      hi[k] = vdupq_n_f32(gates.hi[k]);
+      wraps[k] = vdupq_n_u32(gates.wraps[k] ? ~0u : 0u);
+    }
+    for (int k = 0; k < ng; ++k)
+    {
+      min_s[k] = vdupq_n_f32(gates.min_s[k]);
+      min_max[k] = vdupq_n_u32(static_cast<std::uint32_t>(gates.min_max[k]));
+    }
+  }
+  // Four pixels' label bits from their max channel, max - min and hue numerator (the AVX2 kernel's
+  // operations, lane by lane: same operands, same order, IEEE division).
+  uint32x4_t bits(uint32x4_t mx, uint32x4_t d, int32x4_t num, uint32x4_t is_r, uint32x4_t is_g) const
+  {
+    const float32x4_t f60 = vdupq_n_f32(60.0f), f360 = vdupq_n_f32(360.0f), f2 = vdupq_n_f32(2.0f),
+                      f4 = vdupq_n_f32(4.0f), zero = vdupq_n_f32(0.0f);
+    const float32x4_t fd = vcvtq_f32_u32(d), fnum = vcvtq_f32_s32(num);
+    // Red: (60 num) / d. Green, blue: 60 (2 + num / d), 60 (4 + num / d). Then below 0 wraps by 360.
+    const float32x4_t q = vdivq_f32(vbslq_f32(is_r, vmulq_f32(f60, fnum), fnum), fd);
+    const float32x4_t base = vbslq_f32(is_g, f2, f4);
+    float32x4_t h = vbslq_f32(is_r, q, vmulq_f32(f60, vaddq_f32(base, q)));
+    h = vbslq_f32(vcltq_f32(h, zero), vaddq_f32(h, f360), h);
+    const float32x4_t s = vdivq_f32(fd, vcvtq_f32_u32(mx));
+    const uint32x4_t defined = vcgtq_u32(d, vdupq_n_u32(0));  // also means max > 0
+    uint32x4_t sv[kG];
+    for (int k = 0; k < ng; ++k)
+    {
+      sv[k] = vandq_u32(vcgeq_f32(s, min_s[k]), vcgeq_u32(mx, min_max[k]));
+    }
+    uint32x4_t out = vdupq_n_u32(0);
+    for (int k = 0; k < nc; ++k)
+    {
+      const uint32x4_t ge = vcgeq_f32(h, lo[k]), le = vcleq_f32(h, hi[k]);
+      const uint32x4_t in_window = vorrq_u32(vandq_u32(ge, le), vandq_u32(wraps[k], vorrq_u32(ge, le)));
+      const uint32x4_t gate_ok = kGates == 1 ? sv[0] : sv[gate[k]];
+      out = vorrq_u32(out, vandq_u32(vandq_u32(in_window, gate_ok), vdupq_n_u32(1u << k)));
+    }
+    return vandq_u32(out, defined);
+  }
+  float32x4_t lo[kC], hi[kC], min_s[kG];
+  uint32x4_t wraps[kC], min_max[kG];
+  int nc, ng;
+  const int* gate;
+};
+
+// Widening helpers: lanes 0-3 / 4-7 of eight 16-bit values.
+inline uint32x4_t lowU(uint16x8_t v) { return vmovl_u16(vget_low_u16(v)); }
+inline uint32x4_t highU(uint16x8_t v) { return vmovl_u16(vget_high_u16(v)); }
+inline int32x4_t lowS(int16x8_t v) { return vmovl_s16(vget_low_s16(v)); }
+inline int32x4_t highS(int16x8_t v) { return vmovl_s16(vget_high_s16(v)); }
+
+// Eight pixels (one half of a 16-pixel step) from their 8-bit channels and masks.
+template <class Gates>
+inline uint8x8_t eightPixels(const Gates& g, uint8x8_t r, uint8x8_t gr, uint8x8_t b, uint8x8_t mx, uint8x8_t d,
+                             uint8x8_t is_r, uint8x8_t is_g)
+{
+  const int16x8_t r16 = vreinterpretq_s16_u16(vmovl_u8(r)), g16 = vreinterpretq_s16_u16(vmovl_u8(gr)),
+                  b16 = vreinterpretq_s16_u16(vmovl_u8(b));
+  const uint16x8_t mx16 = vmovl_u8(mx), d16 = vmovl_u8(d);
+  const int16x8_t ir16 = vmovl_s8(vreinterpret_s8_u8(is_r)), ig16 = vmovl_s8(vreinterpret_s8_u8(is_g));
+  const int16x8_t num16 = vbslq_s16(vreinterpretq_u16_s16(ir16), vsubq_s16(g16, b16),
+                                    vbslq_s16(vreinterpretq_u16_s16(ig16), vsubq_s16(b16, r16), vsubq_s16(r16, g16)));
+  const uint32x4_t lo_bits =
+      g.bits(lowU(mx16), lowU(d16), lowS(num16), vreinterpretq_u32_s32(lowS(ir16)), vreinterpretq_u32_s32(lowS(ig16)));
+  const uint32x4_t hi_bits = g.bits(highU(mx16), highU(d16), highS(num16), vreinterpretq_u32_s32(highS(ir16)),
+                                    vreinterpretq_u32_s32(highS(ig16)));
+  return vmovn_u16(vcombine_u16(vmovn_u32(lo_bits), vmovn_u32(hi_bits)));
+}
+
+template <int kColours, int kGates, int kStep, bool kRgbFirst>
+int rowNeon(const std::uint8_t* px, int n, const ColourGates& gates, std::uint8_t* dst)
+{
+  const NeonGates<kColours, kGates> g(gates);
+  int x = 0;
+  for (; x + 16 <= n; x += 16)
+  {
+    uint8x16_t c0, c1, c2;
+    if (kStep == 3)
+    {
+      const uint8x16x3_t v = vld3q_u8(px + x * 3);
+      c0 = v.val[0];
+      c1 = v.val[1];
+      c2 = v.val[2];
+    }
+    else
+    {
+      const uint8x16x4_t v = vld4q_u8(px + x * 4);
+      c0 = v.val[0];
+      c1 = v.val[1];
+      c2 = v.val[2];
+    }
+    const uint8x16_t r = kRgbFirst ? c0 : c2, gr = c1, b = kRgbFirst ? c2 : c0;
+    const uint8x16_t mx = vmaxq_u8(r, vmaxq_u8(gr, b));
+    const uint8x16_t d = vsubq_u8(mx, vminq_u8(r, vminq_u8(gr, b)));
+    // Max channel as the reference picks it: red first, then green, else blue.
+    const uint8x16_t is_r = vceqq_u8(mx, r);
+    const uint8x16_t is_g = vbicq_u8(vceqq_u8(mx, gr), is_r);
+    const uint8x8_t lo = eightPixels(g, vget_low_u8(r), vget_low_u8(gr), vget_low_u8(b), vget_low_u8(mx),
+                                     vget_low_u8(d), vget_low_u8(is_r), vget_low_u8(is_g));
+    const uint8x8_t hi = eightPixels(g, vget_high_u8(r), vget_high_u8(gr), vget_high_u8(b), vget_high_u8(mx),
+                                     vget_high_u8(d), vget_high_u8(is_r), vget_high_u8(is_g));
+    vst1q_u8(dst + x, vcombine_u8(lo, hi));
+  }
+  return x;
+}
+}  // namespace
+
+int classifyRowNeon(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
+                    std::uint8_t* dst)
+{
+  // As for AVX-512: the default model's 4 colours and one shared gate, and the pixel layout, as template
+  // arguments.
+  const bool common = gates.n == 4 && gates.n_gates == 1;
+  if (step == 3)
+  {
+    if (rgb_first)
+    {
+      return common ? rowNeon<4, 1, 3, true>(px, n, gates, dst) : rowNeon<0, 0, 3, true>(px, n, gates, dst);
+    }
+    return common ? rowNeon<4, 1, 3, false>(px, n, gates, dst) : rowNeon<0, 0, 3, false>(px, n, gates, dst);
+  }
+  if (rgb_first)
+  {
+    return common ? rowNeon<4, 1, 4, true>(px, n, gates, dst) : rowNeon<0, 0, 4, true>(px, n, gates, dst);
+  }
+  return common ? rowNeon<4, 1, 4, false>(px, n, gates, dst) : rowNeon<0, 0, 4, false>(px, n, gates, dst);
+}
+#else
+int classifyRowNeon(const std::uint8_t*, int, int, bool, const ColourGates&, std::uint8_t*) { return 0; }
 #endif
 }  // namespace label_simd
 }  // namespace stereo_ga_pose

@@ -1,5 +1,5 @@
-// The AVX2 and AVX-512 classification kernels (internal). They repeat hsvFromRgb's float operations lane by lane (same
-// operands, same order, IEEE division), so their label bytes equal the reference's for every colour; a test
+// The AVX2, AVX-512 and NEON classification kernels (internal). They repeat hsvFromRgb's float operations lane by lane
+// (same operands, same order, IEEE division), so their label bytes equal the reference's for every colour; a test
 // checks all 2^24 of them. Value gates become integer thresholds on max(r, g, b), found with the reference
 // formula itself.
 #pragma once
@@ -30,6 +30,10 @@ int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first, con
 /// The same, 16 pixels at a time; does the whole row.
 int classifyRowAvx512(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
                       std::uint8_t* dst);
+/// The same on AArch64 with NEON (Advanced SIMD), 16 pixels a step (vld3q / vld4q); returns how many it did
+/// (the rest, fewer than 16, is left to the caller). 0 elsewhere.
+int classifyRowNeon(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
+                    std::uint8_t* dst);
 #pragma GCC visibility pop
 }  // namespace label_simd
 }  // namespace stereo_ga_pose

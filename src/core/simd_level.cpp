@@ -2,6 +2,11 @@
 
 #include <algorithm>
 
+#if defined(__aarch64__) && defined(__linux__)
+#include <asm/hwcap.h>
+#include <sys/auxv.h>
+#endif
+
 namespace stereo_ga_pose
 {
 SimdLevel cpuSimdLevel()
@@ -17,13 +22,28 @@ SimdLevel cpuSimdLevel()
     return SimdLevel::kAvx2;
   }
 #endif
+#if defined(__aarch64__) && defined(__linux__)
+  if (getauxval(AT_HWCAP) & HWCAP_ASIMD)
+  {
+    return SimdLevel::kNeon;
+  }
+#endif
   return SimdLevel::kScalar;
 }
 
 SimdLevel usableSimdLevel(SimdLevel wanted)
 {
   const SimdLevel best = cpuSimdLevel();
-  return wanted == SimdLevel::kBest ? best : std::min(wanted, best);
+  if (wanted == SimdLevel::kBest)
+  {
+    return best;
+  }
+  const auto x86 = [](SimdLevel l) { return l == SimdLevel::kAvx2 || l == SimdLevel::kAvx512; };
+  if (x86(wanted))
+  {
+    return x86(best) ? std::min(wanted, best) : SimdLevel::kScalar;
+  }
+  return wanted == SimdLevel::kNeon && best == SimdLevel::kNeon ? SimdLevel::kNeon : SimdLevel::kScalar;
 }
 
 const char* simdLevelName(SimdLevel level)
@@ -34,6 +54,8 @@ const char* simdLevelName(SimdLevel level)
       return "avx512";
     case SimdLevel::kAvx2:
       return "avx2";
+    case SimdLevel::kNeon:
+      return "neon";
     case SimdLevel::kBest:
       return "best";
     default:

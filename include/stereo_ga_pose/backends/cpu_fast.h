@@ -60,9 +60,10 @@ class CpuFastBackend : public FitnessBackend
   RawStencil stencil_;
   std::unique_ptr<simd::RawLanes> raw_lanes_;  // raw cameras, AVX-512: both lenses in lanes (with the labels' sizes)
   std::vector<std::uint16_t> in_mask_, out_mask_;
-  std::vector<double> quads_;              // per group of four spheres: x[4], y[4], z[4], radius[4]
-  double cam_geometry_[2][17] = {};        // term matrix (12), optical centre (3), radius scales (2)
-  std::vector<std::uint8_t> sphere_bits_;  // colour bit of each sphere
+  std::vector<std::uint32_t> in_lanes_, out_lanes_;  // the same masks a lane (all ones) per offset: NEON
+  std::vector<double> quads_;                        // per group of four spheres: x[4], y[4], z[4], radius[4]
+  double cam_geometry_[2][17] = {};                  // term matrix (12), optical centre (3), radius scales (2)
+  std::vector<std::uint8_t> sphere_bits_;            // colour bit of each sphere
   // P, optical centre (from the rig) and w - 2, h - 2 (from the uploaded labels) as 17 rows of 8 lanes
   // (left x4, right x4), for the AVX-512 projection.
   std::vector<double> cam_lanes_;
