@@ -7,9 +7,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# SGP_WITH_ROS=OFF builds what needs no ROS: the core, the backends, the CLI tools, the bench and the gtests, with
+# plain CMake (the arm64 cross build, cmake/aarch64-linux-gnu.cmake, and anyone without catkin). Its build folder
+# has the devel space's layout (lib/, lib/stereo_ga_pose/, share/stereo_ga_pose), so the tools find their data.
+option(SGP_WITH_ROS "build the ROS nodelet, node, messages and rostests (needs catkin)" ON)
 set(SGP_ROS_DEPS roscpp roslib nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
   diagnostic_updater dynamic_reconfigure image_transport cv_bridge message_filters tf2_ros rosbag)
-find_package(catkin REQUIRED COMPONENTS ${SGP_ROS_DEPS} message_generation)
+if(SGP_WITH_ROS)
+  find_package(catkin REQUIRED COMPONENTS ${SGP_ROS_DEPS} message_generation)
+endif()
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(yaml-cpp REQUIRED)
@@ -17,10 +23,12 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 
-add_message_files(FILES Estimate.msg)
-add_service_files(FILES SetColor.srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
-generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg)
+if(SGP_WITH_ROS)
+  add_message_files(FILES Estimate.msg)
+  add_service_files(FILES SetColor.srv)
+  generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+  generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg)
+endif()
 
 # Optional device backends: ON when the dependency is found; a build without them is a normal build.
 find_package(OpenCL QUIET)
@@ -48,22 +56,59 @@ if(SGP_WITH_XRT)
   list(APPEND SGP_BACKEND_LIBRARIES stereo_ga_pose_backend_xrt)
 endif()
 
-catkin_package(
-  INCLUDE_DIRS include
-  LIBRARIES stereo_ga_pose_core stereo_ga_pose_backends ${SGP_BACKEND_LIBRARIES}
-  CATKIN_DEPENDS ${SGP_ROS_DEPS} message_runtime
-  DEPENDS EIGEN3 OpenCV YAML_CPP
-)
+if(SGP_WITH_ROS)
+  catkin_package(
+    INCLUDE_DIRS include
+    LIBRARIES stereo_ga_pose_core stereo_ga_pose_backends ${SGP_BACKEND_LIBRARIES}
+    CATKIN_DEPENDS ${SGP_ROS_DEPS} message_runtime
+    DEPENDS EIGEN3 OpenCV YAML_CPP
+  )
+  set(SGP_DEVEL_PREFIX ${CATKIN_DEVEL_PREFIX})
+  set(SGP_SHARE_DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  set(SGP_LIB_DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  set(SGP_BIN_DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  set(SGP_GLOBAL_BIN_DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  set(SGP_INCLUDE_DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+else()
+  # The devel space's layout in the build folder, and the install space's destinations, without catkin.
+  set(BUILD_SHARED_LIBS ON)
+  set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/${PROJECT_NAME})
+  set(SGP_DEVEL_PREFIX ${CMAKE_BINARY_DIR})
+  set(SGP_SHARE_DESTINATION share/${PROJECT_NAME})
+  set(SGP_LIB_DESTINATION lib)
+  set(SGP_BIN_DESTINATION lib/${PROJECT_NAME})
+  set(SGP_GLOBAL_BIN_DESTINATION bin)
+  set(SGP_INCLUDE_DESTINATION include/${PROJECT_NAME})
+  set(CMAKE_INSTALL_RPATH "$ORIGIN;$ORIGIN/..")
+  find_package(GTest REQUIRED)
+  enable_testing()
+  message(STATUS "stereo_ga_pose: SGP_WITH_ROS=OFF: the core, backends, tools, bench and gtests only (no nodelet)")
+endif()
+
+# A gtest: catkin's in a ROS build, a plain CTest one otherwise (run under CMAKE_CROSSCOMPILING_EMULATOR when
+# cross-compiling).
+function(sgp_add_gtest name)
+  if(SGP_WITH_ROS)
+    catkin_add_gtest(${name} ${ARGN} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} gtest_main)
+  else()
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} GTest::gtest_main)
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endif()
+endfunction()
 
 set(SGP_WARNINGS -Wall -Wextra -Werror)
 find_package(Threads REQUIRED)
 
 # The data files (model, kernels) are found at run time in share/stereo_ga_pose beside the library
 # (core/data_paths.h). The devel space gets links to the source folders, the install space copies.
-file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION})
+file(MAKE_DIRECTORY ${SGP_DEVEL_PREFIX}/${SGP_SHARE_DESTINATION})
 foreach(dir config kernel rosbag)
   execute_process(COMMAND ${CMAKE_COMMAND} -E create_symlink ${PROJECT_SOURCE_DIR}/${dir}
-    ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/${dir})
+    ${SGP_DEVEL_PREFIX}/${SGP_SHARE_DESTINATION}/${dir})
 endforeach()
 
 # The method: Eigen, OpenCV core/imgproc and yaml-cpp only; no ROS, backend or device header (DESIGN.md).
@@ -163,60 +208,62 @@ add_executable(bench src/tools/bench.cpp)
 target_link_libraries(bench stereo_ga_pose_tools_common stereo_ga_pose_backend_cpu benchmark::benchmark)
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 
-# The ROS shells: nodelet, standalone node, compressed transport, sample bag writer.
-add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/live_parameters.cpp
-  src/ros/node_diagnostics.cpp src/ros/stereo_ga_pose_nodelet.cpp)
-target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
-add_dependencies(stereo_ga_pose_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
-target_compile_options(stereo_ga_pose_nodelet PRIVATE ${SGP_WARNINGS})
+if(SGP_WITH_ROS)
+  # The ROS shells: nodelet, standalone node, compressed transport, sample bag writer.
+  add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/live_parameters.cpp
+    src/ros/node_diagnostics.cpp src/ros/stereo_ga_pose_nodelet.cpp)
+  target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
+  add_dependencies(stereo_ga_pose_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+  target_compile_options(stereo_ga_pose_nodelet PRIVATE ${SGP_WARNINGS})
 
-add_library(stereo_ga_pose_transport src/ros/compressed_subscriber.cpp)
-target_include_directories(stereo_ga_pose_transport SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(stereo_ga_pose_transport ${catkin_LIBRARIES} ${OpenCV_LIBS})
-target_compile_options(stereo_ga_pose_transport PRIVATE ${SGP_WARNINGS})
+  add_library(stereo_ga_pose_transport src/ros/compressed_subscriber.cpp)
+  target_include_directories(stereo_ga_pose_transport SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(stereo_ga_pose_transport ${catkin_LIBRARIES} ${OpenCV_LIBS})
+  target_compile_options(stereo_ga_pose_transport PRIVATE ${SGP_WARNINGS})
 
-add_executable(stereo_ga_pose_node src/ros/stereo_ga_pose_node.cpp)
-target_include_directories(stereo_ga_pose_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(stereo_ga_pose_node ${catkin_LIBRARIES})
-target_compile_options(stereo_ga_pose_node PRIVATE ${SGP_WARNINGS})
+  add_executable(stereo_ga_pose_node src/ros/stereo_ga_pose_node.cpp)
+  target_include_directories(stereo_ga_pose_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(stereo_ga_pose_node ${catkin_LIBRARIES})
+  target_compile_options(stereo_ga_pose_node PRIVATE ${SGP_WARNINGS})
 
-add_executable(make_sample_bag src/ros/make_sample_bag.cpp)
-target_include_directories(make_sample_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(make_sample_bag stereo_ga_pose_nodelet CLI11::CLI11)
-target_compile_options(make_sample_bag PRIVATE ${SGP_WARNINGS})
+  add_executable(make_sample_bag src/ros/make_sample_bag.cpp)
+  target_include_directories(make_sample_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(make_sample_bag stereo_ga_pose_nodelet CLI11::CLI11)
+  target_compile_options(make_sample_bag PRIVATE ${SGP_WARNINGS})
 
-install(TARGETS stereo_ga_pose_nodelet stereo_ga_pose_transport
-  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-add_executable(pose_evaluator src/ros/pose_evaluator.cpp)
-target_include_directories(pose_evaluator PRIVATE include)
-target_include_directories(pose_evaluator SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(pose_evaluator ${catkin_LIBRARIES})
-add_dependencies(pose_evaluator ${PROJECT_NAME}_generate_messages_cpp)
-target_compile_options(pose_evaluator PRIVATE ${SGP_WARNINGS})
+  install(TARGETS stereo_ga_pose_nodelet stereo_ga_pose_transport
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  add_executable(pose_evaluator src/ros/pose_evaluator.cpp)
+  target_include_directories(pose_evaluator PRIVATE include)
+  target_include_directories(pose_evaluator SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+  target_link_libraries(pose_evaluator ${catkin_LIBRARIES})
+  add_dependencies(pose_evaluator ${PROJECT_NAME}_generate_messages_cpp)
+  target_compile_options(pose_evaluator PRIVATE ${SGP_WARNINGS})
 
-add_executable(node_bench src/ros/node_bench.cpp)
-target_include_directories(node_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(node_bench stereo_ga_pose_nodelet ${catkin_LIBRARIES})
-add_dependencies(node_bench ${PROJECT_NAME}_generate_messages_cpp)
-target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
+  add_executable(node_bench src/ros/node_bench.cpp)
+  target_include_directories(node_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(node_bench stereo_ga_pose_nodelet ${catkin_LIBRARIES})
+  add_dependencies(node_bench ${PROJECT_NAME}_generate_messages_cpp)
+  target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
 
-install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+endif()
 
 install(TARGETS stereo_ga_pose_core ${SGP_ALL_BACKENDS} stereo_ga_pose_render stereo_ga_pose_tools_common
-  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS accuracy bench calibrate_colors estimate paper_experiment render RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config kernel DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  ARCHIVE DESTINATION ${SGP_LIB_DESTINATION}
+  LIBRARY DESTINATION ${SGP_LIB_DESTINATION}
+  RUNTIME DESTINATION ${SGP_GLOBAL_BIN_DESTINATION})
+install(TARGETS accuracy bench calibrate_colors estimate paper_experiment render RUNTIME DESTINATION ${SGP_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${SGP_INCLUDE_DESTINATION})
+install(DIRECTORY config kernel DESTINATION ${SGP_SHARE_DESTINATION})
 
-if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(test_core
+if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
+  sgp_add_gtest(test_core
     test/test_color.cpp
     test/test_color_calibration.cpp
     test/test_devices.cpp
@@ -228,16 +275,15 @@ if(CATKIN_ENABLE_TESTING)
     test/test_pose_recovery.cpp
     test/test_raw_camera.cpp
     test/test_primitives.cpp
-    test/test_stereo_rig.cpp
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  target_link_libraries(test_core stereo_ga_pose_render ${SGP_BACKEND_LIBRARIES} gtest_main)
+    test/test_stereo_rig.cpp)
+  target_link_libraries(test_core stereo_ga_pose_render ${SGP_BACKEND_LIBRARIES})
   target_include_directories(test_core PRIVATE kernel)
   target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     $<$<BOOL:${SGP_WITH_OPENCL}>:SGP_HAVE_OPENCL> $<$<BOOL:${SGP_WITH_XRT}>:SGP_HAVE_XRT>)
   target_compile_options(test_core PRIVATE ${SGP_WARNINGS})
 
-  catkin_add_gtest(test_cli test/test_cli.cpp WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  target_link_libraries(test_cli stereo_ga_pose_tools_common gtest_main)
+  sgp_add_gtest(test_cli test/test_cli.cpp)
+  target_link_libraries(test_cli stereo_ga_pose_tools_common)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
     SGP_BENCH_BIN="$<TARGET_FILE:bench>" SGP_PAPER_EXPERIMENT_BIN="$<TARGET_FILE:paper_experiment>"
@@ -245,17 +291,19 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_cli estimate render bench paper_experiment calibrate_colors)
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 
-  find_package(rostest REQUIRED)
-  foreach(t replay interface bad_input restart pipeline extrinsics_tf)
-    add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
-    target_include_directories(test_${t} PRIVATE include)
-    target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-    target_link_libraries(test_${t} stereo_ga_pose_nodelet ${catkin_LIBRARIES} gtest)
-    add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg stereo_ga_pose_nodelet
-      stereo_ga_pose_node stereo_ga_pose_transport)
-    target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})
-  endforeach()
-  add_rostest(test/raw.test DEPENDENCIES test_pipeline)  # the same checks, raw input straight from the bag
-  target_compile_definitions(test_restart PRIVATE SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>")
-  add_dependencies(test_restart estimate)
+  if(SGP_WITH_ROS)
+    find_package(rostest REQUIRED)
+    foreach(t replay interface bad_input restart pipeline extrinsics_tf)
+      add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
+      target_include_directories(test_${t} PRIVATE include)
+      target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+      target_link_libraries(test_${t} stereo_ga_pose_nodelet ${catkin_LIBRARIES} gtest)
+      add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg stereo_ga_pose_nodelet
+        stereo_ga_pose_node stereo_ga_pose_transport)
+      target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})
+    endforeach()
+    add_rostest(test/raw.test DEPENDENCIES test_pipeline)  # the same checks, raw input straight from the bag
+    target_compile_definitions(test_restart PRIVATE SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>")
+    add_dependencies(test_restart estimate)
+  endif()
 endif()

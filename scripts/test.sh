@@ -1,29 +1,31 @@
 #!/usr/bin/env bash
 # Runs the whole test suite from a fresh clone: installs what is missing, builds, checks formatting and
 # catkin_lint, runs every gtest and rostest, the demo, the no-device build's tests, the install space, the
-# sanitizer build's tests and the fuzz targets (SGP_FUZZ_SECONDS each, default 60), and
-# fails when any of them fails, printing the failing test's name and message or the failing step's log tail.
+# sanitizer build's tests, the arm64 build's tests under qemu and the fuzz targets (SGP_FUZZ_SECONDS each,
+# default 60), and fails when any of them fails, printing the failing test's name and message or the failing
+# step's log tail. Each step's heading says when it started (minutes since the start), for CI's time budget.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+phase() { echo ">> $* (at $((SECONDS / 60)) min $((SECONDS % 60)) s)" >&2; }
 install_deps
 ensure_ros_hostname
 
-echo ">> clang-format check" >&2
+phase "clang-format check"
 cd "$REPO"
 mapfile -t sources < <(git ls-files '*.cpp' '*.h' '*.hpp' 2>/dev/null || find src include test kernel -name '*.[ch]pp' -o -name '*.h')
 clang-format --dry-run --Werror "${sources[@]}"
 
-echo ">> catkin_lint" >&2
+phase "catkin_lint"
 catkin_lint -W2 "$REPO"  # fails on errors; warnings are shown
 
-echo ">> build" >&2
+phase "build"
 build
-echo ">> tests" >&2
+phase "tests"
 rm -rf "$WS/build/test_results"
 (cd "$WS" && catkin_make run_tests -j2 >"$WS/test.log" 2>&1) || true
 grep -E "^\[( +OK|  FAILED|  PASSED|==========)|^ \* (TESTS|FAILURES|ERRORS)|^\[ROSTEST\]|SKIPPED" "$WS/test.log" |
   grep -v "^\[       OK" >&2 || true
 failed=()
-echo ">> demo smoke test (README command 1)" >&2
+phase "demo smoke test (README command 1)"
 if ! "$REPO/scripts/demo.sh" >"$WS/demo_smoke.log" 2>&1; then
   show_tail "$WS/demo_smoke.log" 40
   failed+=("demo")
@@ -31,16 +33,18 @@ elif ! grep -q "poses published: [1-9]" "$WS/demo_smoke.log"; then
   cat "$WS/demo_smoke.log" >&2
   failed+=("demo (no pose)")
 fi
-echo ">> no-device build" >&2
+phase "no-device build"
 "$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
-echo ">> install space" >&2
+phase "install space"
 "$REPO/scripts/test_install.sh" || failed+=("install space")
-echo ">> sanitizers" >&2
+phase "sanitizers"
 "$REPO/scripts/test_sanitizers.sh" || failed+=("sanitizers")
-echo ">> fuzzing (${SGP_FUZZ_SECONDS:-60} s per target)" >&2
+phase "arm64 build under qemu"
+"$REPO/scripts/test_arm64.sh" || failed+=("arm64")
+phase "fuzzing (${SGP_FUZZ_SECONDS:-60} s per target)"
 "$REPO/scripts/fuzz.sh" "${SGP_FUZZ_SECONDS:-60}" || failed+=("fuzzing")
 
-echo ">> results" >&2
+phase "results"
 if ! catkin_test_results --verbose "$WS/build/test_results" >"$WS/test_results.txt" 2>&1; then
   # The failing tests by name, with their messages, what roslaunch/rostest said, and the end of their logs.
   grep -E "failure|error|Failure|FAILED" -A6 "$WS/test_results.txt" | head -n 120 >&2 || true
@@ -61,4 +65,4 @@ if [ ${#failed[@]} -ne 0 ]; then
   echo "!! failed: ${failed[*]}" >&2
   exit 1
 fi
-echo ">> all tests passed" >&2
+phase "all tests passed"

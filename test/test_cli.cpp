@@ -23,8 +23,12 @@ struct CmdResult
   std::string err;
 };
 
-CmdResult run(const std::string& cmd)
+// Every command starts with one of the tools; SGP_TEST_EXEC_WRAPPER goes in front of it (the arm64 tests run the
+// tools under qemu-aarch64: scripts/test_arm64.sh).
+CmdResult run(const std::string& tool_cmd)
 {
+  const char* wrapper = std::getenv("SGP_TEST_EXEC_WRAPPER");
+  const std::string cmd = wrapper && *wrapper ? std::string(wrapper) + " " + tool_cmd : tool_cmd;
   const std::string err_file = std::filesystem::temp_directory_path() / ("sgp_cli_err_" + std::to_string(::getpid()));
   FILE* p = ::popen((cmd + " 2>" + err_file).c_str(), "r");
   CmdResult r{-1, "", ""};
@@ -343,6 +347,13 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
   const CmdResult bad = run(std::string(SGP_BENCH_BIN) + " --repeat 0");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("--repeat"), std::string::npos) << bad.err;
+  // The instruction-count probe (scripts/arm64_insn_count.sh): one kernel at a level this CPU has, else exit 2.
+  const CmdResult probe = run(std::string(SGP_BENCH_BIN) + " --probe fitness scalar 2");
+  EXPECT_EQ(probe.status, 0) << probe.err;
+  EXPECT_NE(probe.out.find("probe: fitness scalar, 2 generations"), std::string::npos) << probe.out;
+  const CmdResult no_level = run(std::string(SGP_BENCH_BIN) + " --probe classify sse9 1");
+  EXPECT_EQ(no_level.status, 2);
+  EXPECT_NE(no_level.err.find("'sse9'"), std::string::npos) << no_level.err;
 }
 
 TEST(PaperExperiment, PrintsThePapersTablesBesideOurs)

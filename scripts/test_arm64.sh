@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The arm64 (AArch64) build, tested under emulation: Debian's cross toolchain (crossbuild-essential-arm64), the
+# arm64 -dev packages unpacked into $WS/arm64_root (scripts/arm64_root.sh), the package configured with
+# cmake/aarch64-linux-gnu.cmake and SGP_WITH_ROS=OFF (the core, the CPU, XRT and OpenCL backends, the CLI
+# tools, the bench and the gtests) in $WS/build_arm64, then test_core and test_cli run under qemu-aarch64
+# (NEON kernels included: the exhaustive colour test and the backend-equality tests). SGP_TEST_SHORT=1
+# (the default here; SGP_ARM64_FULL=1 for everything) shortens the slow tests, as in the sanitizer job.
+# Called by test.sh; runs alone too. Prints each step's time.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+prepare_workspace
+t0=$SECONDS
+step() { echo ">> arm64: $* ($((SECONDS - t0)) s)" >&2; }
+missing=()
+for p in crossbuild-essential-arm64 qemu-user; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -ne 0 ]; then
+  step "installing ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+ROOT="$WS/arm64_root"
+BUILD="$WS/build_arm64"
+step "arm64 packages"
+"$REPO/scripts/arm64_root.sh" "$ROOT" ocl-icd-opencl-dev opencl-headers
+step "configure"
+log="$WS/arm64_build.log"
+cmake -S "$REPO" -B "$BUILD" -DCMAKE_TOOLCHAIN_FILE="$REPO/cmake/aarch64-linux-gnu.cmake" -DSGP_ARM64_ROOT="$ROOT" \
+  -DSGP_WITH_ROS=OFF -DCMAKE_BUILD_TYPE=Release "${CCACHE[@]}" >"$log" 2>&1 || { show_tail "$log" 40; exit 1; }
+grep -q "XRT backend ON" "$log" || { show_tail "$log" 40; echo "!! arm64: the XRT backend was not configured" >&2; exit 1; }
+step "build (-j2)"
+targets=(test_core test_cli estimate render bench calibrate_colors accuracy paper_experiment)
+make -C "$BUILD" -j2 "${targets[@]}" >>"$log" 2>&1 || { grep -E "error|Error" "$log" | head -n 30 >&2; show_tail "$log" 30; exit 1; }
+for t in "${targets[@]}"; do
+  file -L "$BUILD/lib/stereo_ga_pose/$t" | grep -q "ARM aarch64" || { echo "!! arm64: $t is not an arm64 executable" >&2; exit 1; }
+done
+# qemu-aarch64 -L: the root is the guest's / (it links the toolchain's C library and loader: arm64_root.sh).
+WRAP="qemu-aarch64 -L $ROOT"
+export SGP_TEST_EXEC_WRAPPER="$WRAP"
+[ -n "${SGP_ARM64_FULL:-}" ] || export SGP_TEST_SHORT=1
+step "estimate --list-backends under qemu"
+$WRAP "$BUILD/lib/stereo_ga_pose/estimate" --list-backends >&2
+# Under emulation the whole test_core takes 30 minutes (all 100 tests passed here so; SGP_ARM64_FULL=1 runs
+# them). By default: what an architecture can change, i.e. every kernel's bit-identity with the reference (the
+# exhaustive colour test, fitness at every SIMD level, rectified and raw, the HLS C simulation, the device GAs'
+# operators), the device backends' failure paths, the parameter and model files, the rig's geometry, and one
+# whole estimation end to end.
+filter='Hsv.*:HueWindow.*:ColorClass.*:Classify.*:Fitness.*:RawCamera.EverySimdLevelMatchesTheReference:HlsKernel.*'
+filter+=':DeviceGa.Philox*:DeviceGa.Mutation*:DeviceGa.EveryDeviceGaBreeds*:Registry.*:Selection.*:Xrt.*:Xrt/*'
+filter+=':OpenCl.*:Fallback.*:ThreadPool.*:Backends.*:Pose.*:SearchSpace.*:GaParams.*:ObjectModel.*:Model.*:Params.*'
+filter+=':Schema.*:StereoRig.*:CameraCalibration.*:Calibration.*:Primitives.*:GeneticSearch.DeterministicForASeed'
+filter+=':PoseRecovery.SeveralPosesWithTheDefaults'
+[ -z "${SGP_ARM64_FULL:-}" ] || filter='*'
+mkdir -p "$WS/test_results_arm64"
+status=0
+for t in test_core test_cli; do
+  step "$t under qemu-aarch64"
+  f="*"
+  [ "$t" = test_core ] && f="$filter"
+  (cd "$REPO" && $WRAP "$BUILD/lib/stereo_ga_pose/$t" --gtest_filter="$f" --gtest_output="xml:$WS/test_results_arm64/$t.xml" \
+    >"$WS/arm64_$t.log" 2>&1) || { status=1; grep -E "^\[  FAILED|Failure" -A3 "$WS/arm64_$t.log" >&2 || true; }
+  grep -E "^\[  (PASSED|FAILED)|tests? skipped|kernels tested" "$WS/arm64_$t.log" | sed "s/^/   arm64 $t: /" >&2 || true
+done
+[ "$status" -eq 0 ] || { echo "!! arm64 tests failed (logs: $WS/arm64_test_*.log)" >&2; exit 1; }
+step "instructions per kernel, NEON and scalar (qemu)"
+"$REPO/scripts/arm64_insn_count.sh" "$BUILD" "$ROOT" | tee "$WS/arm64_insn_count.txt" | sed "s/^/   /" >&2
+step "done: the arm64 build's core and CLI tests pass under qemu"
