@@ -10,8 +10,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <opencv2/imgproc.hpp>
 
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
@@ -451,7 +453,7 @@ std::vector<Case> registerCases()
   };
   add("BM_Classify640x480", BM_Classify, SimdLevel::kBest)->Unit(benchmark::kMillisecond);
   add("BM_Classify640x480Reference", BM_ClassifyReference)->Unit(benchmark::kMillisecond);
-  for (SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kScalar})
+  for (SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kNeon, SimdLevel::kScalar})
   {
     if (usableSimdLevel(level) == level && level != cpuSimdLevel())
     {
@@ -602,7 +604,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   time("classify_ms_640x480", "BM_Classify640x480");
   time("classify_ms_640x480_reference", "BM_Classify640x480Reference");
   std::printf("cpu_simd_level: %s\n", simdLevelName(cpuSimdLevel()));
-  for (const char* level : {"avx2", "scalar"})
+  for (const char* level : {"avx2", "neon", "scalar"})
   {
     if (col.figures.count(std::string("BM_Classify640x480/") + level))
     {
@@ -686,6 +688,106 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
 }
 }  // namespace
 
+// --probe: one kernel, nothing else, for counting its instructions under an emulator (scripts/arm64_insn_count.sh
+// runs it under qemu-aarch64 with the code of the two libraries below logged): `count` classifications of a
+// 640x480 frame, or `count` paper generations (40 poses, 24 + 24 points) at one SIMD level. No renderer, no
+// reference classification: what runs inside those libraries is the kernel, its setup and the classifier's
+// tables, and a run with count 0 gives that setup to subtract. --probe-ranges prints the libraries' code.
+int probeRanges()
+{
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);)
+  {
+    if (line.find(" r-xp ") != std::string::npos &&
+        (line.find("libstereo_ga_pose_core.so") != std::string::npos ||
+         line.find("libstereo_ga_pose_backend_cpu.so") != std::string::npos))
+    {
+      const std::size_t dash = line.find('-'), space = line.find(' ');
+      const unsigned long long lo = std::stoull(line.substr(0, dash), nullptr, 16),
+                               hi = std::stoull(line.substr(dash + 1, space - dash - 1), nullptr, 16);
+      std::printf("0x%llx..0x%llx\n", lo, hi - 1);
+    }
+  }
+  return 0;
+}
+
+int probe(const std::string& what, const std::string& level_name, int count)
+{
+  SimdLevel level = SimdLevel::kBest;
+  for (SimdLevel l : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
+  {
+    level = level_name == simdLevelName(l) ? l : level;
+  }
+  if (level == SimdLevel::kBest || usableSimdLevel(level) != level)
+  {
+    std::cerr << "bench: error: --probe-level '" << level_name << "' is not a level this CPU has (it has "
+              << simdLevelName(cpuSimdLevel()) << " and scalar)" << std::endl;
+    return tools::kBadInput;
+  }
+  const ObjectModel model = tools::loadModelOrDefault("");
+  if (what == "classify")
+  {
+    cv::Mat img(480, 640, CV_8UC3);
+    cv::RNG rng(7);
+    rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+    const LabelClassifier classifier(model.colors, level);
+    for (int i = 0; i < count; ++i)
+    {
+      benchmark::DoNotOptimize(classifier.classify(img, PixelOrder::BGR));
+    }
+    std::printf("probe: classify %s, %d frames of 640x480\n", simdLevelName(level), count);
+    return 0;
+  }
+  if (what != "fitness")
+  {
+    std::cerr << "bench: error: --probe '" << what << "': expected classify or fitness" << std::endl;
+    return tools::kBadInput;
+  }
+  // The bench scene's rig and pose, with label images of filled discs where the balls project.
+  const StereoRenderer renderer(model, RenderOptions());
+  std::mt19937_64 rng(11);
+  const Pose truth = renderer.randomPose(rng, 0.5, 1.0, 45.0);
+  const StereoRig r = renderer.rig();
+  const EvaluationSetup setup = EvaluationSetup::build(model, r);
+  LabelImage labels[2];
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    labels[cam].bits = cv::Mat::zeros(480, 640, CV_8UC1);
+    for (const auto& sp : setup.spheres)
+    {
+      Eigen::Vector2d uv;
+      double rx = 0, ry = 0;
+      if (r.projectSphere(cam, truth.apply(sp.center), sp.radius, &uv, &rx, &ry))
+      {
+        cv::ellipse(labels[cam].bits, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())),
+                    cv::Size(static_cast<int>(rx), static_cast<int>(ry)), 0, 0, 360, cv::Scalar(sp.color_bit),
+                    cv::FILLED);
+      }
+    }
+  }
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<Pose> pop;
+  for (int i = 0; i < 40; ++i)
+  {
+    Pose p = truth;
+    const double s = (i % 4 == 0) ? 0.003 : 0.05;
+    p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
+    pop.push_back(p);
+  }
+  CpuFastBackend be(1, level);
+  be.configure(setup);
+  be.upload(labels[0], labels[1]);
+  std::vector<StereoCounts> counts;
+  for (int i = 0; i < count; ++i)
+  {
+    be.evaluate(pop, counts);
+    benchmark::DoNotOptimize(counts.data());
+  }
+  std::printf("probe: fitness %s, %d generations of 40 poses, %d points per camera\n", simdLevelName(level), count,
+              setup.pointsPerCamera());
+  return 0;
+}
+
 int main(int argc, char** argv)
 {
   bool want_summary = false, quick = false;
@@ -700,6 +802,28 @@ int main(int argc, char** argv)
     else if (std::strcmp(argv[i], "--quick") == 0)
     {
       quick = true;
+    }
+    else if (std::strcmp(argv[i], "--probe-ranges") == 0)
+    {
+      return probeRanges();
+    }
+    else if (std::strcmp(argv[i], "--probe") == 0)
+    {
+      if (i + 3 >= argc)
+      {
+        std::cerr << "bench: error: --probe needs KERNEL LEVEL COUNT (classify|fitness, scalar|avx2|avx512|neon, n)"
+                  << std::endl;
+        return tools::kBadInput;
+      }
+      try
+      {
+        return probe(argv[i + 1], argv[i + 2], std::max(0, std::atoi(argv[i + 3])));
+      }
+      catch (const std::exception& e)
+      {
+        std::cerr << "bench: error: " << e.what() << std::endl;
+        return tools::kBadInput;
+      }
     }
     else if (std::strcmp(argv[i], "--repeat") == 0)
     {
