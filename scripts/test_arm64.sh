@@ -5,7 +5,8 @@
 # tools, the bench and the gtests) in $WS/build_arm64, then test_core and test_cli run under qemu-aarch64
 # (NEON kernels included: the exhaustive colour test and the backend-equality tests). SGP_TEST_SHORT=1
 # (the default here; SGP_ARM64_FULL=1 for everything) shortens the slow tests, as in the sanitizer job.
-# Called by test.sh; runs alone too. Prints each step's time.
+# SGP_ARM64_INSN=1 adds the instruction counts, SGP_ARM64_NODELET=1 the nodelet's cross build (both minutes; not in
+# CI). Called by test.sh; runs alone too. Prints each step's time.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 prepare_workspace
 t0=$SECONDS
@@ -45,25 +46,63 @@ $WRAP "$BUILD/lib/stereo_ga_pose/estimate" --list-backends >&2
 # Under emulation the whole test_core takes 30 minutes (all 100 tests passed here so; SGP_ARM64_FULL=1 runs
 # them). By default: what an architecture can change, i.e. every kernel's bit-identity with the reference (the
 # exhaustive colour test, fitness at every SIMD level, rectified and raw, the HLS C simulation, the device GAs'
-# operators), the device backends' failure paths, the parameter and model files, the rig's geometry, and one
-# whole estimation end to end.
+# operators), the device backends' failure paths, the parameter and model files and the rig's geometry. Whole
+# estimations end to end run in test_cli (estimate on rendered pairs, calibrate_colors).
 filter='Hsv.*:HueWindow.*:ColorClass.*:Classify.*:Fitness.*:RawCamera.EverySimdLevelMatchesTheReference:HlsKernel.*'
 filter+=':DeviceGa.Philox*:DeviceGa.Mutation*:DeviceGa.EveryDeviceGaBreeds*:Registry.*:Selection.*:Xrt.*:Xrt/*'
 filter+=':OpenCl.*:Fallback.*:ThreadPool.*:Backends.*:Pose.*:SearchSpace.*:GaParams.*:ObjectModel.*:Model.*:Params.*'
 filter+=':Schema.*:StereoRig.*:CameraCalibration.*:Calibration.*:Primitives.*:GeneticSearch.DeterministicForASeed'
-filter+=':PoseRecovery.SeveralPosesWithTheDefaults'
 [ -z "${SGP_ARM64_FULL:-}" ] || filter='*'
 mkdir -p "$WS/test_results_arm64"
+# test_core and test_cli at once (each mostly one emulated thread; CI has two cores). test_cli without the bench
+# summary (minutes under emulation): the bench runs below, as the instruction probe.
+run_one() {  # test filter
+  (cd "$REPO" && $WRAP "$BUILD/lib/stereo_ga_pose/$1" --gtest_filter="$2" --gtest_output="xml:$WS/test_results_arm64/$1.xml" \
+    >"$WS/arm64_$1.log" 2>&1)
+}
+cli_filter='-Bench.*'
+[ -z "${SGP_ARM64_FULL:-}" ] || cli_filter='*'
+step "test_core and test_cli under qemu-aarch64"
+run_one test_core "$filter" &
+core_pid=$!
+run_one test_cli "$cli_filter" &
+cli_pid=$!
 status=0
+wait "$core_pid" || status=1
+wait "$cli_pid" || status=1
 for t in test_core test_cli; do
-  step "$t under qemu-aarch64"
-  f="*"
-  [ "$t" = test_core ] && f="$filter"
-  (cd "$REPO" && $WRAP "$BUILD/lib/stereo_ga_pose/$t" --gtest_filter="$f" --gtest_output="xml:$WS/test_results_arm64/$t.xml" \
-    >"$WS/arm64_$t.log" 2>&1) || { status=1; grep -E "^\[  FAILED|Failure" -A3 "$WS/arm64_$t.log" >&2 || true; }
+  grep -E "^\[  FAILED|Failure" -A3 "$WS/arm64_$t.log" >&2 || true
   grep -E "^\[  (PASSED|FAILED)|tests? skipped|kernels tested" "$WS/arm64_$t.log" | sed "s/^/   arm64 $t: /" >&2 || true
 done
 [ "$status" -eq 0 ] || { echo "!! arm64 tests failed (logs: $WS/arm64_test_*.log)" >&2; exit 1; }
-step "instructions per kernel, NEON and scalar (qemu)"
-"$REPO/scripts/arm64_insn_count.sh" "$BUILD" "$ROOT" | tee "$WS/arm64_insn_count.txt" | sed "s/^/   /" >&2
+step "bench --probe (the NEON kernels alone)"
+for k in classify fitness; do
+  $WRAP "$BUILD/lib/stereo_ga_pose/bench" --probe "$k" neon 1 >&2 || { echo "!! arm64: bench --probe $k neon failed" >&2; exit 1; }
+done
+# Instruction counts (scripts/arm64_insn_count.sh, about 4 minutes): SGP_ARM64_INSN=1; the README's table came
+# from it.
+if [ -n "${SGP_ARM64_INSN:-}" ]; then
+  step "instructions per kernel, NEON and scalar (qemu)"
+  "$REPO/scripts/arm64_insn_count.sh" "$BUILD" "$ROOT" | tee "$WS/arm64_insn_count.txt" | sed "s/^/   /" >&2
+fi
+# The nodelet too (SGP_ARM64_NODELET=1): Debian's arm64 ROS -dev packages and catkin unpacked into a second
+# root, the package configured with SGP_WITH_ROS=ON, the nodelet and the node built (not run: no arm64 roscore
+# here). About 10 minutes more, so not in CI.
+if [ -n "${SGP_ARM64_NODELET:-}" ]; then
+  step "the nodelet, cross-built against Debian's arm64 ROS packages"
+  ros_root="$WS/arm64_ros_root"
+  "$REPO/scripts/arm64_root.sh" "$ros_root" ocl-icd-opencl-dev opencl-headers catkin ros-message-generation \
+    libroscpp-dev libnodeletlib-dev libcv-bridge-dev libimage-transport-dev libtf2-ros-dev librosbag-dev \
+    libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure \
+    libcamera-calibration-parsers-dev libstereo-image-proc-dev libstd-srvs-dev libvisualization-msgs-dev \
+    libdiagnostic-msgs-dev libtf2-geometry-msgs-dev ros-std-msgs ros-geometry-msgs
+  ros_build="$WS/build_arm64_ros"
+  cmake -S "$REPO" -B "$ros_build" -DCMAKE_TOOLCHAIN_FILE="$REPO/cmake/aarch64-linux-gnu.cmake" \
+    -DSGP_ARM64_ROOT="$ros_root" -DSGP_WITH_ROS=ON -DCATKIN_DEVEL_PREFIX="$ros_build/devel" \
+    -DCMAKE_BUILD_TYPE=Release "${CCACHE[@]}" >"$WS/arm64_ros_build.log" 2>&1 &&
+    make -C "$ros_build" -j2 stereo_ga_pose_nodelet stereo_ga_pose_node >>"$WS/arm64_ros_build.log" 2>&1 ||
+    { show_tail "$WS/arm64_ros_build.log" 40; echo "!! arm64: the nodelet's cross build failed" >&2; exit 1; }
+  file -L "$ros_build/devel/lib/libstereo_ga_pose_nodelet.so" | grep -q "ARM aarch64" ||
+    { echo "!! arm64: the nodelet is not an arm64 library" >&2; exit 1; }
+fi
 step "done: the arm64 build's core and CLI tests pass under qemu"

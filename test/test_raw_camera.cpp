@@ -156,8 +156,13 @@ TEST(RawCamera, EverySimdLevelMatchesTheReference)
   const ObjectModel model = defaultModel();
   const StereoRenderer r(model, RenderOptions::verged());
   std::mt19937_64 rng(3);
+  int lens = 0;
   for (const auto& [name, D] : lenses())
   {
+    if (testShort() && lens++ != 1)  // short mode: rational_polynomial here; the first mixed pair below has the others
+    {
+      continue;
+    }
     CameraCalibration cams[2] = {r.left(), r.right()};
     for (auto& c : cams)
     {
@@ -177,7 +182,7 @@ TEST(RawCamera, EverySimdLevelMatchesTheReference)
   // beside a plumb_bob one divides by 1, a fisheye beside a polynomial one blends both models). Short mode
   // (emulated arm64, sanitizers): the first pair only.
   int pairs = 0;
-  for (const auto& [left, right] : {std::make_pair(0, 1), std::make_pair(2, 0), std::make_pair(1, 2)})
+  for (const auto& [left, right] : {std::make_pair(2, 0), std::make_pair(0, 1), std::make_pair(1, 2)})
   {
     if (testShort() && pairs++ > 0)
     {
