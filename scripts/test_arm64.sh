@@ -52,6 +52,8 @@ filter='Hsv.*:HueWindow.*:ColorClass.*:Classify.*:Fitness.*:RawCamera.EverySimdL
 filter+=':DeviceGa.Philox*:DeviceGa.Mutation*:DeviceGa.EveryDeviceGaBreeds*:Registry.*:Selection.*:Xrt.*:Xrt/*'
 filter+=':OpenCl.*:Fallback.*:ThreadPool.*:Backends.*:Pose.*:SearchSpace.*:GaParams.*:ObjectModel.*:Model.*:Params.*'
 filter+=':Schema.*:StereoRig.*:CameraCalibration.*:Calibration.*:Primitives.*:GeneticSearch.DeterministicForASeed'
+# OpenCL is absent under qemu and the HLS C simulation is HlsKernel.*: the rendered-frames comparison adds 46 s.
+filter+='-Fitness.BackendsMatchTheReferenceOnRenderedFrames'
 [ -z "${SGP_ARM64_FULL:-}" ] || filter='*'
 mkdir -p "$WS/test_results_arm64"
 # test_core and test_cli at once (each mostly one emulated thread; CI has two cores). test_cli without the bench
@@ -60,7 +62,7 @@ run_one() {  # test filter
   (cd "$REPO" && $WRAP "$BUILD/lib/stereo_ga_pose/$1" --gtest_filter="$2" --gtest_output="xml:$WS/test_results_arm64/$1.xml" \
     >"$WS/arm64_$1.log" 2>&1)
 }
-cli_filter='-Bench.*'
+cli_filter='-BenchSummary.*'
 [ -z "${SGP_ARM64_FULL:-}" ] || cli_filter='*'
 step "test_core and test_cli under qemu-aarch64"
 run_one test_core "$filter" &

@@ -24,9 +24,14 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$REPO/test/sanitizers/lsan.supp:print_suppressions=0"
 export SGP_TEST_SHORT=1
 status=0
+# test_cli without BenchSummary: instrumented, the bench's summary alone took 17 of the job's 44 minutes here, and
+# what it runs (the kernels, the estimator on every backend) is test_core's, sanitized above. The bench's own
+# code still runs instrumented: its probe of both kernels, below.
 for t in test_core test_cli; do
   out="$WS/asan_$t.log"
-  (cd "$REPO" && "$WS/devel_asan/lib/stereo_ga_pose/$t" >"$out" 2>&1) || status=1
+  filter="*"
+  [ "$t" = test_cli ] && filter="-BenchSummary.*"
+  (cd "$REPO" && "$WS/devel_asan/lib/stereo_ga_pose/$t" --gtest_filter="$filter" >"$out" 2>&1) || status=1
   if grep -qE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$out"; then
     status=1
     grep -E -m 5 -A 12 "ERROR: (Address|Leak)Sanitizer|runtime error:" "$out" >&2
@@ -34,6 +39,16 @@ for t in test_core test_cli; do
   grep -E "^\[  (PASSED|FAILED)" "$out" | sed "s/^/   sanitizers $t: /" >&2 || true
   [ "$status" -eq 0 ] || { show_tail "$out" 30; break; }
 done
+if [ "$status" -eq 0 ]; then
+  out="$WS/asan_bench.log"
+  for k in classify fitness; do
+    "$WS/devel_asan/lib/stereo_ga_pose/bench" --probe "$k" scalar 2 >>"$out" 2>&1 || status=1
+  done
+  if grep -qE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$out" || [ "$status" -ne 0 ]; then
+    status=1
+    show_tail "$out" 30
+  fi
+fi
 if [ "$status" -eq 0 ]; then
   # The node: this build's devel space first, so roslaunch runs its node and pluginlib loads its nodelet. ROS's
   # own singletons are never freed, so leak checking is off for the node; every other report stays fatal.
