@@ -30,6 +30,22 @@ namespace
 constexpr double kPaperCpuMsPerGeneration = 125.0;
 constexpr double kPaperFpgaMsPerGeneration = 0.159;
 
+// n poses around `truth`: a quarter near the optimum, as late generations are, the rest further out.
+std::vector<Pose> populationAround(const Pose& truth, int n, std::mt19937_64& rng)
+{
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<Pose> pop;
+  for (int i = 0; i < n; ++i)
+  {
+    Pose p = truth;
+    const double s = (i % 4 == 0) ? 0.003 : 0.05;
+    p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
+    p.q = (Eigen::Quaterniond(Eigen::AngleAxisd(10 * s * N(rng), Eigen::Vector3d::UnitX())) * p.q).normalized();
+    pop.push_back(p);
+  }
+  return pop;
+}
+
 struct Scene
 {
   ObjectModel model;
@@ -59,20 +75,7 @@ struct Scene
     raw_labels[1] = classify(rr, PixelOrder::BGR, model.colors);
   }
 
-  std::vector<Pose> randomPopulation(int n, std::mt19937_64& rng) const
-  {
-    std::normal_distribution<double> N(0.0, 1.0);
-    std::vector<Pose> pop;
-    for (int i = 0; i < n; ++i)
-    {
-      Pose p = truth;
-      const double s = (i % 4 == 0) ? 0.003 : 0.05;  // a quarter near the optimum, as late generations are
-      p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
-      p.q = (Eigen::Quaterniond(Eigen::AngleAxisd(10 * s * N(rng), Eigen::Vector3d::UnitX())) * p.q).normalized();
-      pop.push_back(p);
-    }
-    return pop;
-  }
+  std::vector<Pose> randomPopulation(int n, std::mt19937_64& rng) const { return populationAround(truth, n, rng); }
 };
 
 Scene& scene()
@@ -720,7 +723,7 @@ int probe(const std::string& what, const std::string& level_name, int count)
   }
   if (level == SimdLevel::kBest || usableSimdLevel(level) != level)
   {
-    std::cerr << "bench: error: --probe-level '" << level_name << "' is not a level this CPU has (it has "
+    std::cerr << "bench: error: --probe level '" << level_name << "' is not a level this CPU has (it has "
               << simdLevelName(cpuSimdLevel()) << " and scalar)" << std::endl;
     return tools::kBadInput;
   }
@@ -765,15 +768,7 @@ int probe(const std::string& what, const std::string& level_name, int count)
       }
     }
   }
-  std::normal_distribution<double> N(0.0, 1.0);
-  std::vector<Pose> pop;
-  for (int i = 0; i < 40; ++i)
-  {
-    Pose p = truth;
-    const double s = (i % 4 == 0) ? 0.003 : 0.05;
-    p.t += s * Eigen::Vector3d(N(rng), N(rng), N(rng));
-    pop.push_back(p);
-  }
+  const std::vector<Pose> pop = populationAround(truth, 40, rng);
   CpuFastBackend be(1, level);
   be.configure(setup);
   be.upload(labels[0], labels[1]);
