@@ -12,7 +12,7 @@ prepare_workspace
 t0=$SECONDS
 step() { echo ">> arm64: $* ($((SECONDS - t0)) s)" >&2; }
 missing=()
-for p in crossbuild-essential-arm64 qemu-user; do
+for p in crossbuild-essential-arm64 qemu-user file; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -ne 0 ]; then
