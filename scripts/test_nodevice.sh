@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The build a ROS user without XRT or OpenCL gets: the package configured with SGP_WITH_OPENCL=OFF and
 # SGP_WITH_XRT=OFF in its own build and devel folders, then the core and CLI tests, which must pass (device
-# tests skip and the registry says the backends are not built). Called by test.sh; runs alone too.
+# tests skip and the registry says the backends are not built). Called by test.sh; runs alone too. The tests run
+# in their short mode (SGP_TEST_SHORT=1, as in the sanitizer job): what this job checks is that every path works
+# without the devices; the statistical thresholds are the main build's, on the same code.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
 prepare_workspace
@@ -23,6 +25,7 @@ fi
   exit 1
 }
 mkdir -p "$WS/test_results_nodevice"
+export SGP_TEST_SHORT=1
 status=0
 for t in test_core test_cli; do
   (cd "$REPO" && "$WS/devel_nodevice/lib/stereo_ga_pose/$t" --gtest_output="xml:$WS/test_results_nodevice/$t.xml" \

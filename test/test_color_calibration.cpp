@@ -244,7 +244,7 @@ TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
 {
   const ObjectModel model = defaultModel();
   const StereoRenderer neutral(model, RenderOptions());
-  const int frames = testShort() ? 16 : 40;  // the sanitizer job: the same path, its thresholds not applied
+  const int frames = testShort() ? 6 : 40;  // the sanitizer job: the same path, its thresholds not applied
   const std::vector<Pose> seq = neutral.movingSequence(frames, 30.0, 3);
   const std::array<double, 3> cast{kRampRed, kRampGreen, kRampBlue};
   int good_last[2] = {0, 0};

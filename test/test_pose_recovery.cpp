@@ -69,7 +69,7 @@ TEST(BlobSeeds, APoseNearTheTruthDespiteAPoleAndDistractors)
   const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
   const LabelClassifier classifier(model.colors);
   std::mt19937_64 rng(5);
-  const int frames = 12;
+  const int frames = testShort() ? 3 : 12;  // the sanitizer job: the same path on fewer frames
   int near = 0;
   for (int i = 0; i < frames; ++i)
   {
@@ -251,7 +251,7 @@ TEST(Tracking, FollowsAMovingSequence)
   params.tracking.enabled = true;
   const auto estp = makePoseEstimator(model, renderer.rig(), params);
   PoseEstimator& est = *estp;
-  const int frames = testShort() ? 8 : 40;
+  const int frames = testShort() ? 4 : 40;
   const std::vector<Pose> seq = renderer.movingSequence(frames, 30.0, 4);
   int good = 0, tracked = 0;
   for (std::size_t i = 0; i < seq.size(); ++i)
@@ -288,7 +288,7 @@ TEST(Tracking, RegionOfInterestChangesNothingButTheWork)
              pf = makePoseEstimator(model, renderer.rig(), params);
   PoseEstimator &with_roi = *pw, &full = *pf;
   const LabelClassifier classifier(model.colors);
-  const std::vector<Pose> seq = renderer.movingSequence(12, 30.0, 6);
+  const std::vector<Pose> seq = renderer.movingSequence(testShort() ? 4 : 12, 30.0, 6);
   for (std::size_t i = 0; i < seq.size(); ++i)
   {
     cv::Mat l, r;

@@ -21,8 +21,8 @@ namespace stereo_ga_pose
 {
 inline std::string sourcePath(const std::string& rel) { return std::string(SGP_SOURCE_DIR) + "/" + rel; }
 
-/// SGP_TEST_SHORT=1 (the sanitizer job): the slow accuracy tests run fewer frames. They still run every code
-/// path; their statistical thresholds apply to the full run only.
+/// SGP_TEST_SHORT=1 (the sanitizer and no-device jobs): the slow accuracy tests run fewer frames. They still run every
+/// code path; their statistical thresholds apply to the full run only.
 inline bool testShort() { return std::getenv("SGP_TEST_SHORT") != nullptr; }
 
 /// The defaults without ga.max_frame_ms: a wall-clock budget cuts hard frames short on a loaded or sanitized
