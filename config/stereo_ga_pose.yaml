@@ -72,7 +72,8 @@ tracking:
 
 refine:
   enabled: true          # sub-pixel refinement after the GA (blob centres + reprojection fit in both images)
-  iterations: 3
+  iterations: 2          # refinement passes: the blobs' centroids, then (with edges) the outlines' edges
+  edges: true            # locate each ball by its outline's sub-pixel colour edges (off: by its blob's centroid)
   window_scale: 1.6      # blob search window, projected sphere radii
   min_area_ratio: 0.25   # blob pixels / predicted ellipse area accepted per sphere (a pole leaves ~0.4)
   max_area_ratio: 1.5

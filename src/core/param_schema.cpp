@@ -337,7 +337,12 @@ std::vector<ParamSpec> build()
       "not valid",
       "refine_enabled"));
   v.push_back(integer<int>(
-      "refine.iterations", [](P& p) -> int& { return p.refine.iterations; }, 1, 100, "refinement passes"));
+      "refine.iterations", [](P& p) -> int& { return p.refine.iterations; }, 1, 100,
+      "refinement passes: the blobs' centroids, the last one (with refine.edges) the outlines' edges"));
+  v.push_back(boolean(
+      "refine.edges", [](P& p) -> bool& { return p.refine.edges; },
+      "locate each ball by its outline's sub-pixel colour edges (off: by its blob's centroid, biased by shading "
+      "and blur)"));
   v.push_back(real(
       "refine.window_scale", [](P& p) -> double& { return p.refine.window_scale; }, 1.0, 10,
       "blob search window, projected sphere radii (> 1)"));

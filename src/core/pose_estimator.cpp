@@ -160,8 +160,10 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
     const CameraCalibration& c = rig_.camera(cam);
     region[cam] = roi ? trackingRegion(rig_, cam, model_, params_, last_pose_) : cv::Rect(0, 0, c.width, c.height);
   }
-  const LabelImage l = classifyCamera(left, order, 0, region[0]);
-  const LabelImage r = classifyCamera(right, order, 1, region[1]);
+  LabelImage l = classifyCamera(left, order, 0, region[0]);
+  LabelImage r = classifyCamera(right, order, 1, region[1]);
+  l.image = left;  // for the refinement's sub-pixel edges (a reference, not a copy)
+  r.image = right;
   const double classify_ms = msSince(t0);
   PoseEstimate e = search(l, r, opt, frame_start_ms);
   if (params_.colors.adapt)

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace stereo_ga_pose
@@ -185,6 +186,268 @@ bool fitVisibleArc(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>
   return sigma->allFinite();
 }
 
+// Sub-pixel edges. A pixel on a ball's outline mixes the ball's colour with the background's in proportion to
+// what it covers (anti-aliasing, and blur, which is linear in colour too), so along a ray across the outline the
+// chroma (max - min channel) falls from the ball's to the background's, and the outline is where it is half-way:
+// wherever the classifier's thresholds cut that ramp (a bright rim further out than a dark one, a smeared rim
+// further out still). For each rim pixel whose background side faces outwards, the chroma profile along the ray
+// from the blob's centre, kEdgeReach px either side, gives that crossing; a circle through the crossings (in
+// coordinates where the predicted ellipse is a circle, radius tied to the prediction by kEdgeRadiusPrior) gives
+// the centre. Its covariance is the fit's: the crossings' residual spread s^2 (J^T J)^-1, times the profiles'
+// measured 25-75 % width in pixels (neighbouring crossings share that much of the image, so they are not
+// independent), times kEdgeCorrelation (measured on renders: `accuracy --conditions`' "centre px (/ sigma)").
+constexpr double kEdgeReach = 4.0;
+constexpr double kEdgeMinContrast = 24.0;  // 8-bit colour distance between the ball's side and the background's
+constexpr double kEdgeRadiusPrior = 0.02;  // the outline's radius against the prediction, relative
+constexpr double kEdgeCorrelation = 2.5;
+// A partly hidden outline: its arc's crossings are fewer and nearer the occluder, whose own edge and shadow bend
+// the profiles (renders with a pole: errors about 1.7 times the whole outline's model).
+constexpr double kEdgePartialFactor = 6.0;
+constexpr double kEdgeOutlierPx = 1.5;
+constexpr double kEdgeNearPx = 2.5;  // rim pixels this far off the predicted outline are not on it
+constexpr int kEdgeMinPoints = 12;
+constexpr std::size_t kEdgeMaxPoints = 48;
+
+// The colour (first three channels) over a window of the image, as floats for bilinear reads, each pixel
+// converted when a profile first reads it (the profiles touch a thin ring of the window).
+class ColourPatch
+{
+ public:
+  ColourPatch(const cv::Mat& image, const Eigen::Vector2d& uv, double wx, double wy) : image_(image)
+  {
+    u0_ = std::max(0, static_cast<int>(std::floor(uv.x() - wx)));
+    v0_ = std::max(0, static_cast<int>(std::floor(uv.y() - wy)));
+    const int u1 = std::min(image.cols - 1, static_cast<int>(std::ceil(uv.x() + wx)));
+    const int v1 = std::min(image.rows - 1, static_cast<int>(std::ceil(uv.y() + wy)));
+    if (u1 - u0_ >= 2 && v1 - v0_ >= 2)
+    {
+      cols_ = u1 - u0_ + 1;
+      rows_ = v1 - v0_ + 1;
+      c_.assign(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_), Eigen::Vector3f::Constant(-1.0f));
+    }
+  }
+  bool empty() const { return c_.empty(); }
+  bool inside(double u, double v) const
+  {
+    return u >= u0_ && v >= v0_ && u <= u0_ + cols_ - 1.0 && v <= v0_ + rows_ - 1.0;
+  }
+  Eigen::Vector3f at(double u, double v)
+  {
+    const double x = u - u0_, y = v - v0_;
+    const int x0 = std::min(static_cast<int>(x), cols_ - 2), y0 = std::min(static_cast<int>(y), rows_ - 2);
+    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+    return (1 - fy) * ((1 - fx) * pixel(x0, y0) + fx * pixel(x0 + 1, y0)) +
+           fy * ((1 - fx) * pixel(x0, y0 + 1) + fx * pixel(x0 + 1, y0 + 1));
+  }
+
+ private:
+  const Eigen::Vector3f& pixel(int x, int y)
+  {
+    Eigen::Vector3f& c =
+        c_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols_) + static_cast<std::size_t>(x)];
+    if (c.x() < 0.0f)
+    {
+      const std::uint8_t* px =
+          image_.ptr<std::uint8_t>(v0_ + y) + static_cast<std::ptrdiff_t>(u0_ + x) * image_.channels();
+      c = Eigen::Vector3f(px[0], px[1], px[2]);
+    }
+    return c;
+  }
+  const cv::Mat& image_;
+  int u0_ = 0, v0_ = 0, cols_ = 0, rows_ = 0;
+  std::vector<Eigen::Vector3f> c_;
+};
+
+// The crossing of `level` on the profile, first from the inside, by linear interpolation; false if none.
+bool crossing(const double* prof, int n, double level, double* t)
+{
+  for (int i = 0; i + 1 < n; ++i)
+  {
+    if (prof[i] >= level && prof[i + 1] < level)
+    {
+      *t = i + (prof[i] - level) / (prof[i] - prof[i + 1]);
+      return true;
+    }
+  }
+  return false;
+}
+
+bool fitEdges(const cv::Mat& image, const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& rim,
+              const Eigen::Vector2d& c0, double ax, double ay, bool whole, Eigen::Vector2d* centre,
+              Eigen::Vector2d* sigma, double* width_px)
+{
+  if (image.empty() || rim.size() < static_cast<std::size_t>(kEdgeMinPoints) || !(ax > 1.0) || !(ay > 1.0))
+  {
+    return false;
+  }
+  const double reach = std::min(kEdgeReach, 0.6 * std::min(ax, ay));
+  ColourPatch patch(image, c0, ax + reach + 2.0, ay + reach + 2.0);
+  if (patch.empty())
+  {
+    return false;
+  }
+  constexpr int kSteps = 2 * static_cast<int>(kEdgeReach) + 1;
+  const int steps = 2 * static_cast<int>(std::floor(reach)) + 1;
+  const double half = 0.5 * (steps - 1);
+  std::vector<Eigen::Vector2d> pts;  // crossings, in the normalized frame (predicted ellipse: unit circle at c0)
+  pts.reserve(rim.size());
+  double width_sum = 0.0;
+  // The rim pixels on the predicted outline whose background side faces outwards (not an occluder's edge, whose
+  // background is on the inner side), at most kEdgeMaxPoints of them spread evenly by angle: neighbouring rim
+  // pixels' profiles overlap, so more of them add cost and little information. (The rim is in raster order, so
+  // every k-th of it would take one side of the ball.)
+  // One pixel per angular bin (a pseudo-angle in [0, 4), no trigonometry), the one nearest the bin's start.
+  std::array<Eigen::Vector2d, kEdgeMaxPoints> bin_pixel;
+  std::array<double, kEdgeMaxPoints> bin_offset;
+  bin_offset.fill(2.0);
+  for (const auto& rp : rim)
+  {
+    const Eigen::Vector2d r = rp.first - c0;
+    if (r.norm() >= 1.0 && rp.second.squaredNorm() > 0.0 && rp.second.normalized().dot(r.normalized()) >= 0.5 &&
+        std::abs(Eigen::Vector2d(r.x() / ax, r.y() / ay).norm() - 1.0) * std::min(ax, ay) <= kEdgeNearPx)
+    {
+      const double p = r.y() / (std::abs(r.x()) + std::abs(r.y()));                      // [-1, 1]
+      const double angle = (r.x() >= 0.0 ? 1.0 + p : 3.0 - p) * (kEdgeMaxPoints / 4.0);  // [0, kEdgeMaxPoints)
+      const std::size_t k = std::min(kEdgeMaxPoints - 1, static_cast<std::size_t>(std::max(0.0, angle)));
+      const double offset = angle - static_cast<double>(k);
+      if (offset < bin_offset[k])
+      {
+        bin_offset[k] = offset;
+        bin_pixel[k] = rp.first;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < kEdgeMaxPoints; ++k)
+  {
+    if (bin_offset[k] > 1.0)
+    {
+      continue;  // no rim pixel in this bin
+    }
+    const Eigen::Vector2d& pixel = bin_pixel[k];
+    const Eigen::Vector2d r = pixel - c0;
+    const Eigen::Vector2d d = r.normalized();
+    const Eigen::Vector2d a = pixel - half * d, b = pixel + half * d;
+    if (!patch.inside(a.x(), a.y()) || !patch.inside(b.x(), b.y()))
+    {
+      continue;
+    }
+    Eigen::Vector3f colour[kSteps];
+    for (int i = 0; i < steps; ++i)
+    {
+      const Eigen::Vector2d q = a + i * d;
+      colour[i] = patch.at(q.x(), q.y());
+    }
+    // Each sample as the share of the ball's colour in a mix with the background's (linear: anti-aliasing and
+    // blur mix colours linearly, whatever the hue, the cast or the background's own tint). The ball's colour is
+    // read just inside the ramp, not deep inside: shading darkens a ball towards its rim on the side away from
+    // the light, and a colour from further in would put that side's crossing too far in.
+    const Eigen::Vector3f outside = colour[steps - 1];
+    Eigen::Vector3f ball = colour[0];
+    double t50 = 0.0, t25 = 0.0, t75 = 0.0;
+    bool found = false;
+    for (int pass = 0; pass < 2; ++pass)
+    {
+      const Eigen::Vector3f span = ball - outside;
+      if (span.norm() < kEdgeMinContrast)
+      {
+        found = false;
+        break;
+      }
+      double share[kSteps];
+      const float inv = 1.0f / span.squaredNorm();
+      for (int i = 0; i < steps; ++i)
+      {
+        share[i] = (colour[i] - outside).dot(span) * inv;
+      }
+      found =
+          crossing(share, steps, 0.5, &t50) && crossing(share, steps, 0.75, &t75) && crossing(share, steps, 0.25, &t25);
+      if (!found)
+      {
+        break;
+      }
+      const double inner = std::max(0.0, t50 - std::max(1.0, 2.0 * std::abs(t25 - t75)));
+      const int i0 = std::min(steps - 2, static_cast<int>(inner));
+      ball = colour[i0] + static_cast<float>(inner - i0) * (colour[i0 + 1] - colour[i0]);
+    }
+    if (!found)
+    {
+      continue;
+    }
+    const Eigen::Vector2d e = a + t50 * d - c0;
+    pts.emplace_back(e.x() / ax, e.y() / ay);
+    width_sum += std::abs(t25 - t75);
+  }
+  // A circle (centre x, y; radius rho) through the crossings, by Gauss-Newton, with a prior rho ~ 1; once more
+  // without the crossings that miss it by more than kEdgeOutlierPx (another ball's edge, a highlight).
+  const double scale = 0.5 * (ax + ay);  // normalized units to pixels
+  Eigen::Vector3d x(0.0, 0.0, 1.0);
+  Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+  double s2 = 0.0;
+  std::vector<char> use(pts.size(), 1);
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    int n = 0;
+    for (int it = 0; it < 5; ++it)
+    {
+      JtJ.setZero();
+      Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+      double rr = 0.0;
+      n = 0;
+      for (std::size_t i = 0; i < pts.size(); ++i)
+      {
+        if (!use[i])
+        {
+          continue;
+        }
+        const Eigen::Vector2d q = pts[i] - x.head<2>();
+        const double len = q.norm();
+        if (len < 1e-9)
+        {
+          continue;
+        }
+        const Eigen::Vector3d J(-q.x() / len, -q.y() / len, -1.0);
+        const double res = len - x.z();
+        JtJ += J * J.transpose();
+        Jtr += J * res;
+        rr += res * res;
+        ++n;
+      }
+      if (n < kEdgeMinPoints)
+      {
+        return false;
+      }
+      s2 = rr / (n - 3);
+      // The prior, weighted as if it were measured with the crossings' own spread.
+      const double w = s2 / (kEdgeRadiusPrior * kEdgeRadiusPrior);
+      JtJ(2, 2) += w;
+      Jtr(2) += w * (x.z() - 1.0);
+      const Eigen::Vector3d step = JtJ.ldlt().solve(-Jtr);
+      if (!step.allFinite())
+      {
+        return false;
+      }
+      x += step;
+      if (step.norm() < 1e-6)
+      {
+        break;
+      }
+    }
+    if (pass == 0)
+    {
+      for (std::size_t i = 0; i < pts.size(); ++i)
+      {
+        use[i] = std::abs((pts[i] - x.head<2>()).norm() - x.z()) * scale <= kEdgeOutlierPx;
+      }
+    }
+  }
+  *width_px = width_sum / std::max<std::size_t>(1, pts.size());
+  const Eigen::Matrix3d cov =
+      JtJ.inverse() * s2 * std::max(1.0, *width_px) * kEdgeCorrelation * (whole ? 1.0 : kEdgePartialFactor);
+  *centre = c0 + Eigen::Vector2d(x.x() * ax, x.y() * ay);
+  *sigma = Eigen::Vector2d(std::sqrt(cov(0, 0)) * ax, std::sqrt(cov(1, 1)) * ay);
+  return centre->allFinite() && sigma->allFinite() && std::abs(x.z() - 1.0) < 0.2;
+}
+
 // A ball mostly outside the image is left out: its arc is too short to say where its centre is.
 constexpr double kMinVisibleShare = 0.4;
 
@@ -340,10 +603,25 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       Eigen::Vector2d sigma = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
       // A blob short of its ellipse: its visible arc may locate the centre better than its centroid does. A clipped
       // one: only its arc does.
-      Eigen::Vector2d arc_centre, arc_sigma;
+      Eigen::Vector2d arc_centre = Eigen::Vector2d::Zero(), arc_sigma = Eigen::Vector2d::Zero();
       const bool arc = (clipped || ratio < kArcBelowRatio) &&
                        fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma);
-      if (arc && (clipped || arc_sigma.squaredNorm() < sigma.squaredNorm()))
+      Eigen::Vector2d edge_centre = Eigen::Vector2d::Zero(), edge_sigma = Eigen::Vector2d::Zero();
+      // The rays start at the centroid of a whole blob, at the predicted centre of one partly hidden or clipped.
+      const bool whole = !clipped && ratio >= kArcBelowRatio;
+      double width = 0.0;
+      const cv::Mat& image = labels[cam].image;  // used only where it is the labels' own image: same size, 8-bit colour
+      const bool have_image = !image.empty() && image.size() == bits.size() && image.depth() == CV_8U &&
+                              (image.channels() == 3 || image.channels() == 4);
+      if (params.edges && have_image &&
+          fitEdges(image, b.rim, whole ? b.centroid : conic, rx * equal_area, ry * equal_area, whole, &edge_centre,
+                   &edge_sigma, &width))
+      {
+        m.edge_width_px[cam] = width;
+        centre = edge_centre;  // a hidden part moves the blob's centroid, not the edges that remain
+        sigma = edge_sigma;
+      }
+      else if (arc && (clipped || arc_sigma.squaredNorm() < sigma.squaredNorm()))
       {
         centre = arc_centre;
         sigma = arc_sigma;
@@ -396,6 +674,10 @@ ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<Sp
       s.chi2 += r.dot(w.cwiseProduct(r));
       s.common_u += J.row(0).transpose() * w.x();
       s.common_v += J.row(1).transpose() * w.y();
+      if (cam == 0)
+      {
+        s.common_disparity += J.row(0).transpose() * w.x();
+      }
       s.residuals += 2;
     }
   }
@@ -409,9 +691,13 @@ RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage la
   res.pose = start;
   Pose pose = start;
   std::vector<SphereMeasurement> m;
+  // The passes before the last bring the pose near by the blobs' centroids; the last one measures the outlines'
+  // sub-pixel edges (refine.edges) at that pose, which is where their rays are radial, at a third of the cost.
+  RefineParams coarse = params;
+  coarse.edges = false;
   for (int it = 0; it < params.iterations; ++it)
   {
-    m = measureSpheres(setup, labels, pose, params);
+    m = measureSpheres(setup, labels, pose, it + 1 < params.iterations ? coarse : params);
     Pose fit;
     for (;;)
     {

@@ -85,9 +85,34 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   {
     mean_var += (m.sigma_px[0].squaredNorm() + m.sigma_px[1].squaredNorm()) / (4.0 * c.measurements.size());
   }
-  const double common_var = kCommonRatio * kCommonRatio * mean_var * scale;
+  // Located by sub-pixel edges, the shared error is what shading leaves in the half-way crossings: the wider the
+  // edges (blur, JPEG's chroma), the further the shading gradient across them moves the crossings, about as the
+  // measured width to the power 1.5 (renders, mean centre error towards the light: 0.06 px at 0.9 px of width,
+  // 0.26 px at 2.7 px with 9 px of blur, 0.27 px at 2.1 px through JPEG with highlights): kShadingShiftPx w^1.5.
+  // Part of it the two views do not share (each sees the shading from its own side): a disparity error common to
+  // all spheres, kDisparityShiftPx w^1.5 (0.011 px clean, 0.09 px with blur).
+  constexpr double kShadingShiftPx = 0.025, kDisparityShiftPx = 0.008;
+  double width = 0.0;
+  int edges = 0;
+  for (const SphereMeasurement& m : c.measurements)
+  {
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      width += m.edge_width_px[cam];
+      edges += m.edge_width_px[cam] > 0.0 ? 1 : 0;
+    }
+  }
+  double common_var = kCommonRatio * kCommonRatio * mean_var * scale, disparity_var = 0.0;
+  if (edges == 2 * static_cast<int>(c.measurements.size()))
+  {
+    const double w3 = std::pow(std::max(0.5, width / edges), 3.0);  // (w^1.5)^2
+    common_var = kShadingShiftPx * kShadingShiftPx * w3 * scale;
+    disparity_var = kDisparityShiftPx * kDisparityShiftPx * w3 * scale;
+  }
   const Eigen::Matrix<double, 6, 1> du = ldlt.solve(s.common_u), dv = ldlt.solve(s.common_v);
-  return scale * ldlt.solve(PoseCovariance::Identity()) + common_var * (du * du.transpose() + dv * dv.transpose());
+  const Eigen::Matrix<double, 6, 1> dd = ldlt.solve(s.common_disparity);
+  return scale * ldlt.solve(PoseCovariance::Identity()) + common_var * (du * du.transpose() + dv * dv.transpose()) +
+         disparity_var * dd * dd.transpose();
 }
 
 }  // namespace stereo_ga_pose

@@ -112,8 +112,9 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
     const PoseEstimate e = estimator.estimate(l, r, PixelOrder::BGR);
     FrameError f = compareToTruth(e, truth, o);
     f.fitness = e.fitness;
-    const LabelImage labels[2] = {classify(l, PixelOrder::BGR, model.colors),
-                                  classify(r, PixelOrder::BGR, model.colors)};
+    LabelImage labels[2] = {classify(l, PixelOrder::BGR, model.colors), classify(r, PixelOrder::BGR, model.colors)};
+    labels[0].image = l;  // as the estimator measures them: edges off the colour images
+    labels[1].image = r;
     // The truth in the search frame (the rectified frame for rectified input).
     const Pose search_truth = rig.fromCameraFrame(truth);
     f.truth_fitness = fitnessFromCounts(countPose(estimator.setup(), labels, search_truth));

@@ -67,6 +67,8 @@ struct Scene
     renderer->render(truth, SceneExtras(), 5, &left, &right);
     labels[0] = classify(left, PixelOrder::BGR, model.colors);
     labels[1] = classify(right, PixelOrder::BGR, model.colors);
+    labels[0].image = left;  // as the estimator gives them: the refinement reads its edges off the images
+    labels[1].image = right;
     population = randomPopulation(40, rng);
     verged = std::make_unique<StereoRenderer>(model, RenderOptions::verged());
     cv::Mat rl, rr;
@@ -248,13 +250,17 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
 
 // Refinement after the GA on the bench scene: blob centroids with the conic correction, then the weighted
 // reprojection fit in both images.
-void BM_Refine(benchmark::State& st)
+// BM_Refine/centroids: the previous defaults (refine.edges off, three passes of the blobs' centroids), for what the
+// sub-pixel edges cost.
+void BM_Refine(benchmark::State& st, bool edges)
 {
   Scene& s = scene();
   const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
   Pose start = s.truth;
   start.t += Eigen::Vector3d(0.001, -0.001, 0.002);  // where a converged GA leaves it
-  const RefineParams params;
+  RefineParams params;
+  params.edges = edges;
+  params.iterations = edges ? params.iterations : 3;
   for (auto _ : st)
   {
     benchmark::DoNotOptimize(refineByCentroids(setup, s.labels, start, params));
@@ -484,7 +490,8 @@ std::vector<Case> registerCases()
   add("BM_FitnessKernel/one_thread/4000", BM_FitnessKernel, SimdLevel::kBest, 1, 4000, 24)
       ->Unit(benchmark::kMicrosecond);
   add("BM_FitnessKernel/96_points/40", BM_FitnessKernel, SimdLevel::kBest, 0, 40, 96)->Unit(benchmark::kMicrosecond);
-  add("BM_Refine", BM_Refine)->Unit(benchmark::kMillisecond);
+  add("BM_Refine", BM_Refine, true)->Unit(benchmark::kMillisecond);
+  add("BM_Refine/centroids", BM_Refine, false)->Unit(benchmark::kMillisecond);
   add("BM_FrameTracking", BM_FrameTracking, "cpu")->Iterations(300)->Unit(benchmark::kMillisecond);
   add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset(), "cpu")->Unit(benchmark::kMillisecond);
   add("BM_Frame/defaults", BM_Frame, EstimatorParams(), "cpu")->Unit(benchmark::kMillisecond);
@@ -656,6 +663,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   time("frame_ms_paper_preset", "BM_Frame/paper_preset", "%.3f");
   time("frame_ms_defaults", "BM_Frame/defaults", "%.3f");
   time("refine_ms", "BM_Refine", "%.4f");
+  time("refine_ms_centroids", "BM_Refine/centroids", "%.4f");
   // Each backend on the same frames, one run (issue 14): frame time, tracking, host<->device transfers.
   counter("transfers_per_frame_cpu", "BM_Frame/defaults", "transfers_per_frame", "%.1f");
   counter("transfers_per_frame_tracking_cpu", "BM_FrameTracking", "transfers_per_frame", "%.1f");

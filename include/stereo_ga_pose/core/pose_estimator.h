@@ -71,6 +71,8 @@ class PoseEstimator
   /// Classifies both images and estimates. Throws InputError (with the culprit camera) for empty images,
   /// wrong types or sizes that differ from the calibration.
   PoseEstimate estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order, const FrameOptions& opt = {});
+  /// From labels classified elsewhere. Labels carrying their colour image (LabelImage::image, same size, 8-bit, 3 or 4
+  /// channels) are refined by the outlines' sub-pixel edges, as estimate() does; without it, by the blobs' centroids.
   PoseEstimate estimateFromLabels(const LabelImage& left, const LabelImage& right, const FrameOptions& opt = {});
 
   /// Forgets the tracked population and restarts the random stream (same results as a new estimator).

@@ -15,7 +15,14 @@ namespace stereo_ga_pose
 struct RefineParams
 {
   bool enabled = true;
-  int iterations = 3;
+  /// Passes of measure-then-fit. Every pass but the last measures the blobs' centroids (they bring the pose near);
+  /// the last measures the outlines' sub-pixel edges at that pose (refine.edges). Two suffice: the edges' pass
+  /// replaced the third centroid pass of the previous default, at about the same cost.
+  int iterations = 2;
+  /// Locate each ball by its outline's sub-pixel edges in the colour image (where the chroma crosses half-way
+  /// from the ball to the background) rather than by its binary blob: unbiased by shading, highlights and blur,
+  /// which move a blob's thresholded rim. Labels without their image use the blob.
+  bool edges = true;
   double window_scale = 1.6;  // blob search window radius, in projected sphere radii
   /// Blob pixel count / predicted ellipse area accepted for a sphere. Low, because a ball a pole crosses keeps
   /// about 40 % of its pixels and its visible arc still locates it; the blob's sigma grows with what is missing.
@@ -31,10 +38,14 @@ struct RefineParams
 /// One sphere seen in both images.
 struct SphereMeasurement
 {
-  int sphere = -1;              // index into the model's spheres
-  Eigen::Vector3d center;       // in the model frame
-  Eigen::Vector2d uv[2];        // where the centre projects, as seen: the blob's centroid less the conic's shift
-  Eigen::Vector2d sigma_px[2];  // its standard deviation along u and v, from the blob's own shape
+  int sphere = -1;         // index into the model's spheres
+  Eigen::Vector3d center;  // in the model frame
+  Eigen::Vector2d uv[2];  // where the centre projects, as seen: the outline's (or blob's) centre less the conic's shift
+  Eigen::Vector2d
+      sigma_px[2];  // its standard deviation along u and v, from the edge fit's residuals or the blob's shape
+  /// The outline's measured 25-75 % edge width in pixels where the sub-pixel edges located it (blur, JPEG and
+  /// defocus widen it); 0 where the blob did.
+  double edge_width_px[2] = {0.0, 0.0};
 };
 
 /// The blob evidence of every sphere near its projection at `pose`: those whose blob is missing, clipped or of
@@ -57,6 +68,9 @@ struct ReprojectionSystem
   /// dx = -H^-1 common_u per pixel.
   Eigen::Matrix<double, 6, 1> common_u = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> common_v = Eigen::Matrix<double, 6, 1>::Zero();
+  /// The same for a shift along u in the left image only: an error the two views do not share, such as shading
+  /// seen from two sides, biases every disparity, so depth.
+  Eigen::Matrix<double, 6, 1> common_disparity = Eigen::Matrix<double, 6, 1>::Zero();
 };
 ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<SphereMeasurement>& m, const Pose& pose);
 

@@ -69,7 +69,8 @@ tracking:
 
 refine:
   enabled: true          # sub-pixel refinement after the GA (blob centroids + rigid fit)
-  iterations: 3
+  iterations: 2          # refinement passes: the blobs' centroids, then (with edges) the outlines' edges
+  edges: true            # locate each ball by its outline's sub-pixel colour edges (off: by its blob's centroid)
   window_scale: 1.6      # blob search window, projected sphere radii
   min_area_ratio: 0.5    # blob pixels / projected disc area accepted per sphere
   max_area_ratio: 1.5
