@@ -187,23 +187,28 @@ bool fitVisibleArc(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>
 }
 
 // Sub-pixel edges. A pixel on a ball's outline mixes the ball's colour with the background's in proportion to
-// what it covers (anti-aliasing, and blur, which is linear in colour too), so along a ray across the outline the
-// chroma (max - min channel) falls from the ball's to the background's, and the outline is where it is half-way:
-// wherever the classifier's thresholds cut that ramp (a bright rim further out than a dark one, a smeared rim
-// further out still). For each rim pixel whose background side faces outwards, the chroma profile along the ray
-// from the blob's centre, kEdgeReach px either side, gives that crossing; a circle through the crossings (in
-// coordinates where the predicted ellipse is a circle, radius tied to the prediction by kEdgeRadiusPrior) gives
-// the centre. Its covariance is the fit's: the crossings' residual spread s^2 (J^T J)^-1, times the profiles'
-// measured 25-75 % width in pixels (neighbouring crossings share that much of the image, so they are not
-// independent), times kEdgeCorrelation (measured on renders: `accuracy --conditions`' "centre px (/ sigma)").
+// what it covers (anti-aliasing, and blur, which is linear in colour too). So along a ray across the outline,
+// each sample's share of the ball's colour, (c - c_out) . (c_ball - c_out) / |c_ball - c_out|^2, falls from 1
+// to 0, and the outline is where it is one half, wherever the classifier's thresholds cut that ramp (a bright
+// rim further out than a dark one, a smeared rim further out still, a cast moving both). For each rim pixel
+// whose background side faces outwards, the profile along the ray from the blob's centre, kEdgeReach px either
+// side, gives that crossing; a circle through the crossings (in coordinates where the predicted ellipse is a
+// circle, radius tied to the prediction by kEdgeRadiusPrior) gives the centre. Its covariance is the fit's: the
+// crossings' residual spread s^2 (J^T J)^-1, times the profiles' measured 25-75 % width in pixels (neighbouring
+// crossings share that much of the image, so they are not independent), times kEdgeCorrelation (measured on
+// renders: `accuracy --conditions`' "centre px (/ sigma)" column, 0.8-1.2 across clean, casts, blur, dim light
+// and noise, glossy balls through JPEG).
 constexpr double kEdgeReach = 4.0;
 constexpr double kEdgeMinContrast = 24.0;  // 8-bit colour distance between the ball's side and the background's
 constexpr double kEdgeRadiusPrior = 0.02;  // the outline's radius against the prediction, relative
-constexpr double kEdgeCorrelation = 2.5;
+constexpr double kEdgeCorrelation = 1.2;
 // A partly hidden outline: its arc's crossings are fewer and nearer the occluder, whose own edge and shadow bend
-// the profiles (renders with a pole: errors about 1.7 times the whole outline's model).
+// the profiles (renders with a pole: errors about 2.4 times the whole outline's model).
 constexpr double kEdgePartialFactor = 6.0;
 constexpr double kEdgeOutlierPx = 1.5;
+// The same ball's edge errors in the two images are alike (the same shading, blur and cast, seen from nearly the
+// same side), so they cancel in its disparity: their correlation, set on renders (README, "Sub-pixel edges").
+constexpr double kEdgeCameraCorrelation = 0.8;
 constexpr double kEdgeNearPx = 2.5;  // rim pixels this far off the predicted outline are not on it
 constexpr int kEdgeMinPoints = 12;
 constexpr std::size_t kEdgeMaxPoints = 48;
@@ -638,6 +643,10 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
     }
     if (ok)
     {
+      if (m.edge_width_px[0] > 0.0 && m.edge_width_px[1] > 0.0)
+      {
+        m.camera_correlation = kEdgeCameraCorrelation;
+      }
       out.push_back(m);
     }
   }
@@ -656,6 +665,8 @@ ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<Sp
     Eigen::Matrix<double, 3, 6> dp;  // d p / d(dt, dtheta): [I, -[q]x]
     dp.leftCols<3>().setIdentity();
     dp.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
+    Eigen::Matrix<double, 2, 6> J[2];
+    Eigen::Vector2d r[2];
     for (int cam = 0; cam < 2; ++cam)
     {
       const Eigen::Vector2d uv = rig.project(cam, p);
@@ -666,20 +677,36 @@ ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<Sp
         pa[a] += h;
         dpi.col(a) = (rig.project(cam, pa) - uv) / h;
       }
-      const Eigen::Matrix<double, 2, 6> J = dpi * dp;
-      const Eigen::Vector2d r = uv - sm.uv[cam];
-      const Eigen::Vector2d w = sm.sigma_px[cam].cwiseAbs2().cwiseInverse();
-      s.H += J.transpose() * w.asDiagonal() * J;
-      s.g += J.transpose() * w.cwiseProduct(r);
-      s.chi2 += r.dot(w.cwiseProduct(r));
-      s.common_u += J.row(0).transpose() * w.x();
-      s.common_v += J.row(1).transpose() * w.y();
-      if (cam == 0)
-      {
-        s.common_disparity += J.row(0).transpose() * w.x();
-      }
-      s.residuals += 2;
+      J[cam] = dpi * dp;
+      r[cam] = uv - sm.uv[cam];
     }
+    // Per image axis, the ball's two measurements (left, right). The fit weighs them as independent, W = diag(1 /
+    // sigma^2); their errors' covariance S has the correlation camera_correlation, which the sandwich's middle,
+    // sum J^T W S W J, carries into the pose's covariance (not into the fit: weighting by it moved the fitted
+    // poses further from the truth on renders).
+    const double rho = std::min(0.95, std::max(0.0, sm.camera_correlation));
+    for (int axis = 0; axis < 2; ++axis)
+    {
+      const double s0 = sm.sigma_px[0][axis], s1 = sm.sigma_px[1][axis];
+      const Eigen::Vector2d w(1.0 / (s0 * s0), 1.0 / (s1 * s1));
+      Eigen::Matrix2d S;
+      S << s0 * s0, rho * s0 * s1, rho * s0 * s1, s1 * s1;
+      Eigen::Matrix<double, 2, 6> Ja;
+      Ja.row(0) = J[0].row(axis);
+      Ja.row(1) = J[1].row(axis);
+      const Eigen::Vector2d ra(r[0][axis], r[1][axis]);
+      const Eigen::Matrix<double, 6, 2> JtW = Ja.transpose() * w.asDiagonal();
+      s.H += JtW * Ja;
+      s.meat += JtW * S * JtW.transpose();
+      s.g += JtW * ra;
+      s.chi2 += ra.dot(w.cwiseProduct(ra));
+      (axis == 0 ? s.common_u : s.common_v) += JtW * Eigen::Vector2d(1.0, 1.0);
+      if (axis == 0)
+      {
+        s.common_disparity += JtW.col(0);
+      }
+    }
+    s.residuals += 4;
   }
   return s;
 }

@@ -86,11 +86,11 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
     mean_var += (m.sigma_px[0].squaredNorm() + m.sigma_px[1].squaredNorm()) / (4.0 * c.measurements.size());
   }
   // Located by sub-pixel edges, the shared error is what shading leaves in the half-way crossings: the wider the
-  // edges (blur, JPEG's chroma), the further the shading gradient across them moves the crossings, about as the
-  // measured width to the power 1.5 (renders, mean centre error towards the light: 0.06 px at 0.9 px of width,
-  // 0.26 px at 2.7 px with 9 px of blur, 0.27 px at 2.1 px through JPEG with highlights): kShadingShiftPx w^1.5.
-  // Part of it the two views do not share (each sees the shading from its own side): a disparity error common to
-  // all spheres, kDisparityShiftPx w^1.5 (0.011 px clean, 0.09 px with blur).
+  // edges (blur, JPEG's chroma), the further the shading gradient across them moves the crossings, taken as the
+  // measured width to the power 1.5: kShadingShiftPx w^1.5 along each image axis. Part of it the two views do
+  // not share (each sees the shading from its own side): a disparity error common to all spheres,
+  // kDisparityShiftPx w^1.5. Both sizes were set on renders so that the position NEES of clean, blurred,
+  // dim-and-noisy and half-occluded frames comes out consistent (README, "Sub-pixel edges").
   constexpr double kShadingShiftPx = 0.025, kDisparityShiftPx = 0.008;
   double width = 0.0;
   int edges = 0;
@@ -111,7 +111,8 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   }
   const Eigen::Matrix<double, 6, 1> du = ldlt.solve(s.common_u), dv = ldlt.solve(s.common_v);
   const Eigen::Matrix<double, 6, 1> dd = ldlt.solve(s.common_disparity);
-  return scale * ldlt.solve(PoseCovariance::Identity()) + common_var * (du * du.transpose() + dv * dv.transpose()) +
+  const PoseCovariance Hinv = ldlt.solve(PoseCovariance::Identity());
+  return scale * Hinv * s.meat * Hinv + common_var * (du * du.transpose() + dv * dv.transpose()) +
          disparity_var * dd * dd.transpose();
 }
 

@@ -46,6 +46,8 @@ struct SphereMeasurement
   /// The outline's measured 25-75 % edge width in pixels where the sub-pixel edges located it (blur, JPEG and
   /// defocus widen it); 0 where the blob did.
   double edge_width_px[2] = {0.0, 0.0};
+  /// The correlation of its left and right errors, per image axis (edges: alike in both views); 0: independent.
+  double camera_correlation = 0.0;
 };
 
 /// The blob evidence of every sphere near its projection at `pose`: those whose blob is missing, clipped or of
@@ -54,12 +56,16 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
                                               const Pose& pose, const RefineParams& params);
 
 /// The weighted reprojection problem at `pose`: H = sum J^T W J, g = sum J^T W r, chi2 = sum r^T W r over the
-/// measurements (residual r = projection - measurement, W = diag(1 / sigma^2)), with J the derivative of the
-/// pixel by (dt, dtheta): a translation and a rotation about the parent frame's fixed axes, applied as
-/// R <- exp(dtheta) R, t <- t + dt. `residuals` is the number of scalar residuals (4 per measurement).
+/// measurements (residual r = projection - measurement, W the inverse of each ball's left-right covariance per image
+/// axis: diag(1 / sigma^2) when camera_correlation is 0), with J the derivative of the pixel by (dt, dtheta): a
+/// translation and a rotation about the parent frame's fixed axes, applied as R <- exp(dtheta) R, t <- t + dt.
+/// `residuals` is the number of scalar residuals (4 per measurement).
 struct ReprojectionSystem
 {
   Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  /// sum J^T W S W J, S each ball's left-right error covariance per image axis (with camera_correlation): the
+  /// pose's covariance is H^-1 meat H^-1 (H^-1 when the correlations are 0, where meat == H).
+  Eigen::Matrix<double, 6, 6> meat = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
   double chi2 = 0.0;
   int residuals = 0;
