@@ -201,7 +201,7 @@ bool fitVisibleArc(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>
 constexpr double kEdgeReach = 4.0;
 constexpr double kEdgeMinContrast = 24.0;  // 8-bit colour distance between the ball's side and the background's
 constexpr double kEdgeRadiusPrior = 0.02;  // the outline's radius against the prediction, relative
-constexpr double kEdgeCorrelation = 1.2;
+constexpr double kEdgeCorrelation = 2.5;
 // A partly hidden outline: its arc's crossings are fewer and nearer the occluder, whose own edge and shadow bend
 // the profiles (renders with a pole: errors about 2.4 times the whole outline's model).
 constexpr double kEdgePartialFactor = 6.0;
