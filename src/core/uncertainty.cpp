@@ -114,7 +114,7 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   // Edge-located balls carry a conservative sigma into the fit, so that where a frame mixes them with
   // centroid-located ones they do not outweigh those (a white-balance ramp, tracked, lost its track with the
   // tighter sigma); the pose's covariance takes their calibrated size, kEdgeVarianceRatio of that.
-  constexpr double kEdgeVarianceRatio = 0.48;
+  constexpr double kEdgeVarianceRatio = 0.6;
   const double ratio = edges == 2 * static_cast<int>(c.measurements.size()) ? kEdgeVarianceRatio : 1.0;
   const PoseCovariance Hinv = ldlt.solve(PoseCovariance::Identity());
   return ratio * scale * Hinv * s.meat * Hinv + common_var * (du * du.transpose() + dv * dv.transpose()) +
