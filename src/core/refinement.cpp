@@ -281,7 +281,7 @@ bool fitEdges(const cv::Mat& image, const std::vector<std::pair<Eigen::Vector2d,
               const Eigen::Vector2d& c0, double ax, double ay, bool whole, Eigen::Vector2d* centre,
               Eigen::Vector2d* sigma, double* width_px)
 {
-  if (image.empty() || rim.size() < static_cast<std::size_t>(kEdgeMinPoints) || !(ax > 1.0) || !(ay > 1.0))
+  if (rim.size() < static_cast<std::size_t>(kEdgeMinPoints) || !(ax > 1.0) || !(ay > 1.0))
   {
     return false;
   }
@@ -295,13 +295,13 @@ bool fitEdges(const cv::Mat& image, const std::vector<std::pair<Eigen::Vector2d,
   const int steps = 2 * static_cast<int>(std::floor(reach)) + 1;
   const double half = 0.5 * (steps - 1);
   std::vector<Eigen::Vector2d> pts;  // crossings, in the normalized frame (predicted ellipse: unit circle at c0)
-  pts.reserve(rim.size());
+  pts.reserve(kEdgeMaxPoints);
   double width_sum = 0.0;
   // The rim pixels on the predicted outline whose background side faces outwards (not an occluder's edge, whose
   // background is on the inner side), at most kEdgeMaxPoints of them spread evenly by angle: neighbouring rim
   // pixels' profiles overlap, so more of them add cost and little information. (The rim is in raster order, so
-  // every k-th of it would take one side of the ball.)
-  // One pixel per angular bin (a pseudo-angle in [0, 4), no trigonometry), the one nearest the bin's start.
+  // every k-th of it would take one side of the ball.) One pixel per angular bin (a pseudo-angle, no
+  // trigonometry), the one nearest the bin's start.
   std::array<Eigen::Vector2d, kEdgeMaxPoints> bin_pixel;
   std::array<double, kEdgeMaxPoints> bin_offset;
   bin_offset.fill(2.0);
@@ -606,27 +606,27 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       const Eigen::Vector2d shift(shape * rx, shape * ry);
       Eigen::Vector2d centre = b.centroid;
       Eigen::Vector2d sigma = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
-      // A blob short of its ellipse: its visible arc may locate the centre better than its centroid does. A clipped
-      // one: only its arc does.
-      Eigen::Vector2d arc_centre = Eigen::Vector2d::Zero(), arc_sigma = Eigen::Vector2d::Zero();
-      const bool arc = (clipped || ratio < kArcBelowRatio) &&
-                       fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma);
-      Eigen::Vector2d edge_centre = Eigen::Vector2d::Zero(), edge_sigma = Eigen::Vector2d::Zero();
-      // The rays start at the centroid of a whole blob, at the predicted centre of one partly hidden or clipped.
+      // The outline's sub-pixel edges, where the labels carry their colour image (refine.edges): the rays start at
+      // the centroid of a whole blob, at the predicted centre of one partly hidden or clipped (a hidden part moves
+      // the blob's centroid, not the edges that remain). Otherwise, a blob short of its ellipse: its visible arc
+      // may locate the centre better than its centroid does. A clipped one: only its arc does.
       const bool whole = !clipped && ratio >= kArcBelowRatio;
-      double width = 0.0;
       const cv::Mat& image = labels[cam].image;  // used only where it is the labels' own image: same size, 8-bit colour
       const bool have_image = !image.empty() && image.size() == bits.size() && image.depth() == CV_8U &&
                               (image.channels() == 3 || image.channels() == 4);
+      Eigen::Vector2d edge_centre = Eigen::Vector2d::Zero(), edge_sigma = Eigen::Vector2d::Zero();
+      Eigen::Vector2d arc_centre = Eigen::Vector2d::Zero(), arc_sigma = Eigen::Vector2d::Zero();
+      double width = 0.0;
       if (params.edges && have_image &&
           fitEdges(image, b.rim, whole ? b.centroid : conic, rx * equal_area, ry * equal_area, whole, &edge_centre,
                    &edge_sigma, &width))
       {
         m.edge_width_px[cam] = width;
-        centre = edge_centre;  // a hidden part moves the blob's centroid, not the edges that remain
+        centre = edge_centre;
         sigma = edge_sigma;
       }
-      else if (arc && (clipped || arc_sigma.squaredNorm() < sigma.squaredNorm()))
+      else if (!whole && fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma) &&
+               (clipped || arc_sigma.squaredNorm() < sigma.squaredNorm()))
       {
         centre = arc_centre;
         sigma = arc_sigma;

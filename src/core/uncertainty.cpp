@@ -102,8 +102,9 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
       edges += m.edge_width_px[cam] > 0.0 ? 1 : 0;
     }
   }
+  const bool all_edges = edges == 2 * static_cast<int>(c.measurements.size());
   double common_var = kCommonRatio * kCommonRatio * mean_var * scale, disparity_var = 0.0;
-  if (edges == 2 * static_cast<int>(c.measurements.size()))
+  if (all_edges)
   {
     const double w3 = std::pow(std::max(0.5, width / edges), 3.0);  // (w^1.5)^2
     common_var = kShadingShiftPx * kShadingShiftPx * w3 * scale;
@@ -115,7 +116,7 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   // centroid-located ones they do not outweigh those (a white-balance ramp, tracked, lost its track with the
   // tighter sigma); the pose's covariance takes their calibrated size, kEdgeVarianceRatio of that.
   constexpr double kEdgeVarianceRatio = 0.6;
-  const double ratio = edges == 2 * static_cast<int>(c.measurements.size()) ? kEdgeVarianceRatio : 1.0;
+  const double ratio = all_edges ? kEdgeVarianceRatio : 1.0;
   const PoseCovariance Hinv = ldlt.solve(PoseCovariance::Identity());
   return ratio * scale * Hinv * s.meat * Hinv + common_var * (du * du.transpose() + dv * dv.transpose()) +
          disparity_var * dd * dd.transpose();

@@ -19,9 +19,9 @@ struct RefineParams
   /// the last measures the outlines' sub-pixel edges at that pose (refine.edges). Two suffice: the edges' pass
   /// replaced the third centroid pass of the previous default, at about the same cost.
   int iterations = 2;
-  /// Locate each ball by its outline's sub-pixel edges in the colour image (where the chroma crosses half-way
-  /// from the ball to the background) rather than by its binary blob: unbiased by shading, highlights and blur,
-  /// which move a blob's thresholded rim. Labels without their image use the blob.
+  /// Locate each ball by its outline's sub-pixel edges in the colour image (where a ray's colour is half the
+  /// ball's and half the background's) rather than by its binary blob, whose thresholded rim shading, casts and
+  /// blur move. Labels without their image use the blob.
   bool edges = true;
   double window_scale = 1.6;  // blob search window radius, in projected sphere radii
   /// Blob pixel count / predicted ellipse area accepted for a sphere. Low, because a ball a pole crosses keeps
@@ -40,9 +40,10 @@ struct SphereMeasurement
 {
   int sphere = -1;         // index into the model's spheres
   Eigen::Vector3d center;  // in the model frame
-  Eigen::Vector2d uv[2];  // where the centre projects, as seen: the outline's (or blob's) centre less the conic's shift
-  Eigen::Vector2d
-      sigma_px[2];  // its standard deviation along u and v, from the edge fit's residuals or the blob's shape
+  /// Where the centre projects, as seen: the outline's (or the blob's) centre less the conic's shift.
+  Eigen::Vector2d uv[2];
+  /// Its standard deviation along u and v: from the edge fit's residuals, or from the blob's shape.
+  Eigen::Vector2d sigma_px[2];
   /// The outline's measured 25-75 % edge width in pixels where the sub-pixel edges located it (blur, JPEG and
   /// defocus widen it); 0 where the blob did.
   double edge_width_px[2] = {0.0, 0.0};
@@ -56,10 +57,9 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
                                               const Pose& pose, const RefineParams& params);
 
 /// The weighted reprojection problem at `pose`: H = sum J^T W J, g = sum J^T W r, chi2 = sum r^T W r over the
-/// measurements (residual r = projection - measurement, W the inverse of each ball's left-right covariance per image
-/// axis: diag(1 / sigma^2) when camera_correlation is 0), with J the derivative of the pixel by (dt, dtheta): a
-/// translation and a rotation about the parent frame's fixed axes, applied as R <- exp(dtheta) R, t <- t + dt.
-/// `residuals` is the number of scalar residuals (4 per measurement).
+/// measurements (residual r = projection - measurement, W = diag(1 / sigma^2)), with J the derivative of the
+/// pixel by (dt, dtheta): a translation and a rotation about the parent frame's fixed axes, applied as
+/// R <- exp(dtheta) R, t <- t + dt. `residuals` is the number of scalar residuals (4 per measurement).
 struct ReprojectionSystem
 {
   Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
