@@ -258,7 +258,8 @@ cv::Vec3b StereoRenderer::shade(int cam, const Eigen::Vector3d& d, const Pose& p
   {
     const Eigen::Vector3d S = R * model_.spheres[hit_sphere].center + pose.t;
     const Eigen::Vector3d n = (C + best_t * d - S).normalized();
-    const double diffuse = std::max(0.0, n.dot(L));
+    // opt_.shading < 1 blends the Lambertian term towards a flat 0.5 (0: each ball one colour, no shading).
+    const double diffuse = opt_.shading * std::max(0.0, n.dot(L)) + (1.0 - opt_.shading) * 0.5;
     const double value = std::min(1.0, (0.5 + 0.5 * diffuse) * opt_.light_level);
     const cv::Vec3b body = bgrFromHsv(sphere_hue_[hit_sphere], 0.8, value);
     if (opt_.specular <= 0.0)

@@ -38,6 +38,9 @@ int main(int argc, char** argv)
   app.add_option("--hidden-balls", o.render.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
   app.add_option("--poles", o.render.poles, "thin poles across two balls")->capture_default_str();
   app.add_option("--blur", o.render.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
+  app.add_option("--shading", o.render.shading, "the balls' diffuse shading (1: Lambertian; 0: flat, one colour each)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--specular", o.render.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

@@ -40,6 +40,9 @@ int main(int argc, char** argv)
   app.add_option("--hidden-balls", ro.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
   app.add_option("--poles", ro.poles, "thin poles across two balls")->capture_default_str();
   app.add_option("--blur", ro.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
+  app.add_option("--shading", ro.shading, "the balls' diffuse shading (1: Lambertian; 0: flat, one colour each)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--specular", ro.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

@@ -39,8 +39,11 @@ struct RenderOptions
   int hidden_balls = 0;         // boxes just in front of a ball that hide it in both views
   int poles = 0;                // thin poles just in front of the two balls closest in x (or y), each partly hidden
   double motion_blur_px = 0.0;  // horizontal motion blur: a box filter this long (pixels)
-  double specular = 0.0;        // Blinn-Phong highlight on the balls (exponent 40) mixed towards white; 0: none
-  int jpeg_quality = 0;         // 1-100: each image goes through a JPEG encode and decode (4:2:0 chroma); 0: none
+  /// The balls' diffuse shading under the directional light: 1 Lambertian, 0 flat (each ball one colour), between
+  /// a blend. Flat balls separate what shading does to the measured outlines from what the geometry does.
+  double shading = 1.0;
+  double specular = 0.0;  // Blinn-Phong highlight on the balls (exponent 40) mixed towards white; 0: none
+  int jpeg_quality = 0;   // 1-100: each image goes through a JPEG encode and decode (4:2:0 chroma); 0: none
   double background_depth_m = 2.5;
   double background_saturation = 0.12;  // kept under the model's min_saturation
   int supersample = 2;                  // rays per pixel side (anti-aliased rims)
