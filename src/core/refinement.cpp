@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 namespace stereo_ga_pose
 {
@@ -56,45 +57,96 @@ Blob measureBlob(const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& u
     return b;
   }
   // The window's membership once (bit set and inside the ellipse), with a border of non-members, so that each pixel's
-  // four neighbours are read rather than tested again.
+  // four neighbours are read rather than tested again. Each row's span inside the ellipse is solved for once, and
+  // only it is read: the loops below do no per-pixel geometry, and integer sums (exact) replace double ones.
   const int gw = u1 - u0 + 3, gh = v1 - v0 + 3;
   std::vector<std::uint8_t> grid(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh), 0);
+  std::vector<std::pair<int, int>> span(static_cast<std::size_t>(v1 - v0 + 1), {1, 0});  // [first, last] u per row
   for (int v = v0; v <= v1; ++v)
   {
-    const std::uint8_t* row = bits.ptr<std::uint8_t>(v);
-    std::uint8_t* g = &grid[static_cast<std::size_t>(v - v0 + 1) * gw + 1];
     const double dv = (v - uv.y()) / wy;
-    for (int u = u0; u <= u1; ++u)
+    const double left = 1.0 - dv * dv;
+    if (left < 0.0)
+    {
+      continue;
+    }
+    // u inside when ((u - uv.x) / wx)^2 <= left: the same test as per pixel, widened by one and re-checked at the
+    // ends, so that rounding cannot move a pixel across the boundary.
+    const double half = wx * std::sqrt(left);
+    int a = std::max(u0, static_cast<int>(std::floor(uv.x() - half)) - 1);
+    int z = std::min(u1, static_cast<int>(std::ceil(uv.x() + half)) + 1);
+    const auto in = [&](int u)
     {
       const double du = (u - uv.x()) / wx;
-      g[u - u0] = (row[u] & bit) && du * du + dv * dv <= 1.0 ? 1 : 0;
+      return du * du + dv * dv <= 1.0;
+    };
+    while (a <= z && !in(a))
+    {
+      ++a;
+    }
+    while (z >= a && !in(z))
+    {
+      --z;
+    }
+    if (a > z)
+    {
+      continue;
+    }
+    span[static_cast<std::size_t>(v - v0)] = {a, z};
+    const std::uint8_t* row = bits.ptr<std::uint8_t>(v) + a;
+    std::uint8_t* g = &grid[static_cast<std::size_t>(v - v0 + 1) * gw + 1 + static_cast<std::size_t>(a - u0)];
+    for (int j = 0; j <= z - a; ++j)
+    {
+      g[j] = (row[j] & bit) ? 1 : 0;
     }
   }
-  double su = 0.0, sv = 0.0;
+  // About the ellipse's perimeter (a ring of pixels), and never more than the window holds: wx, wy are the
+  // prediction's, unbounded for a pose near the camera, while the window is clamped to the image.
+  b.rim.reserve(std::min(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh),
+                         static_cast<std::size_t>(std::min(8.0 * (wx + wy), 1e6))));
+  // Per row: the count and the sum of u, and which members have a neighbour outside, in loops without branches
+  // (the compiler vectorizes them); only the rim's few pixels are then visited one by one.
+  std::vector<std::uint8_t> rim_flag(static_cast<std::size_t>(gw), 0);
+  std::int64_t su = 0, sv = 0;
   for (int v = v0; v <= v1; ++v)
   {
-    const std::uint8_t* g = &grid[static_cast<std::size_t>(v - v0 + 1) * gw + 1];
-    for (int u = u0; u <= u1; ++u)
+    const auto [a, z] = span[static_cast<std::size_t>(v - v0)];
+    if (a > z)
     {
-      const std::uint8_t* c = g + (u - u0);
-      if (!*c)
+      continue;
+    }
+    // Row v's span from u = a on (j = u - a), with the rows above and below: the grid's border keeps every
+    // neighbour read inside it.
+    const std::uint8_t* g = &grid[static_cast<std::size_t>(v - v0 + 1) * gw + 1 + static_cast<std::size_t>(a - u0)];
+    const std::uint8_t* up = g - gw;
+    const std::uint8_t* down = g + gw;
+    std::uint8_t* __restrict flag = rim_flag.data();
+    const int n = z - a + 1;
+    int count = 0, row_sj = 0;
+    for (int j = 0; j < n; ++j)
+    {
+      count += g[j];
+      row_sj += g[j] * j;
+    }
+    for (int j = 0; j < n; ++j)
+    {
+      flag[j] = g[j] & ~(g[j - 1] & g[j + 1] & up[j] & down[j]);
+    }
+    for (int j = 0; j < n; ++j)
+    {
+      if (flag[j])
       {
-        continue;
-      }
-      su += u - uv.x();
-      sv += v - uv.y();
-      ++b.n;
-      const bool l = c[-1], r = c[1], t = c[-gw], d = c[gw];
-      if (!l || !r || !t || !d)
-      {
-        b.rim.emplace_back(Eigen::Vector2d(u, v),
-                           Eigen::Vector2d((l ? 0 : -1) + (r ? 0 : 1), (t ? 0 : -1) + (d ? 0 : 1)));
+        b.rim.emplace_back(Eigen::Vector2d(a + j, v), Eigen::Vector2d((g[j - 1] ? 0 : -1) + (g[j + 1] ? 0 : 1),
+                                                                      (up[j] ? 0 : -1) + (down[j] ? 0 : 1)));
       }
     }
+    su += row_sj + static_cast<std::int64_t>(count) * a;
+    sv += static_cast<std::int64_t>(count) * v;
+    b.n += count;
   }
   if (b.n > 0)
   {
-    b.centroid = uv + Eigen::Vector2d(su / b.n, sv / b.n);
+    b.centroid = Eigen::Vector2d(static_cast<double>(su) / b.n, static_cast<double>(sv) / b.n);
     for (const auto& rp : b.rim)
     {
       b.rim_moment += (rp.first - b.centroid).cwiseAbs2();
@@ -206,6 +258,13 @@ constexpr double kEdgeCorrelation = 2.5;
 // the profiles (renders with a pole: errors about 2.4 times the whole outline's model).
 constexpr double kEdgePartialFactor = 6.0;
 constexpr double kEdgeOutlierPx = 1.5;
+// The fit's sigma is conservative (kEdgeCorrelation: where a frame mixes edge-located balls with blob-located
+// ones, tighter edge sigmas outweighed the blobs, and a tracked white-balance ramp lost its track); the share of
+// its square that the errors measured on renders fill, for a whole outline and for a partly hidden one.
+constexpr double kEdgeVarianceRatio = 0.25;
+constexpr double kEdgePartialVarianceRatio = 1.0;
+// The profile's passes: the colour deep inside, then just inside the ramp, then the rim's own, unmixed.
+constexpr int kEdgePasses = 3;
 // The same ball's edge errors in the two images are alike (the same shading, blur and cast, seen from nearly the
 // same side), so they cancel in its disparity: their correlation, set on renders (README, "Sub-pixel edges").
 constexpr double kEdgeCameraCorrelation = 0.8;
@@ -213,8 +272,9 @@ constexpr double kEdgeNearPx = 2.5;  // rim pixels this far off the predicted ou
 constexpr int kEdgeMinPoints = 12;
 constexpr std::size_t kEdgeMaxPoints = 48;
 
-// The colour (first three channels) over a window of the image, as floats for bilinear reads, each pixel
-// converted when a profile first reads it (the profiles touch a thin ring of the window).
+// The colour (first three channels) over a window of the image, read bilinearly as floats straight from its
+// 8-bit pixels (the profiles touch a thin ring of the window, a few hundred reads per outline: converting or
+// caching pixels first costs more than it saves).
 class ColourPatch
 {
  public:
@@ -228,39 +288,33 @@ class ColourPatch
     {
       cols_ = u1 - u0_ + 1;
       rows_ = v1 - v0_ + 1;
-      c_.assign(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_), Eigen::Vector3f::Constant(-1.0f));
     }
   }
-  bool empty() const { return c_.empty(); }
+  bool empty() const { return cols_ == 0; }
   bool inside(double u, double v) const
   {
     return u >= u0_ && v >= v0_ && u <= u0_ + cols_ - 1.0 && v <= v0_ + rows_ - 1.0;
   }
-  Eigen::Vector3f at(double u, double v)
+  Eigen::Vector3f at(double u, double v) const
   {
     const double x = u - u0_, y = v - v0_;
     const int x0 = std::min(static_cast<int>(x), cols_ - 2), y0 = std::min(static_cast<int>(y), rows_ - 2);
     const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-    return (1 - fy) * ((1 - fx) * pixel(x0, y0) + fx * pixel(x0 + 1, y0)) +
-           fy * ((1 - fx) * pixel(x0, y0 + 1) + fx * pixel(x0 + 1, y0 + 1));
-  }
-
- private:
-  const Eigen::Vector3f& pixel(int x, int y)
-  {
-    Eigen::Vector3f& c =
-        c_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols_) + static_cast<std::size_t>(x)];
-    if (c.x() < 0.0f)
+    const int ch = image_.channels();
+    const std::uint8_t* p00 = image_.ptr<std::uint8_t>(v0_ + y0) + static_cast<std::ptrdiff_t>(u0_ + x0) * ch;
+    const std::uint8_t* p10 = p00 + image_.step[0];
+    const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+    Eigen::Vector3f c;
+    for (int k = 0; k < 3; ++k)
     {
-      const std::uint8_t* px =
-          image_.ptr<std::uint8_t>(v0_ + y) + static_cast<std::ptrdiff_t>(u0_ + x) * image_.channels();
-      c = Eigen::Vector3f(px[0], px[1], px[2]);
+      c[k] = w00 * p00[k] + w01 * p00[ch + k] + w10 * p10[k] + w11 * p10[ch + k];
     }
     return c;
   }
+
+ private:
   const cv::Mat& image_;
   int u0_ = 0, v0_ = 0, cols_ = 0, rows_ = 0;
-  std::vector<Eigen::Vector3f> c_;
 };
 
 // The crossing of `level` on the profile, first from the inside, by linear interpolation; false if none.
@@ -343,14 +397,16 @@ bool fitEdges(const cv::Mat& image, const std::vector<std::pair<Eigen::Vector2d,
       colour[i] = patch.at(q.x(), q.y());
     }
     // Each sample as the share of the ball's colour in a mix with the background's (linear: anti-aliasing and
-    // blur mix colours linearly, whatever the hue, the cast or the background's own tint). The ball's colour is
-    // read just inside the ramp, not deep inside: shading darkens a ball towards its rim on the side away from
-    // the light, and a colour from further in would put that side's crossing too far in.
+    // blur mix colours linearly, whatever the hue, the cast or the background's own tint). Which colour of the
+    // ball: the one at its rim, which shading makes darker or brighter than any colour inside (a Lambertian
+    // sphere's brightness changes fastest at its limb, and how, depends on the light and on the ball's direction
+    // from the camera). A first pass with the colour deep inside finds the ramp; the second reads the colour just
+    // inside it; the third unmixes the ramp's own samples (kEdgePasses).
     const Eigen::Vector3f outside = colour[steps - 1];
     Eigen::Vector3f ball = colour[0];
     double t50 = 0.0, t25 = 0.0, t75 = 0.0;
     bool found = false;
-    for (int pass = 0; pass < 2; ++pass)
+    for (int pass = 0; pass < kEdgePasses; ++pass)
     {
       const Eigen::Vector3f span = ball - outside;
       if (span.norm() < kEdgeMinContrast)
@@ -366,13 +422,46 @@ bool fitEdges(const cv::Mat& image, const std::vector<std::pair<Eigen::Vector2d,
       }
       found =
           crossing(share, steps, 0.5, &t50) && crossing(share, steps, 0.75, &t75) && crossing(share, steps, 0.25, &t25);
-      if (!found)
+      if (!found || pass + 1 == kEdgePasses)
       {
         break;
       }
-      const double inner = std::max(0.0, t50 - std::max(1.0, 2.0 * std::abs(t25 - t75)));
-      const int i0 = std::min(steps - 2, static_cast<int>(inner));
-      ball = colour[i0] + static_cast<float>(inner - i0) * (colour[i0 + 1] - colour[i0]);
+      if (pass == 0)
+      {
+        const double inner = std::max(0.0, t50 - std::max(1.0, 2.0 * std::abs(t25 - t75)));
+        const int i0 = std::min(steps - 2, static_cast<int>(inner));
+        ball = colour[i0] + static_cast<float>(inner - i0) * (colour[i0 + 1] - colour[i0]);
+        continue;
+      }
+      // The rim's own colour. Shading scales the ball's colour and keeps its direction u, so each ramp sample is
+      // c - c_out = a k u - a c_out: coverage a, the rim's brightness k. Off u only the background's part is left,
+      // so a is read there, and k from a and the part along u, by least squares over the ramp (shares 0.1-0.9).
+      // On renders this took the outlines' shading bias out: the centres' error at the true pose 0.077 -> 0.052 px
+      // clean, the bias in depth +0.12 -> +0.03 mm, far balls 1.53 -> 0.84 mm (README, "Sub-pixel edges").
+      const Eigen::Vector3f u = ball.normalized();
+      const Eigen::Vector3f perp = outside - u * u.dot(outside);
+      if (perp.norm() < kEdgeMinContrast)
+      {
+        break;  // the background's colour is (nearly) the ball's: no second coordinate to read a from
+      }
+      const float inv_perp = 1.0f / perp.squaredNorm();
+      const float u_out = u.dot(outside);
+      double sak = 0.0, saa = 0.0;
+      for (int i = 0; i < steps; ++i)
+      {
+        if (share[i] > 0.1 && share[i] < 0.9)
+        {
+          const double cover = perp.dot(outside - colour[i]) * inv_perp;
+          const double ak = u.dot(colour[i] - outside) + cover * u_out;
+          sak += ak * cover;
+          saa += cover * cover;
+        }
+      }
+      if (!(saa > 0.0))
+      {
+        break;
+      }
+      ball = static_cast<float>(sak / saa) * u;
     }
     if (!found)
     {
@@ -432,9 +521,9 @@ bool fitEdges(const cv::Mat& image, const std::vector<std::pair<Eigen::Vector2d,
         return false;
       }
       x += step;
-      if (step.norm() < 1e-6)
+      if (step.norm() * scale < 1e-3)
       {
-        break;
+        break;  // converged to a thousandth of a pixel
       }
     }
     if (pass == 0)
@@ -622,6 +711,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
                    &edge_sigma, &width))
       {
         m.edge_width_px[cam] = width;
+        m.variance_ratio[cam] = whole ? kEdgeVarianceRatio : kEdgePartialVarianceRatio;
         centre = edge_centre;
         sigma = edge_sigma;
       }
@@ -690,7 +780,8 @@ ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<Sp
       const double s0 = sm.sigma_px[0][axis], s1 = sm.sigma_px[1][axis];
       const Eigen::Vector2d w(1.0 / (s0 * s0), 1.0 / (s1 * s1));
       Eigen::Matrix2d S;
-      S << s0 * s0, rho * s0 * s1, rho * s0 * s1, s1 * s1;
+      const double e0 = s0 * std::sqrt(sm.variance_ratio[0]), e1 = s1 * std::sqrt(sm.variance_ratio[1]);
+      S << e0 * e0, rho * e0 * e1, rho * e0 * e1, e1 * e1;
       Eigen::Matrix<double, 2, 6> Ja;
       Ja.row(0) = J[0].row(axis);
       Ja.row(1) = J[1].row(axis);

@@ -85,13 +85,13 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   {
     mean_var += (m.sigma_px[0].squaredNorm() + m.sigma_px[1].squaredNorm()) / (4.0 * c.measurements.size());
   }
-  // Located by sub-pixel edges, the shared error is what shading leaves in the half-way crossings: the wider the
-  // edges (blur, JPEG's chroma), the further the shading gradient across them moves the crossings, taken as the
-  // measured width to the power 1.5: kShadingShiftPx w^1.5 along each image axis. Part of it the two views do
-  // not share (each sees the shading from its own side): a disparity error common to all spheres,
-  // kDisparityShiftPx w^1.5. Both sizes were set on renders so that the position NEES of clean, blurred,
+  // Located by sub-pixel edges, the shared error is what shading and blur leave in the half-way crossings once
+  // the rim's colour is unmixed: it grows steeply with the measured edge width w (blur, JPEG's chroma, defocus),
+  // kShadingShiftPx w^2.5 along each image axis. Part of it the two views do not share (each sees the shading
+  // from its own side): a disparity error common to all spheres, kDisparityShiftPx w^2.5. Both sizes, with the
+  // edges' variance ratios (refinement.cpp), were set on renders so that the position NEES of clean, blurred,
   // dim-and-noisy and half-occluded frames comes out consistent (README, "Sub-pixel edges").
-  constexpr double kShadingShiftPx = 0.025, kDisparityShiftPx = 0.008;
+  constexpr double kShadingShiftPx = 0.015, kDisparityShiftPx = 0.006, kWidthPower = 2.5;
   double width = 0.0;
   int edges = 0;
   for (const SphereMeasurement& m : c.measurements)
@@ -106,19 +106,14 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   double common_var = kCommonRatio * kCommonRatio * mean_var * scale, disparity_var = 0.0;
   if (all_edges)
   {
-    const double w3 = std::pow(std::max(0.5, width / edges), 3.0);  // (w^1.5)^2
-    common_var = kShadingShiftPx * kShadingShiftPx * w3 * scale;
-    disparity_var = kDisparityShiftPx * kDisparityShiftPx * w3 * scale;
+    const double w2 = std::pow(std::max(0.5, width / edges), 2.0 * kWidthPower);  // (w^2.5)^2
+    common_var = kShadingShiftPx * kShadingShiftPx * w2 * scale;
+    disparity_var = kDisparityShiftPx * kDisparityShiftPx * w2 * scale;
   }
   const Eigen::Matrix<double, 6, 1> du = ldlt.solve(s.common_u), dv = ldlt.solve(s.common_v);
   const Eigen::Matrix<double, 6, 1> dd = ldlt.solve(s.common_disparity);
-  // Edge-located balls carry a conservative sigma into the fit, so that where a frame mixes them with
-  // centroid-located ones they do not outweigh those (a white-balance ramp, tracked, lost its track with the
-  // tighter sigma); the pose's covariance takes their calibrated size, kEdgeVarianceRatio of that.
-  constexpr double kEdgeVarianceRatio = 0.6;
-  const double ratio = all_edges ? kEdgeVarianceRatio : 1.0;
   const PoseCovariance Hinv = ldlt.solve(PoseCovariance::Identity());
-  return ratio * scale * Hinv * s.meat * Hinv + common_var * (du * du.transpose() + dv * dv.transpose()) +
+  return scale * Hinv * s.meat * Hinv + common_var * (du * du.transpose() + dv * dv.transpose()) +
          disparity_var * dd * dd.transpose();
 }
 

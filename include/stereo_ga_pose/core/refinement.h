@@ -49,6 +49,10 @@ struct SphereMeasurement
   double edge_width_px[2] = {0.0, 0.0};
   /// The correlation of its left and right errors, per image axis (edges: alike in both views); 0: independent.
   double camera_correlation = 0.0;
+  /// The share of sigma_px^2 that is its error's variance, per image: the fit weighs edge-located balls with a
+  /// conservative sigma (so that they do not outweigh blob-located ones in the same frame), the pose's covariance
+  /// takes their calibrated size (ReprojectionSystem::meat).
+  double variance_ratio[2] = {1.0, 1.0};
 };
 
 /// The blob evidence of every sphere near its projection at `pose`: those whose blob is missing, clipped or of
@@ -63,7 +67,8 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
 struct ReprojectionSystem
 {
   Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-  /// sum J^T W S W J, S each ball's left-right error covariance per image axis (with camera_correlation): the
+  /// sum J^T W S W J, S each ball's left-right error covariance per image axis (variance_ratio sigma^2, with
+  /// camera_correlation): the
   /// pose's covariance is H^-1 meat H^-1 (H^-1 when the correlations are 0, where meat == H).
   Eigen::Matrix<double, 6, 6> meat = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
