@@ -196,6 +196,7 @@ target_compile_options(stereo_ga_pose_render PRIVATE ${SGP_WARNINGS})
 
 add_library(stereo_ga_pose_tools_common src/tools/common.cpp)
 target_link_libraries(stereo_ga_pose_tools_common PUBLIC stereo_ga_pose_render nlohmann_json::nlohmann_json)
+target_link_libraries(stereo_ga_pose_tools_common PRIVATE CLI11::CLI11)
 target_compile_options(stereo_ga_pose_tools_common PRIVATE ${SGP_WARNINGS})
 
 foreach(tool accuracy calibrate_colors estimate paper_experiment render)

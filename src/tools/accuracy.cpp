@@ -26,27 +26,7 @@ int main(int argc, char** argv)
   app.add_option("--pairs", o.pairs, "number of rendered pairs")->capture_default_str();
   app.add_option("--seed", o.seed, "scene seed")->capture_default_str();
   app.add_option("--max-angle", o.max_angle_deg, "largest tilt from facing the camera, degrees")->capture_default_str();
-  app.add_option("--distractors", o.render.distractors, "same-hue discs per frame")->capture_default_str();
-  app.add_option("--occluders", o.render.occluders, "occluding boards per frame")->capture_default_str();
-  app.add_option("--noise", o.render.noise_sigma, "pixel noise sigma")->capture_default_str();
-  app.add_option("--light", o.render.light_level, "light level")->capture_default_str();
-  app.add_option_function<std::vector<double>>(
-         "--cast", [&](const std::vector<double>& g) { std::copy(g.begin(), g.end(), o.render.channel_gain.begin()); },
-         "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")
-      ->expected(3)
-      ->check(CLI::Range(0.0, 4.0));
-  app.add_option("--hidden-balls", o.render.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
-  app.add_option("--poles", o.render.poles, "thin poles across two balls")->capture_default_str();
-  app.add_option("--blur", o.render.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
-  app.add_option("--shading", o.render.shading, "the balls' diffuse shading (1: Lambertian; 0: flat, one colour each)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--specular", o.render.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--jpeg", o.render.jpeg_quality, "JPEG quality each image goes through (0: none)")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
+  tools::addSceneOptions(app, o.render);
   app.add_option_function<std::vector<double>>(
          "--z-range",
          [&](const std::vector<double>& z)

@@ -1,5 +1,7 @@
 #include "common.h"
 
+#include <CLI/CLI.hpp>
+#include <algorithm>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
@@ -73,6 +75,32 @@ std::string defaultModelPath() { return packageDataFile("config/model_4ball.yaml
 ObjectModel loadModelOrDefault(const std::string& path)
 {
   return ObjectModel::loadFile(path.empty() ? defaultModelPath() : path);
+}
+
+void addSceneOptions(CLI::App& app, RenderOptions& ro)
+{
+  app.add_option("--distractors", ro.distractors, "same-hue discs on the background, per frame")->capture_default_str();
+  app.add_option("--occluders", ro.occluders, "occluding boards hiding part of a sphere, per frame")
+      ->capture_default_str();
+  app.add_option("--noise", ro.noise_sigma, "pixel noise sigma (8-bit units)")->capture_default_str();
+  app.add_option("--light", ro.light_level, "light level (1 = normal)")->capture_default_str();
+  app.add_option_function<std::vector<double>>(
+         "--cast", [&ro](const std::vector<double>& g) { std::copy(g.begin(), g.end(), ro.channel_gain.begin()); },
+         "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")
+      ->expected(3)
+      ->check(CLI::Range(0.0, 4.0));
+  app.add_option("--hidden-balls", ro.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
+  app.add_option("--poles", ro.poles, "thin poles across two balls")->capture_default_str();
+  app.add_option("--blur", ro.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
+  app.add_option("--shading", ro.shading, "the balls' diffuse shading (1: Lambertian; 0: flat, one colour each)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--specular", ro.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--jpeg", ro.jpeg_quality, "JPEG quality each image goes through (0: none)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
 }
 
 }  // namespace tools

@@ -6,6 +6,12 @@
 #include <string>
 
 #include "stereo_ga_pose/core/pose_estimator.h"
+#include "stereo_ga_pose/render/stereo_renderer.h"
+
+namespace CLI
+{
+class App;
+}
 
 namespace stereo_ga_pose
 {
@@ -24,6 +30,11 @@ cv::Mat readImage(const std::string& path, std::string* why);
 /// The model at `path`, or the package's config/model_4ball.yaml when `path` is empty.
 ObjectModel loadModelOrDefault(const std::string& path);
 std::string defaultModelPath();
+
+/// The rendered scene's conditions that `render` and `accuracy` both take (--distractors, --occluders, --noise,
+/// --light, --cast, --hidden-balls, --poles, --blur, --shading, --specular, --jpeg), bound to `ro`: one list, so
+/// that a condition the renderer gains reaches both tools.
+void addSceneOptions(CLI::App& app, RenderOptions& ro);
 
 }  // namespace tools
 }  // namespace stereo_ga_pose

@@ -33,27 +33,7 @@ int main(int argc, char** argv)
   app.add_option("--height", ro.height, "image height")->capture_default_str();
   app.add_option("--focal", ro.focal_px, "focal length, pixels")->capture_default_str();
   app.add_option("--baseline", ro.baseline_m, "stereo baseline, metres")->capture_default_str();
-  app.add_option("--distractors", ro.distractors, "same-hue discs on the background")->capture_default_str();
-  app.add_option("--occluders", ro.occluders, "boards hiding part of a sphere")->capture_default_str();
-  app.add_option("--noise", ro.noise_sigma, "pixel noise sigma (8-bit units)")->capture_default_str();
-  app.add_option("--light", ro.light_level, "light level (1 = normal)")->capture_default_str();
-  app.add_option("--hidden-balls", ro.hidden_balls, "boxes hiding one ball in both views")->capture_default_str();
-  app.add_option("--poles", ro.poles, "thin poles across two balls")->capture_default_str();
-  app.add_option("--blur", ro.motion_blur_px, "horizontal motion blur, pixels")->capture_default_str();
-  app.add_option("--shading", ro.shading, "the balls' diffuse shading (1: Lambertian; 0: flat, one colour each)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--specular", ro.specular, "glossy highlight on the balls (0: matte; 0.6: a shiny plastic)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--jpeg", ro.jpeg_quality, "JPEG quality each image goes through before it is written (0: none)")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  app.add_option_function<std::vector<double>>(
-         "--cast", [&](const std::vector<double>& g) { std::copy(g.begin(), g.end(), ro.channel_gain.begin()); },
-         "white balance: gains on red, green, blue (e.g. 1.15 1 0.8)")
-      ->expected(3)
-      ->check(CLI::Range(0.0, 4.0));
+  tools::addSceneOptions(app, ro);
   std::string rig_kind = "ideal";
   bool rectified = false;
   app.add_option(
