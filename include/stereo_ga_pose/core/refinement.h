@@ -68,8 +68,8 @@ struct ReprojectionSystem
 {
   Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
   /// sum J^T W S W J, S each ball's left-right error covariance per image axis (variance_ratio sigma^2, with
-  /// camera_correlation): the
-  /// pose's covariance is H^-1 meat H^-1 (H^-1 when the correlations are 0, where meat == H).
+  /// camera_correlation): the pose's covariance is H^-1 meat H^-1 (H^-1 where the correlations are 0 and the
+  /// ratios 1, where meat == H).
   Eigen::Matrix<double, 6, 6> meat = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
   double chi2 = 0.0;
