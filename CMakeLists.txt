@@ -111,7 +111,7 @@ foreach(dir config kernel rosbag)
     ${SGP_DEVEL_PREFIX}/${SGP_SHARE_DESTINATION}/${dir})
 endforeach()
 
-# The method: Eigen, OpenCV core/imgproc and yaml-cpp only; no ROS, backend or device header (DESIGN.md).
+# The method: Eigen, OpenCV core/imgproc and yaml-cpp only; no ROS, backend or device header (docs/architecture.md).
 add_library(stereo_ga_pose_core
   src/core/color.cpp
   src/core/color_calibration.cpp
@@ -128,7 +128,10 @@ add_library(stereo_ga_pose_core
   src/core/pose_estimator.cpp
   src/core/blob_seeds.cpp
   src/core/color_adaptation.cpp
-  src/core/refinement.cpp
+  src/core/blob.cpp
+  src/core/edges.cpp
+  src/core/pose_fit.cpp
+  src/core/sphere_measurement.cpp
   src/core/search_strategy.cpp
   src/core/simd_level.cpp
   src/core/stereo_rig.cpp
@@ -214,7 +217,8 @@ if(SGP_WITH_ROS)
   add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/live_parameters.cpp
     src/ros/node_diagnostics.cpp src/ros/stereo_ga_pose_nodelet.cpp)
   target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
+  # The registry and the backends; no renderer (only the tools and the sample-bag writer draw scenes).
+  target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_backends ${catkin_LIBRARIES})
   add_dependencies(stereo_ga_pose_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
   target_compile_options(stereo_ga_pose_nodelet PRIVATE ${SGP_WARNINGS})
 
@@ -230,7 +234,7 @@ if(SGP_WITH_ROS)
 
   add_executable(make_sample_bag src/ros/make_sample_bag.cpp)
   target_include_directories(make_sample_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(make_sample_bag stereo_ga_pose_nodelet CLI11::CLI11)
+  target_link_libraries(make_sample_bag stereo_ga_pose_nodelet stereo_ga_pose_render CLI11::CLI11)
   target_compile_options(make_sample_bag PRIVATE ${SGP_WARNINGS})
 
   install(TARGETS stereo_ga_pose_nodelet stereo_ga_pose_transport
@@ -246,7 +250,7 @@ if(SGP_WITH_ROS)
 
   add_executable(node_bench src/ros/node_bench.cpp)
   target_include_directories(node_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(node_bench stereo_ga_pose_nodelet ${catkin_LIBRARIES})
+  target_link_libraries(node_bench stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES})
   add_dependencies(node_bench ${PROJECT_NAME}_generate_messages_cpp)
   target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
 
@@ -298,7 +302,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
       add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
       target_include_directories(test_${t} PRIVATE include)
       target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-      target_link_libraries(test_${t} stereo_ga_pose_nodelet ${catkin_LIBRARIES} gtest)
+      target_link_libraries(test_${t} stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES} gtest)
       add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg stereo_ga_pose_nodelet
         stereo_ga_pose_node stereo_ga_pose_transport)
       target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})

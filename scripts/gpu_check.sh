@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The GPU check of the device GA (issue 14), for a machine with a GPU; CI never has one and nothing in CI
+# The GPU check of the device GA, for a machine with a GPU; CI never has one and nothing in CI
 # depends on this script. Builds the workspace (scripts/common.sh: installs what is missing when the Debian
 # archive is reachable, else uses what is there), picks the GPU's OpenCL platform (NVIDIA's ICD, or PoCL's CUDA
 # device), runs the identity tests on it (opencl_ga and opencl against the host GA and the CPU reference) and

@@ -263,7 +263,7 @@ TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)
   EXPECT_EQ(gt["frame_id"], "marker");
 }
 
-// calibrate_colors (issue 12): a camera with a badly wrong white balance, one pair refitted, the written model
+// calibrate_colors: a camera with a badly wrong white balance, one pair refitted, the written model
 // finds the marker in every pair; bad input exits 2 naming it, a marker found nowhere exits 3 saying why.
 TEST(CalibrateColors, RefitsAWrongWhiteBalanceAndWritesTheModel)
 {

@@ -1,4 +1,4 @@
-// Colour calibration (issue 12): windows refitted from a camera with a badly wrong white balance find the
+// Colour calibration: windows refitted from a camera with a badly wrong white balance find the
 // marker again; boxes give the same windows as a pose; overlapping colours and empty balls are refused by name.
 #include <gtest/gtest.h>
 

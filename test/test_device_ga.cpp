@@ -1,4 +1,4 @@
-// The whole GA on a device (issue 14): one counter-based random stream and one C source of the operators
+// The whole GA on a device: one counter-based random stream and one C source of the operators
 // (kernel/sgp_ga.h), so a device GA breeds the host GA's populations to the bit. Each device GA built here
 // (opencl_ga on PoCL, hls_ga_csim) is compared with the host GA on rendered frames: every population, every
 // generation's best, every estimate, cold and tracking; and its transfers per frame are counted.
@@ -183,12 +183,14 @@ TEST(DeviceGa, EveryDeviceGaBreedsTheHostGasPopulations)
         }
         host.setAnchors(anchors);
         device.setAnchors(anchors);
+        LabelIds ids;
         for (std::size_t fi = 0; fi < fs.size(); ++fi)
         {
           const Frame& f = fs[fi];
           const StereoLabels exact(classify(f.left, PixelOrder::BGR, model.colors),
-                                   classify(f.right, PixelOrder::BGR, model.colors));
-          const std::vector<StereoLabels> pyramid = buildLabelPyramid(exact, params.dilation_px, model.colors.size());
+                                   classify(f.right, PixelOrder::BGR, model.colors), ids.next());
+          const std::vector<StereoLabels> pyramid =
+              buildLabelPyramid(exact, params.dilation_px, model.colors.size(), ids);
           GaRequest req;
           req.gu = &host.packedIntegers();
           req.gd = &host.packedReals();
@@ -269,7 +271,7 @@ TEST(DeviceGa, EveryDeviceGaGivesTheCpusEstimatesColdAndTracking)
           {
             continue;  // the first frame also writes the configuration
           }
-          // At most 2 + levels per frame (issue 14), against about 2 x generations for a fitness-only device; a
+          // At most 2 + levels per frame, against about 2 x generations for a fitness-only device; a
           // restarted cold search adds one read per further attempt.
           const int attempts = b.tracked ? 1 : (b.generations + params.ga.generations - 1) / params.ga.generations;
           EXPECT_LE(device.backend().transfers() - before,

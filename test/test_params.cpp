@@ -25,7 +25,7 @@ TEST(Params, TemplateFileLoadsWithItsDefaults)
   EXPECT_EQ(p.dilation_px, d.dilation_px);
   EXPECT_DOUBLE_EQ(p.min_fitness, d.min_fitness);
   EXPECT_DOUBLE_EQ(p.z_min, 0.3);
-  EXPECT_DOUBLE_EQ(p.z_max, 2.0);  // issue 12: the default search reaches 2 m
+  EXPECT_DOUBLE_EQ(p.z_max, 2.0);  // the default search reaches 2 m
   EXPECT_TRUE(p.tracking.enabled) << "the node's template tracks (video)";
   EXPECT_EQ(p.refine.enabled, d.refine.enabled);
 }

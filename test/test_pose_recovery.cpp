@@ -294,10 +294,11 @@ TEST(Tracking, RegionOfInterestChangesNothingButTheWork)
     cv::Mat l, r;
     renderer.render(seq[i], SceneExtras(), i, &l, &r);
     const PoseEstimate a = with_roi.estimate(l, r, PixelOrder::BGR);
-    LabelImage fl = classifier.classify(l, PixelOrder::BGR), fr = classifier.classify(r, PixelOrder::BGR);
-    fl.image = l;  // as estimate() gives them: the refinement reads the outlines' edges off the images
-    fr.image = r;
-    const PoseEstimate b = full.estimateFromLabels(fl, fr);
+    StereoFrame frame;  // as estimate() gives it: the refinement reads the outlines' edges off the images
+    frame.images[0] = l;
+    frame.images[1] = r;
+    frame.labels = StereoLabels(classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR));
+    const PoseEstimate b = full.estimateFrame(frame);
     EXPECT_EQ(a.pose.t, b.pose.t) << "frame " << i;
     EXPECT_EQ(a.fitness, b.fitness) << "frame " << i;
     if (i > 0)

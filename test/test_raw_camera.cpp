@@ -307,9 +307,8 @@ TEST(RawCamera, VergedRigAccuracyRawAndRectified)
                 100 * ideal.success_rate, 1000 * ideal.median_translation_m);
     if (!testShort())
     {
-      // Issue 10's bar is 1.2x the ideal camera. Raw input meets it. Rectified input carries stereo_image_proc's
-      // bilinear resampling (spread about twice raw's); it met 1.2x while every path had the conic bias of
-      // 0.6 mm (issue 11), and with the bias gone it is 1.5x the ideal camera on these 40 poses: held at 1.6x.
+      // Raw input through K and D is held within 1.2x the ideal camera. Rectified input carries stereo_image_proc's
+      // bilinear resampling (spread about twice raw's): about 1.5x the ideal camera on these 40 poses, held at 1.6x.
       EXPECT_GE(rep.success_rate, 0.95) << input;
       EXPECT_LE(rep.median_translation_m, (o.input == "raw" ? 1.2 : 1.6) * ideal.median_translation_m) << input;
     }

@@ -35,8 +35,8 @@ TEST(Replay, SampleBagThroughTheNodelet)
       s.nees_frames, s.nees_position_mean, 100 * s.nees_position_above95, s.nees_rotation_mean,
       100 * s.nees_rotation_above95);
   EXPECT_GE(s.nees_frames, 81u) << "every valid pose also comes with its covariance";
-  // Measured 3.8 (3 % above) at issue 11's reprojection fit; a consistent covariance gives 3. The band leaves
-  // room for replay timing (which frames track) without letting an over-confident model (15.5 before) pass.
+  // A consistent covariance gives 3 (docs/accuracy.md has the bag's figure). The band leaves room for replay
+  // timing (which frames track) without letting an over-confident model (a mean of 15 or more) pass.
   EXPECT_GT(s.nees_position_mean, 1.5);
   EXPECT_LT(s.nees_position_mean, 6.0);
   for (const auto& f : stats.frameIds())

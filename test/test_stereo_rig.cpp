@@ -162,7 +162,7 @@ Eigen::Vector2d bruteForceCentroid(const Eigen::Vector2d& around, double reach, 
 }
 }  // namespace
 
-// Issue 11: a sphere's image is an ellipse whose centre is pushed away from the principal point; the closed form
+// A sphere's image is an ellipse whose centre is pushed away from the principal point; the closed form
 // c_xy c_z / (c_z^2 - R^2) against the centroid of the exact silhouette, in both cameras of a rectified pair.
 TEST(StereoRig, SilhouetteCentreIsTheConicsCentre)
 {

@@ -160,15 +160,16 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
     const CameraCalibration& c = rig_.camera(cam);
     region[cam] = roi ? trackingRegion(rig_, cam, model_, params_, last_pose_) : cv::Rect(0, 0, c.width, c.height);
   }
-  LabelImage l = classifyCamera(left, order, 0, region[0]);
-  LabelImage r = classifyCamera(right, order, 1, region[1]);
-  l.image = left;  // for the refinement's sub-pixel edges (a reference, not a copy)
-  r.image = right;
+  StereoFrame frame;
+  frame.images[0] = left;  // for the refinement's sub-pixel edges (references, not copies)
+  frame.images[1] = right;
+  frame.labels = StereoLabels(classifyCamera(left, order, 0, region[0]), classifyCamera(right, order, 1, region[1]),
+                              label_ids_.next());
   const double classify_ms = msSince(t0);
-  PoseEstimate e = search(l, r, opt, frame_start_ms);
+  PoseEstimate e = search(frame, opt, frame_start_ms);
   if (params_.colors.adapt)
   {
-    adaptColors(left, right, order, l, r, &e);
+    adaptColors(left, right, order, frame.labels.left, frame.labels.right, &e);
   }
   e.timing.classify_ms = classify_ms;
   e.classified_fraction = static_cast<double>(region[0].area() + region[1].area()) /  // both clipped to the image
@@ -205,22 +206,30 @@ void PoseEstimator::adaptColors(const cv::Mat& left, const cv::Mat& right, Pixel
 
 PoseEstimate PoseEstimator::estimateFromLabels(const LabelImage& left, const LabelImage& right, const FrameOptions& opt)
 {
-  return search(left, right, opt, clock_());
+  StereoFrame frame;
+  frame.labels = StereoLabels(left, right);
+  return estimateFrame(std::move(frame), opt);
 }
 
-PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& right, const FrameOptions& opt,
-                                   double frame_start_ms)
+PoseEstimate PoseEstimator::estimateFrame(StereoFrame frame, const FrameOptions& opt)
+{
+  frame.labels.id = label_ids_.next();
+  return search(frame, opt, clock_());
+}
+
+PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions& opt, double frame_start_ms)
 {
   const auto t0 = Clock::now();
-  const StereoLabels exact(left, right);
   SearchContext ctx{setup_, params_, *search_, *scorer_, [this, frame_start_ms] { return clock_() - frame_start_ms; }};
   const bool tracked = params_.tracking.enabled && have_track_;
-  const SearchResult s =
-      tracked ? trackingSearch(ctx, exact, last_pose_)
-              : coldSearch(ctx, buildLabelPyramid(exact, params_.dilation_px, static_cast<int>(model_.colors.size())),
-                           coldSpace());
+  const SearchResult s = tracked ? trackingSearch(ctx, frame, last_pose_)
+                                 : coldSearch(ctx, frame,
+                                              buildLabelPyramid(frame.labels, params_.dilation_px,
+                                                                static_cast<int>(model_.colors.size()), label_ids_),
+                                              coldSpace());
   PoseEstimate e;
   e.pose = s.best.pose;
+  e.search_pose = s.best.pose;
   e.fitness = s.best.fitness;
   e.counts = s.best.counts;
   e.refined = s.best.refined;
@@ -248,7 +257,7 @@ PoseEstimate PoseEstimator::search(const LabelImage& left, const LabelImage& rig
   }
   const bool finite =
       std::isfinite(e.fitness) && e.pose.t.allFinite() && e.pose.q.coeffs().allFinite() && e.covariance.allFinite();
-  const LabelImage labels[2] = {left, right};
+  const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   std::vector<EvaluationPoint> points;
   const OcclusionParams& occ = params_.occlusion;
   const bool occlusion_rule = occ.min_spheres > 0 && e.fitness < params_.min_fitness && e.fitness >= occ.min_fitness;

@@ -1,7 +1,6 @@
 #include "stereo_ga_pose/core/search_strategy.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <numeric>
 
@@ -14,12 +13,6 @@ namespace
 {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-std::uint64_t nextLabelsId()
-{
-  static std::atomic<std::uint64_t> next{1};
-  return next++;
-}
 
 // The outcome of a request as the search's result (its best individual, decoded into the last level's space).
 GeneticSearch::Result resultOf(const GeneticSearch& ga, const GaOutcome& o)
@@ -59,7 +52,7 @@ double sphereDistance(const EvaluationSetup& setup, const Pose& a, const Pose& b
 
 // The search's result as a candidate; refined (on the exact labels) when refinement is on, and the
 // refinement kept unless it loses more than refine.fitness_tolerance of fitness.
-Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const StereoLabels& exact, double* refine_ms)
+Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const StereoFrame& frame, double* refine_ms)
 {
   Candidate c;
   c.pose = r.best;
@@ -71,11 +64,10 @@ Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const Stere
     return c;
   }
   const auto t1 = Clock::now();
-  const LabelImage labels[2] = {exact.left, exact.right};
-  const RefineResult rr = refineByCentroids(ctx.setup, labels, r.best, ctx.params.refine);
+  const RefineResult rr = refinePose(ctx.setup, frame, r.best, ctx.params.refine);
   if (rr.ok)
   {
-    const StereoCounts counts = ctx.scorer.score(exact, rr.pose);
+    const StereoCounts counts = ctx.scorer.score(frame.labels, rr.pose);
     const double f = fitnessFromCounts(counts);
     if (f >= r.fitness - ctx.params.refine.fitness_tolerance)
     {
@@ -112,9 +104,8 @@ const char* stopReasonName(StopReason r)
   return "generations";
 }
 
-StereoLabels::StereoLabels(LabelImage l, LabelImage r) : left(std::move(l)), right(std::move(r)), id(nextLabelsId()) {}
-
-std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors)
+std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors,
+                                            LabelIds& ids)
 {
   std::vector<StereoLabels> levels;
   if (dilation_px.size() > 1)
@@ -125,7 +116,7 @@ std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std
     for (std::size_t level = 0; level + 1 < dilation_px.size(); ++level)
     {
       const int d = dilation_px[level] + 1;
-      levels.emplace_back(dilateLabels(opened[0], d, colors), dilateLabels(opened[1], d, colors));
+      levels.emplace_back(dilateLabels(opened[0], d, colors), dilateLabels(opened[1], d, colors), ids.next());
     }
   }
   levels.push_back(exact);
@@ -252,14 +243,14 @@ bool better(const EstimatorParams& params, bool a_refined, double a_fitness, boo
   return a_fitness > b_fitness;
 }
 
-BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refine_ms)
+BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine_ms)
 {
   BlobStart out;
   BlobSeedOptions o;
   o.max_seeds = std::min(ctx.params.blob_seeds, ctx.params.ga.population);
   o.z_min = ctx.params.z_min;
   o.z_max = ctx.params.z_max;
-  const LabelImage labels[2] = {exact.left, exact.right};
+  const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   out.poses = blobSeeds(ctx.setup, labels, o);
   if (out.poses.empty())
   {
@@ -287,7 +278,7 @@ BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refin
        ++k)
   {
     const std::size_t i = order[k];
-    fits[i] = refineByCentroids(ctx.setup, labels, out.poses[i], ctx.params.refine);
+    fits[i] = refinePose(ctx.setup, frame, out.poses[i], ctx.params.refine);
     if (fits[i].ok)
     {
       out.poses[i] = fits[i].pose;
@@ -317,7 +308,8 @@ BlobStart blobStart(SearchContext& ctx, const StereoLabels& exact, double* refin
 }
 }  // namespace
 
-SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyramid, const SearchSpace& space)
+SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std::vector<StereoLabels>& pyramid,
+                        const SearchSpace& space)
 {
   const GaParams& ga = ctx.params.ga;
   const int levels = static_cast<int>(pyramid.size());
@@ -326,7 +318,7 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
   const PackedSpace packed = packSpace(space);
   const bool budgeted = ga.max_frame_ms > 0.0 && ctx.frame_ms;
   double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
-  BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, pyramid.back(), &out.refine_ms) : BlobStart();
+  BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, frame, &out.refine_ms) : BlobStart();
   out.seeds = static_cast<int>(blobs.poses.size());
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {
@@ -365,7 +357,7 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
     {
       out.generations += lo.generations;
     }
-    Candidate c = finish(ctx, resultOf(ctx.ga, o), pyramid.back(), &out.refine_ms);
+    Candidate c = finish(ctx, resultOf(ctx.ga, o), frame, &out.refine_ms);
     const bool from_blobs =
         attempt == 0 && blobs.found && better(ctx.params, blobs.best.refined, blobs.best.fitness, c.refined, c.fitness);
     if (from_blobs)
@@ -400,7 +392,7 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
     // Restarts cannot make a frame valid when the colours in view cannot reach min_fitness at any pose: a frame
     // without the marker then costs one attempt. Checked only once a restart is due, so frames found at the
     // first attempt never pay for it.
-    if (attempt == 0 && fitnessBound(ctx.setup, pyramid.back()) < ctx.params.validityFloor())
+    if (attempt == 0 && fitnessBound(ctx.setup, frame.labels) < ctx.params.validityFloor())
     {
       out.stop = StopReason::FitnessBound;
       break;
@@ -409,8 +401,9 @@ SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyr
   return out;
 }
 
-SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, const Pose& last)
+SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const Pose& last)
 {
+  const StereoLabels& labels = frame.labels;
   SearchSpace s;
   s.mode = SearchSpace::Mode::Box;
   const Eigen::Vector3d n = Pose::vectorPart(last.q);
@@ -443,7 +436,7 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, cons
   out.generations = o.levels.back().generations;
   out.attempts = 1;
   out.stop = StopReason::Generations;  // a tracked frame has no stop fitness: it refines the track to the end
-  out.best = finish(ctx, resultOf(ctx.ga, o), labels, &out.refine_ms);
+  out.best = finish(ctx, resultOf(ctx.ga, o), frame, &out.refine_ms);
   return out;
 }
 

@@ -89,8 +89,8 @@ PoseCovariance estimateCovariance(const Candidate& c, const ObjectModel& model, 
   // the rim's colour is unmixed: it grows steeply with the measured edge width w (blur, JPEG's chroma, defocus),
   // kShadingShiftPx w^2.5 along each image axis. Part of it the two views do not share (each sees the shading
   // from its own side): a disparity error common to all spheres, kDisparityShiftPx w^2.5. Both sizes, with the
-  // edges' variance ratios (refinement.cpp), were set on renders so that the position NEES of clean, blurred,
-  // dim-and-noisy and half-occluded frames comes out consistent (README, "Sub-pixel edges").
+  // edges' variance ratios (edges.h), were set on renders so that the position NEES of clean, blurred,
+  // dim-and-noisy and half-occluded frames comes out consistent (docs/method.md, "Covariance").
   constexpr double kShadingShiftPx = 0.015, kDisparityShiftPx = 0.006, kWidthPower = 2.5;
   double width = 0.0;
   int edges = 0;

@@ -112,13 +112,15 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
     const PoseEstimate e = estimator.estimate(l, r, PixelOrder::BGR);
     FrameError f = compareToTruth(e, truth, o);
     f.fitness = e.fitness;
-    LabelImage labels[2] = {classify(l, PixelOrder::BGR, model.colors), classify(r, PixelOrder::BGR, model.colors)};
-    labels[0].image = l;  // as the estimator measures them: edges off the colour images
-    labels[1].image = r;
+    StereoFrame frame;  // as the estimator measures it: edges off the colour images
+    frame.images[0] = l;
+    frame.images[1] = r;
+    frame.labels = StereoLabels(classify(l, PixelOrder::BGR, model.colors), classify(r, PixelOrder::BGR, model.colors));
+    const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
     // The truth in the search frame (the rectified frame for rectified input).
     const Pose search_truth = rig.fromCameraFrame(truth);
     f.truth_fitness = fitnessFromCounts(countPose(estimator.setup(), labels, search_truth));
-    for (const SphereMeasurement& m : measureSpheres(estimator.setup(), labels, search_truth, params.refine))
+    for (const SphereMeasurement& m : measureSpheres(estimator.setup(), frame, search_truth, params.refine))
     {
       for (int cam = 0; cam < 2; ++cam)
       {

@@ -30,38 +30,6 @@ double valueNoise(double x, double y)
 }
 }  // namespace
 
-cv::Vec3b bgrFromHsv(double h, double s, double v)
-{
-  h = std::fmod(std::fmod(h, 360.0) + 360.0, 360.0);
-  const double c = v * s;
-  const double x = c * (1 - std::abs(std::fmod(h / 60.0, 2.0) - 1));
-  const double m = v - c;
-  double r = 0, g = 0, b = 0;
-  switch (static_cast<int>(h / 60.0))
-  {
-    case 0:
-      r = c, g = x;
-      break;
-    case 1:
-      r = x, g = c;
-      break;
-    case 2:
-      g = c, b = x;
-      break;
-    case 3:
-      g = x, b = c;
-      break;
-    case 4:
-      r = x, b = c;
-      break;
-    default:
-      r = c, b = x;
-      break;
-  }
-  const auto to8 = [](double f) { return cv::saturate_cast<std::uint8_t>(std::lround(255.0 * f)); };
-  return cv::Vec3b(to8(b + m), to8(g + m), to8(r + m));
-}
-
 RenderOptions RenderOptions::verged() { return verged(RenderOptions()); }
 
 RenderOptions RenderOptions::verged(const RenderOptions& scene)

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "stereo_ga_pose/Estimate.h"
-#include "stereo_ga_pose/render/stereo_renderer.h"
+#include "stereo_ga_pose/core/color.h"
 #include "stereo_ga_pose/ros/conversions.h"
 
 namespace stereo_ga_pose

@@ -479,7 +479,7 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
     valid_left_ = l;
     valid_right_ = r;
     valid_order_ = order;
-    valid_search_pose_ = estimator_->rig().fromCameraFrame(e.pose);
+    valid_search_pose_ = e.search_pose;
     valid_time_ = ros::WallTime::now();
   }
   state_.valid += e.valid;

@@ -53,6 +53,7 @@ struct Scene
   Pose truth;
   cv::Mat left, right;
   LabelImage labels[2];
+  StereoFrame frame;             // the same labels with their images, as the estimator gives them to the refinement
   std::vector<Pose> population;  // a paper-sized population around and away from the truth
   // The same truth seen by the verged, distorted rig's raw cameras (input raw).
   std::unique_ptr<StereoRenderer> verged;
@@ -67,8 +68,9 @@ struct Scene
     renderer->render(truth, SceneExtras(), 5, &left, &right);
     labels[0] = classify(left, PixelOrder::BGR, model.colors);
     labels[1] = classify(right, PixelOrder::BGR, model.colors);
-    labels[0].image = left;  // as the estimator gives them: the refinement reads its edges off the images
-    labels[1].image = right;
+    frame.images[0] = left;
+    frame.images[1] = right;
+    frame.labels = StereoLabels(labels[0], labels[1]);
     population = randomPopulation(40, rng);
     verged = std::make_unique<StereoRenderer>(model, RenderOptions::verged());
     cv::Mat rl, rr;
@@ -201,7 +203,8 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
   const EvaluationSetup setup = EvaluationSetup::build(s.model, rig());
   backend->configure(setup);
   GeneticSearch ga(GaParams::paperPreset(), *backend);
-  const StereoLabels labels(s.labels[0], s.labels[1]);
+  LabelIds ids;
+  const StereoLabels labels(s.labels[0], s.labels[1], ids.next());
   LabelledScorer scorer(*backend);
   constexpr int kGenerations = 50;
   const auto request = [&](int generations)
@@ -250,8 +253,8 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
 
 // Refinement after the GA on the bench scene: blob centroids with the conic correction, then the weighted
 // reprojection fit in both images.
-// BM_Refine/centroids: the previous defaults (refine.edges off, three passes of the blobs' centroids), for what the
-// sub-pixel edges cost.
+// BM_Refine/centroids: refine.edges off with three passes of the blobs' centroids, for what the sub-pixel edges
+// cost.
 void BM_Refine(benchmark::State& st, bool edges)
 {
   Scene& s = scene();
@@ -263,7 +266,7 @@ void BM_Refine(benchmark::State& st, bool edges)
   params.iterations = edges ? params.iterations : 3;
   for (auto _ : st)
   {
-    benchmark::DoNotOptimize(refineByCentroids(setup, s.labels, start, params));
+    benchmark::DoNotOptimize(refinePose(setup, s.frame, start, params));
   }
 }
 
@@ -664,7 +667,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   time("frame_ms_defaults", "BM_Frame/defaults", "%.3f");
   time("refine_ms", "BM_Refine", "%.4f");
   time("refine_ms_centroids", "BM_Refine/centroids", "%.4f");
-  // Each backend on the same frames, one run (issue 14): frame time, tracking, host<->device transfers.
+  // Each backend on the same frames, one run: frame time, tracking, host<->device transfers.
   counter("transfers_per_frame_cpu", "BM_Frame/defaults", "transfers_per_frame", "%.1f");
   counter("transfers_per_frame_tracking_cpu", "BM_FrameTracking", "transfers_per_frame", "%.1f");
   for (const BackendInfo& b : listBackends())
@@ -688,7 +691,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");
   counter("frame_ms_cold_random_p90", "BM_FrameColdRandom/defaults", "p90_ms");
   counter("cold_random_success_fraction", "BM_FrameColdRandom/defaults", "success_fraction");
-  // ga.max_frame_ms (issue 12): what a frame without the marker costs with the default budget and without one.
+  // ga.max_frame_ms: what a frame without the marker costs with the default budget and without one.
   std::printf("max_frame_ms_default: %.1f\n", EstimatorParams().ga.max_frame_ms);
   counter("frame_ms_no_marker_median", "BM_FrameNoMarker/default_budget", "median_ms");
   counter("frame_ms_no_marker_max", "BM_FrameNoMarker/default_budget", "max_ms");

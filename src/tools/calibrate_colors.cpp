@@ -246,7 +246,7 @@ int main(int argc, char** argv)
           std::cerr << "calibrate_colors: pair " << i << ": marker found with " << f.what << " (fitness " << e.fitness
                     << ")" << std::endl;
           const cv::Mat both[2] = {img[i][0], img[i][1]};
-          sampleAtPose(model, *rig, both, PixelOrder::BGR, rig->fromCameraFrame(e.pose), &samples);
+          sampleAtPose(model, *rig, both, PixelOrder::BGR, e.search_pose, &samples);
           used[i] = true;
           break;
         }

@@ -27,8 +27,8 @@ class CpuFastBackend : public FitnessBackend
   /// `kernel`: the point loop; a SIMD kernel the CPU lacks falls back to the best one it has.
   explicit CpuFastBackend(int threads = 0, SimdLevel kernel = SimdLevel::kBest);
   ~CpuFastBackend() override;
-  /// Below this many poses a call stays on one thread: waking a worker costs 50-100 us on the 2-vCPU
-  /// development VM (measured: 400 poses gained nothing, 4000 gained 1.34x), more than it saves.
+  /// Below this many poses a call stays on one thread: waking a worker costs more than it saves
+  /// (docs/performance.md, the population rows).
   static constexpr std::size_t kMinParallel = 1024;
   std::string name() const override { return "cpu"; }
   bool projectsRawCameras() const override { return true; }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <opencv2/core/matx.hpp>
 #include <string>
 
 namespace stereo_ga_pose
@@ -20,6 +21,9 @@ struct Hsv
 };
 
 Hsv hsvFromRgb(std::uint8_t r, std::uint8_t g, std::uint8_t b);
+/// The other way: HSV (hue in degrees, any value, wrapped; S and V in [0, 1]) to 8-bit BGR, rounded. For drawing
+/// a colour class (markers, the debug overlay, rendered scenes).
+cv::Vec3b bgrFromHsv(double h_deg, double s, double v);
 
 /// True when `hue_deg` lies in [lo, hi] (inclusive); when lo > hi the window wraps through 0/360,
 /// e.g. [340, 20] holds 350 and 10.

@@ -29,10 +29,6 @@ PixelOrder pixelOrderFromEncoding(const std::string& encoding);
 struct LabelImage
 {
   cv::Mat bits;
-  /// The colour image (CV_8UC3 or CV_8UC4, colour channels first) these labels were classified from, at the same
-  /// size, when the estimator has it; empty for labels given as such. The refinement reads sub-pixel edges off
-  /// it (refine.edges).
-  cv::Mat image;
   int width() const { return bits.cols; }
   int height() const { return bits.rows; }
 };

@@ -31,7 +31,10 @@ struct StageTiming
 
 struct PoseEstimate
 {
-  Pose pose;                         // T_camera_object, left optical frame
+  Pose pose;  // T_camera_object, left optical frame
+  /// The same pose in the search frame (the left rectified frame for rectified input; `pose` itself for raw):
+  /// what the search and the refinement found, for code that samples the images at it (colour calibration).
+  Pose search_pose;
   double fitness = -1.0;             // paper Eq. 3 at `pose`
   bool valid = false;                // fitness >= min_fitness, or part hidden (occlusion.*)
   bool tracked = false;              // this frame ran the tracking search
@@ -71,9 +74,12 @@ class PoseEstimator
   /// Classifies both images and estimates. Throws InputError (with the culprit camera) for empty images,
   /// wrong types or sizes that differ from the calibration.
   PoseEstimate estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order, const FrameOptions& opt = {});
-  /// From labels classified elsewhere. Labels carrying their colour image (LabelImage::image, same size, 8-bit, 3 or 4
-  /// channels) are refined by the outlines' sub-pixel edges, as estimate() does; without it, by the blobs' centroids.
+  /// From labels classified elsewhere, refined by the blobs' centroids (no colour images to read edges off).
   PoseEstimate estimateFromLabels(const LabelImage& left, const LabelImage& right, const FrameOptions& opt = {});
+  /// From a frame classified elsewhere: its labels, and its colour images where it has them (same size, 8-bit,
+  /// 3 or 4 channels), off which the refinement reads the outlines' sub-pixel edges, as estimate() does. The
+  /// estimator gives the labels their identity.
+  PoseEstimate estimateFrame(StereoFrame frame, const FrameOptions& opt = {});
 
   /// Forgets the tracked population and restarts the random stream (same results as a new estimator).
   void reset();
@@ -101,7 +107,7 @@ class PoseEstimator
 
  private:
   LabelImage classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const;
-  PoseEstimate search(const LabelImage& left, const LabelImage& right, const FrameOptions& opt, double frame_start_ms);
+  PoseEstimate search(const StereoFrame& frame, const FrameOptions& opt, double frame_start_ms);
 
   ObjectModel model_;
   LabelClassifier classifier_;
@@ -117,6 +123,7 @@ class PoseEstimator
                    const LabelImage& r, PoseEstimate* e);
 
   ColorAdapter adapter_;
+  LabelIds label_ids_;  // each frame's labels and their coarse levels: the backend's upload cache keys
   bool have_track_ = false;
   Pose last_pose_;
   Pose last_search_pose_;  // the last frame's pose in the search frame

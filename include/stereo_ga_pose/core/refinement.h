@@ -1,14 +1,14 @@
-// Local refinement after the GA: the GA's pose puts each sphere near its blob in both label images. Each blob's
-// centroid, less the conic's shift, is a measurement of where the sphere's centre projects, with an uncertainty
-// read off the blob itself; the pose that best reprojects the sphere centres onto those measurements in both
-// images (weighted least squares, Gauss-Newton) is the refined pose, and its normal equations are what the
-// uncertainty model inverts.
+// Local refinement after the GA: each sphere is measured near the GA's pose in both images (blob centroids, then
+// the outlines' sub-pixel edges, each less the conic's shift; sphere_measurement.cpp), and the pose that best
+// reprojects the sphere centres onto those measurements (weighted least squares; pose_fit.cpp) is the refined
+// pose, whose normal equations the uncertainty model inverts. docs/method.md has the model.
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
 
 #include "stereo_ga_pose/core/evaluation.h"
+#include "stereo_ga_pose/core/stereo_frame.h"
 
 namespace stereo_ga_pose
 {
@@ -16,12 +16,11 @@ struct RefineParams
 {
   bool enabled = true;
   /// Passes of measure-then-fit. Every pass but the last measures the blobs' centroids (they bring the pose near);
-  /// the last measures the outlines' sub-pixel edges at that pose (refine.edges). Two suffice: the edges' pass
-  /// replaced the third centroid pass of the previous default, at about the same cost.
+  /// the last measures the outlines' sub-pixel edges at that pose (refine.edges).
   int iterations = 2;
   /// Locate each ball by its outline's sub-pixel edges in the colour image (where a ray's colour is half the
   /// ball's and half the background's) rather than by its binary blob, whose thresholded rim shading, casts and
-  /// blur move. Labels without their image use the blob.
+  /// blur move. A frame without its colour images uses the blob.
   bool edges = true;
   double window_scale = 1.6;  // blob search window radius, in projected sphere radii
   /// Blob pixel count / predicted ellipse area accepted for a sphere. Low, because a ball a pole crosses keeps
@@ -55,10 +54,12 @@ struct SphereMeasurement
   double variance_ratio[2] = {1.0, 1.0};
 };
 
-/// The blob evidence of every sphere near its projection at `pose`: those whose blob is missing, clipped or of
-/// the wrong size (refine.min/max_area_ratio) in either image are left out.
-std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const LabelImage labels[2],
-                                              const Pose& pose, const RefineParams& params);
+/// The evidence of every sphere near its projection at `pose`, in both images of `frame`: its outline's sub-pixel
+/// edges in the colour image (refine.edges, where the frame has its images), else its blob's centroid or visible
+/// arc in the labels. Spheres whose blob is missing, mostly outside the image or of the wrong size
+/// (refine.min/max_area_ratio) in either image are left out.
+std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& pose,
+                                              const RefineParams& params);
 
 /// The weighted reprojection problem at `pose`: H = sum J^T W J, g = sum J^T W r, chi2 = sum r^T W r over the
 /// measurements (residual r = projection - measurement, W = diag(1 / sigma^2)), with J the derivative of the
@@ -95,7 +96,10 @@ struct RefineResult
   double rms_m = 0.0;  // the final fit's reprojection residual across the line of sight, metres at each sphere's depth
 };
 
-RefineResult refineByCentroids(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& start,
-                               const RefineParams& params);
+/// refine.iterations passes of measureSpheres and the reprojection fit from `start`, each fit redone without the
+/// sphere it misses most while that miss exceeds refine.max_residual_m; not ok when fewer than three spheres remain
+/// or a fit fails.
+RefineResult refinePose(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& start,
+                        const RefineParams& params);
 
 }  // namespace stereo_ga_pose

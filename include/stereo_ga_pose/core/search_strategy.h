@@ -11,21 +11,15 @@
 #include "stereo_ga_pose/core/evaluation.h"
 #include "stereo_ga_pose/core/fitness_backend.h"
 #include "stereo_ga_pose/core/genetic_search.h"
+#include "stereo_ga_pose/core/refinement.h"
+#include "stereo_ga_pose/core/stereo_frame.h"
 
 namespace stereo_ga_pose
 {
-/// One frame's label images at one search level, both cameras. Copies share pixels and identity.
-struct StereoLabels
-{
-  StereoLabels() = default;
-  StereoLabels(LabelImage l, LabelImage r);
-  LabelImage left, right;
-  std::uint64_t id = 0;  // which images these are, for the scorer's upload bookkeeping
-};
-
-/// The levels of a cold search, coarse to fine: labels dilated by each radius of `dilation_px`; the last
-/// level is the exact labels.
-std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors);
+/// The levels of a cold search, coarse to fine: labels dilated by each radius of `dilation_px`, each with an
+/// identity from `ids`; the last level is `exact` itself.
+std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors,
+                                            LabelIds& ids);
 
 /// A backend bound to the labels it scores: every call names its labels, uploaded only when they change.
 class LabelledScorer
@@ -108,10 +102,12 @@ double fitnessBound(const EvaluationSetup& setup, const StereoLabels& labels);
 /// Coarse to fine over `pyramid`, the population carried from level to level; an attempt that ends below
 /// ga.stop_fitness restarts from a fresh population, the best attempt wins. With ga.max_frame_ms and
 /// ctx.frame_ms, no attempt starts that would end past the budget by the longest attempt so far.
-SearchResult coldSearch(SearchContext& ctx, const std::vector<StereoLabels>& pyramid, const SearchSpace& space);
+/// `pyramid` is buildLabelPyramid of `frame.labels`; candidates are refined on `frame`.
+SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std::vector<StereoLabels>& pyramid,
+                        const SearchSpace& space);
 
 /// tracking.generations generations in a box around `last`, seeded with `last` and the carried population.
-SearchResult trackingSearch(SearchContext& ctx, const StereoLabels& labels, const Pose& last);
+SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const Pose& last);
 
 /// Runs `request` (its levels' run counters reserved from ctx.ga) on the backend's device GA when it has one,
 /// else on the host: the same outcome to the bit either way. ctx.ga then holds the final population.

@@ -74,7 +74,7 @@ struct AccuracyReport
   int centres_measured = 0;
 };
 
-/// The named conditions of a real room (issue 12), each `base` with one change: clean, warm and cool white-balance
+/// The named conditions of a real room, each `base` with one change: clean, warm and cool white-balance
 /// casts (+-15 %), one ball hidden behind a box, a thin pole across two balls, four same-hue distractors, motion
 /// blur, far (1.4-2.0 m), near (0.32-0.45 m, a ball may leave a view), dim light with noise, and glossy balls (a
 /// specular highlight) through JPEG at quality 85 with noise 3.

@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "stereo_ga_pose/core/color.h"
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/core/pose.h"
 #include "stereo_ga_pose/core/stereo_rig.h"
@@ -116,8 +117,5 @@ class StereoRenderer
   std::vector<Eigen::Vector3f> rays_[2];  // calibrated rig: per sample, the ray in the left frame (z = 1)
   cv::Mat map_x_[2], map_y_[2];           // calibrated rig: rectification maps
 };
-
-/// HSV (degrees, [0,1], [0,1]) to 8-bit BGR.
-cv::Vec3b bgrFromHsv(double h_deg, double s, double v);
 
 }  // namespace stereo_ga_pose

@@ -1,0 +1,152 @@
+#include <algorithm>
+#include <cmath>
+
+#include "blob.h"
+#include "edges.h"
+#include "stereo_ga_pose/core/refinement.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+using detail::Blob;
+using detail::fitEdges;
+using detail::fitVisibleArc;
+using detail::kArcBelowRatio;
+using detail::kAreaShift;
+using detail::kAreaSlack;
+using detail::kEdgeCameraCorrelation;
+using detail::kEdgePartialVarianceRatio;
+using detail::kEdgeVarianceRatio;
+using detail::kRimFlipVariance;
+using detail::measureBlob;
+using detail::visibleArea;
+
+// A ball mostly outside the image is left out: its arc is too short to say where its centre is.
+constexpr double kMinVisibleShare = 0.4;
+
+// projectSphere's radii are the cone's angular radius, tan(alpha), times the focal length: the disc a sphere
+// on the optical axis projects to. Off the axis, at angle theta, the cone cuts the image plane in an ellipse
+// with semi-axes sin(alpha) cos(alpha) / (cos^2 theta - sin^2 alpha) and sin(alpha) / sqrt(cos^2 theta -
+// sin^2 alpha): an area larger by cos^3 alpha / (cos^2 theta - sin^2 alpha)^(3/2), about 1 / cos^3 theta (1.2 at
+// 20 degrees), which is what a blob's pixel count is compared with.
+double ellipseAreaFactor(const StereoRig& rig, int cam, const Eigen::Vector3d& p, double radius)
+{
+  double depth = 0.0;
+  rig.project(cam, p, &depth);
+  const double d = (p - rig.centre(cam)).norm();
+  const double cos_theta = depth / d, sin_alpha = radius / d;
+  const double cos2_alpha = 1.0 - sin_alpha * sin_alpha;
+  const double denom = cos_theta * cos_theta - sin_alpha * sin_alpha;
+  return denom > 0.0 ? std::pow(cos2_alpha / denom, 1.5) : 1.0;
+}
+}  // namespace
+
+std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& pose,
+                                              const RefineParams& params)
+{
+  std::vector<SphereMeasurement> out;
+  for (std::size_t k = 0; k < setup.spheres.size(); ++k)
+  {
+    const auto& sp = setup.spheres[k];
+    const Eigen::Vector3d p = pose.apply(sp.center);
+    SphereMeasurement m;
+    m.sphere = static_cast<int>(k);
+    m.center = sp.center;
+    bool ok = true;
+    for (int cam = 0; cam < 2 && ok; ++cam)
+    {
+      Eigen::Vector2d uv, conic;
+      double rx, ry;
+      if (!setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry) || rx < 1.0 || ry < 1.0 ||
+          !setup.rig.silhouetteCentre(cam, p, sp.radius, &conic))
+      {
+        ok = false;
+        break;
+      }
+      // A ball cut by the image's border has a clipped blob whose centroid is pulled inwards: only the arc of its
+      // outline inside the image locates it. (Off the axis the ellipse's long semi-axis exceeds the disc's radius
+      // by about 1 / cos theta: 1.1 covers 25 degrees.)
+      const cv::Mat& bits = frame.labels[cam].bits;
+      const double reach = 1.1 * std::max(rx, ry) + 1.0;
+      const bool clipped = uv.x() - reach < 0.0 || uv.y() - reach < 0.0 || uv.x() + reach > bits.cols - 1 ||
+                           uv.y() + reach > bits.rows - 1;
+      Blob b = measureBlob(bits, sp.color_bit, uv, params.window_scale * rx, params.window_scale * ry);
+      const double area_factor = ellipseAreaFactor(setup.rig, cam, p, sp.radius);
+      const double equal_area = std::sqrt(area_factor);
+      double expected = M_PI * rx * ry * area_factor;
+      if (clipped)
+      {
+        // What of the ellipse lies in the image, and the outline without the pixels along the image's edge.
+        expected = visibleArea(uv, rx * equal_area, ry * equal_area, bits.cols, bits.rows);
+        b.rim.erase(std::remove_if(b.rim.begin(), b.rim.end(),
+                                   [&](const auto& rp)
+                                   {
+                                     return rp.first.x() <= 0.0 || rp.first.y() <= 0.0 ||
+                                            rp.first.x() >= bits.cols - 1 || rp.first.y() >= bits.rows - 1;
+                                   }),
+                    b.rim.end());
+      }
+      const double ratio = b.n / std::max(expected, 1.0);
+      ok = expected >= kMinVisibleShare * M_PI * rx * ry * area_factor && ratio >= params.min_area_ratio &&
+           ratio <= params.max_area_ratio;
+      if (!ok)
+      {
+        break;
+      }
+      // The blob's centroid is its ellipse's centre, displaced from the projection of the sphere's centre
+      // (the conic's shift, 1 / (1 - R^2 / z^2), different in each camera, so it biases disparity and depth):
+      // take off the shift the current pose predicts, so that the fit sees the centres' projections.
+      const double n2 = static_cast<double>(b.n) * b.n;
+      const double shape = kAreaShift * std::max(0.0, std::abs(1.0 - ratio) - kAreaSlack);
+      const Eigen::Vector2d shift(shape * rx, shape * ry);
+      Eigen::Vector2d centre = b.centroid;
+      Eigen::Vector2d sigma = (kRimFlipVariance * b.rim_moment / n2 + shift.cwiseAbs2()).cwiseSqrt();
+      // The outline's sub-pixel edges, where the frame has its colour images (refine.edges): the rays start at
+      // the centroid of a whole blob, at the predicted centre of one partly hidden or clipped (a hidden part moves
+      // the blob's centroid, not the edges that remain). Otherwise, a blob short of its ellipse: its visible arc
+      // may locate the centre better than its centroid does. A clipped one: only its arc does.
+      const bool whole = !clipped && ratio >= kArcBelowRatio;
+      const cv::Mat image = frame.colourImage(cam);
+      const bool have_image = !image.empty();
+      Eigen::Vector2d edge_centre = Eigen::Vector2d::Zero(), edge_sigma = Eigen::Vector2d::Zero();
+      Eigen::Vector2d arc_centre = Eigen::Vector2d::Zero(), arc_sigma = Eigen::Vector2d::Zero();
+      double width = 0.0;
+      if (params.edges && have_image &&
+          fitEdges(image, b.rim, whole ? b.centroid : conic, rx * equal_area, ry * equal_area, whole, &edge_centre,
+                   &edge_sigma, &width))
+      {
+        m.edge_width_px[cam] = width;
+        m.variance_ratio[cam] = whole ? kEdgeVarianceRatio : kEdgePartialVarianceRatio;
+        centre = edge_centre;
+        sigma = edge_sigma;
+      }
+      else if (!whole && fitVisibleArc(b.rim, uv, rx * equal_area, ry * equal_area, &arc_centre, &arc_sigma) &&
+               (clipped || arc_sigma.squaredNorm() < sigma.squaredNorm()))
+      {
+        centre = arc_centre;
+        sigma = arc_sigma;
+      }
+      else if (clipped)
+      {
+        ok = false;
+        break;
+      }
+      m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
+      m.sigma_px[cam] = sigma;
+      // A floor: a blob is never located better than its pixels' own quantization allows.
+      m.sigma_px[cam] = m.sigma_px[cam].cwiseMax(0.02);
+    }
+    if (ok)
+    {
+      if (m.edge_width_px[0] > 0.0 && m.edge_width_px[1] > 0.0)
+      {
+        m.camera_correlation = kEdgeCameraCorrelation;
+      }
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+}  // namespace stereo_ga_pose
