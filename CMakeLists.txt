@@ -134,6 +134,8 @@ add_library(stereo_ga_pose_core
   src/core/sphere_measurement.cpp
   src/core/search_strategy.cpp
   src/core/simd_level.cpp
+  src/core/camera_calibration.cpp
+  src/core/distortion.cpp
   src/core/stereo_rig.cpp
   src/core/tracking_roi.cpp
   src/core/uncertainty.cpp
@@ -214,8 +216,9 @@ target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 
 if(SGP_WITH_ROS)
   # The ROS shells: nodelet, standalone node, compressed transport, sample bag writer.
-  add_library(stereo_ga_pose_nodelet src/ros/conversions.cpp src/ros/estimate_publisher.cpp src/ros/live_parameters.cpp
-    src/ros/node_diagnostics.cpp src/ros/stereo_ga_pose_nodelet.cpp)
+  add_library(stereo_ga_pose_nodelet src/ros/color_services.cpp src/ros/conversions.cpp src/ros/estimate_publisher.cpp
+    src/ros/live_parameters.cpp src/ros/node_diagnostics.cpp src/ros/rig_source.cpp src/ros/stereo_ga_pose_nodelet.cpp
+    src/ros/stereo_subscription.cpp)
   target_include_directories(stereo_ga_pose_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
   # The registry and the backends; no renderer (only the tools and the sample-bag writer draw scenes).
   target_link_libraries(stereo_ga_pose_nodelet stereo_ga_pose_backends ${catkin_LIBRARIES})

@@ -1,5 +1,5 @@
-// Camera calibration (the camera_calibration YAML / CameraInfo content), lens distortion, and the stereo rig
-// that projects points into both images: rectified (through the P matrices) or raw (through K, D and the pose).
+// The stereo rig: both cameras' projection into their images, rectified (through the P matrices) or raw
+// (through K, D and the right camera's pose), with the sphere silhouettes and the triangulation the search uses.
 #pragma once
 
 #include <Eigen/Core>
@@ -7,87 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "stereo_ga_pose/core/camera_calibration.h"
+#include "stereo_ga_pose/core/distortion.h"
 #include "stereo_ga_pose/core/pose.h"
 
 namespace stereo_ga_pose
 {
-/// One camera as sensor_msgs/CameraInfo describes it. Rectified input projects through P; raw input through K
-/// and D (distortion_model plumb_bob, rational_polynomial or equidistant, as image_geometry and OpenCV).
-struct CameraCalibration
-{
-  static constexpr int kMaxImageSide = 16384;  // larger is a typo or a crafted input
-  std::string camera_name;
-  int width = 0;
-  int height = 0;
-  std::array<double, 9> K{};
-  std::string distortion_model = "plumb_bob";
-  std::vector<double> D;
-  std::array<double, 9> R{};
-  std::array<double, 12> P{};
-  bool has_P = false;
-
-  /// Parses a camera_calibration YAML file; throws ConfigError naming the file and field.
-  static CameraCalibration loadYamlFile(const std::string& path);
-  static CameraCalibration fromYamlString(const std::string& text, const std::string& source = "<string>");
-  /// Writes the camera_calibration YAML format (used by the renderer).
-  std::string toYamlString() const;
-
-  /// Throws ConfigError (prefixed with `source`) when P is missing, fx/fy are not positive, any entry is
-  /// not finite, the size is not positive, the distortion model is unknown or D has the wrong length for it,
-  /// R is not a rotation, or P's focal lengths disagree with K's (more than a factor 1.5 apart).
-  void validate(const std::string& source) const;
-  /// The same, and K must be a usable camera matrix: what raw input projects through.
-  void validateRaw(const std::string& source) const;
-
-  double fx() const { return P[0]; }
-  double fy() const { return P[5]; }
-  double cx() const { return P[2]; }
-  double cy() const { return P[6]; }
-};
-
-/// Lens distortion of one camera on normalized image coordinates (x = X/Z, y = Y/Z), OpenCV's models.
-struct Distortion
-{
-  enum class Model
-  {
-    kNone,
-    kPlumbBob,            // k1 k2 p1 p2 [k3]
-    kRationalPolynomial,  // k1 k2 p1 p2 k3 k4 k5 k6
-    kEquidistant          // k1 k2 k3 k4 (OpenCV fisheye)
-  };
-  Model model = Model::kNone;
-  std::array<double, 8> k{};  // in the order above, zero-padded
-
-  /// From a calibration's distortion_model and D; throws ConfigError naming `source` and the field.
-  static Distortion fromCalibration(const CameraCalibration& c, const std::string& source);
-  bool none() const;
-  /// Distorted normalized coordinates of an ideal (pinhole) normalized point, in double.
-  Eigen::Vector2d apply(const Eigen::Vector2d& xy) const;
-  /// The inverse by Gauss-Newton; false where it does not converge (far outside the calibrated field).
-  bool undistort(const Eigen::Vector2d& xy_distorted, Eigen::Vector2d* xy) const;
-};
-
-/// What the fitness kernels need to distort one evaluation point of a raw camera, in float: the same
-/// operations in the same order in the reference and every kernel (evaluation.h: distortToPixel).
-struct PointDistortion
-{
-  int model = 0;  // 0 polynomial (plumb_bob, rational_polynomial), 1 equidistant
-  bool rational = false;
-  float k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0, k4 = 0, k5 = 0, k6 = 0;
-  float fx = 0, skew = 0, fy = 0;
-  float cu = 0, cv = 0;  // the principal point plus half a pixel, so that a point's floor is its nearest pixel
-};
-
-/// Where the right camera is relative to the left: p_right = R * p_left + t (OpenCV stereoCalibrate's R, T).
-struct RigExtrinsics
-{
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  /// From a YAML file {rotation: [9, row-major] or quaternion: [x, y, z, w], translation: [3]}; ConfigError.
-  static RigExtrinsics loadYamlFile(const std::string& path);
-  static RigExtrinsics fromYamlString(const std::string& text, const std::string& source);
-};
-
 /// A stereo pair; the frame of reference (the search frame) is the left camera's optical frame, or for
 /// rectified input the left camera's rectified frame (rectification() turns it back into the camera frame).
 class StereoRig

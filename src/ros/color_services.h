@@ -1,0 +1,61 @@
+// The node's colour services: ~calibrate_colors refits every colour to the balls at the latest valid pose and
+// writes the model to ~colors_file; ~set_color sets one colour's window. Both hand the new colours to the node.
+#pragma once
+
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <stereo_ga_pose/SetColor.h>
+
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "stereo_ga_pose/core/color.h"
+#include "stereo_ga_pose/core/label_image.h"
+#include "stereo_ga_pose/core/object_model.h"
+#include "stereo_ga_pose/core/pose.h"
+#include "stereo_ga_pose/core/stereo_rig.h"
+
+namespace stereo_ga_pose
+{
+class ColorServices
+{
+ public:
+  /// Called, under the node's lock, with the new colours to estimate with from the next frame.
+  using Apply = std::function<void(const std::vector<ColorClass>&)>;
+
+  /// Advertises both services on `pnh`. `mutex` is the node's lock, taken by each call; `model` the model in use
+  /// (its colours are read; the node changes them through `apply`), loaded from `model_path`; `colors_file` where
+  /// ~calibrate_colors writes (empty: $ROS_HOME/stereo_ga_pose_model.yaml).
+  ColorServices(ros::NodeHandle& pnh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
+                std::string model_path, std::string colors_file, Apply apply);
+
+  /// A frame with a valid pose (under the node's lock): its messages (kept, not copied), the pose in the search
+  /// frame and the rig it was found with, for ~calibrate_colors.
+  void rememberValid(const sensor_msgs::ImageConstPtr& l, const sensor_msgs::ImageConstPtr& r, PixelOrder order,
+                     const Pose& search_pose, const StereoRig& rig);
+  /// The colours changed, or the estimator went: the kept frame no longer matches them.
+  void forgetValid();
+
+ private:
+  bool calibrate(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool setColor(SetColor::Request& req, SetColor::Response& res);
+  std::string colorsText() const;
+  std::string colorsFile() const;
+
+  std::mutex& mutex_;
+  std::string name_;
+  const ObjectModel& model_;
+  std::string model_path_, colors_file_;
+  Apply apply_;
+  ros::ServiceServer calibrate_service_, set_color_service_;
+  sensor_msgs::ImageConstPtr valid_left_, valid_right_;
+  PixelOrder valid_order_ = PixelOrder::BGR;
+  Pose valid_search_pose_;
+  StereoRig valid_rig_;
+  ros::WallTime valid_time_;
+};
+
+}  // namespace stereo_ga_pose
