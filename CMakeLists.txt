@@ -149,8 +149,8 @@ target_link_libraries(stereo_ga_pose_core PUBLIC opencv_core opencv_imgproc yaml
 target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS} -ffp-contract=off)
 
 # Backends, one library each; the registry is the only code that names them.
-add_library(stereo_ga_pose_backend_cpu src/backends/cpu_fast.cpp src/backends/cpu_fast_simd.cpp
-  src/backends/thread_pool.cpp)
+add_library(stereo_ga_pose_backend_cpu src/backends/cpu_fast.cpp src/backends/cpu_fast_avx2.cpp
+  src/backends/cpu_fast_avx512.cpp src/backends/cpu_fast_neon.cpp src/backends/thread_pool.cpp)
 target_link_libraries(stereo_ga_pose_backend_cpu PUBLIC stereo_ga_pose_core Threads::Threads)
 
 # The FPGA kernel's C++, compiled for the host as Vitis HLS C simulation does (kernel/README.md), and the
@@ -210,7 +210,7 @@ foreach(tool accuracy calibrate_colors estimate paper_experiment render)
   target_compile_options(${tool} PRIVATE ${SGP_WARNINGS})
 endforeach()
 
-add_executable(bench src/tools/bench.cpp)
+add_executable(bench src/tools/bench.cpp src/tools/bench_cases.cpp src/tools/bench_probe.cpp src/tools/bench_summary.cpp)
 target_link_libraries(bench stereo_ga_pose_tools_common stereo_ga_pose_backend_cpu benchmark::benchmark)
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 

@@ -65,9 +65,7 @@ inline int countHitsInside(const std::uint8_t* img, int w, std::uint8_t bit, flo
 CpuFastBackend::CpuFastBackend(int threads, SimdLevel kernel) : pool_(threads)
 {
   kernel_ = usableSimdLevel(kernel);
-#if defined(__x86_64__) && defined(__GNUC__)
-  raw_avx2_ = kernel_ == SimdLevel::kAvx2 && __builtin_cpu_supports("fma");
-#endif
+  raw_avx2_ = kernel_ == SimdLevel::kAvx2 && cpuHasFma();
 }
 
 CpuFastBackend::~CpuFastBackend() = default;

@@ -31,6 +31,16 @@ SimdLevel cpuSimdLevel()
   return SimdLevel::kScalar;
 }
 
+bool cpuHasFma()
+{
+#if defined(__x86_64__) && defined(__GNUC__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
+}
+
 SimdLevel usableSimdLevel(SimdLevel wanted)
 {
   const SimdLevel best = cpuSimdLevel();

@@ -19,6 +19,9 @@ SimdLevel cpuSimdLevel();
 /// `wanted`, or the widest level below it that the CPU has; kBest becomes cpuSimdLevel(). A level of another
 /// architecture (AVX2 on an arm64 CPU, NEON on x86-64) becomes kScalar.
 SimdLevel usableSimdLevel(SimdLevel wanted);
+/// x86-64 FMA (what the AVX2 raw-lens loop needs beside AVX2); false elsewhere. Like cpuSimdLevel(), the one
+/// place the CPU is asked.
+bool cpuHasFma();
 const char* simdLevelName(SimdLevel level);
 
 }  // namespace stereo_ga_pose
