@@ -1,6 +1,6 @@
-# The default marker: four coloured balls (metres, hue in degrees). See README "Object model".
+# The default marker: four coloured balls (metres, hue in degrees). See docs/real-cameras.md, "Calibration and model files".
 # min_saturation 0.5: the balls are saturated (about 0.8); 0.5 keeps a grey background out under a +-15 % white-balance
-# cast and under dim light with noise (README, "Colour calibration"); calibrate_colors refits all four to a camera.
+# cast and under dim light with noise (docs/color-calibration.md); calibrate_colors refits all four to a camera.
 frame_id: marker                 # child frame of the published pose
 colors:
   red:    {hue_deg: [340, 20], min_saturation: 0.5, min_value: 0.15}   # window may wrap

@@ -81,7 +81,7 @@ step "bench --probe (the NEON kernels alone)"
 for k in classify fitness; do
   $WRAP "$BUILD/lib/stereo_ga_pose/bench" --probe "$k" neon 1 >&2 || { echo "!! arm64: bench --probe $k neon failed" >&2; exit 1; }
 done
-# Instruction counts (scripts/arm64_insn_count.sh, about 4 minutes): SGP_ARM64_INSN=1; the README's table came
+# Instruction counts (scripts/arm64_insn_count.sh, about 4 minutes): SGP_ARM64_INSN=1; the table in docs/arm64.md came
 # from it.
 if [ -n "${SGP_ARM64_INSN:-}" ]; then
   step "instructions per kernel, NEON and scalar (qemu)"

@@ -244,7 +244,7 @@ TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
 {
   const ObjectModel model = defaultModel();
   const StereoRenderer neutral(model, RenderOptions());
-  const int frames = testShort() ? 6 : 40;  // the sanitizer job: the same path, its thresholds not applied
+  const int frames = testShort() ? 20 : 40;  // short: the same cast reached in half the frames
   const std::vector<Pose> seq = neutral.movingSequence(frames, 30.0, 3);
   const std::array<double, 3> cast{kRampRed, kRampGreen, kRampBlue};
   int good_last[2] = {0, 0};
@@ -276,10 +276,7 @@ TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
   }
   EXPECT_DOUBLE_EQ(shift[0], 0.0);
   EXPECT_LE(shift[1], EstimatorParams().colors.adapt_max_deg);
-  if (!testShort())
-  {
-    EXPECT_LE(good_last[0], 6) << "the ramp must take the balls out of the model's windows";
-    EXPECT_GE(good_last[1], 9) << "followed, the windows keep the track";
-    EXPECT_GT(shift[1], 3.0);
-  }
+  EXPECT_LE(good_last[0], 6) << "the ramp must take the balls out of the model's windows";
+  EXPECT_GE(good_last[1], 9) << "followed, the windows keep the track";
+  EXPECT_GT(shift[1], 3.0);
 }

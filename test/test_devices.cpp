@@ -333,15 +333,27 @@ TEST(Selection, AutoNeverPicksOpenClOnTheCpu)
   o.name = "auto";
   const BackendChoice c = selectBackend(o);
   // Without an xclbin, auto takes an OpenCL GPU or accelerator when the machine has one, else the CPU
-  // backend: never OpenCL on a CPU device (PoCL), which is slower than the CPU backend.
+  // backend: never OpenCL on a CPU device (PoCL), which is slower than the CPU backend. The device's own type
+  // says which it got, not the registry's reason line.
   EXPECT_NE(c.reason.find("auto"), std::string::npos) << c.reason;
   if (c.backend->name() == "opencl")
   {
-    EXPECT_NE(c.reason.find("GPU or accelerator"), std::string::npos) << c.reason;
+    EXPECT_TRUE(c.backend->deviceKind() == "gpu" || c.backend->deviceKind() == "accelerator")
+        << "auto chose an OpenCL " << c.backend->deviceKind() << " device: " << c.reason;
   }
   else
   {
     EXPECT_EQ(c.backend->name(), "cpu") << c.reason;
+    EXPECT_EQ(c.backend->deviceKind(), "host") << c.reason;
+  }
+  // The check above can see a CPU device: asked for one, OpenCL (PoCL here) says so.
+  BackendOptions on_cpu;
+  on_cpu.name = "opencl";
+  on_cpu.opencl.device_type = "cpu";
+  const BackendChoice forced = selectBackend(on_cpu);
+  if (forced.backend->name() == "opencl")
+  {
+    EXPECT_EQ(forced.backend->deviceKind(), "cpu") << forced.reason;
   }
   o.name = "warp";
   expectError<ConfigError>([&] { selectBackend(o); }, {"warp", "opencl", "auto"});

@@ -1,5 +1,5 @@
 // The parameter schema and its loader: the template file, the paper preset, errors that name the key, and
-// that the .cfg, the README table and a node's `rosparam dump` agree with the schema.
+// that the .cfg, the table in docs/parameters.md and a node's `rosparam dump` agree with the schema.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -128,11 +128,11 @@ TEST(Schema, DynamicReconfigureMatchesTheSchema)
   }
 }
 
-TEST(Schema, ReadmeTableIsTheSchemasTable)
+TEST(Schema, DocumentedTableIsTheSchemasTable)
 {
-  const std::string readme = readText(sourcePath("README.md"));
-  EXPECT_NE(readme.find(parameterTableMarkdown()), std::string::npos)
-      << "README's parameter table is out of date; regenerate it with `estimate --params-table`:\n"
+  const std::string doc = readText(sourcePath("docs/parameters.md"));
+  EXPECT_NE(doc.find(parameterTableMarkdown()), std::string::npos)
+      << "docs/parameters.md's table is out of date; regenerate it with `estimate --params-table`:\n"
       << parameterTableMarkdown();
 }
 

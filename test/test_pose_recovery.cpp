@@ -116,7 +116,7 @@ TEST(PoseRecovery, RandomPosesMeetTheTarget)
   EXPECT_LE(r.median_rotation_deg, 1.0);
 }
 
-// Occluded spheres, and clutter combined with dim light, are known weak points (see README, "Accuracy").
+// Occluded spheres, and clutter combined with dim light, are known weak points (docs/accuracy.md).
 TEST(PoseRecovery, SameHueDistractors)
 {
   AccuracyOptions o;
@@ -389,27 +389,25 @@ TEST(Refinement, ReprojectionDerivativeMatchesTheConvention)
 }
 
 // The covariance the estimator reports is honest on renders: the NEES of its errors has the mean a consistent
-// 3-D Gaussian gives (3) within sampling (README, "The covariance"), clean and with blur. Renders and searches
+// 3-D Gaussian gives (3) within sampling (docs/method.md, "Covariance"), clean and with blur. Renders and searches
 // are deterministic, so these figures are fixed for a build; the bands hold the measured values with room.
 TEST(Refinement, CovarianceIsConsistentOnRenders)
 {
+  // The short mode renders fewer pairs (the scenes are seeded, so its figures are as repeatable as the full
+  // run's) and checks the same things: a few pairs put a wider spread on each mean, not a different one.
   AccuracyOptions o;
-  o.pairs = testShort() ? 4 : 20;
+  o.pairs = testShort() ? 8 : 20;
   const AccuracyReport clean = measureAccuracy(defaultModel(), unbudgeted(), o);
   ASSERT_GE(clean.success_rate, 0.9);
-  // Measured on 20 pairs: 0.20 mm, 0.09 deg; the short mode's 4 pairs give a median of about 0.5 mm.
-  EXPECT_LE(clean.median_translation_m, testShort() ? 0.001 : 0.0004);
+  EXPECT_LE(clean.median_translation_m, testShort() ? 0.0006 : 0.0004);
   EXPECT_LE(clean.median_rotation_deg, 0.3);
-  if (testShort())
-  {
-    return;  // four pairs say nothing about a mean of chi-square values
-  }
   EXPECT_GT(clean.nees_position_mean, 1.5);
   EXPECT_LT(clean.nees_position_mean, 4.5);
   EXPECT_GT(clean.nees_rotation_mean, 1.5);
   EXPECT_LT(clean.nees_rotation_mean, 5.0);
   EXPECT_LT(clean.centre_normalized_rms, 1.6) << "the blobs' sigmas describe their centres' errors";
   o.render.motion_blur_px = 9.0;
+  o.pairs = testShort() ? 6 : 20;
   const AccuracyReport blur = measureAccuracy(defaultModel(), unbudgeted(), o);
   EXPECT_GE(blur.success_rate, 0.9);
   EXPECT_LT(blur.nees_position_mean, 8.0) << "blur widens the covariance through the fit's residuals";
@@ -417,7 +415,7 @@ TEST(Refinement, CovarianceIsConsistentOnRenders)
 
 // A thin pole across two balls hides more than half of each. Their visible arcs still locate them (the arc fit
 // in measureSpheres), the fit keeps all four, and the occlusion rule accepts the pose on that evidence; no pose
-// reported valid misses the truth (README, "occlusion.*" and "refine.enabled").
+// reported valid misses the truth (docs/parameters.md, "occlusion.*" and "refine.enabled").
 TEST(Refinement, PoleAcrossTwoBallsIsFoundAndNothingWrongIsValid)
 {
   AccuracyOptions o;
@@ -426,10 +424,7 @@ TEST(Refinement, PoleAcrossTwoBallsIsFoundAndNothingWrongIsValid)
   const AccuracyReport pole = measureAccuracy(defaultModel(), unbudgeted(), o);
   EXPECT_EQ(pole.valid_but_wrong, 0);
   EXPECT_LT(pole.centre_normalized_rms, 1.6) << "the arcs' sigmas describe their centres' errors";
-  if (!testShort())
-  {
-    EXPECT_GE(pole.success_rate, 0.7);  // measured: 27 of 30 (README, "The marker in a real room")
-  }
+  EXPECT_GE(pole.success_rate, 0.7);  // docs/accuracy.md has the pole row
   o.render.poles = 0;
   o.render.hidden_balls = 1;
   const AccuracyReport hidden = measureAccuracy(defaultModel(), unbudgeted(), o);

@@ -287,14 +287,14 @@ TEST(RawCamera, RectifiedPosesAreReportedInTheCameraFrame)
   EXPECT_LT((cam.q.toRotationMatrix() - R.transpose()).norm(), 1e-9);
 }
 
-// The targets on the verged rig, on the same poses as the ideal camera (AccuracyOptions draws them
+// Accuracy on the verged rig, on the same poses as the ideal camera (AccuracyOptions draws them
 // from the ideal pair): raw and rectified input both at least 95 % within 10 mm / 5 deg, the median within
 // 1.2x of the ideal camera's.
 TEST(RawCamera, VergedRigAccuracyRawAndRectified)
 {
   const ObjectModel model = defaultModel();
   AccuracyOptions o;
-  o.pairs = testShort() ? 2 : 40;
+  o.pairs = testShort() ? 10 : 40;
   o.seed = 7;
   const AccuracyReport ideal = measureAccuracy(model, unbudgeted(), o);
   o.render = RenderOptions::verged();
@@ -305,13 +305,10 @@ TEST(RawCamera, VergedRigAccuracyRawAndRectified)
     std::printf("[   INFO   ] verged %s: success %.1f %%, median %.2f mm %.2f deg (ideal: %.1f %%, %.2f mm)\n", input,
                 100 * rep.success_rate, 1000 * rep.median_translation_m, rep.median_rotation_deg,
                 100 * ideal.success_rate, 1000 * ideal.median_translation_m);
-    if (!testShort())
-    {
-      // Raw input through K and D is held within 1.2x the ideal camera. Rectified input carries stereo_image_proc's
-      // bilinear resampling (spread about twice raw's): about 1.5x the ideal camera on these 40 poses, held at 1.6x.
-      EXPECT_GE(rep.success_rate, 0.95) << input;
-      EXPECT_LE(rep.median_translation_m, (o.input == "raw" ? 1.2 : 1.6) * ideal.median_translation_m) << input;
-    }
+    // Raw input through K and D is held within 1.2x the ideal camera. Rectified input carries stereo_image_proc's
+    // bilinear resampling (spread about twice raw's): about 1.5x the ideal camera on these 40 poses, held at 1.6x.
+    EXPECT_GE(rep.success_rate, testShort() ? 0.9 : 0.95) << input;
+    EXPECT_LE(rep.median_translation_m, (o.input == "raw" ? 1.2 : 1.6) * ideal.median_translation_m) << input;
   }
 }
 

@@ -115,6 +115,12 @@ class OpenClBackend : public FitnessBackend
     char name[256] = {0};
     clGetDeviceInfo(device_, CL_DEVICE_NAME, sizeof(name) - 1, name, nullptr);
     device_name_ = name;
+    cl_device_type found = 0;
+    clGetDeviceInfo(device_, CL_DEVICE_TYPE, sizeof(found), &found, nullptr);
+    device_kind_ = (found & CL_DEVICE_TYPE_GPU)           ? "gpu"
+                   : (found & CL_DEVICE_TYPE_ACCELERATOR) ? "accelerator"
+                   : (found & CL_DEVICE_TYPE_CPU)         ? "cpu"
+                                                          : "other";
     cl_int e = CL_SUCCESS;
     ctx_ = clCreateContext(nullptr, 1, &device_, nullptr, nullptr, &e);
     check(e, "clCreateContext");
@@ -168,6 +174,7 @@ class OpenClBackend : public FitnessBackend
 
   std::string name() const override { return "opencl"; }
   const std::string& deviceName() const { return device_name_; }
+  std::string deviceKind() const override { return device_kind_; }
 
   void configure(const EvaluationSetup& setup) override
   {
@@ -263,6 +270,7 @@ class OpenClBackend : public FitnessBackend
   }
 
   cl_device_id device_ = nullptr;
+  std::string device_kind_;
   std::string device_name_;
   cl_context ctx_ = nullptr;
   cl_command_queue queue_ = nullptr;

@@ -128,6 +128,7 @@ class FallbackBackend : public FitnessBackend
     return false;
   }
   long transfers() const override { return device_->transfers(); }
+  std::string deviceKind() const override { return failed_ ? cpu_->deviceKind() : device_->deviceKind(); }
   bool deviceTiming(DeviceTiming* t) const override { return !failed_ && device_->deviceTiming(t); }
   std::string failure() const override { return failed_ ? failure_ : std::string(); }
 

@@ -71,6 +71,7 @@ class XrtBackend : public FitnessBackend
   }
 
   std::string name() const override { return name_; }
+  std::string deviceKind() const override { return "fpga"; }
 
   void configure(const EvaluationSetup& setup) override
   {

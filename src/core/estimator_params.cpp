@@ -51,7 +51,7 @@ void checkKeys(const YAML::Node& root, const std::string& src)
         throw ConfigError(src + ": parameter '" + key + "' was renamed: the setting is '" + r.new_path +
                           "' (rosparam ~" + section(r.new_path) + "/" + r.new_path.substr(r.new_path.find('.') + 1) +
                           ", dynamic_reconfigure " + r.new_reconfigure +
-                          "); delete the old key (rosparam delete) or reload the YAML (README, Migration)");
+                          "); delete the old key (rosparam delete) or reload the YAML (CHANGELOG.rst, 0.2.0)");
       }
     }
     if (sections.count(key))

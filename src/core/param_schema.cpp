@@ -408,7 +408,8 @@ std::vector<ParamSpec> build()
       "the two optical frames at the image stamp (verging or pan-tilt heads)"));
   node(integer<int>(
       "queue_size", [](P& p) -> int& { return p.node.queue_size; }, 1, 1000,
-      "subscriber and synchronizer queue length; behind stereo_image_proc keep 5-10 (README: Synchronization)"));
+      "subscriber and synchronizer queue length; behind stereo_image_proc keep 5-10 (docs/real-cameras.md: "
+      "Synchronization)"));
   node(boolean(
       "approximate_sync", [](P& p) -> bool& { return p.node.approximate_sync; },
       "ApproximateTime instead of ExactTime stereo sync"));

@@ -20,7 +20,8 @@ int main(int argc, char** argv)
   bool track = false, list_backends = false, params_table = false;
   std::vector<std::string> images;
   app.add_flag("--list-backends", list_backends, "print the fitness backends of this build (and why one is missing)");
-  app.add_flag("--params-table", params_table, "print every parameter (schema) as the README's markdown table");
+  app.add_flag("--params-table", params_table,
+               "print every parameter (schema) as the markdown table of docs/parameters.md");
   auto* li = app.add_option("--left-info", left_info, "left camera calibration YAML (camera_calibration format)");
   auto* ri = app.add_option("--right-info", right_info, "right camera calibration YAML");
   auto* mo = app.add_option("--model", model_path, "object model YAML");

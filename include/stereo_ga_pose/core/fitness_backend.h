@@ -86,6 +86,9 @@ class FitnessBackend
   virtual bool runGeneticSearch(const GaRequest& /*request*/, GaOutcome* /*outcome*/) { return false; }
   /// Host<->device transfers (each buffer write or read) since the backend was made; 0 for host backends.
   virtual long transfers() const { return 0; }
+  /// What kind of device scores: "host" (the CPU backends and the C simulations), or the device's own word for
+  /// itself: OpenCL's device type ("cpu", "gpu", "accelerator"), "fpga" for XRT.
+  virtual std::string deviceKind() const { return "host"; }
 };
 
 }  // namespace stereo_ga_pose

@@ -25,7 +25,7 @@ struct GaParams
   /// Chance that a child is made by turning its parent about one of the anchors (the model's sphere
   /// centres) instead of by crossover and bit mutation. A pose that matches one sphere but not the rest
   /// keeps that sphere in place and explores the orientation around it: without this move the search
-  /// stalls on one- and two-sphere plateaus (see README, "Search").
+  /// stalls on one- and two-sphere plateaus (docs/method.md, "Search").
   double anchor_rate = 0.5;
   double anchor_max_angle_deg = 45.0;
   /// A run ends early once the best fitness reaches this (0.5 is a perfect match; > 0.5 never stops).

@@ -1,5 +1,5 @@
 // The object to find: colour classes and coloured spheres fixed in the object frame, plus the sampling
-// pattern of evaluation points. Loaded from the model YAML documented in the README.
+// pattern of evaluation points. Loaded from the model YAML documented in docs/real-cameras.md.
 #pragma once
 
 #include <Eigen/Core>

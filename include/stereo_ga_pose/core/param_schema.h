@@ -1,6 +1,7 @@
 // The one parameter schema: for every setting its YAML/rosparam path, type, range, description, its
 // dynamic_reconfigure name and whether a live change needs a new estimator. The loader, validation, the
-// README table and the reconfigure check all read this table; defaults come from EstimatorParams' initializers.
+// table in docs/parameters.md and the reconfigure check all read this table; defaults come from EstimatorParams'
+// initializers.
 #pragma once
 
 #include <functional>
@@ -41,14 +42,14 @@ const ParamSpec& paramSpec(const std::string& path);
 void checkSchemaBounds(const EstimatorParams& p, const std::string& src, const std::string& prefix = "");
 
 /// Top-level keys that older versions' dynamic_reconfigure wrote into the node's namespace, with the name
-/// that replaced each (see README, "Migration"). The loader refuses them with that message.
+/// that replaced each (CHANGELOG.rst, 0.2.0). The loader refuses them with that message.
 struct RenamedParam
 {
   std::string old_name, new_path, new_reconfigure;
 };
 const std::vector<RenamedParam>& renamedParameters();
 
-/// The README's parameter table (markdown), generated from the schema and the defaults.
+/// The parameter table of docs/parameters.md (markdown), generated from the schema and the defaults.
 std::string parameterTableMarkdown();
 
 }  // namespace stereo_ga_pose

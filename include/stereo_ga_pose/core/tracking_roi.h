@@ -1,5 +1,5 @@
 // The image region a tracked search can touch: classification of a tracked frame is limited to it, which
-// is most of the tracking speed-up (README, "Tracking ROI").
+// is most of the tracking speed-up (docs/method.md, "Tracking").
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,4 +1,4 @@
-# The default marker: four coloured balls (metres, hue in degrees). See README "Object model".
+# The default marker: four coloured balls (metres, hue in degrees). See docs/real-cameras.md, "Calibration and model files".
 frame_id: marker                 # child frame of the published pose
 colors:
   red:    {hue_deg: [340, 20], min_saturation: 0.35, min_value: 0.15}   # window may wrap

@@ -1,6 +1,6 @@
 # stereo_ga_pose parameters: one file for the `estimate` CLI (--params) and the ROS node (rosparam load).
-# Every key is optional; a key left out keeps the default shown here (the schema's, see README
-# "Parameters"; test_params checks this file against it). Units: metres, degrees only where a name
+# Every key is optional; a key left out keeps the default shown here (the schema's, see
+# docs/parameters.md; test_params checks this file against it). Units: metres, degrees only where a name
 # says _deg. Unknown keys are an error (typos never silently keep a default); unknown top-level maps
 # are other components' namespaces and are left alone. A `rosparam dump` of a running node is a valid
 # file too (dynamic_reconfigure's mirrors such as ga_population are ignored; ga/population counts).
