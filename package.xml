@@ -1,11 +1,13 @@
 <?xml version="1.0"?>
 <package format="3">
   <name>stereo_ga_pose</name>
-  <version>0.1.0</version>
+  <version>0.5.0</version>
   <description>
     6-DoF pose of a known coloured object (default: a four-ball marker) from a synchronized stereo
-    pair, by model-based matching (hue tests on evaluation points) searched with a genetic algorithm.
-    A ROS-free core with pluggable fitness backends (CPU reference; OpenCL and XRT planned).
+    pair, by model-based matching (hue tests on evaluation points) searched with a genetic algorithm,
+    published as PoseStamped, PoseWithCovarianceStamped and tf for visual servoing. A ROS-free core
+    with pluggable fitness backends: the CPU (SIMD), OpenCL, and an FPGA kernel through XRT, falling
+    back to the CPU when no device is usable.
   </description>
   <maintainer email="dev@stereo-ga-pose.invalid">stereo_ga_pose developers</maintainer>
   <license>BSD-3-Clause</license>
@@ -36,8 +38,10 @@
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>
   <build_depend>nlohmann-json-dev</build_depend>
-  <depend>ocl-icd-opencl-dev</depend>
-  <depend>libxrt-dev</depend>
+  <!-- Optional: the OpenCL and XRT backends are built when these are found (SGP_WITH_OPENCL, SGP_WITH_XRT);
+       SGP_WITH_OPENCL=OFF or SGP_WITH_XRT=OFF in the environment leaves them out of rosdep's list too. -->
+  <depend condition="$SGP_WITH_OPENCL != OFF">ocl-icd-opencl-dev</depend>
+  <depend condition="$SGP_WITH_XRT != OFF">libxrt-dev</depend>
   <build_depend>cli11</build_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
