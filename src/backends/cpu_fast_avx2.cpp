@@ -1,14 +1,6 @@
 // AVX2 kernels of the fast CPU backend: the projection of four spheres and the in-image point loops.
 #include "cpu_fast_simd.h"
-
-#if defined(__x86_64__) && defined(__GNUC__)
-// GCC 12's AVX-512 conversion intrinsics start from _mm256_undefined_si256(), which -Wmaybe-uninitialized
-// reports when they are inlined (a known false positive).
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#include <immintrin.h>
-#define SGP_X86_SIMD 1
-#endif
+#include "cpu_fast_x86.h"
 
 namespace stereo_ga_pose
 {
