@@ -14,26 +14,26 @@
 namespace stereo_ga_pose
 {
 ColorServices::ColorServices(ros::NodeHandle& pnh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
-                             std::string model_path, std::string colors_file, Apply apply)
+                             std::string model_path, std::string colors_file, Apply apply, CurrentRig rig)
     : mutex_(mutex),
       name_(std::move(node_name)),
       model_(model),
       model_path_(std::move(model_path)),
       colors_file_(std::move(colors_file)),
-      apply_(std::move(apply))
+      apply_(std::move(apply)),
+      rig_(std::move(rig))
 {
   calibrate_service_ = pnh.advertiseService("calibrate_colors", &ColorServices::calibrate, this);
   set_color_service_ = pnh.advertiseService("set_color", &ColorServices::setColor, this);
 }
 
 void ColorServices::rememberValid(const sensor_msgs::ImageConstPtr& l, const sensor_msgs::ImageConstPtr& r,
-                                  PixelOrder order, const Pose& search_pose, const StereoRig& rig)
+                                  PixelOrder order, const Pose& search_pose)
 {
   valid_left_ = l;
   valid_right_ = r;
   valid_order_ = order;
   valid_search_pose_ = search_pose;
-  valid_rig_ = rig;
   valid_time_ = ros::WallTime::now();
 }
 
@@ -71,7 +71,8 @@ bool ColorServices::calibrate(std_srvs::Trigger::Request&, std_srvs::Trigger::Re
 {
   std::lock_guard<std::mutex> lock(mutex_);
   res.success = false;
-  if (!valid_left_ || (ros::WallTime::now() - valid_time_).toSec() > 2.0)
+  const StereoRig* rig = rig_();
+  if (!rig || !valid_left_ || (ros::WallTime::now() - valid_time_).toSec() > 2.0)
   {
     res.message =
         "no valid pose in the last 2 s: point the cameras at the marker until the node finds it (the "
@@ -82,7 +83,7 @@ bool ColorServices::calibrate(std_srvs::Trigger::Request&, std_srvs::Trigger::Re
   {
     const cv::Mat images[2] = {cv_bridge::toCvShare(valid_left_)->image, cv_bridge::toCvShare(valid_right_)->image};
     std::vector<ColorSamples> samples;
-    sampleAtPose(model_, valid_rig_, images, valid_order_, valid_search_pose_, &samples);
+    sampleAtPose(model_, *rig, images, valid_order_, valid_search_pose_, &samples);
     const ColorCalibration cal = fitColors(model_, samples);
     ObjectModel fitted = model_;
     fitted.colors = cal.colors();

@@ -25,17 +25,19 @@ class ColorServices
  public:
   /// Called, under the node's lock, with the new colours to estimate with from the next frame.
   using Apply = std::function<void(const std::vector<ColorClass>&)>;
+  /// The rig the node estimates with now (null while it has no estimator), read under the node's lock.
+  using CurrentRig = std::function<const StereoRig*()>;
 
   /// Advertises both services on `pnh`. `mutex` is the node's lock, taken by each call; `model` the model in use
   /// (its colours are read; the node changes them through `apply`), loaded from `model_path`; `colors_file` where
-  /// ~calibrate_colors writes (empty: $ROS_HOME/stereo_ga_pose_model.yaml).
+  /// ~calibrate_colors writes (empty: $ROS_HOME/stereo_ga_pose_model.yaml); `rig` the rig the poses are found with.
   ColorServices(ros::NodeHandle& pnh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
-                std::string model_path, std::string colors_file, Apply apply);
+                std::string model_path, std::string colors_file, Apply apply, CurrentRig rig);
 
-  /// A frame with a valid pose (under the node's lock): its messages (kept, not copied), the pose in the search
-  /// frame and the rig it was found with, for ~calibrate_colors.
+  /// A frame with a valid pose (under the node's lock): its messages (kept, not copied) and the pose in the search
+  /// frame, for ~calibrate_colors.
   void rememberValid(const sensor_msgs::ImageConstPtr& l, const sensor_msgs::ImageConstPtr& r, PixelOrder order,
-                     const Pose& search_pose, const StereoRig& rig);
+                     const Pose& search_pose);
   /// The colours changed, or the estimator went: the kept frame no longer matches them.
   void forgetValid();
 
@@ -50,11 +52,11 @@ class ColorServices
   const ObjectModel& model_;
   std::string model_path_, colors_file_;
   Apply apply_;
+  CurrentRig rig_;
   ros::ServiceServer calibrate_service_, set_color_service_;
   sensor_msgs::ImageConstPtr valid_left_, valid_right_;
   PixelOrder valid_order_ = PixelOrder::BGR;
   Pose valid_search_pose_;
-  StereoRig valid_rig_;
   ros::WallTime valid_time_;
 };
 

@@ -53,9 +53,10 @@ StereoRig RigSource::build(const CameraCalibration cal[2], const Image& l, const
   }
   const auto& q = t.transform.rotation;
   const auto& v = t.transform.translation;
-  last_extrinsics_.R = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
-  last_extrinsics_.t = Eigen::Vector3d(v.x, v.y, v.z);
-  return StereoRig::raw(cal[0], cal[1], &last_extrinsics_);
+  RigExtrinsics e;
+  e.R = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+  e.t = Eigen::Vector3d(v.x, v.y, v.z);
+  return StereoRig::raw(cal[0], cal[1], &e);
 }
 
 bool RigSource::update(const Image& l, const CameraInfo& li, const Image& r, const CameraInfo& ri,

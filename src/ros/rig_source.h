@@ -39,7 +39,6 @@ class RigSource
   std::string input_, extrinsics_;
   std::function<std::string(Input)> topic_of_;
   sensor_msgs::CameraInfo last_left_info_, last_right_info_;
-  RigExtrinsics last_extrinsics_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 };

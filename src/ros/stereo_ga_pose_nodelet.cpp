@@ -81,8 +81,10 @@ void StereoGaPoseNodelet::onInit()
                                             [this](Input culprit) { return topicOf(culprit); });
   diagnostics_ = std::make_unique<NodeDiagnostics>(nh_, pnh_, getName(), [this] { return snapshot(); });
   publisher_ = std::make_unique<EstimatePublisher>(pnh_, model_);
-  colors_ = std::make_unique<ColorServices>(pnh_, mutex_, getName(), model_, model_path_, params_.node.colors_file,
-                                            [this](const std::vector<ColorClass>& c) { useColors(c); });
+  colors_ = std::make_unique<ColorServices>(
+      pnh_, mutex_, getName(), model_, model_path_, params_.node.colors_file,
+      [this](const std::vector<ColorClass>& c) { useColors(c); },
+      [this] { return estimator_ ? &estimator_->rig() : nullptr; });
   if (state_.init_error.empty())
   {
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<Config>>(reconfigure_mutex_, pnh_);
@@ -278,7 +280,7 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
   state_.last_stop = stopReasonName(e.stop);
   if (e.valid)
   {
-    colors_->rememberValid(l, r, order, e.search_pose, estimator_->rig());
+    colors_->rememberValid(l, r, order, e.search_pose);
   }
   state_.valid += e.valid;
   state_.backend = estimator_->backend().name();
