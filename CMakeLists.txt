@@ -12,7 +12,7 @@ endif()
 # has the devel space's layout (lib/, lib/stereo_ga_pose/, share/stereo_ga_pose), so the tools find their data.
 option(SGP_WITH_ROS "build the ROS nodelet, node, messages and rostests (needs catkin)" ON)
 set(SGP_ROS_DEPS roscpp roslib nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  diagnostic_updater dynamic_reconfigure image_transport cv_bridge message_filters tf2_ros rosbag)
+  diagnostic_updater dynamic_reconfigure image_transport cv_bridge message_filters tf2_ros rosbag rosgraph_msgs)
 if(SGP_WITH_ROS)
   find_package(catkin REQUIRED COMPONENTS ${SGP_ROS_DEPS} message_generation)
 endif()
@@ -24,10 +24,10 @@ find_package(CLI11 REQUIRED)
 find_package(benchmark REQUIRED)
 
 if(SGP_WITH_ROS)
-  add_message_files(FILES Estimate.msg)
+  add_message_files(FILES Estimate.msg ServoState.msg)
   add_service_files(FILES SetColor.srv)
   generate_messages(DEPENDENCIES std_msgs geometry_msgs)
-  generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg)
+  generate_dynamic_reconfigure_options(cfg/StereoGaPose.cfg cfg/Servo.cfg)
 endif()
 
 # Optional device backends: ON when the dependency is found; a build without them is a normal build.
@@ -48,6 +48,33 @@ if(SGP_WITH_XRT AND NOT _sgp_have_xrt)
 endif()
 message(STATUS "stereo_ga_pose: OpenCL backend ${SGP_WITH_OPENCL}, XRT backend ${SGP_WITH_XRT} (`estimate --list-backends` says why at run time)")
 
+# The servo's control law and the closed-loop simulator's stepping need ViSP (Debian: libvisp-vs-dev,
+# libvisp-robot-dev). Debian ships ViSP's CMake config only in the meta package libvisp-dev, so the four
+# libraries are found by name. A build without ViSP is a normal build without the servo.
+find_path(VISP_INCLUDE_DIR visp3/vs/vpServo.h)
+set(_sgp_visp_libs)
+set(_sgp_have_visp ON)
+foreach(m vs robot visual_features core)
+  find_library(VISP_${m}_LIBRARY visp_${m})
+  if(VISP_${m}_LIBRARY)
+    list(APPEND _sgp_visp_libs ${VISP_${m}_LIBRARY})
+  else()
+    set(_sgp_have_visp OFF)
+  endif()
+endforeach()
+if(NOT VISP_INCLUDE_DIR)
+  set(_sgp_have_visp OFF)
+endif()
+option(SGP_WITH_VISP "build the PBVS servo and the closed-loop simulator (ViSP)" ${_sgp_have_visp})
+if(SGP_WITH_VISP AND NOT _sgp_have_visp)
+  message(FATAL_ERROR "SGP_WITH_VISP=ON but ViSP was not found: apt-get install libvisp-vs-dev libvisp-robot-dev, or -DSGP_WITH_VISP=OFF")
+endif()
+message(STATUS "stereo_ga_pose: PBVS servo (ViSP) ${SGP_WITH_VISP}")
+set(SGP_SERVO_EXPORTS)
+if(SGP_WITH_VISP)
+  set(SGP_SERVO_EXPORTS stereo_ga_pose_control)
+endif()
+
 set(SGP_BACKEND_LIBRARIES stereo_ga_pose_backend_cpu stereo_ga_pose_backend_hls_csim)
 if(SGP_WITH_OPENCL)
   list(APPEND SGP_BACKEND_LIBRARIES stereo_ga_pose_backend_opencl)
@@ -59,7 +86,7 @@ endif()
 if(SGP_WITH_ROS)
   catkin_package(
     INCLUDE_DIRS include
-    LIBRARIES stereo_ga_pose_core stereo_ga_pose_backends ${SGP_BACKEND_LIBRARIES}
+    LIBRARIES stereo_ga_pose_core stereo_ga_pose_backends ${SGP_BACKEND_LIBRARIES} ${SGP_SERVO_EXPORTS}
     CATKIN_DEPENDS ${SGP_ROS_DEPS} message_runtime
     DEPENDS EIGEN3 OpenCV YAML_CPP
   )
@@ -199,6 +226,18 @@ add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_rend
 target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_backends opencv_imgcodecs opencv_calib3d)
 target_compile_options(stereo_ga_pose_render PRIVATE ${SGP_WARNINGS})
 
+if(SGP_WITH_VISP)
+  # control/: pose in, twist out (ROS-free); the simulator's stepping: the renderer moved by that twist.
+  add_library(stereo_ga_pose_control src/control/pbvs_controller.cpp)
+  target_include_directories(stereo_ga_pose_control SYSTEM PRIVATE ${VISP_INCLUDE_DIR})
+  target_link_libraries(stereo_ga_pose_control PUBLIC stereo_ga_pose_core PRIVATE ${_sgp_visp_libs})
+  target_compile_options(stereo_ga_pose_control PRIVATE ${SGP_WARNINGS})
+  add_library(stereo_ga_pose_sim src/render/servo_simulator.cpp)
+  target_link_libraries(stereo_ga_pose_sim PUBLIC stereo_ga_pose_render stereo_ga_pose_control)
+  target_compile_options(stereo_ga_pose_sim PRIVATE ${SGP_WARNINGS})
+  set(SGP_SERVO_LIBRARIES stereo_ga_pose_control stereo_ga_pose_sim)
+endif()
+
 add_library(stereo_ga_pose_tools_common src/tools/common.cpp)
 target_link_libraries(stereo_ga_pose_tools_common PUBLIC stereo_ga_pose_render nlohmann_json::nlohmann_json)
 target_link_libraries(stereo_ga_pose_tools_common PRIVATE CLI11::CLI11)
@@ -230,10 +269,44 @@ if(SGP_WITH_ROS)
   target_link_libraries(stereo_ga_pose_transport ${catkin_LIBRARIES} ${OpenCV_LIBS})
   target_compile_options(stereo_ga_pose_transport PRIVATE ${SGP_WARNINGS})
 
-  add_executable(stereo_ga_pose_node src/ros/stereo_ga_pose_node.cpp)
-  target_include_directories(stereo_ga_pose_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(stereo_ga_pose_node ${catkin_LIBRARIES})
-  target_compile_options(stereo_ga_pose_node PRIVATE ${SGP_WARNINGS})
+  # One loader per nodelet (src/ros/nodelet_main.cpp): stereo_ga_pose_node, and with ViSP servo_node and
+  # sim_stereo_camera.
+  set(SGP_NODES "stereo_ga_pose_node:stereo_ga_pose:stereo_ga_pose/StereoGaPoseNodelet")
+  if(SGP_WITH_VISP)
+    list(APPEND SGP_NODES "servo_node:pbvs_servo:stereo_ga_pose/PbvsServoNodelet"
+      "sim_stereo_camera:sim_stereo_camera:stereo_ga_pose/SimStereoCameraNodelet")
+  endif()
+  set(SGP_NODE_TARGETS)
+  foreach(entry ${SGP_NODES})
+    string(REPLACE ":" ";" parts ${entry})
+    list(GET parts 0 exe)
+    list(GET parts 1 node_name)
+    list(GET parts 2 nodelet_class)
+    add_executable(${exe} src/ros/nodelet_main.cpp)
+    target_include_directories(${exe} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(${exe} ${catkin_LIBRARIES})
+    target_compile_definitions(${exe} PRIVATE SGP_NODE_NAME="${node_name}" SGP_NODELET_CLASS="${nodelet_class}")
+    target_compile_options(${exe} PRIVATE ${SGP_WARNINGS})
+    list(APPEND SGP_NODE_TARGETS ${exe})
+  endforeach()
+
+  if(SGP_WITH_VISP)
+    # The servo (no renderer) and the simulator (the renderer, no estimator), one nodelet library each.
+    add_library(stereo_ga_pose_servo_nodelet src/ros/pbvs_servo_nodelet.cpp src/ros/servo_parameters.cpp)
+    target_include_directories(stereo_ga_pose_servo_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(stereo_ga_pose_servo_nodelet stereo_ga_pose_control ${catkin_LIBRARIES})
+    add_dependencies(stereo_ga_pose_servo_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+    target_compile_options(stereo_ga_pose_servo_nodelet PRIVATE ${SGP_WARNINGS})
+    add_library(stereo_ga_pose_sim_nodelet src/ros/sim_stereo_camera_nodelet.cpp src/ros/servo_parameters.cpp
+      src/ros/conversions.cpp)
+    target_include_directories(stereo_ga_pose_sim_nodelet SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(stereo_ga_pose_sim_nodelet stereo_ga_pose_sim ${catkin_LIBRARIES})
+    add_dependencies(stereo_ga_pose_sim_nodelet ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+    target_compile_options(stereo_ga_pose_sim_nodelet PRIVATE ${SGP_WARNINGS})
+    install(TARGETS stereo_ga_pose_servo_nodelet stereo_ga_pose_sim_nodelet
+      ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+      LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  endif()
 
   add_executable(make_sample_bag src/ros/make_sample_bag.cpp)
   target_include_directories(make_sample_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
@@ -257,12 +330,12 @@ if(SGP_WITH_ROS)
   add_dependencies(node_bench ${PROJECT_NAME}_generate_messages_cpp)
   target_compile_options(node_bench PRIVATE ${SGP_WARNINGS})
 
-  install(TARGETS make_sample_bag node_bench pose_evaluator stereo_ga_pose_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(TARGETS make_sample_bag node_bench pose_evaluator ${SGP_NODE_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
   install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
 
-install(TARGETS stereo_ga_pose_core ${SGP_ALL_BACKENDS} stereo_ga_pose_render stereo_ga_pose_tools_common
+install(TARGETS stereo_ga_pose_core ${SGP_ALL_BACKENDS} stereo_ga_pose_render stereo_ga_pose_tools_common ${SGP_SERVO_LIBRARIES}
   ARCHIVE DESTINATION ${SGP_LIB_DESTINATION}
   LIBRARY DESTINATION ${SGP_LIB_DESTINATION}
   RUNTIME DESTINATION ${SGP_GLOBAL_BIN_DESTINATION})
@@ -290,6 +363,13 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
     $<$<BOOL:${SGP_WITH_OPENCL}>:SGP_HAVE_OPENCL> $<$<BOOL:${SGP_WITH_XRT}>:SGP_HAVE_XRT>)
   target_compile_options(test_core PRIVATE ${SGP_WARNINGS})
 
+  if(SGP_WITH_VISP)
+    sgp_add_gtest(test_servo test/test_servo.cpp)
+    target_link_libraries(test_servo stereo_ga_pose_sim ${_sgp_visp_libs} opencv_imgproc)
+    target_include_directories(test_servo SYSTEM PRIVATE ${VISP_INCLUDE_DIR})
+    target_compile_options(test_servo PRIVATE ${SGP_WARNINGS})
+  endif()
+
   sgp_add_gtest(test_cli test/test_cli.cpp)
   target_link_libraries(test_cli stereo_ga_pose_tools_common)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -307,7 +387,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
       target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
       target_link_libraries(test_${t} stereo_ga_pose_nodelet stereo_ga_pose_render ${catkin_LIBRARIES} gtest)
       add_dependencies(test_${t} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg stereo_ga_pose_nodelet
-        stereo_ga_pose_node stereo_ga_pose_transport)
+        ${SGP_NODE_TARGETS} stereo_ga_pose_transport)
       target_compile_options(test_${t} PRIVATE ${SGP_WARNINGS})
     endforeach()
     add_rostest(test/raw.test DEPENDENCIES test_pipeline)  # the same checks, raw input straight from the bag

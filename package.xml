@@ -34,6 +34,10 @@
   <depend>message_filters</depend>
   <depend>tf2_ros</depend>
   <depend>rosbag</depend>
+  <depend>rosgraph_msgs</depend>
+  <!-- The PBVS servo and the closed-loop simulator (ViSP 3.5: Debian's libvisp-vs-dev, libvisp-robot-dev);
+       SGP_WITH_VISP=OFF builds without them. -->
+  <depend condition="$SGP_WITH_VISP != OFF">visp</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>

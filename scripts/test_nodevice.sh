@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
-# The build a ROS user without XRT or OpenCL gets: the package configured with SGP_WITH_OPENCL=OFF and
-# SGP_WITH_XRT=OFF in its own build and devel folders, then the core and CLI tests, which must pass (device
-# tests skip and the registry says the backends are not built). Called by test.sh; runs alone too. The tests run
+# The build a ROS user without XRT, OpenCL or ViSP gets: the package configured with SGP_WITH_OPENCL=OFF,
+# SGP_WITH_XRT=OFF and SGP_WITH_VISP=OFF (no servo) in its own build and devel folders, then the core and CLI
+# tests, which must pass (device tests skip and the registry says the backends are not built). Called by test.sh; runs alone too. The tests run
 # in their short mode (SGP_TEST_SHORT=1, as in the sanitizer job): what this job checks is that every path works
 # without the devices; the statistical thresholds are the main build's, on the same code.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
 prepare_workspace
 log="$WS/nodevice_build.log"
-echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF) in $WS/build_nodevice" >&2
+echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF SGP_WITH_VISP=OFF) in $WS/build_nodevice" >&2
 (cd "$WS" && catkin_make -j2 --build build_nodevice -DCATKIN_DEVEL_PREFIX="$WS/devel_nodevice" \
-  -DCMAKE_BUILD_TYPE=Release -DSGP_WITH_OPENCL=OFF -DSGP_WITH_XRT=OFF "${CCACHE[@]}" \
+  -DCMAKE_BUILD_TYPE=Release -DSGP_WITH_OPENCL=OFF -DSGP_WITH_XRT=OFF -DSGP_WITH_VISP=OFF "${CCACHE[@]}" \
   test_core test_cli estimate >"$log" 2>&1) || { show_tail "$log" 60; echo "!! no-device build failed" >&2; exit 1; }
 grep -q "SGP_WITH_OPENCL:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" && grep -q "SGP_WITH_XRT:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" ||
   { show_tail "$log" 60; echo "!! the no-device options were not applied" >&2; exit 1; }
