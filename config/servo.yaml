@@ -10,9 +10,9 @@ desired_pose:
 
 # vpAdaptiveGain: lambda_0 at zero error, lambda_inf at large error, slope_0 the slope at zero (1/s).
 gain:
-  lambda_0: 4.0
-  lambda_inf: 0.4
-  slope_0: 30.0
+  lambda_0: 1.5
+  lambda_inf: 0.5
+  slope_0: 15.0
 
 max_linear_mps: 0.1        # the twist is scaled down as a whole (direction kept) so |v| stays under this
 max_angular_rps: 0.5       # ... and |w| under this

@@ -5,10 +5,15 @@
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpQuaternionVector.h>
 #include <visp3/robot/vpSimulatorCamera.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <regex>
+#include <sstream>
 
 #include "stereo_ga_pose/control/pbvs_controller.h"
 #include "stereo_ga_pose/core/data_paths.h"
@@ -383,4 +388,42 @@ TEST(ServoSimulator, LatencyHidingAndSteps)
         }
       },
       ConfigError);
+}
+
+TEST(Servo, DefaultsAreTheParameterFileAndReconfigureDefaults)
+{
+  const ServoParams d;
+  const YAML::Node y = YAML::LoadFile(std::string(SGP_SOURCE_DIR) + "/config/servo.yaml");
+  EXPECT_EQ(y["gain"]["lambda_0"].as<double>(), d.gain.lambda_0);
+  EXPECT_EQ(y["gain"]["lambda_inf"].as<double>(), d.gain.lambda_inf);
+  EXPECT_EQ(y["gain"]["slope_0"].as<double>(), d.gain.slope_0);
+  EXPECT_EQ(y["max_linear_mps"].as<double>(), d.max_linear_mps);
+  EXPECT_EQ(y["max_angular_rps"].as<double>(), d.max_angular_rps);
+  EXPECT_EQ(y["pose_timeout_s"].as<double>(), d.pose_timeout_s);
+  EXPECT_EQ(y["converged_translation_m"].as<double>(), d.converged_translation_m);
+  EXPECT_EQ(y["converged_rotation_rad"].as<double>(), d.converged_rotation_rad);
+  EXPECT_EQ(y["desired_pose"]["translation"][2].as<double>(), d.desired.t.z());
+  EXPECT_FALSE(y["start_enabled"].as<bool>());
+
+  std::ifstream cfg(std::string(SGP_SOURCE_DIR) + "/cfg/Servo.cfg");
+  std::stringstream text;
+  text << cfg.rdbuf();
+  const std::map<std::string, double> expected = {{"gain_lambda_0", d.gain.lambda_0},
+                                                  {"gain_lambda_inf", d.gain.lambda_inf},
+                                                  {"gain_slope_0", d.gain.slope_0},
+                                                  {"max_linear_mps", d.max_linear_mps},
+                                                  {"max_angular_rps", d.max_angular_rps},
+                                                  {"pose_timeout_s", d.pose_timeout_s},
+                                                  {"converged_translation_m", d.converged_translation_m},
+                                                  {"converged_rotation_rad", d.converged_rotation_rad}};
+  const std::regex add(R"re(gen\.add\("(\w+)", double_t, 0, "[^"]*", ([-0-9.e]+),)re");
+  const std::string s = text.str();
+  int seen = 0;
+  for (std::sregex_iterator it(s.begin(), s.end(), add), end; it != end; ++it)
+  {
+    ASSERT_TRUE(expected.count((*it)[1])) << (*it)[1];
+    EXPECT_EQ(std::stod((*it)[2]), expected.at((*it)[1])) << (*it)[1];
+    ++seen;
+  }
+  EXPECT_EQ(seen, static_cast<int>(expected.size()));
 }

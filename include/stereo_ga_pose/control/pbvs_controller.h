@@ -17,9 +17,9 @@ namespace stereo_ga_pose
 /// the error grows, and slope_0 is its slope at zero (1/s per unit of the error's infinity norm).
 struct ServoGain
 {
-  double lambda_0 = 4.0;
-  double lambda_inf = 0.4;
-  double slope_0 = 30.0;
+  double lambda_0 = 1.5;
+  double lambda_inf = 0.5;
+  double slope_0 = 15.0;
 };
 
 struct ServoParams
