@@ -251,6 +251,10 @@ endforeach()
 
 add_executable(bench src/tools/bench.cpp src/tools/bench_cases.cpp src/tools/bench_probe.cpp src/tools/bench_summary.cpp)
 target_link_libraries(bench stereo_ga_pose_tools_common stereo_ga_pose_backend_cpu benchmark::benchmark)
+if(SGP_WITH_VISP)
+  target_link_libraries(bench stereo_ga_pose_control)
+  target_compile_definitions(bench PRIVATE SGP_HAVE_VISP)
+endif()
 target_compile_options(bench PRIVATE ${SGP_WARNINGS})
 
 if(SGP_WITH_ROS)
@@ -376,7 +380,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
     SGP_BENCH_BIN="$<TARGET_FILE:bench>" SGP_PAPER_EXPERIMENT_BIN="$<TARGET_FILE:paper_experiment>"
-    SGP_CALIBRATE_COLORS_BIN="$<TARGET_FILE:calibrate_colors>")
+    SGP_CALIBRATE_COLORS_BIN="$<TARGET_FILE:calibrate_colors>" $<$<BOOL:${SGP_WITH_VISP}>:SGP_HAVE_VISP>)
   add_dependencies(test_cli estimate render bench paper_experiment calibrate_colors)
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 

@@ -332,6 +332,14 @@ TEST(BenchSummary, PrintsTheHeadlineFigures)
     ASSERT_NE(pos, std::string::npos) << k << "\n" << r.out;
     EXPECT_GT(std::stod(r.out.substr(pos + std::strlen(k))), 0.0) << k;
   }
+  // The servo's update: a number where the build has ViSP, nan (said, not left out) where it has not.
+  const auto servo = r.out.find("servo_us_per_update: ");
+  ASSERT_NE(servo, std::string::npos) << r.out;
+#ifdef SGP_HAVE_VISP
+  EXPECT_GT(std::stod(r.out.substr(servo + std::strlen("servo_us_per_update: "))), 0.0);
+#else
+  EXPECT_EQ(r.out.substr(servo + std::strlen("servo_us_per_update: "), 3), "nan");
+#endif
   // A whole-GA device moves a cold frame in at most 2 + levels transfers (the first frame's set-up amortized).
   const auto t = r.out.find("transfers_per_frame_hls_ga_csim: ");
   EXPECT_LE(std::stod(r.out.substr(t + std::strlen("transfers_per_frame_hls_ga_csim: "))), 5.5);

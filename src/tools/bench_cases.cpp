@@ -16,6 +16,9 @@
 #include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/accuracy.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
+#ifdef SGP_HAVE_VISP
+#include "stereo_ga_pose/control/pbvs_controller.h"
+#endif
 
 namespace stereo_ga_pose
 {
@@ -248,6 +251,31 @@ void BM_GaGeneration(benchmark::State& st, const std::string& name)
 // reprojection fit in both images.
 // BM_Refine/centroids: refine.edges off with three passes of the blobs' centroids, for what the sub-pixel edges
 // cost.
+#ifdef SGP_HAVE_VISP
+// One servo update: a pose near the goal (as while converging) in, the saturated twist out.
+void BM_ServoUpdate(benchmark::State& st)
+{
+  PbvsController servo{ServoParams()};
+  servo.setEnabled(true, 0.0);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 0.01);
+  std::vector<Pose> poses(256);
+  for (Pose& p : poses)
+  {
+    p.t = ServoParams().desired.t + Eigen::Vector3d(n(rng), n(rng), n(rng));
+    p.q = Eigen::Quaterniond(Eigen::AngleAxisd(10 * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized()));
+  }
+  std::size_t i = 0;
+  double t = 0.0;
+  for (auto _ : st)
+  {
+    const ServoOutput out = servo.update(poses[i++ % poses.size()], t, t);
+    benchmark::DoNotOptimize(out.twist.data());
+    t += 1.0 / 30.0;
+  }
+}
+#endif
+
 void BM_Refine(benchmark::State& st, bool edges)
 {
   Scene& s = scene();
@@ -482,6 +510,9 @@ std::vector<Case> registerCases()
       ->Unit(benchmark::kMicrosecond);
   add("BM_FitnessKernel/96_points/40", BM_FitnessKernel, SimdLevel::kBest, 0, 40, 96)->Unit(benchmark::kMicrosecond);
   add("BM_Refine", BM_Refine, true)->Unit(benchmark::kMillisecond);
+#ifdef SGP_HAVE_VISP
+  add("BM_ServoUpdate", BM_ServoUpdate)->Unit(benchmark::kMicrosecond);
+#endif
   add("BM_Refine/centroids", BM_Refine, false)->Unit(benchmark::kMillisecond);
   add("BM_FrameTracking", BM_FrameTracking, "cpu")->Iterations(300)->Unit(benchmark::kMillisecond);
   add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset(), "cpu")->Unit(benchmark::kMillisecond);

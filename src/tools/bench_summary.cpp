@@ -85,7 +85,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   benchmark::RunSpecifiedBenchmarks(&col,
                                     "BM_Classify|BM_Dilate|BM_FitnessGeneration/[a-z_]+/40/|"
                                     "BM_FitnessGeneration/cpu/|BM_FitnessKernel|BM_FitnessRaw|BM_Refine|BM_Frame|"
-                                    "BM_GaGeneration");
+                                    "BM_GaGeneration|BM_ServoUpdate");
   const auto fig = [&](const std::string& name) -> const Collector::Figure*
   {
     const auto it = col.figures.find(name);
@@ -201,6 +201,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   counter("frame_ms_no_marker_median", "BM_FrameNoMarker/default_budget", "median_ms");
   counter("frame_ms_no_marker_max", "BM_FrameNoMarker/default_budget", "max_ms");
   counter("frame_ms_no_marker_unbudgeted_median", "BM_FrameNoMarker/unbudgeted", "median_ms");
+  time("servo_us_per_update", "BM_ServoUpdate", "%.2f");  // nan in a build without ViSP
   std::printf("paper_cpu_ms_per_generation: %.3f\n", kPaperCpuMsPerGeneration);
   std::printf("paper_fpga_ms_per_generation: %.3f\n", kPaperFpgaMsPerGeneration);
   return 0;
