@@ -275,23 +275,23 @@ if(SGP_WITH_ROS)
 
   # One loader per nodelet (src/ros/nodelet_main.cpp): stereo_ga_pose_node, and with ViSP servo_node and
   # sim_stereo_camera.
-  set(SGP_NODES "stereo_ga_pose_node:stereo_ga_pose:stereo_ga_pose/StereoGaPoseNodelet")
+  add_executable(stereo_ga_pose_node src/ros/nodelet_main.cpp)
+  target_compile_definitions(stereo_ga_pose_node PRIVATE SGP_NODE_NAME="stereo_ga_pose"
+    SGP_NODELET_CLASS="stereo_ga_pose/StereoGaPoseNodelet")
+  set(SGP_NODE_TARGETS stereo_ga_pose_node)
   if(SGP_WITH_VISP)
-    list(APPEND SGP_NODES "servo_node:pbvs_servo:stereo_ga_pose/PbvsServoNodelet"
-      "sim_stereo_camera:sim_stereo_camera:stereo_ga_pose/SimStereoCameraNodelet")
+    add_executable(servo_node src/ros/nodelet_main.cpp)
+    target_compile_definitions(servo_node PRIVATE SGP_NODE_NAME="pbvs_servo"
+      SGP_NODELET_CLASS="stereo_ga_pose/PbvsServoNodelet")
+    add_executable(sim_stereo_camera src/ros/nodelet_main.cpp)
+    target_compile_definitions(sim_stereo_camera PRIVATE SGP_NODE_NAME="sim_stereo_camera"
+      SGP_NODELET_CLASS="stereo_ga_pose/SimStereoCameraNodelet")
+    list(APPEND SGP_NODE_TARGETS servo_node sim_stereo_camera)
   endif()
-  set(SGP_NODE_TARGETS)
-  foreach(entry ${SGP_NODES})
-    string(REPLACE ":" ";" parts ${entry})
-    list(GET parts 0 exe)
-    list(GET parts 1 node_name)
-    list(GET parts 2 nodelet_class)
-    add_executable(${exe} src/ros/nodelet_main.cpp)
+  foreach(exe ${SGP_NODE_TARGETS})
     target_include_directories(${exe} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_link_libraries(${exe} ${catkin_LIBRARIES})
-    target_compile_definitions(${exe} PRIVATE SGP_NODE_NAME="${node_name}" SGP_NODELET_CLASS="${nodelet_class}")
     target_compile_options(${exe} PRIVATE ${SGP_WARNINGS})
-    list(APPEND SGP_NODE_TARGETS ${exe})
   endforeach()
 
   if(SGP_WITH_VISP)
@@ -336,6 +336,7 @@ if(SGP_WITH_ROS)
 
   install(TARGETS make_sample_bag node_bench pose_evaluator ${SGP_NODE_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  install(PROGRAMS scripts/plot_servo.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
 

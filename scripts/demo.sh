@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # The demo from a fresh clone: installs what is missing, builds, replays the bundled sample bag through the
 # nodelet (headless) and prints a summary against ground truth. `--rviz` also opens rviz (installs it when
-# missing; needs a display). `--offline` runs the ROS-free CLI on rendered pairs instead.
+# missing; needs a display). `--offline` runs the ROS-free CLI on rendered pairs instead. `--servo` closes the
+# loop in simulation (simulated camera, estimator, PBVS servo; 10 s simulated from 150 mm / 25 degrees off) and
+# prints its convergence summary, with a plot in ../stereo_ga_pose_ws/servo_demo.png.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 mode=bag
 for a in "$@"; do
   case "$a" in
     --rviz) mode=rviz ;;
     --offline) mode=offline ;;
-    *) echo "usage: $0 [--rviz|--offline]" >&2; exit 2 ;;
+    --servo) mode=servo ;;
+    *) echo "usage: $0 [--rviz|--offline|--servo]" >&2; exit 2 ;;
   esac
 done
 [ "$mode" = rviz ] && PACKAGES+=(rviz)
+[ "$mode" = servo ] && PACKAGES+=(python3-matplotlib)
 install_deps
 build
 ensure_ros_hostname
@@ -46,6 +50,19 @@ ms = sorted(x[3] for x in errs)
 print(f"{ok}/{len(errs)} pairs within 10 mm and 5 deg; median {ms[len(ms)//2]:.1f} ms per pair")
 PY
   exit 0
+fi
+
+if [ "$mode" = servo ]; then
+  bag="$WS/servo_demo.bag"
+  echo ">> the simulated closed loop: sim_stereo_camera -> stereo_ga_pose -> pbvs_servo (log: $WS/servo_demo.log)" >&2
+  rc=0
+  roslaunch stereo_ga_pose servo_demo.launch bag:="$bag" >"$WS/servo_demo.log" 2>&1 || rc=$?
+  if [ ! -s "$bag" ]; then
+    echo "!! the servo demo recorded nothing (roslaunch exit status $rc)" >&2
+    show_tail "$WS/servo_demo.log" 60
+    exit 1
+  fi
+  exec /usr/bin/python3 "$REPO/scripts/plot_servo.py" "$bag" "$WS/servo_demo.png"
 fi
 
 if [ "$mode" = rviz ]; then

@@ -33,6 +33,14 @@ elif ! grep -q "poses published: [1-9]" "$WS/demo_smoke.log"; then
   cat "$WS/demo_smoke.log" >&2
   failed+=("demo (no pose)")
 fi
+phase "servo demo smoke test (demo.sh --servo)"
+if ! "$REPO/scripts/demo.sh" --servo >"$WS/servo_smoke.log" 2>&1; then
+  show_tail "$WS/servo_smoke.log" 40
+  failed+=("servo demo")
+elif ! grep -q "converged (within 1 mm and 0.2 deg) after" "$WS/servo_smoke.log"; then
+  cat "$WS/servo_smoke.log" >&2
+  failed+=("servo demo (did not converge)")
+fi
 phase "no-device build"
 "$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
 phase "install space"

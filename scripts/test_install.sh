@@ -15,7 +15,9 @@ echo ">> install space: catkin_make install into $PREFIX" >&2
 env -i HOME="$HOME" PATH=/usr/bin:/bin bash -c "cd '$WS' && catkin_make -j2 -DCMAKE_BUILD_TYPE=Release ${CCACHE[*]} \
   -DCMAKE_INSTALL_PREFIX='$PREFIX' install" >"$log" 2>&1 || { show_tail "$log" 60; echo "!! catkin_make install failed" >&2; exit 1; }
 for f in share/stereo_ga_pose/kernel/sgp_fitness.cl share/stereo_ga_pose/config/model_4ball.yaml \
-  share/stereo_ga_pose/rosbag/sample.bag share/stereo_ga_pose/launch/demo.launch; do
+  share/stereo_ga_pose/rosbag/sample.bag share/stereo_ga_pose/launch/demo.launch share/stereo_ga_pose/config/servo.yaml \
+  share/stereo_ga_pose/launch/servo_sim.launch lib/stereo_ga_pose/plot_servo.py lib/stereo_ga_pose/servo_node \
+  lib/libstereo_ga_pose_servo_nodelet.so lib/libstereo_ga_pose_sim_nodelet.so; do
   [ -e "$PREFIX/$f" ] || { echo "!! the install space lacks $f" >&2; exit 1; }
 done
 # A clean environment: only the install space's setup, from a folder outside the source tree.
@@ -31,6 +33,15 @@ if ! grep -q "poses published: [1-9]" "$out"; then
   show_tail "$out" 60
   exit 1
 fi
+# The nodelets, as pluginlib finds them: the package's plugin file in the install space, each class's library there.
+plugins="$(run_clean "rospack plugins --attrib=plugin nodelet" 2>&1 | awk '$1 == "stereo_ga_pose" {print $2}')"
+[ "$plugins" = "$PREFIX/share/stereo_ga_pose/nodelet_plugins.xml" ] ||
+  { echo "!! pluginlib finds stereo_ga_pose's nodelets in '$plugins', not the install space" >&2; exit 1; }
+for c in StereoGaPoseNodelet:stereo_ga_pose_nodelet PbvsServoNodelet:stereo_ga_pose_servo_nodelet \
+  SimStereoCameraNodelet:stereo_ga_pose_sim_nodelet; do
+  grep -B2 "stereo_ga_pose/${c%%:*}\"" "$plugins" | grep -q "lib/lib${c#*:}\"" && [ -e "$PREFIX/lib/lib${c#*:}.so" ] ||
+    { echo "!! the install space's $plugins does not declare stereo_ga_pose/${c%%:*} in lib${c#*:}" >&2; exit 1; }
+done
 grep -q "$REPO\|stereo_ga_pose_ws/src" <(run_clean 'echo "$ROS_PACKAGE_PATH:$LD_LIBRARY_PATH"') &&
   { echo "!! the install-space environment still points into the source tree" >&2; exit 1; }
 sed -n '/=== stereo_ga_pose replay summary ===/,/compute time/p' "$out" | sed 's/^/   install: /' >&2
