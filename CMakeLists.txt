@@ -356,6 +356,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
     test/test_device_ga.cpp
     test/test_fitness.cpp
     test/test_genetic_search.cpp
+    test/test_independent_scenes.cpp
     test/test_model.cpp
     test/test_params.cpp
     test/test_pose_recovery.cpp
@@ -364,7 +365,9 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
     test/test_stereo_rig.cpp)
   target_link_libraries(test_core stereo_ga_pose_render ${SGP_BACKEND_LIBRARIES})
   target_include_directories(test_core PRIVATE kernel)
+  target_link_libraries(test_core nlohmann_json::nlohmann_json)
   target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SGP_POVRAY_CACHE="${CMAKE_BINARY_DIR}/povray_scenes"
     $<$<BOOL:${SGP_WITH_OPENCL}>:SGP_HAVE_OPENCL> $<$<BOOL:${SGP_WITH_XRT}>:SGP_HAVE_XRT>)
   target_compile_options(test_core PRIVATE ${SGP_WARNINGS})
 

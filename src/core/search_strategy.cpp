@@ -51,7 +51,7 @@ double sphereDistance(const EvaluationSetup& setup, const Pose& a, const Pose& b
 }
 
 // The search's result as a candidate; refined (on the exact labels) when refinement is on, and the
-// refinement kept unless it loses more than refine.fitness_tolerance of fitness.
+// refinement kept when it is complete and valid, or loses at most refine.fitness_tolerance of fitness.
 Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const StereoFrame& frame, double* refine_ms)
 {
   Candidate c;
@@ -69,7 +69,12 @@ Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const Stere
   {
     const StereoCounts counts = ctx.scorer.score(frame.labels, rr.pose);
     const double f = fitnessFromCounts(counts);
-    if (f >= r.fitness - ctx.params.refine.fitness_tolerance)
+    // A complete fit (every sphere found in both images and fitted by one rigid pose within
+    // refine.max_residual_m) is the image's own evidence and is kept while the fitness still calls the pose
+    // valid: on shaded, compressed images the fitness is flat near its top and peaks millimetres from the
+    // truth, so a tracked GA can climb above the fit's fitness without being nearer.
+    const bool complete = rr.spheres_kept.size() == ctx.setup.spheres.size();
+    if (f >= r.fitness - ctx.params.refine.fitness_tolerance || (complete && f >= ctx.params.min_fitness))
     {
       c.pose = rr.pose;
       c.fitness = f;
