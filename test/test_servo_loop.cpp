@@ -11,6 +11,7 @@
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -64,6 +65,19 @@ class Loop
     truth_sub_ = nh_.subscribe("/ground_truth/pose", 100, &Loop::onTruth, this);
     cmd_sub_ = nh_.subscribe("/pbvs_servo/cmd_vel", 100, &Loop::onCmd, this);
     state_sub_ = nh_.subscribe("/pbvs_servo/state", 100, &Loop::onState, this);
+    base_sub_ = nh_.subscribe("/pbvs_servo_base/cmd_vel", 100, &Loop::onBaseCmd, this);
+    // The camera looks along base_link's x, 0.3 m ahead and 0.5 m up (the usual optical rotation).
+    geometry_msgs::TransformStamped T;
+    T.header.stamp = ros::Time(0);
+    T.header.frame_id = "base_link";
+    T.child_frame_id = "stereo_left_optical";
+    T.transform.translation.x = 0.3;
+    T.transform.translation.z = 0.5;
+    T.transform.rotation.x = -0.5;
+    T.transform.rotation.y = 0.5;
+    T.transform.rotation.z = -0.5;
+    T.transform.rotation.w = 0.5;
+    static_tf_.sendTransform(T);
     spinner_.start();
   }
 
@@ -158,6 +172,7 @@ class Loop
   std::deque<Truth> truths_;
   std::deque<Command> cmds_;
   std::deque<stereo_ga_pose::ServoState> states_;
+  std::deque<geometry_msgs::TwistStamped> base_cmds_;  // the output_frame servo's
   stereo_ga_pose::ServoState state_;
 
  private:
@@ -179,6 +194,11 @@ class Loop
     EXPECT_EQ(m->header.frame_id, "stereo_left_optical");
     cmds_.push_back({m->header.stamp.toSec(), ros::Time::now().toSec(), v});
   }
+  void onBaseCmd(const geometry_msgs::TwistStampedConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    base_cmds_.push_back(*m);
+  }
   void onState(const stereo_ga_pose::ServoStateConstPtr& m)
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -187,7 +207,8 @@ class Loop
   }
 
   ros::NodeHandle nh_;
-  ros::Subscriber truth_sub_, cmd_sub_, state_sub_;
+  ros::Subscriber truth_sub_, cmd_sub_, state_sub_, base_sub_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
   ros::AsyncSpinner spinner_{2};
 };
 
@@ -268,6 +289,32 @@ Result converge(const Eigen::Vector3d& t, const Eigen::Quaterniond& q, double la
   return r;
 }
 
+// The output_frame servo saw the same poses: its twist is the camera-frame twist rotated into base_link
+// (base_link x = the optical z, y = -x, z = -y).
+void expectSameTwistInBaseLink()
+{
+  std::lock_guard<std::mutex> lock(loop->mutex_);
+  int matched = 0;
+  for (const geometry_msgs::TwistStamped& b : loop->base_cmds_)
+  {
+    EXPECT_EQ(b.header.frame_id, "base_link");
+    for (const Command& c : loop->cmds_)
+    {
+      if (std::abs(c.stamp - b.header.stamp.toSec()) < 1e-9 && c.v.head<3>().norm() > 1e-3)
+      {
+        EXPECT_NEAR(b.twist.linear.x, c.v[2], 1e-6);
+        EXPECT_NEAR(b.twist.linear.y, -c.v[0], 1e-6);
+        EXPECT_NEAR(b.twist.linear.z, -c.v[1], 1e-6);
+        EXPECT_NEAR(b.twist.angular.x, c.v[5], 1e-6);
+        EXPECT_NEAR(b.twist.angular.y, -c.v[3], 1e-6);
+        EXPECT_NEAR(b.twist.angular.z, -c.v[4], 1e-6);
+        ++matched;
+      }
+    }
+  }
+  EXPECT_GT(matched, 20) << "twists of the output_frame servo matched to the camera-frame servo's";
+}
+
 void expectConverged(const Result& r)
 {
   EXPECT_GE(r.converged_after, 0.0) << "never within 1 mm and 0.2 deg of the goal";
@@ -284,7 +331,12 @@ void expectConverged(const Result& r)
 
 TEST(ServoLoop, ConvergesFrom150mmAnd25Degrees)
 {
+  {
+    std::lock_guard<std::mutex> lock(loop->mutex_);
+    loop->base_cmds_.clear();
+  }
   expectConverged(converge(Eigen::Vector3d(0.092, -0.065, 0.7), quat(25.0, Eigen::Vector3d(1, 2, 0.5)), 0.0));
+  expectSameTwistInBaseLink();
 }
 
 TEST(ServoLoop, ConvergesFromOtherStarts)
