@@ -8,6 +8,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 phase() { echo ">> $* (at $((SECONDS / 60)) min $((SECONDS % 60)) s)" >&2; }
 install_deps
 ensure_ros_hostname
+export SGP_POVRAY_CACHE="$WS/povray_scenes"  # the POV-Ray scenes of test_core, rendered once for every build
 
 phase "clang-format check"
 cd "$REPO"

@@ -26,10 +26,12 @@ struct Scenes
   std::vector<Pose> truth;
 };
 
-/// The scenes of `scripts/povray_scenes.py --poses kind --count n`, rendered once into the build tree's cache.
+/// The scenes of `scripts/povray_scenes.py --poses kind --count n`, rendered once into a cache: the build tree's,
+/// or $SGP_POVRAY_CACHE (test.sh shares one between its builds).
 Scenes povrayScenes(const std::string& kind, int count)
 {
-  const std::string dir = std::string(SGP_POVRAY_CACHE) + "/" + kind + "_" + std::to_string(count);
+  const char* cache = std::getenv("SGP_POVRAY_CACHE");
+  const std::string dir = std::string(cache ? cache : SGP_POVRAY_CACHE) + "/" + kind + "_" + std::to_string(count);
   if (!std::filesystem::exists(dir + "/ground_truth.json"))
   {
     const std::string cmd = "/usr/bin/python3 " + sourcePath("scripts/povray_scenes.py") + " '" + dir + "' --poses " +
