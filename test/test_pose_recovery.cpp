@@ -160,8 +160,9 @@ TEST(PoseRecovery, NothingToSeeIsNotValid)
   EXPECT_EQ(e.generations, EstimatorParams().ga.generations);
 }
 
-// ga.max_frame_ms on a clock that advances 4 ms per reading, so the budget cuts the same way on any machine:
-// the frame start, then two readings per attempt (its start and its end), so every attempt "costs" 4 ms.
+// ga.max_frame_ms on a clock that advances 0.1 ms per reading, so the budget cuts the same way on any machine:
+// the search reads it at each attempt's start and end and before each generation, so a 60-generation attempt
+// "costs" about 6 ms.
 TEST(PoseEstimator, FrameBudgetBoundsAFrameWithoutTheMarker)
 {
   const ObjectModel model = defaultModel();
@@ -188,19 +189,50 @@ TEST(PoseEstimator, FrameBudgetBoundsAFrameWithoutTheMarker)
   ASSERT_EQ(all.stop, StopReason::Restarts) << stopReasonName(all.stop);
   EXPECT_EQ(all.attempts, params.ga.max_restarts + 1);
 
-  params.ga.max_frame_ms = 30.0;
+  params.ga.max_frame_ms = 20.0;
   const auto budgeted = makePoseEstimator(model, renderer.rig(), params);
   double now = 0.0;
-  budgeted->setClock([&now] { return (now += 4.0) - 4.0; });
+  budgeted->setClock([&now] { return (now += 0.1) - 0.1; });
   const PoseEstimate cut = budgeted->estimate(l, r, PixelOrder::BGR);
-  // Attempts start at 4, 12, 20 ms and end at 8, 16, 24 ms; the fourth would start at 28 and end at 32 > 30.
+  // Whole attempts of about 6 ms until the next would end past 20 ms: three of the seven.
   EXPECT_EQ(cut.attempts, 3);
   EXPECT_EQ(cut.stop, StopReason::Budget) << stopReasonName(cut.stop);
   EXPECT_EQ(cut.generations, 3 * params.ga.generations);
   EXPECT_FALSE(cut.valid);
   EXPECT_TRUE(cut.pose.t.allFinite());
-  // The same attempts as the unbudgeted search's first three: the budget only drops the later ones.
-  EXPECT_LE(cut.fitness, all.fitness);
+  EXPECT_LE(cut.fitness, all.fitness);  // the unbudgeted search's first three attempts
+
+  // The budget holds inside an attempt: 10000 generations (the schema allows them) end at the budget, with
+  // the best found so far; one more generation at most runs past it.
+  EstimatorParams huge = params;
+  huge.ga.generations = 10000;
+  const auto runaway = makePoseEstimator(model, renderer.rig(), huge);
+  now = 0.0;
+  runaway->setClock([&now] { return (now += 0.1) - 0.1; });
+  const PoseEstimate inside = runaway->estimate(l, r, PixelOrder::BGR);
+  EXPECT_EQ(inside.attempts, 1);
+  EXPECT_EQ(inside.stop, StopReason::Budget) << stopReasonName(inside.stop);
+  EXPECT_GT(inside.generations, 100);
+  EXPECT_LT(inside.generations, 200);  // 20 ms at 0.1 ms a generation
+  EXPECT_LE(now, huge.ga.max_frame_ms + 1.0);
+  EXPECT_TRUE(inside.pose.t.allFinite());
+
+  // A tracked frame too (tracking.generations up to 1000).
+  renderer.render(centre, SceneExtras(), 2, &l, &r);
+  EstimatorParams tracked = params;
+  tracked.tracking.enabled = true;
+  tracked.tracking.generations = 1000;
+  tracked.ga.max_frame_ms = 0.0;
+  const auto tracker = makePoseEstimator(model, renderer.rig(), tracked);
+  ASSERT_TRUE(tracker->estimate(l, r, PixelOrder::BGR).valid);  // the cold frame, unbudgeted
+  tracker->setFrameBudget(20.0);
+  now = 0.0;
+  tracker->setClock([&now] { return (now += 0.1) - 0.1; });
+  const PoseEstimate follow = tracker->estimate(l, r, PixelOrder::BGR);
+  EXPECT_TRUE(follow.tracked);
+  EXPECT_EQ(follow.stop, StopReason::Budget) << stopReasonName(follow.stop);
+  EXPECT_LT(follow.generations, 250);
+  EXPECT_TRUE(follow.valid);
 
   // A found marker stops at ga.stop_fitness; a live change of the budget (here: none) applies.
   renderer.render(centre, SceneExtras(), 2, &l, &r);

@@ -169,7 +169,8 @@ void GeneticSearch::evaluate(const PackedSpace& space, const std::vector<Genome>
   }
 }
 
-GaLevelOutcome GeneticSearch::runLevel(const GaLevelRequest& level, const std::vector<Genome>& start)
+GaLevelOutcome GeneticSearch::runLevel(const GaLevelRequest& level, const std::vector<Genome>& start,
+                                       const std::function<bool()>& out_of_time, bool* cut)
 {
   const std::uint32_t* gu = gu_.data();
   const double* gd = gd_.data();
@@ -215,6 +216,11 @@ GaLevelOutcome GeneticSearch::runLevel(const GaLevelRequest& level, const std::v
   const std::size_t immigrants = gu[SGP_GU_IMMIGRANTS];
   for (int gen = 1; gen <= level.generations && fit[order[0]] < level.stop_fitness; ++gen)
   {
+    if (out_of_time && out_of_time())
+    {
+      *cut = true;
+      break;
+    }
     for (std::size_t i = 0; i < elite; ++i)
     {
       next[i] = pop[order[i]];
@@ -258,11 +264,11 @@ GaOutcome GeneticSearch::runOnHost(const GaRequest& request,
                                    const std::function<void(const GaLevelRequest&)>& use_labels)
 {
   GaOutcome out;
-  for (std::size_t l = 0; l < request.levels.size(); ++l)
+  for (std::size_t l = 0; l < request.levels.size() && (l == 0 || !out.cut); ++l)
   {
     use_labels(request.levels[l]);
     const std::vector<Genome> start = l == 0 ? request.seeds : sorted_genomes_;
-    out.levels.push_back(runLevel(request.levels[l], start));
+    out.levels.push_back(runLevel(request.levels[l], start, request.out_of_time, &out.cut));
   }
   out.population = sorted_genomes_;
   out.fitness = sorted_fitness_;

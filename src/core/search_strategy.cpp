@@ -348,6 +348,12 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std:
       l.stop_fitness = ga.stop_fitness;
       request.levels.push_back(l);
     }
+    if (budgeted)
+    {
+      // The budget holds inside an attempt too: a population or generation count far beyond the defaults ends
+      // at the budget plus one generation, with the best found so far.
+      request.out_of_time = [&ctx, &ga] { return ctx.frame_ms() > ga.max_frame_ms; };
+    }
     if (attempt == 0)
     {
       // The first attempt starts from the blobs' poses (the rest of its population random); restarts start fresh,
@@ -387,6 +393,11 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std:
     if (out.best.fitness >= ga.stop_fitness)
     {
       out.stop = StopReason::StopFitness;
+      break;
+    }
+    if (o.cut)
+    {
+      out.stop = StopReason::Budget;
       break;
     }
     if (agrees)
@@ -429,6 +440,10 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const 
   l.space = packSpace(s);
   l.generations = ctx.params.tracking.generations;
   request.levels.push_back(l);
+  if (ctx.params.ga.max_frame_ms > 0.0 && ctx.frame_ms)
+  {
+    request.out_of_time = [&ctx] { return ctx.frame_ms() > ctx.params.ga.max_frame_ms; };
+  }
   // Seeded with the last pose and the carried population, encoded into this frame's box on the host.
   const std::size_t size = static_cast<std::size_t>(ctx.params.ga.population);
   request.seeds.push_back(ctx.ga.encode(l.space, last));
@@ -440,7 +455,8 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const 
   SearchResult out;
   out.generations = o.levels.back().generations;
   out.attempts = 1;
-  out.stop = StopReason::Generations;  // a tracked frame has no stop fitness: it refines the track to the end
+  // A tracked frame has no stop fitness: it refines the track to the end (or to the budget).
+  out.stop = o.cut ? StopReason::Budget : StopReason::Generations;
   out.best = finish(ctx, resultOf(ctx.ga, o), frame, &out.refine_ms);
   return out;
 }

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +44,9 @@ struct GaRequest
   const std::vector<double>* gd = nullptr;
   std::vector<GaLevelRequest> levels;
   std::vector<Genome> seeds;  // the first level's first individuals (encoded in its space); random after
+  /// The frame's budget (ga.max_frame_ms): asked before each generation on the host, which then stops with what it
+  /// has (GaOutcome::cut). A device GA runs a request in one call and asks it only before (null: no budget).
+  std::function<bool()> out_of_time;
 };
 
 struct GaLevelOutcome
@@ -58,6 +62,7 @@ struct GaOutcome
   std::vector<Genome> population;  // the last level's final population, best first
   std::vector<double> fitness;
   StereoCounts best_counts;
+  bool cut = false;  // out_of_time stopped it before its generations were done
 };
 
 class FitnessBackend

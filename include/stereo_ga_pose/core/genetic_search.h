@@ -127,7 +127,9 @@ class GeneticSearch
   const std::vector<double>& packedReals() const { return gd_; }
 
  private:
-  GaLevelOutcome runLevel(const GaLevelRequest& level, const std::vector<Genome>& start);
+  /// `out_of_time` (may be null) is asked before each generation; true ends the level there (`*cut` set).
+  GaLevelOutcome runLevel(const GaLevelRequest& level, const std::vector<Genome>& start,
+                          const std::function<bool()>& out_of_time = nullptr, bool* cut = nullptr);
   void evaluate(const PackedSpace& space, const std::vector<Genome>& genomes, std::size_t first,
                 std::vector<double>& fitness, std::vector<StereoCounts>& counts);
   void pack();
