@@ -1,8 +1,8 @@
 # stereo_ga_pose parameters: one file for the `estimate` CLI (--params) and the ROS node (rosparam load).
 # Every key is optional; a key left out keeps the default shown here (the schema's, see
 # docs/parameters.md; test_params checks this file against it). Units: metres, degrees only where a name
-# says _deg. Unknown keys are an error (typos never silently keep a default); unknown top-level maps
-# are other components' namespaces and are left alone. A `rosparam dump` of a running node is a valid
+# says _deg. Unknown keys and sections are errors naming the closest known key (typos never silently keep a
+# default); only image_transport's namespaces (debug_image, left, right) are left alone. A `rosparam dump` of a running node is a valid
 # file too (dynamic_reconfigure's mirrors such as ga_population are ignored; ga/population counts).
 
 # default | paper. `paper` starts from the paper's settings (40 individuals, 50 generations, one
@@ -88,7 +88,8 @@ occlusion:                 # a pose below min_fitness is still valid when part o
 
 # ROS node only (the estimate CLI ignores these).
 model: ""                # object model YAML; empty: the package's config/model_4ball.yaml
-colors_file: ""          # ~calibrate_colors writes the refitted model here; empty: $ROS_HOME/stereo_ga_pose_model.yaml
+colors_file: ""          # the colour services save the model here; loaded at start when set and present
+                         # empty: saved to $ROS_HOME/stereo_ga_pose_model.yaml, never loaded
 publish_tf: true         # broadcast the pose on tf
 frame_id: ""             # overrides the image header's frame_id when not empty
 child_frame_id: ""       # tf child frame; empty: the model's frame_id
@@ -99,3 +100,5 @@ queue_size: 10           # subscriber and synchronizer queue length (5-10 behind
 approximate_sync: false  # ApproximateTime instead of ExactTime stereo sync
 tcp_nodelay: true        # TCP_NODELAY on the subscriptions
 image_transport: raw     # raw | compressed (image_transport_plugins', else this package's decoder) | sgp_compressed
+debug_image_rate: 10.0   # Hz, the most ~debug_image overlays a second (0: as many as its thread draws)
+expected_rate: 0.0       # Hz, the camera's frame rate diagnostics hold the processed rate to (0: the input's rate)

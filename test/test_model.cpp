@@ -1,4 +1,10 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "stereo_ga_pose/core/object_model.h"
 #include "test_util.h"
@@ -116,4 +122,89 @@ TEST(Model, BoundsKeepTheFitnessScaleAndSaneSizes)
             "m.yaml");
       },
       {"m.yaml", "duplicate key 'spheres'"});
+}
+
+TEST(Model, AnAliasBombIsRefusedQuicklyNamingTheFile)
+{
+  // "Billion laughs": nine levels of ten aliases, under spheres: and under an unknown key.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i)
+  {
+    const std::string prev = "*a" + std::to_string(i - 1);
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + prev;
+    for (int k = 1; k < 10; ++k)
+    {
+      bomb += ", " + prev;
+    }
+    bomb += "]\n";
+  }
+  for (const char* where : {"spheres: *a8\n", "unknown_key: *a8\n"})
+  {
+    try
+    {
+      ObjectModel::fromYamlString(bomb + where, "bomb.yaml");
+      ADD_FAILURE() << "an alias bomb was accepted";
+    }
+    catch (const ConfigError& e)
+    {
+      EXPECT_NE(std::string(e.what()).find("bomb.yaml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("aliases"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// saveFile (the node's ~colors_file, calibrate_colors --out) writes atomically, replaces only a model it wrote,
+// and never follows a symlink: the node often runs as root.
+TEST(Model, SavingReplacesOnlyAModelThisPackageWroteAndNeverFollowsASymlink)
+{
+  const ObjectModel m = ObjectModel::fromYamlString(kGood, "good");
+  const std::string dir = testing::TempDir() + "sgp_save_" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  const auto write = [](const std::string& path, const std::string& text) { std::ofstream(path) << text; };
+  const auto read = [](const std::string& path)
+  {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+
+  // A new file, then replaced by the next save (its own).
+  const std::string own = dir + "/colors.yaml";
+  m.saveFile(own, "first");
+  ObjectModel changed = m;
+  changed.colors[0].min_value = 0.3f;
+  changed.saveFile(own, "second");
+  const std::string text = read(own);
+  EXPECT_EQ(text.rfind(ObjectModel::kSavedModelHeader, 0), 0u) << text;
+  EXPECT_NE(text.find("second"), std::string::npos);
+  EXPECT_NEAR(ObjectModel::fromYamlString(text, own).colors[0].min_value, 0.3f, 1e-6);
+
+  // Anything else is refused and left as it was.
+  const std::string secret = dir + "/shadow";
+  write(secret, "root:x:0:0\n");
+  expectError<ConfigError>([&] { m.saveFile(secret, "x"); },
+                           std::vector<std::string>{secret, "not a model YAML", "refusing"});
+  EXPECT_EQ(read(secret), "root:x:0:0\n");
+  const std::string foreign = dir + "/foreign.yaml";
+  write(foreign, kGood);  // a valid model, but a user's own file
+  expectError<ConfigError>([&] { m.saveFile(foreign, "x"); },
+                           std::vector<std::string>{foreign, "not written by stereo_ga_pose"});
+  EXPECT_EQ(read(foreign), kGood);
+  const std::string link = dir + "/link.yaml";
+  ASSERT_EQ(::symlink(own.c_str(), link.c_str()), 0);
+  expectError<ConfigError>([&] { m.saveFile(link, "x"); }, std::vector<std::string>{link, "symlink"});
+  const std::string dangling = dir + "/dangling.yaml";
+  ASSERT_EQ(::symlink((dir + "/nowhere").c_str(), dangling.c_str()), 0);
+  expectError<ConfigError>([&] { m.saveFile(dangling, "x"); }, std::vector<std::string>{dangling, "symlink"});
+  EXPECT_NE(::access((dir + "/nowhere").c_str(), F_OK), 0) << "a dangling symlink's target was created";
+  expectError<ConfigError>([&] { m.saveFile(dir, "x"); }, std::vector<std::string>{dir, "not a regular file"});
+  expectError<ConfigError>([&] { m.saveFile(dir + "/no/such/dir.yaml", "x"); },
+                           std::vector<std::string>{dir + "/no/such/dir.yaml"});
+  // No temporary file is left behind.
+  int entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+  {
+    entries += e.path().filename().string().find(".yaml.") == std::string::npos ? 1 : 100;
+  }
+  EXPECT_EQ(entries, 5) << "a temporary file was left in " << dir;
+  std::system(("rm -rf " + dir).c_str());
 }

@@ -161,7 +161,21 @@ TEST(Schema, OldReconfigureNamesAreRefusedWithTheirNewName)
   bad("tracking: true\n", {"'tracking' was renamed", "tracking.enabled", "tracking_enabled"});
   bad("refine: false\n", {"'refine' was renamed", "refine_enabled"});
   bad("population: 80\n", {"'population' was renamed", "ga.population", "ga_population"});
-  bad("min_fitnes: 0.3\n", {"unknown parameter 'min_fitnes'"});
+  bad("min_fitnes: 0.3\n", {"unknown parameter 'min_fitnes'", "closest: 'min_fitness', a typo?"});
+}
+
+TEST(Schema, ATypoInASectionNameIsAnErrorNamingTheSection)
+{
+  const auto bad = [](const char* text, std::initializer_list<const char*> parts)
+  { expectError<ConfigError>([&] { EstimatorParams::fromYamlString(text, "p.yaml"); }, parts); };
+  bad("trackng: {enabled: true}\n", {"p.yaml", "unknown section 'trackng'", "closest: 'tracking', a typo?"});
+  bad("gaa: {population: 80}\n", {"unknown section 'gaa'", "closest: 'ga'"});
+  bad("refne: {enabled: false}\n", {"unknown section 'refne'", "closest: 'refine'"});
+  // A map that is no section and no other component's namespace is refused too.
+  bad("my_settings: {a: 1}\n", {"unknown section 'my_settings'", "namespaces: debug_image, left, right"});
+  // image_transport's namespaces stay allowed.
+  EXPECT_NO_THROW(
+      EstimatorParams::fromYamlString("debug_image: {compressed: {format: png}}\nleft: {a: 1}\n", "p.yaml"));
 }
 
 TEST(Schema, ANodesParameterDumpLoads)
@@ -191,4 +205,5 @@ TEST(Schema, UpperBoundsStopRunawaySettings)
   bad("refine: {iterations: 1000000000}\n", "refine.iterations");
   bad("refine: {window_scale: 1.0e300}\n", "refine.window_scale");
   bad("ga: {population: 1000000}\n", "ga.population");
+  bad("ga: {population: 100000}\n", "ga.population");  // one generation would take tens of ms
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/estimator_params.h"
 #include "stereo_ga_pose/core/stereo_rig.h"
 #include "test_util.h"
 
@@ -95,6 +97,36 @@ TEST(CameraCalibration, ErrorsNameTheField)
                            {"r.yaml", "image_height"});
   expectError<ConfigError>([] { CameraCalibration::loadYamlFile("/nonexistent/left.yaml"); },
                            {"/nonexistent/left.yaml"});
+}
+
+TEST(CameraCalibration, InputStringsAreQuotedClipped)
+{
+  // A megabyte field is quoted as its first 64 characters and its length, not whole.
+  CameraCalibration c = CameraCalibration::fromYamlString(calib());
+  c.distortion_model = std::string(1000000, 'x');
+  try
+  {
+    c.validate("left.yaml");
+    ADD_FAILURE() << "a 1 MB distortion_model was accepted";
+  }
+  catch (const ConfigError& e)
+  {
+    const std::string m = e.what();
+    EXPECT_LT(m.size(), 300u);
+    EXPECT_NE(m.find("distortion_model 'xxxx"), std::string::npos) << m;
+    EXPECT_NE(m.find("...[1000000 chars]"), std::string::npos) << m;
+  }
+  EXPECT_EQ(clipped("short"), "short");
+  EXPECT_EQ(clipped(std::string(65, 'a')), std::string(64, 'a') + "...[65 chars]");
+  try
+  {
+    EstimatorParams::fromYamlString("preset: " + std::string(100000, 'b') + "\n", "p.yaml");
+    ADD_FAILURE() << "a 100 kB preset name was accepted";
+  }
+  catch (const ConfigError& e)
+  {
+    EXPECT_LT(std::string(e.what()).size(), 400u) << std::string(e.what()).substr(0, 400);
+  }
 }
 
 TEST(StereoRig, RejectsAPairWithoutBaseline)

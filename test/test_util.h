@@ -37,7 +37,7 @@ inline ObjectModel defaultModel() { return ObjectModel::loadFile(sourcePath("con
 
 /// Runs `f`, expects a T whose message contains every one of `parts`.
 template <typename T, typename F>
-void expectError(F f, std::initializer_list<const char*> parts)
+void expectError(F f, const std::vector<std::string>& parts)
 {
   try
   {
@@ -46,11 +46,16 @@ void expectError(F f, std::initializer_list<const char*> parts)
   }
   catch (const T& e)
   {
-    for (const char* p : parts)
+    for (const std::string& p : parts)
     {
       EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << "message '" << e.what() << "' lacks '" << p << "'";
     }
   }
+}
+template <typename T, typename F>
+void expectError(F f, std::initializer_list<const char*> parts)
+{
+  expectError<T>(f, std::vector<std::string>(parts.begin(), parts.end()));
 }
 
 /// Poses scattered about `truth`, group by group: {count, sigma} draws `count` poses with position noise

@@ -163,9 +163,23 @@ void CameraCalibration::validate(const std::string& src) const
     os << "]";
     throw ConfigError(os.str());
   }
+  // K and P are checked against each other, so K must be there: an all-zero K is an uncalibrated camera_info.
+  for (std::size_t i = 0; i < K.size(); ++i)
+  {
+    if (!std::isfinite(K[i]))
+    {
+      throw ConfigError(src + ": camera_matrix.data[" + std::to_string(i) + "] is not finite");
+    }
+  }
+  if (!(K[0] > 0.0) || !(K[4] > 0.0))
+  {
+    std::ostringstream os;
+    os << src << ": camera_matrix (K) fx and fy must be positive, got fx=" << K[0] << " fy=" << K[4]
+       << (K[0] == 0.0 && K[4] == 0.0 ? " (an all-zero K: is the camera calibrated?)" : "");
+    throw ConfigError(os.str());
+  }
   // A camera_info whose P comes from another calibration (another resolution, another camera) is the usual
   // way K and P disagree; rectification itself changes the focal length by a few per cent, not by half.
-  if (K[0] != 0.0 || K[4] != 0.0)
   {
     const double ax = fx() / K[0], ay = fy() / K[4];
     if (!(ax > 1.0 / 1.5 && ax < 1.5) || !(ay > 1.0 / 1.5 && ay < 1.5))

@@ -28,8 +28,8 @@ Distortion Distortion::fromCalibration(const CameraCalibration& c, const std::st
         return;
       }
     }
-    throw ConfigError(src + ": distortion_coefficients (D) for distortion_model '" + c.distortion_model + "' must " +
-                      "have " + which + " coefficients, got " + std::to_string(c.D.size()));
+    throw ConfigError(src + ": distortion_coefficients (D) for distortion_model '" + clipped(c.distortion_model) +
+                      "' must " + "have " + which + " coefficients, got " + std::to_string(c.D.size()));
   };
   if (c.distortion_model == "plumb_bob")
   {
@@ -57,7 +57,7 @@ Distortion Distortion::fromCalibration(const CameraCalibration& c, const std::st
   }
   else if (!c.D.empty() || !c.distortion_model.empty())
   {
-    throw ConfigError(src + ": unknown distortion_model '" + c.distortion_model +
+    throw ConfigError(src + ": unknown distortion_model '" + clipped(c.distortion_model) +
                       "' (expected plumb_bob, rational_polynomial or equidistant)");
   }
   std::copy(c.D.begin(), c.D.end(), d.k.begin());

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <set>
 
+#include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/param_schema.h"
 #include "yaml_util.h"
 
@@ -26,8 +27,38 @@ std::string joined(const std::set<std::string>& names)
   return list;
 }
 
-// Rejects what the schema does not know, so a typo never silently keeps a default. Top-level maps the schema
-// does not know are other components' namespaces (image_transport plugins under the node's name): left alone.
+// Levenshtein distance: how a typo is matched to the key it meant.
+std::size_t editDistance(const std::string& a, const std::string& b)
+{
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j)
+  {
+    row[j] = j;
+  }
+  for (std::size_t i = 1; i <= a.size(); ++i)
+  {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+    {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The other components' namespaces a node's parameters hold: image_transport's publisher plugins under
+// ~debug_image, its subscriber settings under the input topics' namespaces.
+const std::set<std::string>& pluginNamespaces()
+{
+  static const std::set<std::string> names{"debug_image", "left", "right"};
+  return names;
+}
+
+// Rejects what the schema does not know, so a typo never silently keeps a default: an unknown key or map is an
+// error naming the closest known one. Only the plugin namespaces above are left alone.
 void checkKeys(const YAML::Node& root, const std::string& src)
 {
   std::set<std::string> sections, scalars, mirrors;
@@ -73,14 +104,30 @@ void checkKeys(const YAML::Node& root, const std::string& src)
         const std::string name = sub.first.as<std::string>();
         if (!known.count(name))
         {
-          throw ConfigError(src + ": unknown field '" + key + "." + name + "' (known: " + joined(known) + ")");
+          throw ConfigError(src + ": unknown field '" + clipped(key + "." + name) + "' (known: " + joined(known) + ")");
         }
       }
     }
-    else if (!scalars.count(key) && !mirrors.count(key) && !value.IsMap())
+    else if (!scalars.count(key) && !mirrors.count(key) && !(value.IsMap() && pluginNamespaces().count(key)))
     {
-      throw ConfigError(src + ": unknown parameter '" + key + "' (known top-level keys: " + joined(scalars) +
-                        "; sections: " + joined(sections) + ")");
+      std::string closest;
+      std::size_t best = std::string::npos;
+      for (const std::set<std::string>* names : {&sections, &scalars})
+      {
+        for (const std::string& n : *names)
+        {
+          const std::size_t d = editDistance(key, n);
+          if (d < best)
+          {
+            best = d;
+            closest = n;
+          }
+        }
+      }
+      throw ConfigError(src + ": unknown " + (value.IsMap() ? "section" : "parameter") + " '" + clipped(key) +
+                        "' (closest: '" + closest + "'" + (best <= 2 ? ", a typo?" : "") +
+                        "; top-level keys: " + joined(scalars) + "; sections: " + joined(sections) +
+                        "; other components' namespaces: " + joined(pluginNamespaces()) + ")");
     }
   }
 }

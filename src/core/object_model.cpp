@@ -1,5 +1,12 @@
 #include "stereo_ga_pose/core/object_model.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 
@@ -233,12 +240,53 @@ std::string ObjectModel::toYaml() const
 
 void ObjectModel::saveFile(const std::string& path, const std::string& comment) const
 {
-  std::ofstream out(path);
-  out << "# " << comment << "\n" << toYaml();
-  out.close();
-  if (!out)
+  // The node often runs as root: never write through a symlink, never replace a file this package did not write,
+  // and never leave a half-written model behind (a temporary file beside it, then rename).
+  struct stat st;
+  if (::lstat(path.c_str(), &st) == 0)
   {
-    throw ConfigError("cannot write the model file '" + path + "'");
+    if (S_ISLNK(st.st_mode))
+    {
+      throw ConfigError("the model file '" + path + "' is a symlink: refusing to write through it");
+    }
+    if (!S_ISREG(st.st_mode))
+    {
+      throw ConfigError("the model file '" + path + "' exists and is not a regular file: refusing to replace it");
+    }
+    std::string text;
+    try
+    {
+      text = yaml_util::readFile(path, "model file");
+      fromYamlString(text, path);
+    }
+    catch (const ConfigError& e)
+    {
+      throw ConfigError("'" + path + "' exists and is not a model YAML: refusing to replace it (" + e.what() + ")");
+    }
+    if (text.compare(0, std::strlen(kSavedModelHeader), kSavedModelHeader) != 0)
+    {
+      throw ConfigError("'" + path + "' exists and was not written by stereo_ga_pose (its first line is not '" +
+                        kSavedModelHeader + "...'): refusing to replace it; remove it or choose another file");
+    }
+  }
+  const std::string tmp_template = path + ".XXXXXX";
+  std::vector<char> tmp(tmp_template.begin(), tmp_template.end());
+  tmp.push_back('\0');
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0)
+  {
+    throw ConfigError("cannot write the model file '" + path + "': cannot create a temporary file beside it (" +
+                      std::strerror(errno) + ")");
+  }
+  ::fchmod(fd, 0644);
+  const std::string text = std::string(kSavedModelHeader) + comment + "\n" + toYaml() + "\n";
+  bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
+  ok = ::close(fd) == 0 && ok;
+  if (!ok || ::rename(tmp.data(), path.c_str()) != 0)
+  {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.data());
+    throw ConfigError("cannot write the model file '" + path + "' (" + why + ")");
   }
 }
 

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "stereo_ga_pose/core/errors.h"
 #include "yaml_util.h"
 
 namespace stereo_ga_pose
@@ -96,7 +97,7 @@ ParamSpec choice(const std::string& path, Get get, Set set, std::vector<std::str
       {
         list += (list.empty() ? "'" : ", '") + c + "'";
       }
-      throw ConfigError(src + ": field '" + path + "' must be one of " + list + ", got '" + v + "'");
+      throw ConfigError(src + ": field '" + path + "' must be one of " + list + ", got '" + clipped(v) + "'");
     }
     set(p, v);
   };
@@ -198,12 +199,12 @@ std::vector<ParamSpec> build()
       "a kernel run that takes longer is abandoned and the CPU takes over"));
 
   v.push_back(integer<int>(
-      "ga.population", [](P& p) -> int& { return p.ga.population; }, 4, 100000, "GA individuals", "ga_population"));
+      "ga.population", [](P& p) -> int& { return p.ga.population; }, 4, 20000, "GA individuals", "ga_population"));
   v.push_back(integer<int>(
       "ga.generations", [](P& p) -> int& { return p.ga.generations; }, 0, 10000,
       "generations per cold search attempt, split evenly over search.dilation_px levels", "ga_generations"));
   v.push_back(integer<int>(
-      "ga.elite", [](P& p) -> int& { return p.ga.elite; }, 0, 100000,
+      "ga.elite", [](P& p) -> int& { return p.ga.elite; }, 0, 20000,
       "best individuals copied unchanged into the next generation (< population)"));
   v.push_back(integer<int>(
       "ga.bits_per_gene", [](P& p) -> int& { return p.ga.bits_per_gene; }, 2, 30,
@@ -386,8 +387,9 @@ std::vector<ParamSpec> build()
       "object model YAML; empty: the package's config/model_4ball.yaml"));
   node(text(
       "colors_file", [](P& p) -> std::string& { return p.node.colors_file; }, {},
-      "where ~calibrate_colors writes the model with its refitted colours; empty: "
-      "$ROS_HOME/stereo_ga_pose_model.yaml (ROS_HOME defaults to ~/.ros)"));
+      "where ~calibrate_colors and ~save_colors write the model with its colours (atomically; never through a "
+      "symlink or over a file this package did not write), loaded at start when set and present; empty: written "
+      "to $ROS_HOME/stereo_ga_pose_model.yaml (ROS_HOME defaults to ~/.ros) and not loaded"));
   node(boolean(
       "publish_tf", [](P& p) -> bool& { return p.node.publish_tf; }, "broadcast the pose on tf", "publish_tf"));
   node(text(
@@ -419,6 +421,14 @@ std::vector<ParamSpec> build()
   node(text(
       "image_transport", [](P& p) -> std::string& { return p.node.image_transport; }, {},
       "raw, or sgp_compressed (the package's JPEG/PNG decoder) or compressed (image_transport_plugins)"));
+  node(real(
+      "debug_image_rate", [](P& p) -> double& { return p.node.debug_image_rate; }, 0, 1000,
+      "Hz: the most ~debug_image overlays a second, drawn on their own thread after the pose is out (0: as many "
+      "as that thread draws)"));
+  node(real(
+      "expected_rate", [](P& p) -> double& { return p.node.expected_rate; }, 0, 10000,
+      "Hz: the camera's frame rate, which diagnostics hold the processed rate to (0: the rate the left images "
+      "arrive at)"));
   return v;
 }
 }  // namespace

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "stereo_ga_pose/core/errors.h"
+
 namespace stereo_ga_pose
 {
 namespace yaml_util
@@ -21,17 +23,27 @@ std::string where(const YAML::Node& n)
 
 // Map keys must be plain scalars, each once: yaml-cpp keeps the first of two equal keys without a word, and a
 // sequence used as a key fails later with an error that names nothing.
-void checkKeys(const YAML::Node& n, const std::string& source, const std::string& path, int depth)
+// Every node is visited once per path that reaches it, so an alias counts each time it is used: a "billion laughs"
+// file (nine levels of ten aliases) stops here at kMaxNodes instead of expanding for minutes.
+constexpr std::size_t kMaxNodes = 200000;
+
+void checkKeys(const YAML::Node& n, const std::string& source, const std::string& path, int depth, std::size_t* nodes)
 {
+  if (++*nodes > kMaxNodes)
+  {
+    throw ConfigError(source + ": more than " + std::to_string(kMaxNodes) +
+                      " YAML nodes once its aliases are expanded (at '" + clipped(path) +
+                      "'); a configuration file is far smaller: refused");
+  }
   if (depth > 64)
   {
-    throw ConfigError(source + ": nested deeper than 64 levels at '" + path + "'");
+    throw ConfigError(source + ": nested deeper than 64 levels at '" + clipped(path) + "'");
   }
   if (n.IsSequence())
   {
     for (std::size_t i = 0; i < n.size(); ++i)
     {
-      checkKeys(n[i], source, path + "[" + std::to_string(i) + "]", depth + 1);
+      checkKeys(n[i], source, path + "[" + std::to_string(i) + "]", depth + 1, nodes);
     }
     return;
   }
@@ -44,17 +56,17 @@ void checkKeys(const YAML::Node& n, const std::string& source, const std::string
   {
     if (!kv.first.IsScalar())
     {
-      throw ConfigError(source + ": a key" + where(kv.first) + (path.empty() ? "" : " in '" + path + "'") +
+      throw ConfigError(source + ": a key" + where(kv.first) + (path.empty() ? "" : " in '" + clipped(path) + "'") +
                         " is a list or a map; keys must be plain names");
     }
     const std::string key = kv.first.Scalar();
     const std::string full = path.empty() ? key : path + "." + key;
     if (!seen.insert(key).second)
     {
-      throw ConfigError(source + ": duplicate key '" + full + "'" + where(kv.first) +
+      throw ConfigError(source + ": duplicate key '" + clipped(full) + "'" + where(kv.first) +
                         " (the first would win silently)");
     }
-    checkKeys(kv.second, source, full, depth + 1);
+    checkKeys(kv.second, source, full, depth + 1, nodes);
   }
 }
 }  // namespace
@@ -70,7 +82,8 @@ YAML::Node parse(const std::string& text, const std::string& source)
   {
     throw ConfigError(source + ": not valid YAML: " + e.what());
   }
-  checkKeys(root, source, "", 0);
+  std::size_t nodes = 0;
+  checkKeys(root, source, "", 0, &nodes);
   return root;
 }
 

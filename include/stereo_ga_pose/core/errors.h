@@ -2,6 +2,7 @@
 // names the file, field or input and says what was expected, so shells can report it verbatim.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,7 @@ enum class Input
   RightImage,
   LeftCalibration,
   RightCalibration,
+  Extrinsics,  // the right camera's pose from tf (input raw, extrinsics tf)
 };
 
 /// A per-frame input is wrong (empty image, size mismatch, unsupported pixel format).
@@ -44,5 +46,17 @@ class BackendUnavailable : public std::runtime_error
  public:
   explicit BackendUnavailable(const std::string& what) : std::runtime_error(what) {}
 };
+
+/// A string that came from the input (a file, a message, a parameter), fit to be quoted in an error: at most
+/// `max` characters, then a marker with its full length ("abc...[1000000 chars]"), so a crafted megabyte field
+/// cannot flood a log line, an estimate's error or diagnostics.
+inline std::string clipped(const std::string& s, std::size_t max = 64)
+{
+  if (s.size() <= max)
+  {
+    return s;
+  }
+  return s.substr(0, max) + "...[" + std::to_string(s.size()) + " chars]";
+}
 
 }  // namespace stereo_ga_pose

@@ -52,6 +52,8 @@ struct NodeParams
   bool approximate_sync = false;
   bool tcp_nodelay = true;
   std::string image_transport = "raw";
+  double debug_image_rate = 10.0;  // Hz, the most ~debug_image overlays a second (0: every frame the drawer takes)
+  double expected_rate = 0.0;      // Hz, the camera's frame rate for diagnostics (0: the rate the images arrive at)
 };
 
 struct EstimatorParams

@@ -44,8 +44,12 @@ struct ObjectModel
   static ObjectModel loadFile(const std::string& path);
   /// The model as YAML in the documented format; fromYamlString(toYaml()) gives this model back.
   std::string toYaml() const;
-  /// Writes toYaml() to `path` after a `# comment` line; throws ConfigError naming the file when it cannot.
+  /// Writes toYaml() to `path` after the line kSavedModelHeader + comment, atomically (a temporary file beside it,
+  /// then rename). Refuses, with a ConfigError naming the file, a symlink, anything but a regular file, and an
+  /// existing file that is not a model YAML this package wrote (its first line is not kSavedModelHeader).
   void saveFile(const std::string& path, const std::string& comment) const;
+  /// The first line's start of every model file saveFile() writes: what lets it replace one.
+  static constexpr const char* kSavedModelHeader = "# stereo_ga_pose model: ";
 
   int pointsPerCamera() const
   {
