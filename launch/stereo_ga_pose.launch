@@ -14,6 +14,8 @@
   <arg name="input" default="" doc="rectified or raw (~input); empty: the params file's"/>
   <arg name="extrinsics" default="" doc="camera_info or tf (~extrinsics, input raw); empty: the params file's"/>
   <arg name="tracking" default="" doc="true/false (~tracking/enabled); empty: the params file's"/>
+  <arg name="expected_rate" default="" doc="the camera's frame rate in Hz, which diagnostics hold the processed rate to (~expected_rate); empty: the params file's"/>
+  <arg name="colors_file" default="" doc="where the colour services save the colours, loaded at start when present (~colors_file); empty: the params file's"/>
   <arg name="manager" default="" doc="existing nodelet manager to load into; empty = standalone"/>
   <arg name="name" default="stereo_ga_pose"/>
   <arg name="respawn" default="false" doc="restart the nodelet when it dies (it keeps its tuned parameters)"/>
@@ -28,6 +30,8 @@
     <param if="$(eval image_transport != '')" name="image_transport" value="$(arg image_transport)"/>
     <param if="$(eval approximate_sync != '')" name="approximate_sync" value="$(arg approximate_sync)"/>
     <param if="$(eval tracking != '')" name="tracking/enabled" value="$(arg tracking)"/>
+    <param if="$(eval colors_file != '')" name="colors_file" value="$(arg colors_file)"/>
+    <param if="$(eval expected_rate != '')" name="expected_rate" value="$(arg expected_rate)"/>
     <param if="$(eval input != '')" name="input" value="$(arg input)"/>
     <param if="$(eval extrinsics != '')" name="extrinsics" value="$(arg extrinsics)"/>
     <remap from="left/image_rect_color" to="$(arg left)/image_rect_color"/>

@@ -65,7 +65,8 @@ class BadInput : public ::testing::Test
 
   /// The bad case: no pose while it lasts, the message names the problem, diagnostics at least `level`;
   /// then good input gives poses again.
-  void expectRejected(const Edit& edit, const std::string& needle, std::uint8_t level, double right_offset = 0.0)
+  /// Returns what the node said.
+  std::string expectRejected(const Edit& edit, const std::string& needle, std::uint8_t level, double right_offset = 0.0)
   {
     feed(nullptr, 0.5);  // settle: poses flow
     diag_.clear();
@@ -75,13 +76,23 @@ class BadInput : public ::testing::Test
     feed(edit, 2.5, right_offset);
     EXPECT_EQ(poses_, 0) << "a pose was published from bad input (" << needle << ")";
     const auto* st = diag_.find("sgp: pose estimation");
-    ASSERT_NE(st, nullptr) << "no diagnostics";
+    EXPECT_NE(st, nullptr) << "no diagnostics";
+    if (!st)
+    {
+      return "";
+    }
     EXPECT_GE(st->level, level) << st->message;
     const std::string said = last_error_.empty() ? st->message : last_error_;
+    std::string diagnosed = st->message;
+    for (const auto& kv : st->values)
+    {
+      diagnosed += "\n" + kv.key + ": " + kv.value;
+    }
     EXPECT_NE(said.find(needle), std::string::npos) << "message '" << said << "' lacks '" << needle << "'";
     poses_ = 0;
     feed(nullptr, 3.0);
     EXPECT_GT(poses_, 0) << "the node did not recover when good input returned";
+    return said + "\n" + diagnosed;
   }
 
   ros::NodeHandle nh_;
@@ -120,11 +131,38 @@ TEST_F(BadInput, ImageSizeDiffersFromCameraInfo)
       "calibration says 320x240", kError);
 }
 
+TEST_F(BadInput, AMegabyteDistortionModelIsQuotedClipped)
+{
+  const std::string said =
+      expectRejected([](sensor_msgs::Image&, sensor_msgs::CameraInfo& li, sensor_msgs::Image&, sensor_msgs::CameraInfo&)
+                     { li.distortion_model = std::string(1000000, 'x'); },
+                     "[1000000 chars]", kError);
+  EXPECT_LT(said.size(), 3000u) << "the error or the diagnostics quote the whole field";
+}
+
 TEST_F(BadInput, ZeroFx)
 {
   expectRejected([](sensor_msgs::Image&, sensor_msgs::CameraInfo& li, sensor_msgs::Image&, sensor_msgs::CameraInfo&)
                  { li.P[0] = 0.0; },
                  "fx and fy must be positive", kError);
+}
+
+// The cross-camera checks blame the camera whose matrix is wrong, not always the right one.
+TEST_F(BadInput, ALeftPWithATranslationIsBlamedOnTheLeftCameraInfo)
+{
+  const std::string said =
+      expectRejected([](sensor_msgs::Image&, sensor_msgs::CameraInfo& li, sensor_msgs::Image&, sensor_msgs::CameraInfo&)
+                     { li.P[3] = -50.0; },
+                     "/bad/left/camera_info: projection_matrix translation column must be zero", kError);
+  EXPECT_EQ(said.find("right/camera_info"), std::string::npos) << said;
+}
+
+// K and P are checked against each other, so an all-zero K (an uncalibrated camera_info) is refused.
+TEST_F(BadInput, AnAllZeroKIsRefused)
+{
+  expectRejected([](sensor_msgs::Image&, sensor_msgs::CameraInfo&, sensor_msgs::Image&, sensor_msgs::CameraInfo& ri)
+                 { ri.K.fill(0.0); },
+                 "/bad/right/camera_info: camera_matrix (K) fx and fy must be positive", kError);
 }
 
 TEST_F(BadInput, NanFx)

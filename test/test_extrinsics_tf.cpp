@@ -95,6 +95,10 @@ class ExtrinsicsTf : public ::testing::Test
               tf.transform.translation.x = e.t.x();
               tf.transform.translation.y = e.t.y();
               tf.transform.translation.z = e.t.z();
+              if (tamper_)
+              {
+                tamper_(tf);
+              }
               tf_.sendTransform(tf);
             }
             pub_.publish(heads_[h].left, heads_[h].right, heads_[0].renderer->left(), heads_[0].renderer->right(), t,
@@ -118,23 +122,31 @@ class ExtrinsicsTf : public ::testing::Test
     EXPECT_LT(rotationDistance(last_pose_.q, truth_->q) * 180.0 / M_PI, 5.0) << what;
   }
 
-  void expectRejected(bool publish_tf, const std::string& right_frame, const std::string& needle)
+  std::string expectRejected(bool publish_tf, const std::string& right_frame, const std::string& needle,
+                             std::function<void(geometry_msgs::TransformStamped&)> tamper = nullptr)
   {
     feed(0, 0.5);
     diag_.clear();
     last_error_.clear();
+    tamper_ = tamper;
     feed(0, 0.4, publish_tf, right_frame);  // let in-flight good frames drain
     poses_ = 0;
     feed(0, 2.5, publish_tf, right_frame);
+    tamper_ = nullptr;
     EXPECT_EQ(poses_, 0) << "a pose was published from bad input (" << needle << ")";
     const auto* st = diag_.find("stereo_ga_pose: pose estimation");
-    ASSERT_NE(st, nullptr) << "no diagnostics";
+    EXPECT_NE(st, nullptr) << "no diagnostics";
+    if (!st)
+    {
+      return "";
+    }
     EXPECT_GE(st->level, diagnostic_msgs::DiagnosticStatus::ERROR) << st->message;
     const std::string said = last_error_.empty() ? st->message : last_error_;
     EXPECT_NE(said.find(needle), std::string::npos) << "message '" << said << "' lacks '" << needle << "'";
     poses_ = 0;
     feed(0, 2.0);
     EXPECT_GT(poses_, 0) << "the node did not recover when good input returned";
+    return said;
   }
 
   ros::NodeHandle nh_;
@@ -145,6 +157,7 @@ class ExtrinsicsTf : public ::testing::Test
   int poses_ = 0;
   Pose last_pose_;
   std::string last_error_;
+  std::function<void(geometry_msgs::TransformStamped&)> tamper_;
   static ObjectModel* model_;
   static Pose* truth_;
   static Head heads_[2];
@@ -168,6 +181,29 @@ TEST_F(ExtrinsicsTf, TurningHeadFollowsTf)
 TEST_F(ExtrinsicsTf, MissingTransform) { expectRejected(true, "tfrig_right_unknown", "no transform"); }
 
 TEST_F(ExtrinsicsTf, SameFrameOnBothImages) { expectRejected(true, kLeft, "different optical frames"); }
+
+// A bad transform on tf is blamed on tf (with both frames), never on a camera_info; 1e300 m is not "a zero
+// baseline".
+TEST_F(ExtrinsicsTf, AnAbsurdTranslationIsBlamedOnTf)
+{
+  const std::string said =
+      expectRejected(true, kRight, "must be finite and at most 1000 m",
+                     [](geometry_msgs::TransformStamped& t) { t.transform.translation.x = 1e300; });
+  EXPECT_NE(said.find("tf from '" + std::string(kLeft) + "' to '" + std::string(kRight) + "'"), std::string::npos)
+      << said;
+  EXPECT_EQ(said.find("camera_info"), std::string::npos) << said;
+  EXPECT_EQ(said.find("baseline"), std::string::npos) << said;
+}
+
+TEST_F(ExtrinsicsTf, AZeroBaselineIsBlamedOnTf)
+{
+  const std::string said =
+      expectRejected(true, kRight, "baseline",
+                     [](geometry_msgs::TransformStamped& t)
+                     { t.transform.translation.x = t.transform.translation.y = t.transform.translation.z = 0.0; });
+  EXPECT_NE(said.find("extrinsics: tf from"), std::string::npos) << said;
+  EXPECT_EQ(said.find("camera_info"), std::string::npos) << said;
+}
 
 int main(int argc, char** argv)
 {

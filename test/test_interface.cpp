@@ -1,10 +1,12 @@
 // Node interface (rostest): the standalone node and the nodelet in a manager both publish from remapped
 // inputs; ~debug_image is produced only while someone subscribes.
+#include <diagnostic_msgs/DiagnosticStatus.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
 #include <std_srvs/Trigger.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "ros_test_util.h"
@@ -103,6 +105,79 @@ TEST(Interface, DebugImageOnlyWithASubscriber)
   ASSERT_TRUE(
       feed.spinFeeding([&] { return !diag.value("standalone: pose estimation", "debug image").empty(); }, 10.0));
   EXPECT_EQ(diag.value("standalone: pose estimation", "debug image"), "off");
+}
+
+// The pose goes out before the overlay is drawn (on its own thread), and ~debug_image_rate (4 Hz here, frames at
+// 10 Hz) bounds how many overlays are drawn.
+TEST(Interface, ThePoseGoesOutBeforeTheDebugImageAtMostDebugImageRate)
+{
+  Feed feed;
+  std::map<double, ros::WallTime> pose_at, debug_at;
+  int estimates = 0;
+  ros::Subscriber ps = feed.nh.subscribe<geometry_msgs::PoseStamped>(
+      "/standalone/pose", 50,
+      [&](const geometry_msgs::PoseStampedConstPtr& m) { pose_at[m->header.stamp.toSec()] = ros::WallTime::now(); });
+  ros::Subscriber es = feed.nh.subscribe<stereo_ga_pose::Estimate>(
+      "/standalone/estimate", 50, [&](const stereo_ga_pose::EstimateConstPtr&) { ++estimates; });
+  ros::Subscriber ds = feed.nh.subscribe<sensor_msgs::Image>(
+      "/standalone/debug_image", 50,
+      [&](const sensor_msgs::ImageConstPtr& m) { debug_at[m->header.stamp.toSec()] = ros::WallTime::now(); });
+  ASSERT_TRUE(feed.spinFeeding([&] { return !debug_at.empty() && !pose_at.empty(); }, 30.0)) << "no debug image";
+  pose_at.clear();
+  debug_at.clear();
+  estimates = 0;
+  feed.spinFeeding([] { return false; }, 5.0);
+  EXPECT_GE(estimates, 35) << "frames at 10 Hz for 5 s";
+  EXPECT_GE(debug_at.size(), 10u) << "~debug_image_rate 4 Hz for 5 s";
+  EXPECT_LE(debug_at.size(), 23u) << "~debug_image_rate 4 Hz for 5 s";
+  int both = 0, pose_first = 0;
+  for (const auto& d : debug_at)
+  {
+    const auto p = pose_at.find(d.first);
+    if (p != pose_at.end())
+    {
+      ++both;
+      pose_first += p->second <= d.second;
+    }
+  }
+  ASSERT_GE(both, 8) << "overlays of frames with a pose";
+  EXPECT_GE(pose_first, both - 1) << "the pose must go out before its frame's overlay";
+}
+
+// Diagnostics hold the processed rate to ~expected_rate (30 Hz for in_manager: 10 Hz is too slow; the standalone
+// node takes the input's own rate), and go stale when the images stop.
+TEST(Interface, DiagnosticsHoldTheExpectedRateAndGoStaleWhenImagesStop)
+{
+  Feed feed;
+  DiagnosticsWatcher diag(feed.nh);
+  const auto message = [&](const std::string& name)
+  {
+    const auto* st = diag.find(name);
+    return st ? st->message : std::string();
+  };
+  ASSERT_TRUE(feed.spinFeeding(
+      [&]
+      {
+        return message("in_manager: processed frames rate").find("below the expected 30.0 Hz") != std::string::npos &&
+               message("standalone: processed frames rate").find(" Hz") != std::string::npos &&
+               message("standalone: processed frames rate").find("measuring") == std::string::npos;
+      },
+      30.0))
+      << "in_manager: '" << message("in_manager: processed frames rate") << "', standalone: '"
+      << message("standalone: processed frames rate") << "'";
+  const auto* rate = diag.find("standalone: processed frames rate");
+  ASSERT_NE(rate, nullptr);
+  EXPECT_EQ(rate->level, diagnostic_msgs::DiagnosticStatus::OK) << rate->message;
+  EXPECT_EQ(diag.find("in_manager: processed frames rate")->level, diagnostic_msgs::DiagnosticStatus::WARN);
+
+  diag.clear();
+  spinUntil([] { return false; }, 3.0);  // no images
+  const auto* st = diag.find("standalone: pose estimation");
+  ASSERT_NE(st, nullptr) << "diagnostics stopped with the images";
+  EXPECT_EQ(st->level, diagnostic_msgs::DiagnosticStatus::WARN) << st->message;
+  EXPECT_NE(st->message.find("no images for"), std::string::npos) << st->message;
+  EXPECT_NE(message("standalone: processed frames rate").find("no frames for"), std::string::npos)
+      << message("standalone: processed frames rate");
 }
 
 // ~set_color changes one colour live and refuses bad fields by name; ~calibrate_colors refits every colour to

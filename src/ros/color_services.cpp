@@ -25,6 +25,34 @@ ColorServices::ColorServices(ros::NodeHandle& pnh, std::mutex& mutex, std::strin
 {
   calibrate_service_ = pnh.advertiseService("calibrate_colors", &ColorServices::calibrate, this);
   set_color_service_ = pnh.advertiseService("set_color", &ColorServices::setColor, this);
+  save_service_ = pnh.advertiseService("save_colors", &ColorServices::save, this);
+}
+
+bool ColorServices::write(const ObjectModel& m, const std::string& what, std::string* message) const
+{
+  const std::string path = colorsFile();
+  try
+  {
+    m.saveFile(path, model_path_ + " with its colours " + what + " by " + name_);
+  }
+  catch (const ConfigError& e)
+  {
+    *message = std::string(e.what()) + " (~colors_file)";
+    return false;
+  }
+  *message = "written to " + path +
+             (colors_file_.empty() ? " (set ~colors_file to it to load it at start)" : " (loaded at start)");
+  return true;
+}
+
+bool ColorServices::save(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string where;
+  res.success = write(model_, "saved from ~save_colors", &where);
+  res.message = res.success ? "colours in force " + where + ": " + colorsText() : where;
+  ROS_INFO("%s: ~save_colors: %s", name_.c_str(), res.message.c_str());
+  return true;
 }
 
 void ColorServices::rememberValid(const sensor_msgs::ImageConstPtr& l, const sensor_msgs::ImageConstPtr& r,
@@ -87,19 +115,15 @@ bool ColorServices::calibrate(std_srvs::Trigger::Request&, std_srvs::Trigger::Re
     const ColorCalibration cal = fitColors(model_, samples);
     ObjectModel fitted = model_;
     fitted.colors = cal.colors();
-    const std::string path = colorsFile();
-    try
+    std::string where;
+    if (!write(fitted, "refitted by ~calibrate_colors", &where))
     {
-      fitted.saveFile(path, model_path_ + " with its colours refitted by " + name_ + "'s ~calibrate_colors");
-    }
-    catch (const ConfigError& e)
-    {
-      res.message = std::string(e.what()) + " (~colors_file)";
+      res.message = where;
       return true;
     }
     apply_(fitted.colors);
     res.success = true;
-    res.message = "refitted and in use; written to " + path + " (set ~model to it to keep it): " + colorsText();
+    res.message = "refitted and in use; " + where + ": " + colorsText();
     ROS_INFO("%s: ~calibrate_colors: %s", name_.c_str(), res.message.c_str());
   }
   catch (const std::exception& e)
@@ -118,7 +142,7 @@ bool ColorServices::setColor(SetColor::Request& req, SetColor::Response& res)
   const auto inRange = [](float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; };
   if (it == colors.end())
   {
-    res.message = "field 'name': the model has no colour '" + req.name + "' (" + colorsText() + ")";
+    res.message = "field 'name': the model has no colour '" + clipped(req.name) + "' (" + colorsText() + ")";
   }
   else if (!inRange(req.hue_lo_deg, 0.0f, 360.0f) || !inRange(req.hue_hi_deg, 0.0f, 360.0f))
   {
@@ -136,7 +160,7 @@ bool ColorServices::setColor(SetColor::Request& req, SetColor::Response& res)
     it->min_value = req.min_value;
     apply_(colors);
     res.success = true;
-    res.message = colorsText();
+    res.message = colorsText() + " (in use; ~save_colors keeps them)";
   }
   return true;
 }

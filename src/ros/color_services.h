@@ -1,5 +1,7 @@
 // The node's colour services: ~calibrate_colors refits every colour to the balls at the latest valid pose and
-// writes the model to ~colors_file; ~set_color sets one colour's window. Both hand the new colours to the node.
+// writes the model to ~colors_file; ~set_color sets one colour's window; ~save_colors writes the colours in force
+// to ~colors_file. The first two hand the new colours to the node. Writes are atomic and never follow a symlink
+// or replace a file this package did not write (ObjectModel::saveFile); the node loads ~colors_file at start.
 #pragma once
 
 #include <ros/ros.h>
@@ -44,6 +46,9 @@ class ColorServices
  private:
   bool calibrate(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool setColor(SetColor::Request& req, SetColor::Response& res);
+  bool save(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  /// Writes `m` to colorsFile(); the reply's message (the path, or why not).
+  bool write(const ObjectModel& m, const std::string& what, std::string* message) const;
   std::string colorsText() const;
   std::string colorsFile() const;
 
@@ -53,7 +58,7 @@ class ColorServices
   std::string model_path_, colors_file_;
   Apply apply_;
   CurrentRig rig_;
-  ros::ServiceServer calibrate_service_, set_color_service_;
+  ros::ServiceServer calibrate_service_, set_color_service_, save_service_;
   sensor_msgs::ImageConstPtr valid_left_, valid_right_;
   PixelOrder valid_order_ = PixelOrder::BGR;
   Pose valid_search_pose_;

@@ -108,7 +108,7 @@ void checkImageMessage(const sensor_msgs::Image& img, const sensor_msgs::CameraI
   const auto fail = [&](const std::string& m) { throw InputError(what + ": " + m); };
   if (channels == 0 || sensor_msgs::image_encodings::bitDepth(img.encoding) != 8)
   {
-    fail("encoding '" + img.encoding + "' is not 8-bit colour (bgr8, rgb8, bgra8 or rgba8)");
+    fail("encoding '" + clipped(img.encoding) + "' is not 8-bit colour (bgr8, rgb8, bgra8 or rgba8)");
   }
   if (img.width != info.width || img.height != info.height)
   {

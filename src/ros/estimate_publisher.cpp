@@ -17,13 +17,13 @@ namespace stereo_ga_pose
 {
 namespace
 {
-cv::Mat toBgr(const cv::Mat& img, PixelOrder order)
+// Converts into `out` (an image of the same size, 8UC3, possibly a view into a larger one).
+void toBgr(const cv::Mat& img, PixelOrder order, cv::Mat& out)
 {
-  cv::Mat out;
   switch (order)
   {
     case PixelOrder::BGR:
-      out = img.clone();
+      img.copyTo(out);
       break;
     case PixelOrder::RGB:
       cv::cvtColor(img, out, cv::COLOR_RGB2BGR);
@@ -35,11 +35,11 @@ cv::Mat toBgr(const cv::Mat& img, PixelOrder order)
       cv::cvtColor(img, out, cv::COLOR_RGBA2BGR);
       break;
   }
-  return out;
 }
 }  // namespace
 
-EstimatePublisher::EstimatePublisher(ros::NodeHandle& pnh, const ObjectModel& model) : model_(model)
+EstimatePublisher::EstimatePublisher(ros::NodeHandle& pnh, const ObjectModel& model, double debug_rate_hz)
+    : model_(model), debug_period_s_(debug_rate_hz > 0.0 ? 1.0 / debug_rate_hz : 0.0)
 {
   for (const auto& s : model_.spheres)
   {
@@ -51,6 +51,61 @@ EstimatePublisher::EstimatePublisher(ros::NodeHandle& pnh, const ObjectModel& mo
   markers_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 5);
   image_transport::ImageTransport it(pnh);
   debug_pub_ = it.advertise("debug_image", 1);
+  drawer_ = std::thread([this] { drawLoop(); });
+}
+
+EstimatePublisher::~EstimatePublisher()
+{
+  {
+    std::lock_guard<std::mutex> lock(debug_mutex_);
+    stop_ = true;
+  }
+  debug_cv_.notify_all();
+  drawer_.join();
+}
+
+bool EstimatePublisher::debugDue()
+{
+  if (!debugWatched())
+  {
+    return false;
+  }
+  const ros::WallTime now = ros::WallTime::now();
+  std::lock_guard<std::mutex> lock(debug_mutex_);
+  if (drawing_ || debug_job_ || (now - last_debug_).toSec() < debug_period_s_)
+  {
+    return false;
+  }
+  last_debug_ = now;
+  return true;
+}
+
+void EstimatePublisher::drawLoop()
+{
+  for (;;)
+  {
+    std::unique_ptr<DebugJob> job;
+    {
+      std::unique_lock<std::mutex> lock(debug_mutex_);
+      debug_cv_.wait(lock, [this] { return stop_ || debug_job_; });
+      if (stop_)
+      {
+        return;
+      }
+      job = std::move(debug_job_);
+      drawing_ = true;
+    }
+    try
+    {
+      publishDebug(*job);
+    }
+    catch (const std::exception& e)
+    {
+      ROS_ERROR_THROTTLE(5.0, "debug_image: cannot draw: %s", e.what());
+    }
+    std::lock_guard<std::mutex> lock(debug_mutex_);
+    drawing_ = false;
+  }
 }
 
 void EstimatePublisher::publishError(const std_msgs::Header& header, const std::string& backend,
@@ -65,7 +120,7 @@ void EstimatePublisher::publishError(const std_msgs::Header& header, const std::
 }
 
 void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& header, const std::string& child_frame,
-                                bool publish_tf, const cv::Mat& left, const cv::Mat& right, PixelOrder order)
+                                bool publish_tf, const DebugFrame* debug)
 {
   stereo_ga_pose::Estimate msg;
   msg.header = header;
@@ -81,22 +136,35 @@ void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& h
   msg.refine_ms = e.timing.refine_ms;
   msg.backend = e.backend;
   msg.pose = ros_conversions::toPoseMsg(e.pose);
+  if (e.valid)  // no pose, no tf for an invalid estimate: a wrong pose is worse than none
+  {
+    publishPose(e, msg.pose, header, child_frame, publish_tf);
+  }
   estimate_pub_.publish(msg);
-  if (wantsDebug())
+  if (debug)
   {
-    publishDebug(e, header, left, right, order);
+    auto job = std::make_unique<DebugJob>();
+    job->estimate = e;
+    job->header = header;
+    job->frame = *debug;
+    {
+      std::lock_guard<std::mutex> lock(debug_mutex_);
+      debug_job_ = std::move(job);
+    }
+    debug_cv_.notify_one();
   }
-  if (!e.valid)
-  {
-    return;  // no pose, no tf: a wrong pose is worse than none
-  }
+}
+
+void EstimatePublisher::publishPose(const PoseEstimate& e, const geometry_msgs::Pose& pose,
+                                    const std_msgs::Header& header, const std::string& child_frame, bool publish_tf)
+{
   geometry_msgs::PoseStamped ps;
   ps.header = header;
-  ps.pose = msg.pose;
+  ps.pose = pose;
   pose_pub_.publish(ps);
   geometry_msgs::PoseWithCovarianceStamped pc;
   pc.header = header;
-  pc.pose.pose = msg.pose;
+  pc.pose.pose = pose;
   for (int i = 0; i < 6; ++i)
   {
     for (int j = 0; j < 6; ++j)
@@ -113,7 +181,7 @@ void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& h
     tf.transform.translation.x = e.pose.t.x();
     tf.transform.translation.y = e.pose.t.y();
     tf.transform.translation.z = e.pose.t.z();
-    tf.transform.rotation = msg.pose.orientation;
+    tf.transform.rotation = pose.orientation;
     tf_.sendTransform(tf);
   }
   if (markers_pub_.getNumSubscribers() == 0)
@@ -146,15 +214,32 @@ void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& h
   markers_pub_.publish(arr);
 }
 
-void EstimatePublisher::publishDebug(const PoseEstimate& e, const std_msgs::Header& header, const cv::Mat& left,
-                                     const cv::Mat& right, PixelOrder order)
+void EstimatePublisher::publishDebug(const DebugJob& job)
 {
   // Left and right side by side, each with the evaluation points the fitness scored there: green where the
-  // point agrees with its area (inner hit, outer miss), red where it does not.
-  cv::Mat img[2] = {toBgr(left, order), toBgr(right, order)};
+  // point agrees with its area (inner hit, outer miss), red where it does not. Drawn straight into the message's
+  // buffer: one conversion per image, no further copy.
+  const PoseEstimate& e = job.estimate;
+  const cv::Mat& l = job.frame.left;
+  const cv::Mat& r = job.frame.right;
+  const bool side_by_side = l.rows == r.rows;
+  auto msg = boost::make_shared<sensor_msgs::Image>();
+  msg->header = job.header;
+  msg->encoding = sensor_msgs::image_encodings::BGR8;
+  msg->height = static_cast<std::uint32_t>(l.rows);
+  msg->width = static_cast<std::uint32_t>(l.cols + (side_by_side ? r.cols : 0));
+  msg->step = msg->width * 3;
+  msg->data.resize(static_cast<std::size_t>(msg->step) * msg->height);
+  cv::Mat both(l.rows, static_cast<int>(msg->width), CV_8UC3, msg->data.data(), msg->step);
+  cv::Mat img[2] = {both(cv::Rect(0, 0, l.cols, l.rows)),
+                    side_by_side ? both(cv::Rect(l.cols, 0, r.cols, r.rows)) : cv::Mat()};
+  for (int c = 0; c < (side_by_side ? 2 : 1); ++c)
+  {
+    toBgr(c == 0 ? l : r, job.frame.order, img[c]);
+  }
   for (const auto& p : e.points)
   {
-    if (!p.in_image || p.camera < 0 || p.camera > 1)
+    if (!p.in_image || p.camera < 0 || p.camera > 1 || img[p.camera].empty())
     {
       continue;
     }
@@ -165,16 +250,7 @@ void EstimatePublisher::publishDebug(const PoseEstimate& e, const std_msgs::Head
   std::snprintf(text, sizeof text, "fitness %.3f %s%s", e.fitness, e.valid ? "valid" : "NOT VALID",
                 e.tracked ? " (tracking)" : "");
   cv::putText(img[0], text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2);
-  cv::Mat both;
-  if (img[0].rows == img[1].rows)
-  {
-    cv::hconcat(img[0], img[1], both);
-  }
-  else
-  {
-    both = img[0];
-  }
-  debug_pub_.publish(cv_bridge::CvImage(header, sensor_msgs::image_encodings::BGR8, both).toImageMsg());
+  debug_pub_.publish(msg);
 }
 
 }  // namespace stereo_ga_pose

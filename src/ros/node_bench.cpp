@@ -4,7 +4,7 @@
 // Soak mode (`_soak_frames:=N`): N frames at the rate with `_malformed_fraction` of them malformed (mono8,
 // size mismatch, a height*step that wraps 32 bits, NaN fx, truncated data, in turn); prints the delivered and
 // processed fractions, the errors the node reported, and the node's RSS and thread count at start, middle and
-// end (read from /proc through the node's getPid).
+// end (read from /proc through the node's getPid). `_debug_subscriber:=true` also subscribes to ~debug_image.
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/master.h>
@@ -157,6 +157,18 @@ int main(int argc, char** argv)
                                                                        errors += !e->error.empty();
                                                                      }
                                                                    });
+  // `_debug_subscriber:=true`: also watch ~debug_image, as rqt_image_view or rviz would.
+  std::size_t debug_images = 0;
+  ros::Subscriber debug_sub;
+  if (pnh.param("debug_subscriber", false))
+  {
+    debug_sub = nh.subscribe<sensor_msgs::Image>(node + "/debug_image", 2,
+                                                 [&](const sensor_msgs::ImageConstPtr&)
+                                                 {
+                                                   std::lock_guard<std::mutex> lock(mutex);
+                                                   debug_images += measuring;
+                                                 });
+  }
   ros::AsyncSpinner spinner(1);
   spinner.start();
   const ros::WallTime wait_end = ros::WallTime::now() + ros::WallDuration(10.0);
@@ -223,6 +235,10 @@ int main(int argc, char** argv)
       "input_rate_hz: %.1f\nsent: %zu\nposes: %zu\nreceived_fraction: %.3f\nlatency_ms_median: %.2f\nlatency_ms_p99: "
       "%.2f\n",
       rate, sent, received, sent ? static_cast<double>(received) / sent : 0.0, pct(0.5), pct(0.99));
+  if (debug_sub)
+  {
+    std::printf("debug_images: %zu\n", debug_images);
+  }
   if (soak_frames > 0)
   {
     std::printf("malformed_sent: %zu\nestimates: %zu\nprocessed_fraction: %.3f\nerrors_reported: %zu\n", malformed,

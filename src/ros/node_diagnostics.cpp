@@ -8,26 +8,60 @@
 
 namespace stereo_ga_pose
 {
-NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name,
+namespace
+{
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0)
+{
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  return buf;
+}
+}  // namespace
+
+NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, double expected_hz,
                                  std::function<NodeState()> snapshot)
     : snapshot_(std::move(snapshot)),
+      expected_hz_(expected_hz),
       updater_(nh, pnh, name),
-      rate_(diagnostic_updater::FrequencyStatusParam(&min_hz_, &max_hz_, 0.1, 10), "processed frames rate"),
       stamps_(diagnostic_updater::TimeStampStatusParam(-1.0, 5.0), "image stamp delay")
 {
   updater_.setHardwareID("stereo_ga_pose");
   updater_.add("pose estimation", this, &NodeDiagnostics::run);
-  updater_.add(rate_);
+  updater_.add("processed frames rate", this, &NodeDiagnostics::runRate);
   updater_.add(stamps_);
   // Wall time: Updater::update() rate-limits on ROS time, which stops when a looped bag jumps back.
-  timer_ = nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+  timer_ = nh.createWallTimer(ros::WallDuration(0.5),
+                              [this](const ros::WallTimerEvent&)
+                              {
+                                sample();
+                                updater_.force_update();
+                              });
+}
+
+double NodeDiagnostics::staleAfterS(double expected_hz, double input_hz)
+{
+  // Five frame periods of the expected (or last seen) rate, and never under a second: a slow camera is not stale.
+  const double hz = expected_hz > 0.0 ? expected_hz : input_hz;
+  return std::max(1.0, hz > 0.0 ? 5.0 / hz : 0.0);
 }
 
 void NodeDiagnostics::frameDone(const ros::Time& stamp, double compute_ms)
 {
-  rate_.tick();
-  stamps_.tick(stamp);
+  const ros::Time now = ros::Time::now();
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!last_ros_now_.isZero() && now < last_ros_now_)
+  {
+    // ROS time went back (a looped bag, a restarted simulator): frames stamped before the jump are not "in the
+    // future"; the stamp check starts over a second later.
+    jump_time_ = ros::WallTime::now();
+    ++time_jumps_;
+  }
+  last_ros_now_ = now;
+  if (jump_time_.isZero() || (ros::WallTime::now() - jump_time_).toSec() > 1.0)
+  {
+    stamps_.tick(stamp);
+  }
+  busy_ms_ += compute_ms;
   compute_ms_.push_back(compute_ms);
   while (compute_ms_.size() > 300)
   {
@@ -35,29 +69,71 @@ void NodeDiagnostics::frameDone(const ros::Time& stamp, double compute_ms)
   }
 }
 
+void NodeDiagnostics::sample()
+{
+  state_ = snapshot_();
+  Sample s;
+  s.t = ros::WallTime::now();
+  s.left_in = state_.left_in;
+  s.inputs = state_.left_in + state_.right_in;
+  s.frames = state_.frames;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s.busy_ms = busy_ms_;
+  }
+  if (!window_.empty())
+  {
+    if (s.left_in != window_.back().left_in)
+    {
+      last_input_change_ = s.t;
+    }
+    if (s.frames != window_.back().frames)
+    {
+      last_frame_change_ = s.t;
+    }
+  }
+  window_.push_back(s);
+  while (window_.size() > 2 && (s.t - window_[1].t).toSec() >= kWindowS)
+  {
+    window_.pop_front();
+  }
+  const Sample& first = window_.front();
+  RateWindow r;
+  r.seconds = (s.t - first.t).toSec();
+  const double dt = std::max(1e-3, r.seconds);
+  r.input_hz = static_cast<double>(s.left_in - first.left_in) / dt;
+  r.processed_hz = static_cast<double>(s.frames - first.frames) / dt;
+  r.busy_share = std::min(1.0, (s.busy_ms - first.busy_ms) / (dt * 1000.0));
+  r.inputs_flowing = s.inputs > first.inputs;
+  r.frames_flowing = s.frames > first.frames;
+  r.since_input_s = (s.t - last_input_change_).toSec();
+  r.since_frame_s = (s.t - last_frame_change_).toSec();
+  if (r.since_input_s < 0.75)
+  {
+    flowing_input_hz_ = r.input_hz;  // the input's rate while it flows: staleness is judged against it
+  }
+  rates_ = r;
+}
+
 void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
 {
-  const NodeState s = snapshot_();
+  const NodeState& s = state_;
+  const RateWindow& r = rates_;
   std::vector<double> ms;
+  std::uint64_t jumps = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ms.assign(compute_ms_.begin(), compute_ms_.end());
+    jumps = time_jumps_;
   }
-  const std::uint64_t inputs = s.left_in + s.right_in;
-  const bool inputs_flowing = inputs > inputs_at_last_;
-  const bool frames_flowing = s.frames > frames_at_last_;
-  // Over capacity: left images arrive faster than stereo frames are processed (the queues drop the rest).
-  const ros::WallTime now = ros::WallTime::now();
-  const double dt = std::max(1e-3, (now - last_run_).toSec());
-  const double input_hz = static_cast<double>(s.left_in - left_at_last_) / dt;
-  const double processed_hz = static_cast<double>(s.frames - frames_at_last_) / dt;
   const double median_ms = median(ms);
-  const bool over_capacity = frames_flowing && input_hz > 5.0 && processed_hz < 0.9 * input_hz;
-  last_run_ = now;
-  left_at_last_ = s.left_in;
-  inputs_at_last_ = inputs;
-  frames_at_last_ = s.frames;
-  const bool recent_error = !s.last_error.empty() && (ros::WallTime::now() - s.last_error_time).toSec() < 2.0;
+  const double stale_s = staleAfterS(expected_hz_, flowing_input_hz_);
+  // Over capacity: left images arrive faster than stereo frames are processed (the queues drop the rest). Over a
+  // window of several seconds, so one frame still in flight does not count.
+  const bool over_capacity =
+      r.frames_flowing && r.seconds >= 1.0 && r.input_hz > 5.0 && r.processed_hz < 0.9 * r.input_hz;
+  const ros::WallTime now = ros::WallTime::now();
+  const bool recent_error = !s.last_error.empty() && (now - s.last_error_time).toSec() < 2.0;
   using diagnostic_msgs::DiagnosticStatus;
   if (!s.init_error.empty())
   {
@@ -67,26 +143,41 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   {
     stat.summary(DiagnosticStatus::ERROR, "bad input: " + s.last_error);
   }
-  else if (inputs_flowing && !frames_flowing)
+  else if (!s.reconfigure_error.empty() && (now - s.reconfigure_error_time).toSec() < 30.0)
+  {
+    stat.summary(DiagnosticStatus::WARN, "reconfigure refused (the other fields applied): " + s.reconfigure_error);
+  }
+  else if (s.left_in + s.right_in == 0)
+  {
+    stat.summary(DiagnosticStatus::WARN, "no input yet on " + s.left_topic);
+  }
+  else if (r.since_input_s > stale_s && r.since_frame_s > stale_s)
+  {
+    stat.summary(DiagnosticStatus::WARN, format("no images for %.1f s", r.since_input_s) + " on " + s.left_topic +
+                                             " (last pose " + (s.last_valid ? "valid" : "not found") + ")");
+  }
+  else if (r.since_input_s < 1.0 && r.since_frame_s >= 1.0)
   {
     stat.summary(DiagnosticStatus::WARN,
-                 "images arrive but never synchronize: left, right and camera_info stamps must match exactly "
-                 "(or set approximate_sync: true)");
+                 format("images arrive but never synchronize (no stereo frame for %.1f s): left, right and "
+                        "camera_info stamps must match exactly (or set approximate_sync: true)",
+                        r.since_frame_s));
     ROS_WARN_THROTTLE(2.0, "images arrive on %s and %s but the four stereo topics never synchronize",
                       s.left_topic.c_str(), s.right_topic.c_str());
   }
   else if (s.frames == 0)
   {
-    stat.summary(DiagnosticStatus::WARN, "no input yet on " + s.left_topic);
+    stat.summary(DiagnosticStatus::WARN, "images arrive on " + s.left_topic + ", no stereo frame yet");
   }
   else if (over_capacity)
   {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "over capacity: %.0f of %.0f Hz input processed, the rest dropped (processing median %.2f ms "
-                  "sustains about %.0f Hz on this machine)",
-                  processed_hz, input_hz, median_ms, median_ms > 0.0 ? 1000.0 / median_ms : 0.0);
-    stat.summary(DiagnosticStatus::WARN, buf);
+    // The estimator's busy share tells where the time goes: near 100 % the search is the bottleneck; well under,
+    // receiving, decoding and synchronizing the messages are.
+    stat.summary(DiagnosticStatus::WARN,
+                 format("over capacity: %.0f of %.0f Hz input processed, the rest dropped (processing median %.2f ms",
+                        r.processed_hz, r.input_hz, median_ms) +
+                     format("; the estimator was busy %.0f %% of the last %.1f s", 100.0 * r.busy_share, r.seconds) +
+                     (r.busy_share < 0.8 ? ": the messages' transport and sync are the bottleneck)" : ")"));
   }
   else if (!s.last_valid)
   {
@@ -102,8 +193,11 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("right images received", s.right_in);
   stat.add("frames processed", s.frames);
   stat.add("valid estimates", s.valid);
-  stat.add("input rate (Hz)", input_hz);
-  stat.add("processed rate (Hz)", processed_hz);
+  stat.add("input rate (Hz)", r.input_hz);
+  stat.add("processed rate (Hz)", r.processed_hz);
+  stat.add("rate window (s)", r.seconds);
+  stat.add("estimator busy (%)", 100.0 * r.busy_share);
+  stat.add("seconds since the last image", r.since_input_s);
   stat.add("processing time median (ms)", median_ms);
   stat.add("processing time p99 (ms)", percentile(ms, 0.99));
   stat.add("fitness", s.last_fitness);
@@ -112,7 +206,53 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("backend", s.backend);
   stat.add("backend reason", s.backend_reason);
   stat.add("debug image", s.debug_active ? "on" : "off");
+  stat.add("ROS time jumps back", jumps);
   stat.add("last error", s.last_error);
+  stat.add("last refused reconfigure", s.reconfigure_error);
+}
+
+void NodeDiagnostics::runRate(diagnostic_updater::DiagnosticStatusWrapper& stat)
+{
+  const RateWindow& r = rates_;
+  const double stale_s = staleAfterS(expected_hz_, flowing_input_hz_);
+  const double target = expected_hz_ > 0.0 ? expected_hz_ : r.input_hz;
+  using diagnostic_msgs::DiagnosticStatus;
+  if (state_.frames == 0)
+  {
+    stat.summary(DiagnosticStatus::WARN, "no frames processed yet");
+  }
+  else if (r.since_frame_s > stale_s)
+  {
+    stat.summary(DiagnosticStatus::WARN, format("no frames for %.1f s", r.since_frame_s));
+  }
+  else if (r.seconds < 1.0)
+  {
+    stat.summary(DiagnosticStatus::OK, "measuring");
+  }
+  else if (expected_hz_ > 0.0 && r.processed_hz < 0.9 * expected_hz_)
+  {
+    stat.summary(DiagnosticStatus::WARN,
+                 format("%.1f Hz processed, below the expected %.1f Hz (~expected_rate; input %.1f Hz)", r.processed_hz,
+                        expected_hz_, r.input_hz));
+  }
+  else if (expected_hz_ > 0.0 && r.processed_hz > 1.1 * expected_hz_)
+  {
+    stat.summary(DiagnosticStatus::WARN, format("%.1f Hz processed, above the expected %.1f Hz (~expected_rate)",
+                                                r.processed_hz, expected_hz_));
+  }
+  else if (expected_hz_ <= 0.0 && r.processed_hz < 0.9 * r.input_hz)
+  {
+    stat.summary(DiagnosticStatus::WARN, format("%.1f of %.1f Hz input processed", r.processed_hz, r.input_hz));
+  }
+  else
+  {
+    stat.summary(DiagnosticStatus::OK, format("%.1f Hz", r.processed_hz));
+  }
+  stat.add("processed rate (Hz)", r.processed_hz);
+  stat.add("input rate (Hz)", r.input_hz);
+  stat.add("expected rate (Hz)", target);
+  stat.add("expected from", expected_hz_ > 0.0 ? "~expected_rate" : "the input's rate");
+  stat.add("window (s)", r.seconds);
 }
 
 }  // namespace stereo_ga_pose

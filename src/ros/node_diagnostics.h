@@ -1,6 +1,9 @@
-// The nodelet's diagnostics through diagnostic_updater: the processed-frame rate (FrequencyStatus), the image
-// stamp delay (TimeStampStatus) and the estimator's own status. Published from a wall-time timer with
-// force_update(), so a looped bag (sim time jumping back) keeps its diagnostics.
+// The nodelet's diagnostics through diagnostic_updater: the estimator's status ("pose estimation"), the processed
+// frame rate against the expected one ("processed frames rate") and the image stamp delay ("image stamp delay").
+// Rates are counted on wall time over a sliding window of a few seconds, so sim time (a looped bag jumping back)
+// never gives a negative or absurd rate; a jump back in ROS time restarts the stamp check. Published from a
+// wall-time timer with force_update(). Nothing here waits on the estimator: the state is a copy taken under the
+// nodelet's state lock.
 #pragma once
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -14,12 +17,14 @@
 
 namespace stereo_ga_pose
 {
-/// What the node knows about its state, filled by the nodelet under its own lock.
+/// What the node knows about its state, filled by the nodelet under its state lock.
 struct NodeState
 {
   std::string init_error;  // the node cannot estimate at all (bad model or parameters)
   std::string last_error;  // the latest bad input, with its topic
   ros::WallTime last_error_time;
+  std::string reconfigure_error;  // the fields the latest refused reconfigure kept, and why
+  ros::WallTime reconfigure_error_time;
   std::string left_topic, right_topic;
   std::uint64_t left_in = 0, right_in = 0, frames = 0, valid = 0;
   bool have_estimate = false, last_valid = false, last_tracked = false, tracking_enabled = false;
@@ -29,27 +34,60 @@ struct NodeState
   bool debug_active = false;
 };
 
+/// The rates over the diagnostics window, from the counters and wall time alone (a pure function: tested alone).
+struct RateWindow
+{
+  double seconds = 0.0;  // how long the window spans
+  double input_hz = 0.0, processed_hz = 0.0;
+  double busy_share = 0.0;     // share of the window spent in the frame callback
+  double since_input_s = 0.0;  // wall time since the left image count last grew
+  double since_frame_s = 0.0;  // ... since a stereo frame was last processed
+  bool inputs_flowing = false, frames_flowing = false;
+};
+
 class NodeDiagnostics
 {
  public:
-  /// `snapshot` is called from the timer thread and must copy the state under the nodelet's lock.
-  NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name,
+  /// Window of the rates, seconds.
+  static constexpr double kWindowS = 3.0;
+
+  /// `snapshot` is called from the timer thread and copies the state under the nodelet's state lock.
+  /// `expected_hz` (0: the input's own rate) is what the processed rate is held to.
+  NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, double expected_hz,
                   std::function<NodeState()> snapshot);
-  /// One processed frame: its stamp, wall time spent on it and delay from stamp to result.
+  /// One processed frame: its stamp and the wall time spent on it.
   void frameDone(const ros::Time& stamp, double compute_ms);
 
+  /// How long without images before the node reports itself stale.
+  static double staleAfterS(double expected_hz, double input_hz);
+
  private:
+  struct Sample
+  {
+    ros::WallTime t;
+    std::uint64_t left_in = 0, inputs = 0, frames = 0;
+    double busy_ms = 0.0;
+  };
+  void sample();
   void run(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void runRate(diagnostic_updater::DiagnosticStatusWrapper& stat);
 
   std::function<NodeState()> snapshot_;
-  double min_hz_ = 0.5, max_hz_ = 10000.0;
+  double expected_hz_;
   diagnostic_updater::Updater updater_;
-  diagnostic_updater::FrequencyStatus rate_;
   diagnostic_updater::TimeStampStatus stamps_;
-  std::mutex mutex_;
+  std::mutex mutex_;  // the fields below, shared with frameDone()
   std::deque<double> compute_ms_;
-  std::uint64_t inputs_at_last_ = 0, frames_at_last_ = 0, left_at_last_ = 0;
-  ros::WallTime last_run_ = ros::WallTime::now();
+  double busy_ms_ = 0.0;
+  ros::Time last_ros_now_;
+  ros::WallTime jump_time_;
+  std::uint64_t time_jumps_ = 0;
+  // The timer thread's own:
+  NodeState state_;
+  std::deque<Sample> window_;
+  ros::WallTime last_input_change_ = ros::WallTime::now(), last_frame_change_ = ros::WallTime::now();
+  RateWindow rates_;
+  double flowing_input_hz_ = 0.0;
   ros::WallTimer timer_;
 };
 

@@ -1,12 +1,30 @@
 #include "rig_source.h"
 
 #include <Eigen/Geometry>
+#include <sstream>
 #include <utility>
 
+#include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/ros/conversions.h"
 
 namespace stereo_ga_pose
 {
+namespace
+{
+// "left camera: P must ..." -> "P must ...": the caller names the topic instead.
+std::string withoutCameraPrefix(const std::string& what)
+{
+  for (const char* p : {"left camera: ", "right camera: "})
+  {
+    if (what.rfind(p, 0) == 0)
+    {
+      return what.substr(std::string(p).size());
+    }
+  }
+  return what;
+}
+}  // namespace
+
 using sensor_msgs::CameraInfo;
 using sensor_msgs::Image;
 
@@ -34,9 +52,9 @@ StereoRig RigSource::build(const CameraCalibration cal[2], const Image& l, const
   // A verging or pan-tilt head: where the right camera is at this image's stamp, from tf.
   if (l.header.frame_id.empty() || r.header.frame_id.empty() || l.header.frame_id == r.header.frame_id)
   {
-    throw InputError("extrinsics: tf needs the two images in different optical frames, got '" + l.header.frame_id +
-                         "' (" + topic_of_(Input::LeftImage) + ") and '" + r.header.frame_id + "' (" +
-                         topic_of_(Input::RightImage) + ")",
+    throw InputError("extrinsics: tf needs the two images in different optical frames, got '" +
+                         clipped(l.header.frame_id) + "' (" + topic_of_(Input::LeftImage) + ") and '" +
+                         clipped(r.header.frame_id) + "' (" + topic_of_(Input::RightImage) + ")",
                      Input::RightImage);
   }
   geometry_msgs::TransformStamped t;
@@ -47,16 +65,40 @@ StereoRig RigSource::build(const CameraCalibration cal[2], const Image& l, const
   }
   catch (const tf2::TransformException& ex)
   {
-    throw InputError("extrinsics: tf has no transform from '" + l.header.frame_id + "' to '" + r.header.frame_id +
-                         "' at the image stamp " + std::to_string(l.header.stamp.toSec()) + ": " + ex.what(),
-                     Input::Unknown);
+    throw InputError("extrinsics: tf has no transform from '" + clipped(l.header.frame_id) + "' to '" +
+                         clipped(r.header.frame_id) + "' at the image stamp " + std::to_string(l.header.stamp.toSec()) +
+                         ": " + clipped(ex.what(), 300),
+                     Input::Extrinsics);
   }
   const auto& q = t.transform.rotation;
   const auto& v = t.transform.translation;
+  const std::string which =
+      "extrinsics: tf from '" + clipped(l.header.frame_id) + "' to '" + clipped(r.header.frame_id) + "'";
+  const Eigen::Vector4d qv(q.x, q.y, q.z, q.w);
+  const Eigen::Vector3d tv(v.x, v.y, v.z);
+  if (!qv.allFinite() || !(qv.norm() > 1e-6))
+  {
+    throw InputError(which + ": the rotation is not a finite, non-zero quaternion", Input::Extrinsics);
+  }
+  if (!tv.allFinite() || tv.norm() > 1000.0)
+  {
+    std::ostringstream os;
+    os << which << ": translation (" << tv.x() << ", " << tv.y() << ", " << tv.z()
+       << ") m must be finite and at most 1000 m";
+    throw InputError(os.str(), Input::Extrinsics);
+  }
   RigExtrinsics e;
   e.R = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
-  e.t = Eigen::Vector3d(v.x, v.y, v.z);
-  return StereoRig::raw(cal[0], cal[1], &e);
+  e.t = tv;
+  try
+  {
+    return StereoRig::raw(cal[0], cal[1], &e);
+  }
+  catch (const ConfigError& ex)
+  {
+    // The cameras passed on their own (update() checked them): what is left is the tf's.
+    throw InputError(which + ": " + withoutCameraPrefix(ex.what()), Input::Extrinsics);
+  }
 }
 
 bool RigSource::update(const Image& l, const CameraInfo& li, const Image& r, const CameraInfo& ri,
@@ -100,7 +142,10 @@ bool RigSource::update(const Image& l, const CameraInfo& li, const Image& r, con
   }
   catch (const ConfigError& e)
   {
-    throw InputError(topic_of_(Input::RightCalibration) + ": " + e.what(), Input::RightCalibration);
+    // The cross-camera checks say which camera's matrix is wrong ("left camera: ..." or "right camera: ...").
+    const std::string what = e.what();
+    const Input culprit = what.rfind("left camera", 0) == 0 ? Input::LeftCalibration : Input::RightCalibration;
+    throw InputError(topic_of_(culprit) + ": " + withoutCameraPrefix(what), culprit);
   }
   last_left_info_ = li;
   last_right_info_ = ri;

@@ -8,8 +8,10 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sys/stat.h>
 
 #include <algorithm>
+#include <functional>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
 
@@ -42,8 +44,9 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
  private:
   void onInit() override;
   void loadParameters();
+  void loadSavedColors();
   void subscribe();
-  void reconfigure(const Config& config);
+  void reconfigure(Config& config);
   void frameCallback(const ImageConstPtr& l, const CameraInfoConstPtr& li, const ImageConstPtr& r,
                      const CameraInfoConstPtr& ri);
   /// The estimator for this frame's rig: the one place it is built, and rebuilt after dropEstimator().
@@ -52,10 +55,19 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   void dropEstimator();
   std::string topicOf(Input culprit) const;
   NodeState snapshot();
+  void noteError(const std::string& what);
   /// The model's colours changed (a colour service): estimate with them from the next frame.
   void useColors(const std::vector<ColorClass>& colors);
 
-  std::mutex mutex_;  // frame callback, reconfigure and diagnostics
+  std::mutex mutex_;  // the estimator's: frame callback, reconfigure and the colour services
+  /// state_'s own: held only to copy or update it, so diagnostics and the input counters never wait on a frame.
+  std::mutex state_mutex_;
+  template <typename F>
+  void updateState(F f)
+  {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    f(state_);
+  }
   ros::NodeHandle nh_, pnh_;
   std::unique_ptr<StereoSubscription> inputs_;
   std::unique_ptr<EstimatePublisher> publisher_;
@@ -69,7 +81,9 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   std::unique_ptr<RigSource> rig_source_;
   std::unique_ptr<ColorServices> colors_;
   std::string model_path_;
-  NodeState state_;
+  std::string init_error_;  // set once in onInit (also in state_): the node cannot estimate
+  std::string last_backend_reason_;
+  NodeState state_;  // under state_mutex_ only
 };
 
 void StereoGaPoseNodelet::onInit()
@@ -79,13 +93,14 @@ void StereoGaPoseNodelet::onInit()
   loadParameters();
   rig_source_ = std::make_unique<RigSource>(nh_, params_.node.input, params_.node.extrinsics,
                                             [this](Input culprit) { return topicOf(culprit); });
-  diagnostics_ = std::make_unique<NodeDiagnostics>(nh_, pnh_, getName(), [this] { return snapshot(); });
-  publisher_ = std::make_unique<EstimatePublisher>(pnh_, model_);
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh_, pnh_, getName(), params_.node.expected_rate,
+                                                   [this] { return snapshot(); });
+  publisher_ = std::make_unique<EstimatePublisher>(pnh_, model_, params_.node.debug_image_rate);
   colors_ = std::make_unique<ColorServices>(
       pnh_, mutex_, getName(), model_, model_path_, params_.node.colors_file,
       [this](const std::vector<ColorClass>& c) { useColors(c); },
       [this] { return estimator_ ? &estimator_->rig() : nullptr; });
-  if (state_.init_error.empty())
+  if (init_error_.empty())
   {
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<Config>>(reconfigure_mutex_, pnh_);
     reconfigure_->updateConfig(toConfig(params_));  // start from the parameters, not the .cfg defaults
@@ -97,7 +112,7 @@ void StereoGaPoseNodelet::onInit()
                params_.node.input.c_str(),
                params_.node.input == "raw" ? (" (extrinsics from " + params_.node.extrinsics + ")").c_str() : "",
                params_.node.approximate_sync ? "approximate" : "exact", params_.node.queue_size,
-               state_.left_topic.c_str(), state_.right_topic.c_str());
+               inputs_->topic(Input::LeftImage).c_str(), inputs_->topic(Input::RightImage).c_str());
 }
 
 void StereoGaPoseNodelet::loadParameters()
@@ -115,14 +130,47 @@ void StereoGaPoseNodelet::loadParameters()
     params_ = EstimatorParams::fromYamlString(yaml, "parameters of " + getName());
     model_path_ = params_.node.model.empty() ? packageDataFile("config/model_4ball.yaml") : params_.node.model;
     model_ = ObjectModel::loadFile(model_path_);
+    loadSavedColors();
   }
   catch (const std::exception& e)
   {
-    state_.init_error = e.what();
+    init_error_ = e.what();
     NODELET_ERROR("%s: cannot start estimating: %s", getName().c_str(), e.what());
   }
-  state_.tracking_enabled = params_.tracking.enabled;
-  state_.backend = params_.backend;
+  updateState(
+      [this](NodeState& st)
+      {
+        st.init_error = init_error_;
+        st.tracking_enabled = params_.tracking.enabled;
+        st.backend = params_.backend;
+      });
+}
+
+void StereoGaPoseNodelet::loadSavedColors()
+{
+  // Colours kept by ~calibrate_colors or ~save_colors survive a respawn: ~colors_file, when set and present,
+  // gives the colours (by name; the geometry stays ~model's).
+  const std::string& path = params_.node.colors_file;
+  struct stat st;
+  if (path.empty() || ::stat(path.c_str(), &st) != 0)
+  {
+    return;
+  }
+  const ObjectModel saved = ObjectModel::loadFile(path);
+  std::vector<ColorClass> colors = model_.colors;
+  for (ColorClass& c : colors)
+  {
+    const auto it =
+        std::find_if(saved.colors.begin(), saved.colors.end(), [&](const ColorClass& s) { return s.name == c.name; });
+    if (it == saved.colors.end())
+    {
+      throw ConfigError("~colors_file '" + path + "' has no colour '" + c.name + "', which the model '" + model_path_ +
+                        "' uses: it was saved for another model (remove it or point ~colors_file elsewhere)");
+    }
+    c = *it;
+  }
+  model_.colors = colors;
+  NODELET_INFO("%s: colours from ~colors_file '%s'", getName().c_str(), path.c_str());
 }
 
 void StereoGaPoseNodelet::subscribe()
@@ -138,33 +186,110 @@ void StereoGaPoseNodelet::subscribe()
   using boost::placeholders::_2;
   using boost::placeholders::_3;
   using boost::placeholders::_4;
-  inputs_ = std::make_unique<StereoSubscription>(nh_, pnh_, getName(), o,
-                                                 boost::bind(&StereoGaPoseNodelet::frameCallback, this, _1, _2, _3, _4),
-                                                 [this](int cam)
-                                                 {
-                                                   std::lock_guard<std::mutex> lock(mutex_);
-                                                   ++(cam == 0 ? state_.left_in : state_.right_in);
-                                                 });
-  state_.left_topic = inputs_->topic(Input::LeftImage);
-  state_.right_topic = inputs_->topic(Input::RightImage);
+  inputs_ = std::make_unique<StereoSubscription>(
+      nh_, pnh_, getName(), o, boost::bind(&StereoGaPoseNodelet::frameCallback, this, _1, _2, _3, _4),
+      [this](int cam) { updateState([cam](NodeState& st) { ++(cam == 0 ? st.left_in : st.right_in); }); });
+  updateState(
+      [this](NodeState& st)
+      {
+        st.left_topic = inputs_->topic(Input::LeftImage);
+        st.right_topic = inputs_->topic(Input::RightImage);
+      });
 }
 
-void StereoGaPoseNodelet::reconfigure(const Config& c)
+void StereoGaPoseNodelet::reconfigure(Config& c)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  EstimatorParams next = fromConfig(c, params_);
-  try
+  // Each changed field on its own: a refused one keeps its value in force, the others still apply, and the
+  // reply (c) carries what is in force. A field refused next to another that makes it valid (elite below a
+  // smaller population) is tried again once the others are in.
+  dynamic_reconfigure::Config wanted;
+  c.__toMessage__(wanted);
+  EstimatorParams next = params_;
+  std::vector<std::string> refused;
+  const auto tryField = [&](const std::function<void(dynamic_reconfigure::Config&)>& set, bool last) -> bool
   {
-    next.validate("dynamic_reconfigure of " + getName());
+    Config base = toConfig(next);
+    dynamic_reconfigure::Config m;
+    base.__toMessage__(m);
+    set(m);
+    Config one = base;
+    one.__fromMessage__(m);
+    EstimatorParams candidate = fromConfig(one, next);
+    try
+    {
+      candidate.validate("dynamic_reconfigure of " + getName());
+      next = candidate;
+      return true;
+    }
+    catch (const ConfigError& e)
+    {
+      if (last)
+      {
+        refused.push_back(e.what());
+      }
+      return false;
+    }
+  };
+  std::vector<std::function<void(dynamic_reconfigure::Config&)>> changes;
+  for (const auto& b : wanted.bools)
+  {
+    changes.push_back(
+        [b](dynamic_reconfigure::Config& m)
+        {
+          for (auto& x : m.bools)
+            if (x.name == b.name) x.value = b.value;
+        });
   }
-  catch (const ConfigError& e)
+  for (const auto& i : wanted.ints)
   {
-    NODELET_ERROR("%s: reconfigure refused: %s", getName().c_str(), e.what());
-    return;
+    changes.push_back(
+        [i](dynamic_reconfigure::Config& m)
+        {
+          for (auto& x : m.ints)
+            if (x.name == i.name) x.value = i.value;
+        });
+  }
+  for (const auto& d : wanted.doubles)
+  {
+    changes.push_back(
+        [d](dynamic_reconfigure::Config& m)
+        {
+          for (auto& x : m.doubles)
+            if (x.name == d.name) x.value = d.value;
+        });
+  }
+  std::vector<std::function<void(dynamic_reconfigure::Config&)>> again;
+  for (const auto& f : changes)
+  {
+    if (!tryField(f, false))
+    {
+      again.push_back(f);
+    }
+  }
+  for (const auto& f : again)
+  {
+    tryField(f, true);
+  }
+  c = toConfig(next);  // the reply: the values in force
+  if (!refused.empty())
+  {
+    std::string all;
+    for (const std::string& r : refused)
+    {
+      all += (all.empty() ? "" : "; ") + r;
+    }
+    NODELET_ERROR("%s: reconfigure refused (the rest applied): %s", getName().c_str(), all.c_str());
+    updateState(
+        [&](NodeState& st)
+        {
+          st.reconfigure_error = all;
+          st.reconfigure_error_time = ros::WallTime::now();
+        });
   }
   const bool rebuild = writeLiveChanges(pnh_, params_, next);
   params_ = next;
-  state_.tracking_enabled = params_.tracking.enabled;
+  updateState([&](NodeState& st) { st.tracking_enabled = params_.tracking.enabled; });
   if (rebuild)
   {
     dropEstimator();
@@ -191,10 +316,10 @@ void StereoGaPoseNodelet::ensureEstimator(const Image& l, const CameraInfo& li, 
     return;
   }
   estimator_ = makePoseEstimator(model_, rig, params_);
-  if (estimator_->backendReason() != state_.backend_reason)
+  if (estimator_->backendReason() != last_backend_reason_)
   {
-    state_.backend_reason = estimator_->backendReason();
-    NODELET_INFO("%s: %s", getName().c_str(), state_.backend_reason.c_str());
+    last_backend_reason_ = estimator_->backendReason();
+    NODELET_INFO("%s: %s", getName().c_str(), last_backend_reason_.c_str());
   }
 }
 
@@ -209,21 +334,21 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
 {
   std::lock_guard<std::mutex> lock(mutex_);
   const ros::WallTime t0 = ros::WallTime::now();
-  ++state_.frames;
-  if (!state_.init_error.empty())
+  updateState([](NodeState& st) { ++st.frames; });
+  if (!init_error_.empty())
   {
     return;
   }
   PoseEstimate e;
-  cv::Mat left, right;
-  PixelOrder order = PixelOrder::BGR;
+  DebugFrame debug;
+  bool want_debug = false;
   try
   {
     const auto checked = [&](const Image& img, const CameraInfo& info, Input culprit)
     {
       try
       {
-        order = pixelOrderFromEncoding(img.encoding);
+        debug.order = pixelOrderFromEncoding(img.encoding);
         ros_conversions::checkImageMessage(img, info, topicOf(culprit));  // before cv_bridge: 64-bit sizes
       }
       catch (const InputError& ex)
@@ -235,34 +360,34 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
     checked(*r, *ri, Input::RightImage);
     if (r->encoding != l->encoding)
     {
-      throw InputError("right image encoding '" + r->encoding + "' differs from the left's '" + l->encoding + "'",
-                       Input::RightImage);
+      throw InputError(
+          "right image encoding '" + clipped(r->encoding) + "' differs from the left's '" + clipped(l->encoding) + "'",
+          Input::RightImage);
     }
     ensureEstimator(*l, *li, *r, *ri);
-    left = cv_bridge::toCvShare(l)->image;
-    right = cv_bridge::toCvShare(r)->image;
+    debug.left = cv_bridge::toCvShare(l)->image;
+    debug.right = cv_bridge::toCvShare(r)->image;
     FrameOptions opt;
-    opt.evaluation_points = publisher_->wantsDebug();
-    state_.debug_active = opt.evaluation_points;
-    e = estimator_->estimate(left, right, order, opt);
+    want_debug = publisher_->debugDue();
+    opt.evaluation_points = want_debug;
+    e = estimator_->estimate(debug.left, debug.right, debug.order, opt);
   }
   catch (const InputError& ex)
   {
     // Name the culprit topic once: messages from the message checks already start with it.
-    const std::string topic = topicOf(ex.culprit()), said = ex.what();
+    // A message quotes input strings clipped (core/errors.h); the whole line is bounded too, for any not clipped.
+    const std::string topic = topicOf(ex.culprit()), said = clipped(ex.what(), 1000);
     const std::string what = said.find(topic) == std::string::npos ? said + " (input " + topic + ")" : said;
     NODELET_ERROR_THROTTLE(1.0, "%s: no estimate: %s", getName().c_str(), what.c_str());
-    state_.last_error = what;
-    state_.last_error_time = ros::WallTime::now();
+    noteError(what);
     publisher_->publishError(l->header, params_.backend, what);
     return;
   }
   catch (const std::exception& ex)
   {
-    const std::string what = std::string(ex.what()) + " (inputs " + topicOf(Input::Unknown) + ")";
+    const std::string what = clipped(ex.what(), 1000) + " (inputs " + topicOf(Input::Unknown) + ")";
     NODELET_ERROR_THROTTLE(1.0, "%s: no estimate: %s", getName().c_str(), what.c_str());
-    state_.last_error = what;
-    state_.last_error_time = ros::WallTime::now();
+    noteError(what);
     publisher_->publishError(l->header, params_.backend, what);
     return;
   }
@@ -272,20 +397,43 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
     header.frame_id = params_.node.frame_id;
   }
   const std::string child = params_.node.child_frame_id.empty() ? model_.frame_id : params_.node.child_frame_id;
-  publisher_->publish(e, header, child, params_.node.publish_tf, left, right, order);
-  state_.have_estimate = true;
-  state_.last_valid = e.valid;
-  state_.last_tracked = e.tracked;
-  state_.last_fitness = e.fitness;
-  state_.last_stop = stopReasonName(e.stop);
+  if (want_debug)
+  {
+    debug.left_msg = l;
+    debug.right_msg = r;
+  }
+  // The pose, its covariance and tf go out first; the overlay (if due) is drawn on the publisher's own thread.
+  publisher_->publish(e, header, child, params_.node.publish_tf, want_debug ? &debug : nullptr);
   if (e.valid)
   {
-    colors_->rememberValid(l, r, order, e.search_pose);
+    colors_->rememberValid(l, r, debug.order, e.search_pose);
   }
-  state_.valid += e.valid;
-  state_.backend = estimator_->backend().name();
-  state_.backend_reason = estimator_->backendReason();
+  const std::string backend = estimator_->backend().name(), reason = estimator_->backendReason();
+  const bool watched = publisher_->debugWatched();
+  updateState(
+      [&](NodeState& st)
+      {
+        st.have_estimate = true;
+        st.last_valid = e.valid;
+        st.last_tracked = e.tracked;
+        st.last_fitness = e.fitness;
+        st.last_stop = stopReasonName(e.stop);
+        st.valid += e.valid;
+        st.backend = backend;
+        st.backend_reason = reason;
+        st.debug_active = watched;
+      });
   diagnostics_->frameDone(l->header.stamp, (ros::WallTime::now() - t0).toSec() * 1000.0);
+}
+
+void StereoGaPoseNodelet::noteError(const std::string& what)
+{
+  updateState(
+      [&](NodeState& st)
+      {
+        st.last_error = what;
+        st.last_error_time = ros::WallTime::now();
+      });
 }
 
 void StereoGaPoseNodelet::useColors(const std::vector<ColorClass>& colors)
@@ -296,7 +444,7 @@ void StereoGaPoseNodelet::useColors(const std::vector<ColorClass>& colors)
 
 NodeState StereoGaPoseNodelet::snapshot()
 {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(state_mutex_);
   return state_;
 }
 

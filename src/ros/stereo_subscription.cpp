@@ -116,6 +116,8 @@ std::string StereoSubscription::topic(Input input) const
       return left_info_.getTopic();
     case Input::RightCalibration:
       return right_info_.getTopic();
+    case Input::Extrinsics:
+      return "tf";
     case Input::Unknown:
       break;
   }
