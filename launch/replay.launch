@@ -8,10 +8,15 @@
   <arg name="backend" default="" doc="fitness backend; empty: the params file's"/>
 
   <param name="use_sim_time" value="true"/>
-  <arg name="player_required" default="true" doc="end the launch when the bag ends"/>
+  <arg name="stop_at_end" default="true" doc="when the bag ends, stop the estimator too, so the launch ends (cleanly)"/>
   <arg name="delay" default="1" doc="seconds before playback starts (subscribers connect)"/>
-  <node unless="$(arg loop)" pkg="rosbag" type="play" name="player" required="$(arg player_required)"
-        args="--clock --quiet -d $(arg delay) -r $(arg rate) $(arg bag)"/>
+  <arg name="wait_for" default="" doc="with stop_at_end: a node to let finish before the launch ends (e.g. an evaluator)"/>
+  <arg name="player_end" value="--stop /stereo_ga_pose --end-launch" if="$(arg stop_at_end)"/>
+  <arg name="player_end" value="" unless="$(arg stop_at_end)"/>
+  <arg name="player_wait" value="--wait $(arg wait_for)" if="$(eval wait_for != '')"/>
+  <arg name="player_wait" value="" unless="$(eval wait_for != '')"/>
+  <node unless="$(arg loop)" pkg="stereo_ga_pose" type="replay_player.py" name="player"
+        args="$(arg player_end) $(arg player_wait) -- --clock --quiet -d $(arg delay) -r $(arg rate) $(arg bag)"/>
   <node if="$(arg loop)" pkg="rosbag" type="play" name="player" args="--clock --quiet -l -d $(arg delay) -r $(arg rate) $(arg bag)"/>
   <include file="$(find stereo_ga_pose)/launch/stereo_ga_pose.launch">
     <arg name="camera" value="stereo"/>

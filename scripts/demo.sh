@@ -79,3 +79,9 @@ if ! grep -q "=== stereo_ga_pose replay summary ===" "$WS/demo.log"; then
   show_tail "$WS/demo.log" 60
   exit 1
 fi
+# The launch ends by itself once the bag is over: no process may die on the way (a red "has died!").
+if [ "$rc" -ne 0 ] || grep -q "has died" "$WS/demo.log"; then
+  echo "!! the demo launch did not end cleanly (roslaunch exit status $rc):" >&2
+  grep -n "has died\|ERROR" "$WS/demo.log" >&2 || true
+  exit 1
+fi
