@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.10)
 project(stereo_ga_pose)
+# The other executables under scripts/ (demo, tests, fuzzing, device and arm64 checks) run from a source checkout
+# against its workspace, never from an install: not installed on purpose.
+#catkin_lint: ignore uninstalled_script
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -169,8 +172,8 @@ add_library(stereo_ga_pose_core
   src/core/yaml_util.cpp
 )
 target_include_directories(stereo_ga_pose_core PUBLIC include PRIVATE kernel)
-target_include_directories(stereo_ga_pose_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(stereo_ga_pose_core PUBLIC opencv_core opencv_imgproc yaml-cpp PRIVATE ${CMAKE_DL_LIBS})
+# Eigen and OpenCV reach the core's users through their imported targets (include paths as SYSTEM).
+target_link_libraries(stereo_ga_pose_core PUBLIC Eigen3::Eigen opencv_core opencv_imgproc yaml-cpp PRIVATE ${CMAKE_DL_LIBS})
 # No fused multiply-add anywhere in the core or a backend: every backend (scalar, SIMD, kernel C-sim, device)
 # repeats the same double operations in the same order, which is what makes their counts bit-identical.
 target_compile_options(stereo_ga_pose_core PRIVATE ${SGP_WARNINGS} -ffp-contract=off)
@@ -183,7 +186,7 @@ target_link_libraries(stereo_ga_pose_backend_cpu PUBLIC stereo_ga_pose_core Thre
 # The FPGA kernel's C++, compiled for the host as Vitis HLS C simulation does (kernel/README.md), and the
 # buffer packing every device host shares.
 add_library(stereo_ga_pose_kernel_csim STATIC kernel/sgp_fitness_hls.cpp kernel/sgp_ga_hls.cpp)
-target_include_directories(stereo_ga_pose_kernel_csim PUBLIC kernel PRIVATE kernel/host)
+target_include_directories(stereo_ga_pose_kernel_csim PUBLIC kernel PRIVATE kernel_host)
 target_compile_options(stereo_ga_pose_kernel_csim PRIVATE -Wno-unknown-pragmas -Wno-unused-label)
 add_library(stereo_ga_pose_device_buffers STATIC src/backends/device_buffers.cpp)
 target_include_directories(stereo_ga_pose_device_buffers PRIVATE kernel)
@@ -336,7 +339,7 @@ if(SGP_WITH_ROS)
 
   install(TARGETS make_sample_bag node_bench pose_evaluator ${SGP_NODE_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   install(FILES nodelet_plugins.xml transport_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-  install(PROGRAMS scripts/plot_servo.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(PROGRAMS scripts/plot_servo.py scripts/povray_scenes.py scripts/replay_player.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   install(DIRECTORY launch rosbag DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
 

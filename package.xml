@@ -49,7 +49,7 @@
   <build_depend>cli11</build_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
-  <exec_depend>rviz</exec_depend>
+  <!-- rviz is optional (the launch files' rviz:=true): not a dependency, so headless robots do not pull it in. -->
   <exec_depend>image_proc</exec_depend>  <!-- launch/stereo_image_proc_pipeline.launch -->
   <test_depend>stereo_image_proc</test_depend>
   <build_depend>benchmark</build_depend>

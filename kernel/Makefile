@@ -32,11 +32,11 @@ $(BUILD)/sgp_fitness.xclbin: $(BUILD)/sgp_fitness.xo $(BUILD)/sgp_ga.xo
 
 ga: $(BUILD)/sgp_ga.xo
 
-csim: sgp_fitness_hls.cpp sgp_ga_hls.cpp sgp_fitness.h sgp_ga.h host/hls_stream.h
+csim: sgp_fitness_hls.cpp sgp_ga_hls.cpp sgp_fitness.h sgp_ga.h ../kernel_host/hls_stream.h
 	mkdir -p build_csim
-	g++ -std=c++17 -O2 -ffp-contract=off -Wall -Wextra -Wno-unknown-pragmas -Wno-unused-label -I. -Ihost \
+	g++ -std=c++17 -O2 -ffp-contract=off -Wall -Wextra -Wno-unknown-pragmas -Wno-unused-label -I. -I../kernel_host \
 	  -c sgp_fitness_hls.cpp -o build_csim/sgp_fitness_hls.o
-	g++ -std=c++17 -O2 -ffp-contract=off -Wall -Wextra -Wno-unknown-pragmas -Wno-unused-label -I. -Ihost \
+	g++ -std=c++17 -O2 -ffp-contract=off -Wall -Wextra -Wno-unknown-pragmas -Wno-unused-label -I. -I../kernel_host \
 	  -c sgp_ga_hls.cpp -o build_csim/sgp_ga_hls.o
 	@echo "compiled for C simulation; the testbenches are test_core's HlsKernel.* and DeviceGa.* tests"
 
