@@ -16,7 +16,7 @@ mapfile -t sources < <(git ls-files '*.cpp' '*.h' '*.hpp' 2>/dev/null || find sr
 clang-format --dry-run --Werror "${sources[@]}"
 
 phase "catkin_lint"
-catkin_lint -W2 "$REPO"  # fails on errors; warnings are shown
+catkin_lint -W1 --strict "$REPO"  # any warning fails; the notices (-W2) are style hints, shown by hand
 
 phase "build"
 build
