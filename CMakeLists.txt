@@ -393,7 +393,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
 
   if(SGP_WITH_ROS)
     find_package(rostest REQUIRED)
-    foreach(t replay interface bad_input restart pipeline extrinsics_tf)
+    foreach(t replay interface bad_input restart pipeline extrinsics_tf sim_time)
       add_rostest_gtest(test_${t} test/${t}.test test/test_${t}.cpp)
       target_include_directories(test_${t} PRIVATE include)
       target_include_directories(test_${t} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})

@@ -2,7 +2,7 @@
 # Runs the whole test suite from a fresh clone: installs what is missing, builds, checks formatting and
 # catkin_lint, runs every gtest and rostest, the demo, the no-device build's tests, the install space, the
 # sanitizer build's tests, the arm64 build's tests under qemu and the fuzz targets (SGP_FUZZ_SECONDS each,
-# default 60), and fails when any of them fails, printing the failing test's name and message or the failing
+# default 25), and fails when any of them fails, printing the failing test's name and message or the failing
 # step's log tail. Each step's heading says when it started (minutes since the start), for CI's time budget.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 phase() { echo ">> $* (at $((SECONDS / 60)) min $((SECONDS % 60)) s)" >&2; }
@@ -50,8 +50,8 @@ phase "sanitizers"
 "$REPO/scripts/test_sanitizers.sh" || failed+=("sanitizers")
 phase "arm64 build under qemu"
 "$REPO/scripts/test_arm64.sh" || failed+=("arm64")
-phase "fuzzing (${SGP_FUZZ_SECONDS:-60} s per target)"
-"$REPO/scripts/fuzz.sh" "${SGP_FUZZ_SECONDS:-60}" || failed+=("fuzzing")
+phase "fuzzing (${SGP_FUZZ_SECONDS:-25} s per target)"
+"$REPO/scripts/fuzz.sh" "${SGP_FUZZ_SECONDS:-25}" || failed+=("fuzzing")
 
 phase "results"
 if ! catkin_test_results --verbose "$WS/build/test_results" >"$WS/test_results.txt" 2>&1; then

@@ -146,7 +146,8 @@ TEST(PoseRecovery, NothingToSeeIsNotValid)
 {
   const ObjectModel model = defaultModel();
   StereoRenderer renderer(model, RenderOptions());
-  const auto estp = makePoseEstimator(model, renderer.rig(), EstimatorParams());
+  // Unbudgeted: the budget cuts inside the first attempt too, and a sanitizer build is slow enough to reach it.
+  const auto estp = makePoseEstimator(model, renderer.rig(), unbudgeted());
   PoseEstimator& est = *estp;
   Pose away;
   away.t = Eigen::Vector3d(0, 0, -1.0);  // behind the camera: only background is rendered

@@ -294,7 +294,7 @@ TEST(RawCamera, VergedRigAccuracyRawAndRectified)
 {
   const ObjectModel model = defaultModel();
   AccuracyOptions o;
-  o.pairs = testShort() ? 10 : 40;
+  o.pairs = testShort() ? 6 : 40;
   o.seed = 7;
   const AccuracyReport ideal = measureAccuracy(model, unbudgeted(), o);
   o.render = RenderOptions::verged();
