@@ -14,6 +14,7 @@
 #include <map>
 #include <string>
 
+#include "stereo_ga_pose/SetColor.h"
 #include "stereo_ga_pose/core/object_model.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 #include "stereo_ga_pose/ros/conversions.h"
@@ -186,6 +187,20 @@ struct ReplayRecorder
     spinUntil([&] { return started && (ros::WallTime::now() - last_msg).toSec() > quiet_s; }, timeout_s);
   }
 };
+
+/// A ~set_color request that widens green to 85-155 degrees, S >= 0.4, V >= 0.1 (still finds the default marker);
+/// the node then reports it as kGreenWindowText.
+inline SetColor greenWindow()
+{
+  SetColor green;
+  green.request.name = "green";
+  green.request.hue_lo_deg = 85;
+  green.request.hue_hi_deg = 155;
+  green.request.min_saturation = 0.4f;
+  green.request.min_value = 0.1f;
+  return green;
+}
+constexpr char kGreenWindowText[] = "green: hue [85.0, 155.0] S >= 0.40 V >= 0.10";
 
 }  // namespace rostest_util
 }  // namespace stereo_ga_pose

@@ -198,16 +198,10 @@ TEST(Interface, ColourServices)
   EXPECT_FALSE(bad.response.success);
   EXPECT_NE(bad.response.message.find("hue_hi_deg"), std::string::npos) << bad.response.message;
 
-  SetColor green;
-  green.request.name = "green";
-  green.request.hue_lo_deg = 85;
-  green.request.hue_hi_deg = 155;
-  green.request.min_saturation = 0.4f;
-  green.request.min_value = 0.1f;
+  SetColor green = greenWindow();
   ASSERT_TRUE(ros::service::call("/standalone/set_color", green));
   EXPECT_TRUE(green.response.success) << green.response.message;
-  EXPECT_NE(green.response.message.find("green: hue [85.0, 155.0] S >= 0.40 V >= 0.10"), std::string::npos)
-      << green.response.message;
+  EXPECT_NE(green.response.message.find(kGreenWindowText), std::string::npos) << green.response.message;
 
   // Calibration needs a valid pose: refused before one, then done on the latest.
   std::vector<geometry_msgs::PoseStamped> got;

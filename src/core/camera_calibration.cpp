@@ -195,14 +195,7 @@ void CameraCalibration::validate(const std::string& src) const
 
 void CameraCalibration::validateRaw(const std::string& src) const
 {
-  validate(src);
-  for (std::size_t i = 0; i < K.size(); ++i)
-  {
-    if (!std::isfinite(K[i]))
-    {
-      throw ConfigError(src + ": camera_matrix.data[" + std::to_string(i) + "] is not finite");
-    }
-  }
+  validate(src);  // K finite, fx and fy positive and agreeing with P
   if (!(K[0] > 0.0) || !(K[4] > 0.0) || K[0] > 1e6 || K[4] > 1e6 || K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 ||
       K[8] != 1.0 || std::abs(K[2]) > 100.0 * width || std::abs(K[5]) > 100.0 * height)
   {

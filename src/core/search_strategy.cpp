@@ -311,6 +311,18 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   *refine_ms += msSince(t1);
   return out;
 }
+// The frame's budget as GaRequest::out_of_time (checked before each generation): null when the frame has none
+// (ga.max_frame_ms 0, or no clock). It holds inside an attempt too, so any population or generation count ends at
+// the budget plus one generation, with the best found so far.
+std::function<bool()> outOfTime(const SearchContext& ctx)
+{
+  if (!(ctx.params.ga.max_frame_ms > 0.0) || !ctx.frame_ms)
+  {
+    return nullptr;
+  }
+  return [&ctx] { return ctx.frame_ms() > ctx.params.ga.max_frame_ms; };
+}
+
 }  // namespace
 
 SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std::vector<StereoLabels>& pyramid,
@@ -321,7 +333,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std:
   SearchResult out;
   out.stop = StopReason::Restarts;
   const PackedSpace packed = packSpace(space);
-  const bool budgeted = ga.max_frame_ms > 0.0 && ctx.frame_ms;
+  const bool budgeted = static_cast<bool>(outOfTime(ctx));
   double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
   BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, frame, &out.refine_ms) : BlobStart();
   out.seeds = static_cast<int>(blobs.poses.size());
@@ -348,12 +360,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std:
       l.stop_fitness = ga.stop_fitness;
       request.levels.push_back(l);
     }
-    if (budgeted)
-    {
-      // The budget holds inside an attempt too: a population or generation count far beyond the defaults ends
-      // at the budget plus one generation, with the best found so far.
-      request.out_of_time = [&ctx, &ga] { return ctx.frame_ms() > ga.max_frame_ms; };
-    }
+    request.out_of_time = outOfTime(ctx);
     if (attempt == 0)
     {
       // The first attempt starts from the blobs' poses (the rest of its population random); restarts start fresh,
@@ -440,10 +447,7 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const 
   l.space = packSpace(s);
   l.generations = ctx.params.tracking.generations;
   request.levels.push_back(l);
-  if (ctx.params.ga.max_frame_ms > 0.0 && ctx.frame_ms)
-  {
-    request.out_of_time = [&ctx] { return ctx.frame_ms() > ctx.params.ga.max_frame_ms; };
-  }
+  request.out_of_time = outOfTime(ctx);
   // Seeded with the last pose and the carried population, encoded into this frame's box on the host.
   const std::size_t size = static_cast<std::size_t>(ctx.params.ga.population);
   request.seeds.push_back(ctx.ga.encode(l.space, last));

@@ -75,7 +75,6 @@ void NodeDiagnostics::sample()
   Sample s;
   s.t = ros::WallTime::now();
   s.left_in = state_.left_in;
-  s.inputs = state_.left_in + state_.right_in;
   s.frames = state_.frames;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -104,7 +103,6 @@ void NodeDiagnostics::sample()
   r.input_hz = static_cast<double>(s.left_in - first.left_in) / dt;
   r.processed_hz = static_cast<double>(s.frames - first.frames) / dt;
   r.busy_share = std::min(1.0, (s.busy_ms - first.busy_ms) / (dt * 1000.0));
-  r.inputs_flowing = s.inputs > first.inputs;
   r.frames_flowing = s.frames > first.frames;
   r.since_input_s = (s.t - last_input_change_).toSec();
   r.since_frame_s = (s.t - last_frame_change_).toSec();

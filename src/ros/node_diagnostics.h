@@ -34,7 +34,7 @@ struct NodeState
   bool debug_active = false;
 };
 
-/// The rates over the diagnostics window, from the counters and wall time alone (a pure function: tested alone).
+/// The rates over the diagnostics window, from the counters and wall time alone.
 struct RateWindow
 {
   double seconds = 0.0;  // how long the window spans
@@ -42,7 +42,7 @@ struct RateWindow
   double busy_share = 0.0;     // share of the window spent in the frame callback
   double since_input_s = 0.0;  // wall time since the left image count last grew
   double since_frame_s = 0.0;  // ... since a stereo frame was last processed
-  bool inputs_flowing = false, frames_flowing = false;
+  bool frames_flowing = false;
 };
 
 class NodeDiagnostics
@@ -65,7 +65,7 @@ class NodeDiagnostics
   struct Sample
   {
     ros::WallTime t;
-    std::uint64_t left_in = 0, inputs = 0, frames = 0;
+    std::uint64_t left_in = 0, frames = 0;
     double busy_ms = 0.0;
   };
   void sample();

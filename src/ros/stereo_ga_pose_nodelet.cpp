@@ -28,6 +28,32 @@
 
 namespace stereo_ga_pose
 {
+namespace
+{
+/// Sets one field of a reconfigure message to the value a request asked for.
+using FieldChange = std::function<void(dynamic_reconfigure::Config&)>;
+
+/// One FieldChange per entry of a request's list (`bools`, `ints` or `doubles`).
+template <typename List>
+void addChanges(const List& wanted, List dynamic_reconfigure::Config::*list, std::vector<FieldChange>* changes)
+{
+  for (const auto& w : wanted)
+  {
+    changes->push_back(
+        [w, list](dynamic_reconfigure::Config& m)
+        {
+          for (auto& x : m.*list)
+          {
+            if (x.name == w.name)
+            {
+              x.value = w.value;
+            }
+          }
+        });
+  }
+}
+}  // namespace
+
 using sensor_msgs::CameraInfo;
 using sensor_msgs::CameraInfoConstPtr;
 using sensor_msgs::Image;
@@ -207,7 +233,7 @@ void StereoGaPoseNodelet::reconfigure(Config& c)
   c.__toMessage__(wanted);
   EstimatorParams next = params_;
   std::vector<std::string> refused;
-  const auto tryField = [&](const std::function<void(dynamic_reconfigure::Config&)>& set, bool last) -> bool
+  const auto tryField = [&](const FieldChange& set, bool last) -> bool
   {
     Config base = toConfig(next);
     dynamic_reconfigure::Config m;
@@ -231,35 +257,11 @@ void StereoGaPoseNodelet::reconfigure(Config& c)
       return false;
     }
   };
-  std::vector<std::function<void(dynamic_reconfigure::Config&)>> changes;
-  for (const auto& b : wanted.bools)
-  {
-    changes.push_back(
-        [b](dynamic_reconfigure::Config& m)
-        {
-          for (auto& x : m.bools)
-            if (x.name == b.name) x.value = b.value;
-        });
-  }
-  for (const auto& i : wanted.ints)
-  {
-    changes.push_back(
-        [i](dynamic_reconfigure::Config& m)
-        {
-          for (auto& x : m.ints)
-            if (x.name == i.name) x.value = i.value;
-        });
-  }
-  for (const auto& d : wanted.doubles)
-  {
-    changes.push_back(
-        [d](dynamic_reconfigure::Config& m)
-        {
-          for (auto& x : m.doubles)
-            if (x.name == d.name) x.value = d.value;
-        });
-  }
-  std::vector<std::function<void(dynamic_reconfigure::Config&)>> again;
+  std::vector<FieldChange> changes;
+  addChanges(wanted.bools, &dynamic_reconfigure::Config::bools, &changes);
+  addChanges(wanted.ints, &dynamic_reconfigure::Config::ints, &changes);
+  addChanges(wanted.doubles, &dynamic_reconfigure::Config::doubles, &changes);
+  std::vector<FieldChange> again;
   for (const auto& f : changes)
   {
     if (!tryField(f, false))
