@@ -51,7 +51,7 @@ PACKAGES=(
   ros-stereo-image-proc libstereo-image-proc-dev libimage-proc-dev povray
   libxrt-dev libxrt-utils pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
   libvisp-vs-dev libvisp-robot-dev
-  libstd-srvs-dev ros-std-srvs python3-std-srvs python3-diagnostic-msgs python3-geometry-msgs ros-std-msgs ros-geometry-msgs ros-message-generation python3-genmsg python3-gencpp python3-genpy
+  python3-rosbag libstd-srvs-dev ros-std-srvs python3-std-srvs python3-diagnostic-msgs python3-geometry-msgs ros-std-msgs ros-geometry-msgs ros-message-generation python3-genmsg python3-gencpp python3-genpy
 )
 
 install_deps() {
