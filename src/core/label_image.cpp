@@ -1,6 +1,8 @@
 #include "stereo_ga_pose/core/label_image.h"
 
+#include <mutex>
 #include <opencv2/imgproc.hpp>
+#include <unordered_map>
 
 #include "label_simd.h"
 #include "stereo_ga_pose/core/errors.h"
@@ -8,6 +10,105 @@
 
 namespace stereo_ga_pose
 {
+namespace
+{
+// Label images are made several times a frame (classification, the opening, each pyramid level) at a few sizes.
+// Fresh buffers of that size come from mmap and fault in page by page on first write; on a virtual machine that
+// cost more than the classification itself. This allocator keeps freed buffers by size and hands them out again.
+class LabelBufferPool : public cv::MatAllocator
+{
+ public:
+  cv::UMatData* allocate(int dims, const int* sizes, int type, void* data0, std::size_t* step, cv::AccessFlag,
+                         cv::UMatUsageFlags) const override
+  {
+    std::size_t total = CV_ELEM_SIZE(type);
+    for (int i = dims - 1; i >= 0; --i)
+    {
+      if (step)
+      {
+        if (data0 && step[i] != cv::Mat::AUTO_STEP)
+        {
+          total = std::max(total, step[i]);
+        }
+        else
+        {
+          step[i] = total;
+        }
+      }
+      total *= static_cast<std::size_t>(sizes[i]);
+    }
+    auto* u = new cv::UMatData(this);
+    u->size = total;
+    if (data0)
+    {
+      u->data = u->origdata = static_cast<uchar*>(data0);
+      u->flags |= cv::UMatData::USER_ALLOCATED;
+      return u;
+    }
+    uchar* data = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = free_.find(total);
+      if (it != free_.end() && !it->second.empty())
+      {
+        data = it->second.back();
+        it->second.pop_back();
+        --held_;
+      }
+    }
+    u->data = u->origdata = data ? data : static_cast<uchar*>(cv::fastMalloc(total));
+    return u;
+  }
+  bool allocate(cv::UMatData* u, cv::AccessFlag, cv::UMatUsageFlags) const override { return u != nullptr; }
+  void deallocate(cv::UMatData* u) const override
+  {
+    if (!u)
+    {
+      return;
+    }
+    if (!(u->flags & cv::UMatData::USER_ALLOCATED) && u->origdata)
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (held_ < kMaxHeld)
+      {
+        free_[u->size].push_back(u->origdata);
+        ++held_;
+      }
+      else
+      {
+        cv::fastFree(u->origdata);
+      }
+    }
+    delete u;
+  }
+
+ private:
+  static constexpr std::size_t kMaxHeld = 64;  // a few frames' worth of several estimators; the rest is freed
+  mutable std::mutex mutex_;
+  mutable std::unordered_map<std::size_t, std::vector<uchar*>> free_;
+  mutable std::size_t held_ = 0;
+};
+
+// Never destroyed: a label image may outlive every static object.
+cv::MatAllocator* labelBuffers()
+{
+  static cv::MatAllocator* pool = new LabelBufferPool();
+  return pool;
+}
+}  // namespace
+
+void allocateLabels(LabelImage* out, int rows, int cols)
+{
+  if (out->bits.rows == rows && out->bits.cols == cols && out->bits.type() == CV_8UC1 && out->bits.u &&
+      out->bits.u->refcount == 1)
+  {
+    return;  // its own buffer, of the right size
+  }
+  out->bits.release();
+  out->bits.allocator = labelBuffers();
+  out->bits.create(rows, cols, CV_8UC1);
+}
+
 PixelOrder pixelOrderFromEncoding(const std::string& encoding)
 {
   if (encoding == "bgr8")
@@ -205,13 +306,10 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   const int step = four ? 4 : 3;
   const int ri = rgb_first ? 0 : 2, bi = rgb_first ? 2 : 0;
   LabelImage out;
-  if (roi.area() == image.rows * image.cols)
+  allocateLabels(&out, image.rows, image.cols);
+  if (roi.area() != image.rows * image.cols)
   {
-    out.bits.create(image.rows, image.cols, CV_8UC1);
-  }
-  else
-  {
-    out.bits = cv::Mat::zeros(image.rows, image.cols, CV_8UC1);
+    out.bits.setTo(0);
   }
   for (int y = roi.y; y < roi.y + roi.height; ++y)
   {
@@ -295,7 +393,7 @@ LabelImage erodeLabels3(const LabelImage& labels)
   // AND over the 3x3 neighbourhood, bit by bit: rows, then columns; the border repeats the edge pixels.
   const int w = labels.bits.cols, h = labels.bits.rows;
   LabelImage out;
-  out.bits.create(h, w, CV_8UC1);
+  allocateLabels(&out, h, w);
   if (w < 2 || h < 2)
   {
     labels.bits.copyTo(out.bits);
@@ -361,7 +459,7 @@ LabelImage dilateLabels(const LabelImage& labels, int radius_px, int num_colors)
   }
   windowOr(a, static_cast<std::size_t>(w), window, b, c);
   LabelImage out;
-  out.bits.create(h, w, CV_8UC1);
+  allocateLabels(&out, h, w);
   for (int y = 0; y < h; ++y)
   {
     std::copy(c.data() + static_cast<std::size_t>(y) * w, c.data() + static_cast<std::size_t>(y + 1) * w,
