@@ -140,6 +140,10 @@ foreach(dir config kernel rosbag)
   execute_process(COMMAND ${CMAKE_COMMAND} -E create_symlink ${PROJECT_SOURCE_DIR}/${dir}
     ${SGP_DEVEL_PREFIX}/${SGP_SHARE_DESTINATION}/${dir})
 endforeach()
+# The scene script beside the tools that run it (render/independent_scenes.h), as the install puts it.
+file(MAKE_DIRECTORY ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+execute_process(COMMAND ${CMAKE_COMMAND} -E create_symlink ${PROJECT_SOURCE_DIR}/scripts/povray_scenes.py
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/povray_scenes.py)
 
 # The method: Eigen, OpenCV core/imgproc and yaml-cpp only; no ROS, backend or device header (docs/architecture.md).
 add_library(stereo_ga_pose_core
@@ -225,8 +229,10 @@ foreach(t ${SGP_ALL_BACKENDS})
   target_compile_options(${t} PRIVATE ${SGP_WARNINGS} -ffp-contract=off)
 endforeach()
 
-add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/stereo_renderer.cpp)
-target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_backends opencv_imgcodecs opencv_calib3d)
+add_library(stereo_ga_pose_render src/render/accuracy.cpp src/render/independent_scenes.cpp
+  src/render/stereo_renderer.cpp)
+target_link_libraries(stereo_ga_pose_render PUBLIC stereo_ga_pose_backends opencv_imgcodecs opencv_calib3d
+  PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(stereo_ga_pose_render PRIVATE ${SGP_WARNINGS})
 
 if(SGP_WITH_VISP)

@@ -57,6 +57,9 @@ search:
   max_n: 1.0             # |n1|, |n2|, |n3| <= max_n; 1.0 = any orientation
   dilation_px: [12, 4, 0]  # coarse-to-fine label dilation per level, pixels; must end with 0
   blob_seeds: 8          # poses from the colour blobs in a cold search's first population (0: random, the paper's)
+  seed_stop: true        # end a cold search at a refined blob pose that fits every sphere and reaches
+                         # ga.stop_fitness unrivalled, without the GA (stop "seed"); below the stop
+                         # fitness but valid, once the GA's first attempt ends on it again
 
 colors:
   adapt: false           # the hue windows follow the light (turned by a smoothed share of the balls' hue drift)

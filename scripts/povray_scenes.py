@@ -172,7 +172,7 @@ projection_matrix:
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
+    here = os.path.dirname(os.path.realpath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out")
     ap.add_argument("--model", default=os.path.join(here, "..", "config", "model_4ball.yaml"))

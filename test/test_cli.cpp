@@ -129,11 +129,17 @@ TEST_F(Cli, EstimatePrintsOneJsonObjectPerPair)
     }
     // Each pair shows the whole marker: its blobs give the first population at least one pose.
     EXPECT_GE(j["seeds"].get<int>(), 1) << ls[i];
-    // Why the search ended: found pairs stop at ga.stop_fitness or when two attempts agree; offline there is
-    // no budget unless --max-frame-ms asks for one.
+    // Why the search ended: found pairs stop at their blob pose (no GA attempt), at ga.stop_fitness or when two
+    // attempts agree; offline there is no budget unless --max-frame-ms asks for one.
     const std::string stop = j["stop"].get<std::string>();
-    EXPECT_TRUE(stop == "stop_fitness" || stop == "agreement" || stop == "restarts") << ls[i];
-    EXPECT_GE(j["attempts"].get<int>(), 1);
+    EXPECT_TRUE(stop == "seed" || stop == "stop_fitness" || stop == "agreement" || stop == "restarts") << ls[i];
+    EXPECT_GE(j["attempts"].get<int>(), stop == "seed" ? 0 : 1);
+    if (stop == "seed")
+    {
+      EXPECT_EQ(j["attempts"].get<int>(), 0);
+      EXPECT_EQ(j["generations"].get<int>(), 0);
+      EXPECT_TRUE(j["from_blobs"].get<bool>());
+    }
     // The covariance as geometry_msgs/PoseWithCovariance: row-major 6x6, symmetric, positive variances of
     // sub-millimetre to millimetre size at this range.
     ASSERT_EQ(j["cov"].size(), 36u) << ls[i];

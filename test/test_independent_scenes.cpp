@@ -4,80 +4,42 @@
 // random poses are found.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
+#include "stereo_ga_pose/render/independent_scenes.h"
 #include "test_util.h"
 
 using namespace stereo_ga_pose;
 
 namespace
 {
-struct Scenes
-{
-  StereoRig rig;
-  std::vector<cv::Mat> left, right;
-  std::vector<Pose> truth;
-};
+using Scenes = SceneSet;
 
 /// The scenes of `scripts/povray_scenes.py --poses kind --count n`, rendered once into a cache: the build tree's,
 /// or $SGP_POVRAY_CACHE (test.sh shares one between its builds).
 Scenes povrayScenes(const std::string& kind, int count)
 {
   const char* cache = std::getenv("SGP_POVRAY_CACHE");
-  const std::string dir = std::string(cache ? cache : SGP_POVRAY_CACHE) + "/" + kind + "_" + std::to_string(count);
-  if (!std::filesystem::exists(dir + "/ground_truth.json"))
+  try
   {
-    const std::string cmd = "/usr/bin/python3 " + sourcePath("scripts/povray_scenes.py") + " '" + dir + "' --poses " +
-                            kind + " --count " + std::to_string(count) + " >/dev/null";
-    if (std::system(cmd.c_str()) != 0)
-    {
-      ADD_FAILURE() << cmd << " failed: is POV-Ray installed (Debian's povray, in scripts/common.sh)?";
-      return {};
-    }
+    return povraySceneSet(sourcePath("scripts/povray_scenes.py"), cache ? cache : SGP_POVRAY_CACHE, kind, count);
   }
-  Scenes s;
-  s.rig = StereoRig(CameraCalibration::loadYamlFile(dir + "/left.yaml"),
-                    CameraCalibration::loadYamlFile(dir + "/right.yaml"));
-  std::ifstream in(dir + "/ground_truth.json");
-  const nlohmann::json gt = nlohmann::json::parse(in);
-  for (const auto& f : gt["frames"])
+  catch (const std::exception& e)
   {
-    s.left.push_back(cv::imread(dir + "/" + f["left"].get<std::string>()));
-    s.right.push_back(cv::imread(dir + "/" + f["right"].get<std::string>()));
-    Pose p;
-    p.t = Eigen::Vector3d(f["t_m"][0], f["t_m"][1], f["t_m"][2]);
-    p.q = Eigen::Quaterniond(f["q_xyzw"][3], f["q_xyzw"][0], f["q_xyzw"][1], f["q_xyzw"][2]);
-    s.truth.push_back(p);
+    ADD_FAILURE() << e.what();
+    return {};
   }
-  return s;
 }
 
 /// A camera's frame: the clean render with Gaussian noise (sigma 2) and, with `jpeg`, a JPEG round trip
 /// (quality 90, 4:2:0 chroma).
 cv::Mat noisy(const cv::Mat& clean, std::mt19937_64& rng, bool jpeg)
 {
-  cv::Mat n(clean.size(), CV_16SC3);
-  cv::randn(n, 0, 2.0);
-  cv::theRNG().state = rng();
-  cv::Mat f;
-  clean.convertTo(f, CV_16SC3);
-  cv::Mat out;
-  cv::add(f, n, f);
-  f.convertTo(out, CV_8UC3);
-  if (!jpeg)
-  {
-    return out;
-  }
-  std::vector<uchar> jpg;
-  cv::imencode(".jpg", out, jpg, {cv::IMWRITE_JPEG_QUALITY, 90});
-  return cv::imdecode(jpg, cv::IMREAD_COLOR);
+  return degradeFrame(clean, rng, 2.0, jpeg ? 90 : 0);
 }
 
 struct TrackStats
@@ -172,4 +134,60 @@ TEST(IndependentScenes, TrackingASlowDriftStaysValid)
   EXPECT_EQ(st.cold_after_first, 0);
   EXPECT_LT(st.max_err_mm, 2.0);
   EXPECT_LT(st.max_err_deg, 0.5);
+}
+
+// Cold frames of random poses (0.55-1.0 m, tilted up to 40 degrees), a held-out set (seed 2; the bench's is seed 1),
+// through noise and JPEG: found, accurate, and mostly by the blob pose alone (search.seed_stop), which then reports
+// what the GA would (measured: 20/20, median 0.32 mm, 18 of 20 without the GA).
+TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
+{
+  const char* cache = std::getenv("SGP_POVRAY_CACHE");
+  SceneSet s;
+  try
+  {
+    s = povraySceneSet(sourcePath("scripts/povray_scenes.py"), cache ? cache : SGP_POVRAY_CACHE, "random", 20, 2);
+  }
+  catch (const std::exception& e)
+  {
+    FAIL() << e.what();
+  }
+  ASSERT_EQ(s.left.size(), 20u);
+  const auto est = makePoseEstimator(defaultModel(), s.rig, unbudgeted());
+  EstimatorParams off = unbudgeted();
+  off.seed_stop = false;
+  const auto ga = makePoseEstimator(defaultModel(), s.rig, off);
+  std::mt19937_64 rng(3);
+  const std::size_t n = testShort() ? 8 : s.left.size();
+  int found = 0, wrong = 0, seeded = 0;
+  std::vector<double> err_mm;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const cv::Mat l = noisy(s.left[i], rng, true), r = noisy(s.right[i], rng, true);
+    const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+    const double mm = 1000.0 * (e.pose.t - s.truth[i].t).norm();
+    const double deg = rotationDistance(e.pose.q, s.truth[i].q) * 180.0 / M_PI;
+    const bool good = e.valid && mm <= 10.0 && deg <= 5.0;
+    found += good;
+    wrong += e.valid && !good;
+    if (good)
+    {
+      err_mm.push_back(mm);
+    }
+    if (e.stop == StopReason::Seed)
+    {
+      ++seeded;
+      EXPECT_EQ(e.attempts, 0);
+      const PoseEstimate g = ga->estimate(l, r, PixelOrder::BGR);
+      EXPECT_TRUE(g.valid) << "pair " << i;
+      EXPECT_LT((g.pose.t - e.pose.t).norm(), 0.002) << "pair " << i << ": the GA would report another pose";
+    }
+  }
+  std::sort(err_mm.begin(), err_mm.end());
+  const double med = err_mm.empty() ? 1e9 : err_mm[err_mm.size() / 2];
+  std::cout << "cold: " << found << "/" << n << " found, " << wrong << " valid but wrong, median " << med << " mm, "
+            << seeded << " without the GA\n";
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GE(found, static_cast<int>(n) - 1);
+  EXPECT_LE(med, 0.5);
+  EXPECT_GE(seeded, static_cast<int>(n) / 2);
 }

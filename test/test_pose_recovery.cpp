@@ -46,7 +46,7 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
     EXPECT_LT(degBetween(e.pose, truth), 2.0) << "pose " << i;
     EXPECT_GT(e.fitness, 0.4);
     EXPECT_EQ(e.backend, "cpu");
-    EXPECT_GT(e.generations, 0);
+    EXPECT_TRUE(e.generations > 0 || e.stop == StopReason::Seed) << stopReasonName(e.stop);
     EXPECT_GE(e.timing.total_ms, e.timing.search_ms);
     // The covariance is a real estimate: positive definite, depth less certain than lateral position, not absurd.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(e.covariance);
@@ -54,6 +54,60 @@ TEST(PoseRecovery, SeveralPosesWithTheDefaults)
     EXPECT_GT(e.covariance(2, 2), e.covariance(0, 0)) << "depth is less certain than lateral position";
     EXPECT_LT(std::sqrt(e.covariance(2, 2)), 0.05);
   }
+}
+
+// search.seed_stop: on a clean frame the best blob pose, refined, explains the image, so no GA runs, and its pose is
+// the one the GA would report (both are refined on the same blobs). A hidden ball leaves the judgement to the GA,
+// and the paper preset never stops there.
+TEST(SeedStop, ACleanFrameNeedsNoGaAPartialOneDoes)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  const Pose truth = makePose(0.03, -0.02, 0.7, 1, 1, 0, 25);
+  cv::Mat l, r;
+  renderer.render(truth, SceneExtras(), 3, &l, &r);
+  const auto seeded = makePoseEstimator(model, renderer.rig(), unbudgeted());
+  const PoseEstimate e = seeded->estimate(l, r, PixelOrder::BGR);
+  ASSERT_TRUE(e.valid);
+  EXPECT_EQ(e.stop, StopReason::Seed) << stopReasonName(e.stop);
+  EXPECT_STREQ(stopReasonName(e.stop), "seed");
+  EXPECT_EQ(e.attempts, 0);
+  EXPECT_EQ(e.generations, 0);
+  EXPECT_TRUE(e.from_blobs);
+  EXPECT_TRUE(e.refined);
+  EXPECT_EQ(e.spheres_refined, 4);
+  EXPECT_GE(e.fitness, EstimatorParams().ga.stop_fitness);
+  EXPECT_LT((e.pose.t - truth.t).norm(), 0.002);
+  EXPECT_LT(degBetween(e.pose, truth), 1.0);
+  EXPECT_GT(e.covariance(2, 2), 0.0);  // from the fit's measurements, though no population exists
+
+  EstimatorParams off = unbudgeted();
+  off.seed_stop = false;
+  const auto ga = makePoseEstimator(model, renderer.rig(), off);
+  const PoseEstimate g = ga->estimate(l, r, PixelOrder::BGR);
+  ASSERT_TRUE(g.valid);
+  EXPECT_NE(g.stop, StopReason::Seed);
+  EXPECT_GE(g.attempts, 1);
+  EXPECT_GT(g.generations, 0);
+  EXPECT_LT((g.pose.t - e.pose.t).norm(), 0.001) << "the seed stop reports what the GA would";
+
+  // One ball behind a box: the fit cannot keep every sphere, so the GA judges (the occlusion rule may still make
+  // the pose valid).
+  SceneExtras hidden;
+  const Eigen::Vector3d c = truth.apply(model.spheres[1].center);
+  const double z = c.z() - 0.04, k = z / c.z(), rad = model.spheres[1].radius;
+  const double xl = c.x() * k, xr = 0.1 + (c.x() - 0.1) * k;
+  hidden.occluders.push_back(
+      {z, std::min(xl, xr) - 1.4 * rad, std::max(xl, xr) + 1.4 * rad, c.y() * k - 1.4 * rad, c.y() * k + 1.4 * rad});
+  renderer.render(truth, hidden, 4, &l, &r);
+  seeded->reset();
+  const PoseEstimate h = seeded->estimate(l, r, PixelOrder::BGR);
+  EXPECT_NE(h.stop, StopReason::Seed) << "a hidden ball is partial evidence";
+  EXPECT_GE(h.attempts, 1);
+
+  const auto paper = makePoseEstimator(model, renderer.rig(), EstimatorParams::paperPreset());
+  renderer.render(truth, SceneExtras(), 3, &l, &r);
+  EXPECT_NE(paper->estimate(l, r, PixelOrder::BGR).stop, StopReason::Seed);
 }
 
 // The blobs' poses: on frames with a pole across two balls and same-hue distractors, one of the seeds is near
@@ -235,13 +289,14 @@ TEST(PoseEstimator, FrameBudgetBoundsAFrameWithoutTheMarker)
   EXPECT_LT(follow.generations, 250);
   EXPECT_TRUE(follow.valid);
 
-  // A found marker stops at ga.stop_fitness; a live change of the budget (here: none) applies.
+  // A found marker stops at its blob pose (search.seed_stop) or at ga.stop_fitness; a live change of the budget
+  // (here: none) applies.
   renderer.render(centre, SceneExtras(), 2, &l, &r);
   budgeted->setFrameBudget(0.0);
   budgeted->reset();
   const PoseEstimate found = budgeted->estimate(l, r, PixelOrder::BGR);
   EXPECT_TRUE(found.valid);
-  EXPECT_EQ(found.stop, StopReason::StopFitness) << stopReasonName(found.stop);
+  EXPECT_TRUE(found.stop == StopReason::Seed || found.stop == StopReason::StopFitness) << stopReasonName(found.stop);
   EXPECT_LE(found.attempts, params.ga.max_restarts + 1);
   EXPECT_THROW(budgeted->setFrameBudget(-1.0), ConfigError);
 }

@@ -164,6 +164,7 @@ EstimatorParams EstimatorParams::paperPreset()
   p.occlusion.min_spheres = 0;  // the paper's validity: the fitness alone
   p.dilation_px = {0};
   p.blob_seeds = 0;  // the paper's GA starts from random individuals
+  p.seed_stop = false;
   return p;
 }
 

@@ -288,6 +288,14 @@ void GeneticSearch::adopt(const PackedSpace& space, const GaOutcome& outcome)
   decodePopulation(space);
 }
 
+void GeneticSearch::carry(std::vector<Pose> poses, std::vector<double> fitness)
+{
+  sorted_genomes_.clear();  // no run's genomes: the poses are all there is
+  sorted_poses_ = std::move(poses);
+  sorted_fitness_ = std::move(fitness);
+  sorted_fitness_.resize(sorted_poses_.size(), -1.0);
+}
+
 void GeneticSearch::decodePopulation(const PackedSpace& space)
 {
   sorted_poses_.resize(sorted_genomes_.size());

@@ -307,6 +307,12 @@ std::vector<ParamSpec> build()
       "search.blob_seeds", [](P& p) -> int& { return p.blob_seeds; }, 0, 1000,
       "poses from the colour blobs (paired across the images, triangulated, aligned to the model) put into a cold "
       "search's first population; 0: a random start, as in the paper"));
+  v.push_back(boolean(
+      "search.seed_stop", [](P& p) -> bool& { return p.seed_stop; },
+      "a cold search ends at its best blob pose, refined, without the GA (stop `seed`) when that pose fits every "
+      "sphere in both images, reaches ga.stop_fitness and no other blob pose far from it reaches min_fitness; such "
+      "a pose that is valid but below ga.stop_fitness ends the search when the GA's first attempt ends on it again "
+      "(stop `agreement`); off: the GA always runs, restarting until the stop fitness or a restart agrees"));
 
   v.push_back(boolean(
       "colors.adapt", [](P& p) -> bool& { return p.colors.adapt; },

@@ -93,6 +93,8 @@ const char* stopReasonName(StopReason r)
 {
   switch (r)
   {
+    case StopReason::Seed:
+      return "seed";
     case StopReason::StopFitness:
       return "stop_fitness";
     case StopReason::Restarts:
@@ -236,7 +238,11 @@ struct BlobStart
   std::vector<Pose> poses;
   Candidate best;
   bool found = false;
+  bool rivalled = false;  // another blob pose, far from the best, reaches min_fitness: the blobs are ambiguous
 };
+
+// Blob poses nearer than this to the best are the same hypothesis (another pairing or subset of the same blobs).
+constexpr double kRivalM = 0.01;
 
 // With refinement on, a pose it cannot fit is not valid: a fitted candidate beats an unfitted one, then fitness.
 bool better(const EstimatorParams& params, bool a_refined, double a_fitness, bool b_refined, double b_fitness)
@@ -277,20 +283,25 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fitness[a] > fitness[b]; });
   constexpr std::size_t kRefined = 2;
   std::vector<RefineResult> fits(out.poses.size());
-  int refined = 0;
-  for (std::size_t k = 0; k < std::min<std::size_t>(order.size(), 2 * kRefined) && ctx.params.refine.enabled &&
-                          refined < static_cast<int>(kRefined);
-       ++k)
+  std::vector<char> tried(out.poses.size(), 0);
+  const auto refine = [&](std::size_t i)
   {
-    const std::size_t i = order[k];
+    tried[i] = 1;
     fits[i] = refinePose(ctx.setup, frame, out.poses[i], ctx.params.refine);
     if (fits[i].ok)
     {
       out.poses[i] = fits[i].pose;
       counts[i] = countPose(ctx.setup, labels, out.poses[i]);
       fitness[i] = fitnessFromCounts(counts[i]);
-      ++refined;
     }
+    return fits[i].ok;
+  };
+  int refined = 0;
+  for (std::size_t k = 0; k < std::min<std::size_t>(order.size(), 2 * kRefined) && ctx.params.refine.enabled &&
+                          refined < static_cast<int>(kRefined);
+       ++k)
+  {
+    refined += refine(order[k]);
   }
   std::size_t best = order[0];
   for (std::size_t i = 0; i < out.poses.size(); ++i)
@@ -308,6 +319,27 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   c.spheres_kept = fits[best].spheres_kept;
   c.measurements = fits[best].measurements;
   out.found = true;
+  // A rival: another blob pose far from the best that is valid by fitness and, with refinement on, survives its own
+  // fit (an aligned pose's centroids can sit a centimetre off; refined, a variant of the same blobs lands on the
+  // best). At most kRefined more fits; past those, any valid-looking pose far off counts as a rival.
+  int extra = 0;
+  for (std::size_t k = 0; k < order.size() && !out.rivalled; ++k)
+  {
+    const std::size_t i = order[k];
+    const auto far_and_valid = [&]
+    { return fitness[i] >= ctx.params.min_fitness && sphereDistance(ctx.setup, out.poses[i], c.pose) > kRivalM; };
+    if (i == best || !far_and_valid())
+    {
+      continue;
+    }
+    if (ctx.params.refine.enabled && !tried[i] && extra < static_cast<int>(kRefined))
+    {
+      ++extra;
+      out.rivalled = refine(i) && far_and_valid();
+      continue;
+    }
+    out.rivalled = !ctx.params.refine.enabled || fits[i].ok || !tried[i];
+  }
   *refine_ms += msSince(t1);
   return out;
 }
@@ -323,20 +355,56 @@ std::function<bool()> outOfTime(const SearchContext& ctx)
   return [&ctx] { return ctx.frame_ms() > ctx.params.ga.max_frame_ms; };
 }
 
+// What search.seed_stop makes of the best blob pose, refined. Complete (every sphere fitted in both images by one
+// rigid pose) and unrivalled (no other blob pose far from it reaches min_fitness), it explains the image as a GA run
+// that reached the stop fitness would: the search ends there. Complete and unrivalled and valid but below the stop
+// fitness (shading, JPEG and noise keep real images' best fitness lower), it stands: when the GA's first attempt
+// (seeded with it) ends on it again, within ga.agreement_m, the search ends there, as when a restart finds an
+// earlier attempt's pose, instead of restarting until one does. Anything else (a distractor's blobs, a hidden or
+// missing ball, a fit that dropped a sphere) leaves the judgement to the GA, whose first attempt starts from the blobs'
+// poses.
+enum class SeedVerdict
+{
+  None,
+  Explains,
+  Stands
+};
+
+SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
+{
+  const Candidate& c = blobs.best;
+  if (!ctx.params.seed_stop || !blobs.found || blobs.rivalled || !c.refined ||
+      c.spheres_kept.size() != ctx.setup.spheres.size() || c.fitness < ctx.params.min_fitness)
+  {
+    return SeedVerdict::None;
+  }
+  return c.fitness >= ctx.params.ga.stop_fitness ? SeedVerdict::Explains : SeedVerdict::Stands;
+}
 }  // namespace
 
-SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std::vector<StereoLabels>& pyramid,
-                        const SearchSpace& space)
+SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
+                        const std::function<std::vector<StereoLabels>()>& make_pyramid, const SearchSpace& space)
 {
   const GaParams& ga = ctx.params.ga;
-  const int levels = static_cast<int>(pyramid.size());
   SearchResult out;
   out.stop = StopReason::Restarts;
+  BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, frame, &out.refine_ms) : BlobStart();
+  out.seeds = static_cast<int>(blobs.poses.size());
+  const SeedVerdict verdict = judgeSeed(ctx, blobs);
+  if (verdict == SeedVerdict::Explains)
+  {
+    ctx.ga.carry({blobs.best.pose}, {blobs.best.fitness});  // what a tracked next frame starts from
+    out.best = std::move(blobs.best);
+    out.from_blobs = true;
+    out.stop = StopReason::Seed;
+    return out;
+  }
+  const Pose standing = blobs.best.pose;  // SeedVerdict::Stands: what the first attempt may confirm
+  const std::vector<StereoLabels> pyramid = make_pyramid();
+  const int levels = static_cast<int>(pyramid.size());
   const PackedSpace packed = packSpace(space);
   const bool budgeted = static_cast<bool>(outOfTime(ctx));
   double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
-  BlobStart blobs = ctx.params.blob_seeds > 0 ? blobStart(ctx, frame, &out.refine_ms) : BlobStart();
-  out.seeds = static_cast<int>(blobs.poses.size());
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {
     const double start_ms = budgeted ? ctx.frame_ms() : 0.0;
@@ -389,9 +457,13 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std:
     {
       longest_ms = std::max(longest_ms, ctx.frame_ms() - start_ms);
     }
-    const bool agrees = attempt > 0 && ga.agreement_m > 0.0 &&
-                        std::max(c.fitness, out.best.fitness) >= ctx.params.validityFloor() &&
-                        sphereDistance(ctx.setup, c.pose, out.best.pose) <= ga.agreement_m;
+    // The first attempt confirms a standing blob pose when its best (the GA's, or the blob pose it did not beat)
+    // is that pose: a whole GA run, most of it from random individuals, found nothing better elsewhere.
+    const bool confirms = attempt == 0 && verdict == SeedVerdict::Stands && ga.agreement_m > 0.0 &&
+                          sphereDistance(ctx.setup, c.pose, standing) <= ga.agreement_m;
+    const bool agrees = confirms || (attempt > 0 && ga.agreement_m > 0.0 &&
+                                     std::max(c.fitness, out.best.fitness) >= ctx.params.validityFloor() &&
+                                     sphereDistance(ctx.setup, c.pose, out.best.pose) <= ga.agreement_m);
     if (attempt == 0 || c.fitness > out.best.fitness)
     {
       out.best = c;

@@ -12,9 +12,11 @@
 #include "common.h"
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/registry.h"
+#include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/core/refinement.h"
 #include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/accuracy.h"
+#include "stereo_ga_pose/render/independent_scenes.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 #ifdef SGP_HAVE_VISP
 #include "stereo_ga_pose/control/pbvs_controller.h"
@@ -360,12 +362,13 @@ void BM_FrameTracking(benchmark::State& st, const std::string& backend)
     }
     return;
   }
-  const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
-  std::vector<cv::Mat> ls, rs;
-  for (const Pose& pose : seq)
+  // Rendered once for every backend's case.
+  static const std::vector<Pose> seq = s.renderer->movingSequence(30, 30.0, 8);
+  static std::vector<cv::Mat> ls, rs;
+  for (std::size_t i = ls.size(); i < seq.size(); ++i)
   {
     cv::Mat l, r;
-    s.renderer->render(pose, SceneExtras(), 1, &l, &r);
+    s.renderer->render(seq[i], SceneExtras(), 1, &l, &r);
     ls.push_back(l);
     rs.push_back(r);
   }
@@ -430,6 +433,75 @@ void BM_FrameColdRandom(benchmark::State& st)
   st.counters["search_median_ms"] = median(search);
   st.counters["p90_ms"] = percentile(total, 0.9);
   st.counters["success_fraction"] = static_cast<double>(ok) / std::max(1, first_round);
+}
+
+// Cold starts at the defaults on images this package did not render: the 30 random pairs of
+// scripts/povray_scenes.py (seed 1, rendered once into render/independent_scenes.h's cache), each with pixel noise
+// (sigma 2) and JPEG (quality 90), two rounds. Skipped (summary keys nan) where POV-Ray is missing.
+void BM_FrameColdIndependent(benchmark::State& st)
+{
+  static SceneSet set;
+  static std::vector<cv::Mat> ls, rs;
+  static std::string error;
+  if (set.left.empty() && error.empty())
+  {
+    try
+    {
+      set = povraySceneSet(povrayScript(), defaultSceneCache(), "random", 30, 1,
+                           packageDataFile("config/model_4ball.yaml"));
+      std::mt19937_64 rng(5);
+      for (std::size_t i = 0; i < set.left.size(); ++i)
+      {
+        ls.push_back(degradeFrame(set.left[i], rng, 2.0, 90));
+        rs.push_back(degradeFrame(set.right[i], rng, 2.0, 90));
+      }
+    }
+    catch (const std::exception& e)
+    {
+      error = e.what();
+    }
+  }
+  if (!error.empty())
+  {
+    st.SkipWithError(("independent scenes unavailable: " + error).c_str());
+    for (auto _ : st)
+    {
+    }
+    return;
+  }
+  const ObjectModel& model = scene().model;
+  const auto est = makePoseEstimator(model, set.rig, EstimatorParams());
+  std::vector<double> total, err_mm;
+  const std::size_t n = ls.size();
+  int ok = 0, seed = 0, first_round = 0;
+  double attempts = 0.0;
+  std::size_t i = 0;
+  for (auto _ : st)
+  {
+    est->reset();
+    const PoseEstimate e = est->estimate(ls[i], rs[i], PixelOrder::BGR);
+    total.push_back(e.timing.total_ms);
+    if (total.size() <= n)
+    {
+      ++first_round;
+      const double mm = 1000.0 * (e.pose.t - set.truth[i].t).norm();
+      const bool good = e.valid && mm <= 10.0 && rotationDistance(e.pose.q, set.truth[i].q) * 180.0 / M_PI <= 5.0;
+      ok += good;
+      seed += e.stop == StopReason::Seed;
+      attempts += e.attempts;
+      if (good)
+      {
+        err_mm.push_back(mm);
+      }
+    }
+    i = (i + 1) % n;
+  }
+  st.counters["median_ms"] = median(total);
+  st.counters["p90_ms"] = percentile(total, 0.9);
+  st.counters["success_fraction"] = static_cast<double>(ok) / std::max(1, first_round);
+  st.counters["seed_fraction"] = static_cast<double>(seed) / std::max(1, first_round);
+  st.counters["attempts_mean"] = attempts / std::max(1, first_round);
+  st.counters["median_error_mm"] = err_mm.empty() ? 0.0 : median(err_mm);
 }
 
 // A frame without the marker but with its four hues in view (same-hue discs on the background): the fitness
@@ -517,6 +589,11 @@ std::vector<Case> registerCases()
   add("BM_FrameTracking", BM_FrameTracking, "cpu")->Iterations(300)->Unit(benchmark::kMillisecond);
   add("BM_Frame/paper_preset", BM_Frame, EstimatorParams::paperPreset(), "cpu")->Unit(benchmark::kMillisecond);
   add("BM_Frame/defaults", BM_Frame, EstimatorParams(), "cpu")->Unit(benchmark::kMillisecond);
+  // The GA's cold frame (search.seed_stop off, so that the GA runs however plain the scene): what a backend
+  // speeds up, on the CPU and on every other backend of this build.
+  EstimatorParams gaFrame;
+  gaFrame.seed_stop = false;
+  add("BM_Frame/defaults_ga", BM_Frame, gaFrame, "cpu")->Unit(benchmark::kMillisecond);
   // The same frames on every other backend of this build (the devices: when they start here).
   for (const BackendInfo& b : listBackends())
   {
@@ -524,7 +601,7 @@ std::vector<Case> registerCases()
     {
       continue;
     }
-    add("BM_Frame/defaults_" + b.name, BM_Frame, EstimatorParams(), b.name)->Unit(benchmark::kMillisecond);
+    add("BM_Frame/defaults_" + b.name, BM_Frame, gaFrame, b.name)->Unit(benchmark::kMillisecond);
     add("BM_FrameTracking/" + b.name, BM_FrameTracking, b.name)->Iterations(60)->Unit(benchmark::kMillisecond);
   }
   for (const char* name : {"cpu", "opencl_ga", "hls_ga_csim"})
@@ -532,6 +609,7 @@ std::vector<Case> registerCases()
     add(std::string("BM_GaGeneration/") + name, BM_GaGeneration, std::string(name))->Unit(benchmark::kMillisecond);
   }
   add("BM_FrameColdRandom/defaults", BM_FrameColdRandom)->Iterations(72)->Unit(benchmark::kMillisecond);
+  add("BM_FrameColdIndependent/defaults", BM_FrameColdIndependent)->Iterations(60)->Unit(benchmark::kMillisecond);
   add("BM_FrameNoMarker/default_budget", BM_FrameNoMarker, -1.0)->Iterations(20)->Unit(benchmark::kMillisecond);
   add("BM_FrameNoMarker/unbudgeted", BM_FrameNoMarker, 0.0)->Iterations(10)->Unit(benchmark::kMillisecond);
   return c;

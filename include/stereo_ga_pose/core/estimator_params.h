@@ -75,6 +75,11 @@ struct EstimatorParams
   /// Poses from the colour blobs (core/blob_seeds.h) put into a cold search's first population: at most this many
   /// (0: none, the paper's random start).
   int blob_seeds = 8;
+  /// A cold search whose best blob pose, refined, is complete (every sphere fitted in both images by one rigid
+  /// pose), reaches ga.stop_fitness and has no rival (no other blob pose far from it that reaches min_fitness)
+  /// ends there without the GA (stop "seed"); complete, unrivalled and valid but below the stop fitness, it ends
+  /// the search when the GA's first attempt ends on it again (stop "agreement"). Off: the GA always runs.
+  bool seed_stop = true;
   TrackingParams tracking;
   RefineParams refine;
   OcclusionParams occlusion;

@@ -116,6 +116,11 @@ class GeneticSearch
   }
   void adopt(const PackedSpace& space, const GaOutcome& outcome);
 
+  /// Makes `poses` (best first, with their fitness) the final population, as if a run had ended there: a search
+  /// that ended without the GA (search.seed_stop) hands the next tracked frame its pose this way, never the
+  /// population of an earlier frame.
+  void carry(std::vector<Pose> poses, std::vector<double> fitness);
+
   /// The final population of the last run, best first.
   const std::vector<Pose>& population() const { return sorted_poses_; }
   const std::vector<double>& populationFitness() const { return sorted_fitness_; }

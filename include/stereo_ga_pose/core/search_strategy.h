@@ -60,6 +60,7 @@ struct Candidate
 /// Why a frame's search ended.
 enum class StopReason
 {
+  Seed,          // a colour-blob pose, refined, already explained the image (ga.seed_stop): no GA ran
   StopFitness,   // a run reached ga.stop_fitness
   Restarts,      // every cold attempt ran (ga.max_restarts + 1) without reaching it
   Agreement,     // a restart found the best earlier attempt's pose again (ga.agreement_m)
@@ -67,14 +68,15 @@ enum class StopReason
   Budget,        // ga.max_frame_ms: a further attempt would have ended past the frame's budget
   Generations    // a tracked frame ran its tracking.generations
 };
-/// "stop_fitness", "restarts", "agreement", "fitness_bound", "budget" or "generations" (the `estimate` JSON's `stop`).
+/// "seed", "stop_fitness", "restarts", "agreement", "fitness_bound", "budget" or "generations" (the `estimate` JSON's
+/// `stop`).
 const char* stopReasonName(StopReason r);
 
 struct SearchResult
 {
   Candidate best;
   int generations = 0;
-  int attempts = 0;         // cold: runs from a fresh population; tracking: 1
+  int attempts = 0;         // cold: runs from a fresh population (0: stop seed); tracking: 1
   int seeds = 0;            // cold: poses from the colour blobs in the first population (search.blob_seeds)
   bool from_blobs = false;  // the best is a blob pose, refined, which the GA's first attempt did not beat
   StopReason stop = StopReason::Generations;
@@ -102,9 +104,10 @@ double fitnessBound(const EvaluationSetup& setup, const StereoLabels& labels);
 /// Coarse to fine over `pyramid`, the population carried from level to level; an attempt that ends below
 /// ga.stop_fitness restarts from a fresh population, the best attempt wins. With ga.max_frame_ms and
 /// ctx.frame_ms, no attempt starts that would end past the budget by the longest attempt so far.
-/// `pyramid` is buildLabelPyramid of `frame.labels`; candidates are refined on `frame`.
-SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame, const std::vector<StereoLabels>& pyramid,
-                        const SearchSpace& space);
+/// `make_pyramid` gives buildLabelPyramid of `frame.labels`, called only when the GA runs; candidates are refined
+/// on `frame`. With search.seed_stop, a blob pose that explains the image unrivalled ends the search first.
+SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
+                        const std::function<std::vector<StereoLabels>()>& make_pyramid, const SearchSpace& space);
 
 /// tracking.generations generations in a box around `last`, seeded with `last` and the carried population.
 SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const Pose& last);
