@@ -42,6 +42,13 @@ elif ! grep -q "converged (within 1 mm and 0.2 deg) after" "$WS/servo_smoke.log"
   cat "$WS/servo_smoke.log" >&2
   failed+=("servo demo (did not converge)")
 fi
+phase "instruction counts (scripts/perf_counts.sh, baseline test/perf_counts.baseline)"
+if ! "$REPO/scripts/perf_counts.sh" --bench "$WS/devel/lib/stereo_ga_pose/bench" >"$WS/perf_counts.log" 2>&1; then
+  cat "$WS/perf_counts.log" >&2
+  failed+=("instruction counts")
+else
+  grep "^perf_counts:" "$WS/perf_counts.log" >&2 || true
+fi
 phase "no-device build"
 "$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
 phase "install space"

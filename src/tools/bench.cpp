@@ -1,9 +1,11 @@
 // bench: speed of the stages on the paper workload (40 individuals, 4 spheres, 24 + 24 points, 2 cameras) and
 // of whole frames, as Google Benchmark cases. `bench` runs them with Google Benchmark's own output and flags;
-// `bench --summary` runs the same cases and prints one `name: value` line per headline figure (a contract:
-// scripts read it) with the paper's figures beside ours; `--repeat N` repeats each case N times and prints
-// the medians (shared VMs vary by tens of percent from run to run); `--summary --quick` is a smoke run of the same
-// code with a few iterations per case (sanitizer builds), whose figures mean nothing.
+// `bench --summary` runs the same cases, shorter (about 40 s in all), and prints one `name: value` line per
+// headline figure (a contract: scripts read it) with the paper's figures beside ours: the median of 3 runs of each
+// case, as Google Benchmark's `_median` aggregate; `--repeat N` takes N runs, `--all` longer ones (shared VMs vary
+// by tens of percent from run to run); `--summary --quick` is a smoke run of the same code with a few iterations per
+// case (sanitizer builds), whose figures mean nothing. `--workload NAME N` runs one fixed workload for
+// scripts/perf_counts.sh.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -22,8 +24,8 @@ using namespace stereo_ga_pose::bench;
 
 int main(int argc, char** argv)
 {
-  bool want_summary = false, quick = false;
-  int repeat = 1;
+  bool want_summary = false, quick = false, all = false;
+  int repeat = 0;  // 0: the summary's own choice
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i)
   {
@@ -34,6 +36,11 @@ int main(int argc, char** argv)
     else if (std::strcmp(argv[i], "--quick") == 0)
     {
       quick = true;
+    }
+    else if (std::strcmp(argv[i], "--all") == 0)
+    {
+      all = true;
+      want_summary = true;
     }
     else if (std::strcmp(argv[i], "--probe-ranges") == 0)
     {
@@ -50,6 +57,25 @@ int main(int argc, char** argv)
       try
       {
         return probe(argv[i + 1], argv[i + 2], std::max(0, std::atoi(argv[i + 3])));
+      }
+      catch (const std::exception& e)
+      {
+        std::cerr << "bench: error: " << e.what() << std::endl;
+        return tools::kBadInput;
+      }
+    }
+    else if (std::strcmp(argv[i], "--workload") == 0)
+    {
+      if (i + 2 >= argc)
+      {
+        std::cerr << "bench: error: --workload needs NAME COUNT (classify|fitness_generation|refine|tracked_frame|"
+                     "cold_frames, n)"
+                  << std::endl;
+        return tools::kBadInput;
+      }
+      try
+      {
+        return workload(argv[i + 1], std::max(0, std::atoi(argv[i + 2])));
       }
       catch (const std::exception& e)
       {
@@ -79,7 +105,7 @@ int main(int argc, char** argv)
     benchmark::Initialize(&n, rest.data());
     if (want_summary)
     {
-      return summary(cases, repeat, quick);
+      return summary(cases, repeat, quick, all);
     }
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

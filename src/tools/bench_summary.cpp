@@ -64,21 +64,27 @@ class Collector : public benchmark::BenchmarkReporter
 };
 }  // namespace
 
-int summary(std::vector<Case>& cases, int repeat, bool quick)
+int summary(std::vector<Case>& cases, int repeat, bool quick, bool all)
 {
+  // Each timed case runs `runs` times (0.1 s each, a frame case 0.3 s; --all: 0.5 s and 2 s) and its line is the
+  // median of those runs' time per iteration: the figure Google Benchmark prints as the `_median` aggregate of
+  // `bench --benchmark_filter=CASE --benchmark_repetitions=3`. Cases with a fixed iteration count (a frame sequence,
+  // the random pairs, the no-marker frame) run once (--repeat N: N times) and report their own per-frame medians.
+  const int runs = repeat > 0 ? repeat : 3;
   for (Case& c : cases)
   {
-    c.bm->Repetitions(repeat)->ReportAggregatesOnly(repeat > 1);
-    // Cases with a fixed iteration count (a frame sequence, the 24 random pairs, the no-marker frame) keep it.
     const bool counted = c.name.rfind("BM_FrameTracking", 0) == 0 || c.name.rfind("BM_FrameColdRandom", 0) == 0 ||
-                         c.name.rfind("BM_FrameNoMarker", 0) == 0;
+                         c.name.rfind("BM_FrameColdIndependent", 0) == 0 || c.name.rfind("BM_FrameNoMarker", 0) == 0;
+    const int n = counted && repeat == 0 ? 1 : runs;
+    c.bm->Repetitions(n)->ReportAggregatesOnly(n > 1);
     if (quick)
     {
       c.bm->Iterations(c.name.rfind("BM_FrameColdRandom", 0) == 0 ? 24 : 3);
     }
     else if (!counted)
     {
-      c.bm->MinTime(c.name.rfind("BM_Frame/", 0) == 0 ? 2.0 : 0.5);
+      const bool frame = c.name.rfind("BM_Frame/", 0) == 0;
+      c.bm->MinTime(all ? (frame ? 2.0 : 0.5) : (frame ? 0.3 : 0.1));
     }
   }
   Collector col;
@@ -115,9 +121,9 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
     const auto* f = fig(name);
     line(key, f && f->counters.count(c) ? f : nullptr, f && f->counters.count(c) ? f->counters.at(c) : 0.0, fmt);
   };
-  if (repeat > 1)
+  if (runs > 1)
   {
-    std::printf("summary_runs: %d\n", repeat);
+    std::printf("summary_runs: %d\n", runs);
   }
   time("classify_ms_640x480", "BM_Classify640x480");
   time("classify_ms_640x480_reference", "BM_Classify640x480Reference");
@@ -170,10 +176,12 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   counter("tracking_valid_fraction", "BM_FrameTracking", "valid_fraction");
   time("frame_ms_paper_preset", "BM_Frame/paper_preset", "%.3f");
   time("frame_ms_defaults", "BM_Frame/defaults", "%.3f");
+  time("frame_ms_defaults_ga", "BM_Frame/defaults_ga", "%.3f");  // the GA's frame (search.seed_stop off)
   time("refine_ms", "BM_Refine", "%.4f");
   time("refine_ms_centroids", "BM_Refine/centroids", "%.4f");
-  // Each backend on the same frames, one run: frame time, tracking, host<->device transfers.
-  counter("transfers_per_frame_cpu", "BM_Frame/defaults", "transfers_per_frame", "%.1f");
+  // Each backend on the same frames, one run: the GA's frame time (search.seed_stop off), tracking, host<->device
+  // transfers.
+  counter("transfers_per_frame_cpu", "BM_Frame/defaults_ga", "transfers_per_frame", "%.1f");
   counter("transfers_per_frame_tracking_cpu", "BM_FrameTracking", "transfers_per_frame", "%.1f");
   for (const BackendInfo& b : listBackends())
   {
@@ -196,6 +204,17 @@ int summary(std::vector<Case>& cases, int repeat, bool quick)
   counter("frame_ms_cold_random_search_median", "BM_FrameColdRandom/defaults", "search_median_ms");
   counter("frame_ms_cold_random_p90", "BM_FrameColdRandom/defaults", "p90_ms");
   counter("cold_random_success_fraction", "BM_FrameColdRandom/defaults", "success_fraction");
+  // The same on images from another renderer (POV-Ray, noise, JPEG): nan where POV-Ray is missing.
+  counter("frame_ms_cold_independent_median", "BM_FrameColdIndependent/defaults", "median_ms");
+  counter("frame_ms_cold_independent_p90", "BM_FrameColdIndependent/defaults", "p90_ms");
+  counter("cold_independent_success_fraction", "BM_FrameColdIndependent/defaults", "success_fraction");
+  counter("cold_independent_seed_fraction", "BM_FrameColdIndependent/defaults", "seed_fraction");
+  counter("cold_independent_attempts_mean", "BM_FrameColdIndependent/defaults", "attempts_mean");
+  counter("cold_independent_median_error_mm", "BM_FrameColdIndependent/defaults", "median_error_mm");
+  if (col.errors.count("BM_FrameColdIndependent/defaults"))
+  {
+    std::fprintf(stderr, "bench: %s\n", col.errors["BM_FrameColdIndependent/defaults"].c_str());
+  }
   // ga.max_frame_ms: what a frame without the marker costs with the default budget and without one.
   std::printf("max_frame_ms_default: %.1f\n", EstimatorParams().ga.max_frame_ms);
   counter("frame_ms_no_marker_median", "BM_FrameNoMarker/default_budget", "median_ms");
