@@ -4,8 +4,9 @@ bool valid                    # fitness >= min_fitness; only then are ~pose and 
 bool tracking                 # this frame ran the tracking search (population carried over)
 float64 fitness               # paper Eq. 3, [-0.5, 0.5], 0.5 = perfect match
 int32 generations             # GA generations run for this frame
-int32 attempts                # cold search: runs from a fresh population; tracked: 1
-string stop                   # why the search ended: stop_fitness, agreement, restarts, fitness_bound, budget
+int32 attempts                # cold search: GA runs (0: it ended at its blob pose); tracked: 1
+string stop                   # why the search ended: seed (the refined blob pose, no GA), stop_fitness,
+                              # agreement, restarts, fitness_bound, no_blobs (no blob pose, no restart), budget
                               # (ga.max_frame_ms cut it) or generations (a tracked frame)
 float64 compute_ms            # decoded images to pose
 float64 classify_ms

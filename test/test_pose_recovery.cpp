@@ -236,8 +236,19 @@ TEST(PoseEstimator, FrameBudgetBoundsAFrameWithoutTheMarker)
   }
   cv::Mat l, r;
   renderer.render(away, extras, 1, &l, &r);
+  // At the defaults the discs give no blob pose (they pair at 2.4 m, past search.z_range): one attempt and no
+  // restart, whatever the budget.
+  const auto defaults = makePoseEstimator(model, renderer.rig(), unbudgeted());
+  const PoseEstimate none = defaults->estimate(l, r, PixelOrder::BGR);
+  EXPECT_FALSE(none.valid);
+  EXPECT_EQ(none.stop, StopReason::NoBlobs) << stopReasonName(none.stop);
+  EXPECT_STREQ(stopReasonName(none.stop), "no_blobs");
+  EXPECT_EQ(none.seeds, 0);
+  EXPECT_EQ(none.attempts, 1);
+  // Without the blob scan (the paper's random start) the restarts run, so the budget has work to cut.
   EstimatorParams params = unbudgeted();
   params.ga.max_frame_ms = 0.0;
+  params.blob_seeds = 0;
   const auto unbounded = makePoseEstimator(model, renderer.rig(), params);
   const PoseEstimate all = unbounded->estimate(l, r, PixelOrder::BGR);
   EXPECT_FALSE(all.valid);

@@ -103,6 +103,8 @@ const char* stopReasonName(StopReason r)
       return "agreement";
     case StopReason::FitnessBound:
       return "fitness_bound";
+    case StopReason::NoBlobs:
+      return "no_blobs";
     case StopReason::Budget:
       return "budget";
     case StopReason::Generations:
@@ -490,6 +492,14 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
     if (attempt == 0 && fitnessBound(ctx.setup, frame.labels) < ctx.params.validityFloor())
     {
       out.stop = StopReason::FitnessBound;
+      break;
+    }
+    // Nowhere in either image do three of the model's colours form blobs that pair across the images and sit at
+    // the model's distances: the marker is not in view as a whole (of 330 frames of every room condition, one
+    // had no blob pose, and its first attempt found it). Restarts would spend the budget on a frame without it.
+    if (attempt == 0 && ctx.params.blob_seeds > 0 && blobs.poses.empty())
+    {
+      out.stop = StopReason::NoBlobs;
       break;
     }
   }

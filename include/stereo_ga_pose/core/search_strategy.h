@@ -65,11 +65,12 @@ enum class StopReason
   Restarts,      // every cold attempt ran (ga.max_restarts + 1) without reaching it
   Agreement,     // a restart found the best earlier attempt's pose again (ga.agreement_m)
   FitnessBound,  // the colours in view cannot reach min_fitness at any pose: no restart
+  NoBlobs,       // the colour blobs gave no pose (search.blob_seeds on) and the first attempt failed: no restart
   Budget,        // ga.max_frame_ms: a further attempt would have ended past the frame's budget
   Generations    // a tracked frame ran its tracking.generations
 };
-/// "seed", "stop_fitness", "restarts", "agreement", "fitness_bound", "budget" or "generations" (the `estimate` JSON's
-/// `stop`).
+/// "seed", "stop_fitness", "restarts", "no_blobs", "agreement", "fitness_bound", "budget" or "generations" (the
+/// `estimate` JSON's `stop`).
 const char* stopReasonName(StopReason r);
 
 struct SearchResult

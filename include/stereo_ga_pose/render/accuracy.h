@@ -43,6 +43,7 @@ struct FrameError
   bool success;
   double ms;
   int attempts = 0;                           // cold search attempts (PoseEstimate::attempts)
+  int seeds = 0;                              // blob poses in the first population (PoseEstimate::seeds)
   int spheres_refined = 0, spheres_seen = 0;  // PoseEstimate's (0 seen: the occlusion rule was not needed)
   StopReason stop = StopReason::Generations;
   double fitness;        // of the estimate
