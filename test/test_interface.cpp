@@ -82,6 +82,14 @@ TEST(Interface, DebugImageOnlyWithASubscriber)
       },
       30.0));
   EXPECT_EQ(diag.value("standalone: pose estimation", "debug image"), "off") << "no subscriber: no debug image work";
+  // The shares of the input the node dropped and of its frames the budget cut are reported (0 for this light
+  // feed, whose found marker is tracked well within ga.max_frame_ms).
+  EXPECT_EQ(diag.value("standalone: pose estimation", "frames cut by the budget"), "0");
+  const std::string dropped = diag.value("standalone: pose estimation", "input dropped (%)");
+  ASSERT_FALSE(dropped.empty());
+  EXPECT_GE(std::stod(dropped), 0.0);
+  EXPECT_LE(std::stod(dropped), 100.0);
+  EXPECT_FALSE(diag.value("standalone: pose estimation", "frames cut by the budget (%)").empty());
   int images = 0;
   unsigned width = 0;
   {

@@ -76,6 +76,7 @@ void NodeDiagnostics::sample()
   s.t = ros::WallTime::now();
   s.left_in = state_.left_in;
   s.frames = state_.frames;
+  s.budget_cut = state_.budget_cut;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     s.busy_ms = busy_ms_;
@@ -103,6 +104,9 @@ void NodeDiagnostics::sample()
   r.input_hz = static_cast<double>(s.left_in - first.left_in) / dt;
   r.processed_hz = static_cast<double>(s.frames - first.frames) / dt;
   r.busy_share = std::min(1.0, (s.busy_ms - first.busy_ms) / (dt * 1000.0));
+  const double in = static_cast<double>(s.left_in - first.left_in), done = static_cast<double>(s.frames - first.frames);
+  r.dropped_share = in > 0.0 ? std::clamp(1.0 - done / in, 0.0, 1.0) : 0.0;
+  r.cut_share = done > 0.0 ? static_cast<double>(s.budget_cut - first.budget_cut) / done : 0.0;
   r.frames_flowing = s.frames > first.frames;
   r.since_input_s = (s.t - last_input_change_).toSec();
   r.since_frame_s = (s.t - last_frame_change_).toSec();
@@ -195,6 +199,9 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("processed rate (Hz)", r.processed_hz);
   stat.add("rate window (s)", r.seconds);
   stat.add("estimator busy (%)", 100.0 * r.busy_share);
+  stat.add("input dropped (%)", 100.0 * r.dropped_share);
+  stat.add("frames cut by the budget (%)", 100.0 * r.cut_share);
+  stat.add("frames cut by the budget", s.budget_cut);
   stat.add("seconds since the last image", r.since_input_s);
   stat.add("processing time median (ms)", median_ms);
   stat.add("processing time p99 (ms)", percentile(ms, 0.99));

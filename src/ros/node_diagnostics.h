@@ -27,6 +27,7 @@ struct NodeState
   ros::WallTime reconfigure_error_time;
   std::string left_topic, right_topic;
   std::uint64_t left_in = 0, right_in = 0, frames = 0, valid = 0;
+  std::uint64_t budget_cut = 0;  // frames whose search ga.max_frame_ms cut (stop "budget")
   bool have_estimate = false, last_valid = false, last_tracked = false, tracking_enabled = false;
   double last_fitness = 0.0;
   std::string last_stop;  // why the last search ended (stopReasonName)
@@ -40,6 +41,8 @@ struct RateWindow
   double seconds = 0.0;  // how long the window spans
   double input_hz = 0.0, processed_hz = 0.0;
   double busy_share = 0.0;     // share of the window spent in the frame callback
+  double dropped_share = 0.0;  // share of the left images in the window that gave no processed frame
+  double cut_share = 0.0;      // share of the window's processed frames that the budget cut
   double since_input_s = 0.0;  // wall time since the left image count last grew
   double since_frame_s = 0.0;  // ... since a stereo frame was last processed
   bool frames_flowing = false;
@@ -65,7 +68,7 @@ class NodeDiagnostics
   struct Sample
   {
     ros::WallTime t;
-    std::uint64_t left_in = 0, frames = 0;
+    std::uint64_t left_in = 0, frames = 0, budget_cut = 0;
     double busy_ms = 0.0;
   };
   void sample();

@@ -421,6 +421,7 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
         st.last_fitness = e.fitness;
         st.last_stop = stopReasonName(e.stop);
         st.valid += e.valid;
+        st.budget_cut += e.stop == StopReason::Budget;
         st.backend = backend;
         st.backend_reason = reason;
         st.debug_active = watched;
