@@ -66,7 +66,7 @@ class Collector : public benchmark::BenchmarkReporter
 
 int summary(std::vector<Case>& cases, int repeat, bool quick, bool all)
 {
-  // Each timed case runs `runs` times (0.1 s each, a frame case 0.3 s; --all: 0.5 s and 2 s) and its line is the
+  // Each timed case runs `runs` times (0.05 s each, a frame case 0.2 s; --all: 0.5 s and 2 s) and its line is the
   // median of those runs' time per iteration: the figure Google Benchmark prints as the `_median` aggregate of
   // `bench --benchmark_filter=CASE --benchmark_repetitions=3`. Cases with a fixed iteration count (a frame sequence,
   // the random pairs, the no-marker frame) run once (--repeat N: N times) and report their own per-frame medians.
@@ -84,7 +84,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick, bool all)
     else if (!counted)
     {
       const bool frame = c.name.rfind("BM_Frame/", 0) == 0;
-      c.bm->MinTime(all ? (frame ? 2.0 : 0.5) : (frame ? 0.3 : 0.1));
+      c.bm->MinTime(all ? (frame ? 2.0 : 0.5) : (frame ? 0.2 : 0.05));
     }
   }
   Collector col;
