@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <package format="3">
   <name>stereo_ga_pose</name>
-  <version>0.6.0</version>
+  <version>0.7.0</version>
   <description>
     6-DoF pose of a known coloured object (default: a four-ball marker) from a synchronized stereo
     pair, by model-based matching (hue tests on evaluation points) searched with a genetic algorithm,
