@@ -10,6 +10,7 @@
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/pose_estimator.h"
+#include "stereo_ga_pose/render/accuracy.h"
 #include "stereo_ga_pose/render/independent_scenes.h"
 #include "test_util.h"
 
@@ -21,12 +22,12 @@ using Scenes = SceneSet;
 
 /// The scenes of `scripts/povray_scenes.py --poses kind --count n`, rendered once into a cache: the build tree's,
 /// or $SGP_POVRAY_CACHE (test.sh shares one between its builds).
-Scenes povrayScenes(const std::string& kind, int count)
+Scenes povrayScenes(const std::string& kind, int count, int seed = 1)
 {
   const char* cache = std::getenv("SGP_POVRAY_CACHE");
   try
   {
-    return povraySceneSet(sourcePath("scripts/povray_scenes.py"), cache ? cache : SGP_POVRAY_CACHE, kind, count);
+    return povraySceneSet(sourcePath("scripts/povray_scenes.py"), cache ? cache : SGP_POVRAY_CACHE, kind, count, seed);
   }
   catch (const std::exception& e)
   {
@@ -141,16 +142,7 @@ TEST(IndependentScenes, TrackingASlowDriftStaysValid)
 // what the GA would (measured: 20/20, median 0.32 mm, 18 of 20 without the GA).
 TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
 {
-  const char* cache = std::getenv("SGP_POVRAY_CACHE");
-  SceneSet s;
-  try
-  {
-    s = povraySceneSet(sourcePath("scripts/povray_scenes.py"), cache ? cache : SGP_POVRAY_CACHE, "random", 20, 2);
-  }
-  catch (const std::exception& e)
-  {
-    FAIL() << e.what();
-  }
+  const Scenes s = povrayScenes("random", 20, 2);
   ASSERT_EQ(s.left.size(), 20u);
   const auto est = makePoseEstimator(defaultModel(), s.rig, unbudgeted());
   EstimatorParams off = unbudgeted();
@@ -164,14 +156,12 @@ TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
   {
     const cv::Mat l = noisy(s.left[i], rng, true), r = noisy(s.right[i], rng, true);
     const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
-    const double mm = 1000.0 * (e.pose.t - s.truth[i].t).norm();
-    const double deg = rotationDistance(e.pose.q, s.truth[i].q) * 180.0 / M_PI;
-    const bool good = e.valid && mm <= 10.0 && deg <= 5.0;
-    found += good;
-    wrong += e.valid && !good;
-    if (good)
+    const FrameError f = compareToTruth(e, s.truth[i], AccuracyOptions());  // within 10 mm and 5 degrees
+    found += f.success;
+    wrong += f.valid && !f.success;
+    if (f.success)
     {
-      err_mm.push_back(mm);
+      err_mm.push_back(1000.0 * f.translation_m);
     }
     if (e.stop == StopReason::Seed)
     {

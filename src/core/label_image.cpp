@@ -95,19 +95,16 @@ cv::MatAllocator* labelBuffers()
   static cv::MatAllocator* pool = new LabelBufferPool();
   return pool;
 }
-}  // namespace
 
-void allocateLabels(LabelImage* out, int rows, int cols)
+// A rows x cols label image from the pool; its contents are undefined.
+LabelImage pooledLabels(int rows, int cols)
 {
-  if (out->bits.rows == rows && out->bits.cols == cols && out->bits.type() == CV_8UC1 && out->bits.u &&
-      out->bits.u->refcount == 1)
-  {
-    return;  // its own buffer, of the right size
-  }
-  out->bits.release();
-  out->bits.allocator = labelBuffers();
-  out->bits.create(rows, cols, CV_8UC1);
+  LabelImage out;
+  out.bits.allocator = labelBuffers();
+  out.bits.create(rows, cols, CV_8UC1);
+  return out;
 }
+}  // namespace
 
 PixelOrder pixelOrderFromEncoding(const std::string& encoding)
 {
@@ -305,8 +302,7 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   const bool rgb_first = order == PixelOrder::RGB || order == PixelOrder::RGBA;
   const int step = four ? 4 : 3;
   const int ri = rgb_first ? 0 : 2, bi = rgb_first ? 2 : 0;
-  LabelImage out;
-  allocateLabels(&out, image.rows, image.cols);
+  LabelImage out = pooledLabels(image.rows, image.cols);
   if (roi.area() != image.rows * image.cols)
   {
     out.bits.setTo(0);
@@ -392,8 +388,7 @@ LabelImage erodeLabels3(const LabelImage& labels)
 {
   // AND over the 3x3 neighbourhood, bit by bit: rows, then columns; the border repeats the edge pixels.
   const int w = labels.bits.cols, h = labels.bits.rows;
-  LabelImage out;
-  allocateLabels(&out, h, w);
+  LabelImage out = pooledLabels(h, w);
   if (w < 2 || h < 2)
   {
     labels.bits.copyTo(out.bits);
@@ -458,8 +453,7 @@ LabelImage dilateLabels(const LabelImage& labels, int radius_px, int num_colors)
     std::copy(c.data() + y * pw, c.data() + y * pw + w, a.data() + static_cast<std::size_t>(y + r) * w);
   }
   windowOr(a, static_cast<std::size_t>(w), window, b, c);
-  LabelImage out;
-  allocateLabels(&out, h, w);
+  LabelImage out = pooledLabels(h, w);
   for (int y = 0; y < h; ++y)
   {
     std::copy(c.data() + static_cast<std::size_t>(y) * w, c.data() + static_cast<std::size_t>(y + 1) * w,

@@ -423,8 +423,7 @@ void BM_FrameColdRandom(benchmark::State& st)
     if (total.size() <= kPairs)
     {
       ++first_round;
-      ok += e.valid && (e.pose.t - truths[i].t).norm() <= 0.01 &&
-            rotationDistance(e.pose.q, truths[i].q) * 180.0 / M_PI <= 5.0;
+      ok += compareToTruth(e, truths[i], AccuracyOptions()).success;
     }
     i = (i + 1) % kPairs;
   }
@@ -484,14 +483,13 @@ void BM_FrameColdIndependent(benchmark::State& st)
     if (total.size() <= n)
     {
       ++first_round;
-      const double mm = 1000.0 * (e.pose.t - set.truth[i].t).norm();
-      const bool good = e.valid && mm <= 10.0 && rotationDistance(e.pose.q, set.truth[i].q) * 180.0 / M_PI <= 5.0;
-      ok += good;
+      const FrameError f = compareToTruth(e, set.truth[i], AccuracyOptions());
+      ok += f.success;
       seed += e.stop == StopReason::Seed;
       attempts += e.attempts;
-      if (good)
+      if (f.success)
       {
-        err_mm.push_back(mm);
+        err_mm.push_back(1000.0 * f.translation_m);
       }
     }
     i = (i + 1) % n;

@@ -33,11 +33,6 @@ struct LabelImage
   int height() const { return bits.rows; }
 };
 
-/// Makes `out` a rows x cols label image: kept when it already is one that nothing else shares, else from a pool of
-/// freed label buffers (fresh pages fault in one by one, which on a virtual machine costs more than classifying
-/// them). The contents are undefined.
-void allocateLabels(LabelImage* out, int rows, int cols);
-
 /// The plainly correct reference: HSV per pixel, every class tested. `image` is CV_8UC3 or CV_8UC4 in
 /// `order`; throws InputError (naming `what`) for an empty image or a wrong type.
 LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<ColorClass>& colors,
