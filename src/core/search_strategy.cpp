@@ -495,8 +495,9 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
       break;
     }
     // Nowhere in either image do three of the model's colours form blobs that pair across the images and sit at
-    // the model's distances: the marker is not in view as a whole (of 330 frames of every room condition, one
-    // had no blob pose, and its first attempt found it). Restarts would spend the budget on a frame without it.
+    // the model's distances: the marker is not in view as a whole (`accuracy --conditions -v`: of 330 frames of
+    // every room condition one had no blob pose, and its first attempt found it). Restarts would spend the budget on a
+    // frame without it.
     if (attempt == 0 && ctx.params.blob_seeds > 0 && blobs.poses.empty())
     {
       out.stop = StopReason::NoBlobs;

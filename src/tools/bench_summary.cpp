@@ -195,7 +195,7 @@ int summary(std::vector<Case>& cases, int repeat, bool quick, bool all)
     counter("transfers_per_frame_tracking_" + b.name, "BM_FrameTracking/" + b.name, "transfers_per_frame", "%.1f");
   }
   // A whole GA generation (breed, score, rank) of the paper workload: the host GA, and the device GA (whose
-  // key the issue names fitness_us_per_generation_paper_opencl_ga).
+  // key is fitness_us_per_generation_paper_opencl_ga).
   counter("ga_us_per_generation_paper_cpu", "BM_GaGeneration/cpu", "us_per_generation");
   counter("fitness_us_per_generation_paper_opencl_ga", "BM_GaGeneration/opencl_ga", "us_per_generation");
   counter("ga_us_per_generation_paper_hls_ga_csim", "BM_GaGeneration/hls_ga_csim", "us_per_generation");
