@@ -14,4 +14,9 @@
       <description>Closed-loop stereo simulator: renders the marker as a moving camera sees it under cmd_vel; ground truth, lockstep /clock.</description>
     </class>
   </library>
+  <library path="lib/libstereo_ga_pose_bench_nodelet">
+    <class name="stereo_ga_pose/NodeBenchNodelet" type="stereo_ga_pose::NodeBenchNodelet" base_class_type="nodelet::Nodelet">
+      <description>node_bench in the estimator's manager: rendered stereo sent by pointer at ~rate; delivered fraction and latency on ~report.</description>
+    </class>
+  </library>
 </class_libraries>
