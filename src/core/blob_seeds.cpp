@@ -32,6 +32,7 @@ constexpr double kCutAspect = 1.25;
 constexpr double kJoinReach = 2.0;
 constexpr double kJoinAspect = 1.3;
 constexpr double kJoinFill = 0.3;
+constexpr double kMaxRadiusRatio = 1.4;
 struct Run
 {
   int y, x0, x1;  // pixels [x0, x1) of row y
@@ -163,10 +164,17 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
   return out;
 }
 
-std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o)
+// `max_radius_px`: the largest image radius a ball of this colour can have in the depth range (with the radius
+// ratio a blob may exceed it by). Larger pieces are background of the ball's colour (grass behind a green ball, a
+// wall of its paint) or a ball merged with such background: neither can seed, and kept they would push the balls'
+// own blobs out of the largest few.
+std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, double max_radius_px)
 {
-  groups.erase(std::remove_if(groups.begin(), groups.end(), [&](const Group& g) { return g.area < o.min_pixels; }),
-               groups.end());
+  groups.erase(
+      std::remove_if(groups.begin(), groups.end(),
+                     [&](const Group& g)
+                     { return g.area < o.min_pixels || 0.5 * std::max(g.box.width, g.box.height) > max_radius_px; }),
+      groups.end());
   // Sensor noise leaves many small pieces: only the largest few can be a ball or a ball's part.
   constexpr std::size_t kMaxPieces = 48;
   std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
@@ -254,9 +262,9 @@ struct Point
 };
 
 // Blobs of a ball can be smaller than its image (partly hidden: down to a quarter of its area, radius ratio 0.5) and
-// a little larger (blur, a neighbour's blob merged); their centroids may be pulled off by up to half a radius.
+// a little larger (blur, a neighbour's blob merged, kMaxRadiusRatio above); their centroids may be pulled off by up
+// to half a radius.
 constexpr double kMinRadiusRatio = 0.45;
-constexpr double kMaxRadiusRatio = 1.4;
 constexpr double kEpipolarPx = 1.5;
 constexpr double kCentroidShiftRadii = 0.5;
 constexpr int kMaxPointsPerSphere = 4;
@@ -381,12 +389,22 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
       bits.push_back(s.color_bit);
     }
   }
+  // The largest image radius of a ball of each colour bit: its sphere at the near end of the depth range.
+  std::vector<double> max_radius(bits.size(), 0.0);
+  for (const auto& s : setup.spheres)
+  {
+    const std::size_t c = static_cast<std::size_t>(std::find(bits.begin(), bits.end(), s.color_bit) - bits.begin());
+    const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
+    const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
+    max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
+  }
   std::vector<std::vector<Blob>> blobs[2];
   for (int cam = 0; cam < 2; ++cam)
   {
+    std::size_t c = 0;
     for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
     {
-      blobs[cam].push_back(blobsOf(std::move(pieces), o));
+      blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
     }
   }
   std::vector<std::vector<Point>> pts(static_cast<std::size_t>(ns));
