@@ -48,7 +48,7 @@ PACKAGES=(
   libdiagnostic-updater-dev rosbash python3-rosnode python3-rosmsg python3-sensor-msgs python3-tf2-msgs
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libeigen3-dev libopencv-dev libcli11-dev nlohmann-json3-dev
   libcamera-calibration-parsers-dev libvisualization-msgs-dev libdiagnostic-msgs-dev catkin-lint python3-nose
-  ros-stereo-image-proc libstereo-image-proc-dev libimage-proc-dev povray valgrind
+  ros-stereo-image-proc libstereo-image-proc-dev libimage-proc-dev povray plasma-workspace-wallpapers valgrind
   libxrt-dev libxrt-utils pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
   libvisp-vs-dev libvisp-robot-dev
   python3-rosbag libstd-srvs-dev ros-std-srvs python3-std-srvs python3-diagnostic-msgs python3-geometry-msgs ros-std-msgs ros-geometry-msgs ros-message-generation python3-genmsg python3-gencpp python3-genpy

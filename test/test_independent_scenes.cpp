@@ -1,11 +1,13 @@
 // Images this package did not render: POV-Ray scenes (scripts/povray_scenes.py: Phong-shaded balls with
 // highlights in a textured room), with fresh pixel noise and JPEG on every frame. Tracking a static marker must
 // stay valid on every frame without a cold search after the first, and steady; a slow drift too; cold frames of
-// random poses are found.
+// random poses are found. Real photographs behind the marker (plasma-workspace-wallpapers): never a wrong pose,
+// and a scene without the marker is refused.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
 #include <random>
 
 #include "stereo_ga_pose/backends/registry.h"
@@ -180,4 +182,42 @@ TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
   EXPECT_GE(found, static_cast<int>(n) - 1);
   EXPECT_LE(med, 0.5);
   EXPECT_GE(seeded, static_cast<int>(n) / 2);
+}
+
+// The photo conditions of `accuracy --conditions` on held-out poses and photos (seed 3; the figures in
+// docs/accuracy.md are seed 7): a wrong pose is worse than a refusal, so none may be valid but wrong, and without
+// the marker every frame is refused. Where a ball sits against a background of its own hue its blob merges with
+// it; the bounds below are today's, to catch a regression, not the goal.
+TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
+{
+  AccuracyOptions base;
+  base.pairs = 12;
+  base.seed = 3;
+  base.povray_script = sourcePath("scripts/povray_scenes.py");
+  const char* cache = std::getenv("SGP_POVRAY_CACHE");
+  base.povray_cache = cache ? cache : SGP_POVRAY_CACHE;
+  const std::map<std::string, int> at_least = {
+      {"photo_wall", 10}, {"photo_card", 9}, {"photo_same_hue", 5}, {"photo_dim", 11}, {"photo_no_marker", 12}};
+  for (const auto& [name, o] : photoConditions(base))
+  {
+    if (testShort() && name != "photo_card" && name != "photo_no_marker")
+    {
+      continue;  // the sanitizer and emulated jobs: the card (every ring on a photo) and the refusals
+    }
+    AccuracyReport r;
+    try
+    {
+      r = measureAccuracy(defaultModel(), unbudgeted(), o);
+    }
+    catch (const std::exception& e)
+    {
+      ADD_FAILURE() << name << ": " << e.what();
+      continue;
+    }
+    const int ok = static_cast<int>(std::lround(r.success_rate * o.pairs));
+    std::printf("%s: %d/%d, %d valid but wrong, median %.2f mm, %.1f ms\n", name.c_str(), ok, o.pairs,
+                r.valid_but_wrong, 1000 * r.median_translation_m, r.median_ms);
+    EXPECT_EQ(r.valid_but_wrong, 0) << name;
+    EXPECT_GE(ok, at_least.at(name)) << name;
+  }
 }

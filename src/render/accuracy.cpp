@@ -7,6 +7,7 @@
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/statistics.h"
+#include "stereo_ga_pose/render/independent_scenes.h"
 
 namespace stereo_ga_pose
 {
@@ -76,8 +77,109 @@ std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const Accura
   return c;
 }
 
+std::vector<std::pair<std::string, AccuracyOptions>> photoConditions(const AccuracyOptions& base)
+{
+  std::vector<std::pair<std::string, AccuracyOptions>> c;
+  for (const char* bg : {"photo_wall", "photo_card", "photo_same_hue", "photo_dim"})
+  {
+    AccuracyOptions o = base;
+    o.povray_background = bg;
+    c.emplace_back(bg, o);
+  }
+  AccuracyOptions none = base;
+  none.povray_background = "photo_card";
+  none.marker = false;
+  c.emplace_back("photo_no_marker", none);
+  return c;
+}
+
+namespace
+{
+// The report's figures over its frames: success, medians, bias, spread and NEES of the successful ones.
+void summarize(AccuracyReport& rep, int pairs, bool marker)
+{
+  std::vector<double> te, re, ms;
+  int ok = 0;
+  for (const FrameError& f : rep.frames)
+  {
+    if (marker)
+    {
+      te.push_back(f.translation_m);
+      re.push_back(f.rotation_deg);
+    }
+    ms.push_back(f.ms);
+    ok += f.success;
+    rep.valid_but_wrong += f.valid && !f.success;
+  }
+  rep.success_rate = pairs > 0 ? static_cast<double>(ok) / pairs : 0.0;
+  rep.median_translation_m = median(te);
+  rep.median_rotation_deg = median(re);
+  rep.median_ms = median(ms);
+  rep.p90_translation_m = percentile(te, 0.9);
+  rep.p90_rotation_deg = percentile(re, 0.9);
+  if (ok == 0 || !marker)
+  {
+    return;
+  }
+  for (const FrameError& f : rep.frames)
+  {
+    rep.mean_error_m += f.success ? f.error_m : Eigen::Vector3d::Zero();
+  }
+  rep.mean_error_m /= ok;
+  for (const FrameError& f : rep.frames)
+  {
+    if (f.success)
+    {
+      rep.spread_m += (f.error_m - rep.mean_error_m).cwiseAbs2();
+      rep.nees_position_mean += f.nees_position / ok;
+      rep.nees_rotation_mean += f.nees_rotation / ok;
+      rep.nees_position_above95 += (f.nees_position > kNees95Bound3 ? 1.0 : 0.0) / ok;
+      rep.nees_rotation_above95 += (f.nees_rotation > kNees95Bound3 ? 1.0 : 0.0) / ok;
+    }
+  }
+  rep.spread_m = (rep.spread_m / ok).cwiseSqrt();
+}
+
+// The photo conditions: POV-Ray's frames through noise and JPEG, scored as measureAccuracy scores rendered ones.
+AccuracyReport measureOnScenes(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
+{
+  const SceneSet set = povraySceneSet(o.povray_script.empty() ? povrayScript() : o.povray_script,
+                                      o.povray_cache.empty() ? defaultSceneCache() : o.povray_cache, "random", o.pairs,
+                                      static_cast<int>(o.seed), "", o.povray_background, o.marker);
+  const std::unique_ptr<PoseEstimator> est = makePoseEstimator(model, set.rig, params);
+  std::mt19937_64 rng(o.seed);
+  AccuracyReport rep;
+  for (std::size_t i = 0; i < set.left.size(); ++i)
+  {
+    const cv::Mat l = degradeFrame(set.left[i], rng, 2.0, 90), r = degradeFrame(set.right[i], rng, 2.0, 90);
+    est->reset();
+    const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+    FrameError f = compareToTruth(e, set.truth[i], o);
+    f.fitness = e.fitness;
+    if (!o.marker)
+    {
+      f.success = !e.valid;  // nothing to find: a refusal is right, any valid pose wrong
+      f.truth_fitness = 0.0;
+    }
+    else
+    {
+      const LabelImage labels[2] = {classify(l, PixelOrder::BGR, model.colors),
+                                    classify(r, PixelOrder::BGR, model.colors)};
+      f.truth_fitness = fitnessFromCounts(countPose(est->setup(), labels, set.truth[i]));
+    }
+    rep.frames.push_back(f);
+  }
+  summarize(rep, static_cast<int>(set.left.size()), o.marker);
+  return rep;
+}
+}  // namespace
+
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
 {
+  if (!o.povray_background.empty())
+  {
+    return measureOnScenes(model, params, o);
+  }
   const ObjectModel& scene = o.scene_model ? *o.scene_model : model;
   StereoRenderer renderer(scene, o.render);
   if (o.input != "raw" && o.input != "rectified")
@@ -97,8 +199,6 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
   PoseEstimator& estimator = *est;
   std::mt19937_64 rng(o.seed);
   AccuracyReport rep;
-  std::vector<double> te, re, ms;
-  int ok = 0;
   double centre_px2 = 0.0, centre_z2 = 0.0;
   for (int i = 0; i < o.pairs; ++i)
   {
@@ -132,49 +232,13 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
       }
     }
     rep.frames.push_back(f);
-    te.push_back(f.translation_m);
-    re.push_back(f.rotation_deg);
-    ms.push_back(f.ms);
-    ok += f.success;
-    rep.valid_but_wrong += f.valid && !f.success;
   }
   if (rep.centres_measured > 0)
   {
     rep.centre_rms_px = std::sqrt(centre_px2 / rep.centres_measured);
     rep.centre_normalized_rms = std::sqrt(centre_z2 / rep.centres_measured);
   }
-  rep.success_rate = o.pairs > 0 ? static_cast<double>(ok) / o.pairs : 0.0;
-  rep.median_translation_m = median(te);
-  rep.median_rotation_deg = median(re);
-  rep.median_ms = median(ms);
-  rep.p90_translation_m = percentile(te, 0.9);
-  rep.p90_rotation_deg = percentile(re, 0.9);
-  if (ok > 0)
-  {
-    for (const FrameError& f : rep.frames)
-    {
-      rep.mean_error_m += f.success ? f.error_m : Eigen::Vector3d::Zero();
-    }
-    rep.mean_error_m /= ok;
-    for (const FrameError& f : rep.frames)
-    {
-      if (f.success)
-      {
-        rep.spread_m += (f.error_m - rep.mean_error_m).cwiseAbs2();
-      }
-    }
-    rep.spread_m = (rep.spread_m / ok).cwiseSqrt();
-    for (const FrameError& f : rep.frames)
-    {
-      if (f.success)
-      {
-        rep.nees_position_mean += f.nees_position / ok;
-        rep.nees_rotation_mean += f.nees_rotation / ok;
-        rep.nees_position_above95 += (f.nees_position > kNees95Bound3 ? 1.0 : 0.0) / ok;
-        rep.nees_rotation_above95 += (f.nees_rotation > kNees95Bound3 ? 1.0 : 0.0) / ok;
-      }
-    }
-  }
+  summarize(rep, o.pairs, true);
   return rep;
 }
 

@@ -71,10 +71,11 @@ std::string defaultSceneCache()
 }
 
 SceneSet povraySceneSet(const std::string& script, const std::string& cache, const std::string& kind, int count,
-                        int seed, const std::string& model)
+                        int seed, const std::string& model, const std::string& background, bool marker)
 {
-  const std::string dir =
-      cache + "/" + kind + "_" + std::to_string(count) + (seed == 1 ? std::string() : "_s" + std::to_string(seed));
+  const std::string dir = cache + "/" + kind + "_" + std::to_string(count) +
+                          (seed == 1 ? std::string() : "_s" + std::to_string(seed)) +
+                          (background == "room" ? std::string() : "_" + background) + (marker ? "" : "_no_marker");
   if (!std::filesystem::exists(dir + "/ground_truth.json"))
   {
     if (script.empty())
@@ -83,10 +84,12 @@ SceneSet povraySceneSet(const std::string& script, const std::string& cache, con
     }
     const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "' --poses " + kind + " --count " +
                             std::to_string(count) + " --seed " + std::to_string(seed) +
-                            (model.empty() ? std::string() : " --model '" + model + "'") + " >/dev/null";
+                            (model.empty() ? std::string() : " --model '" + model + "'") + " --background " +
+                            background + (marker ? "" : " --no-marker") + " >/dev/null";
     if (std::system(cmd.c_str()) != 0)
     {
-      throw std::runtime_error(cmd + " failed: is POV-Ray installed (Debian's povray)?");
+      throw std::runtime_error(cmd + " failed: is POV-Ray installed (Debian's povray)" +
+                               (background == "room" ? "?" : ", and plasma-workspace-wallpapers?"));
     }
   }
   return loadSceneSet(dir);

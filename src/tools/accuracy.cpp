@@ -40,7 +40,9 @@ int main(int argc, char** argv)
   bool conditions = false;
   app.add_flag("--conditions", conditions,
                "one table row per room condition (clean, casts, a hidden ball, a pole, distractors, blur, far, "
-               "near, dim light with noise, glossy balls through JPEG), --pairs each, instead of one set");
+               "near, dim light with noise, glossy balls through JPEG) and, for the ideal rig, per condition of real "
+               "photographs behind the marker (POV-Ray: photo_wall, photo_card, photo_same_hue, photo_dim, "
+               "photo_no_marker; needs povray and plasma-workspace-wallpapers), --pairs each, instead of one set");
   std::string only;
   app.add_option("--condition", only, "with --conditions: only this row (e.g. far)");
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
@@ -100,13 +102,32 @@ int main(int argc, char** argv)
               "|---|---|---|---|---|---|---|---|---|---|---|\n",
               name.c_str(), o.pairs);
         }
-        for (const auto& [condition, co] : roomConditions(o))
+        std::vector<std::pair<std::string, AccuracyOptions>> rows = roomConditions(o);
+        if (rig_kind == "ideal")
+        {
+          const auto photo = photoConditions(o);
+          rows.insert(rows.end(), photo.begin(), photo.end());
+        }
+        for (const auto& [condition, co] : rows)
         {
           if (!only.empty() && condition != only)
           {
             continue;
           }
-          const AccuracyReport r = measureAccuracy(model, params, co);
+          AccuracyReport r;
+          try
+          {
+            r = measureAccuracy(model, params, co);
+          }
+          catch (const std::runtime_error& e)
+          {
+            if (co.povray_background.empty() || !only.empty())
+            {
+              throw;
+            }
+            std::fprintf(stderr, "accuracy: %s skipped: %s\n", condition.c_str(), e.what());
+            continue;
+          }
           if (verbose)
           {
             printFrames(r);

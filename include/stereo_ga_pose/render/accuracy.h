@@ -32,6 +32,15 @@ struct AccuracyOptions
   /// The model the scenes are drawn with (the balls' true colours); none: the estimator's model. A model with
   /// refitted colours (calibrate_colors) is checked on the scenes of the model it was fitted from.
   std::optional<ObjectModel> scene_model;
+  /// Not empty: the frames are POV-Ray's (scripts/povray_scenes.py --background this, e.g. photo_card; its own
+  /// random poses, 0.55-1.0 m, tilted up to 40 degrees, seed `seed`), rendered once into defaultSceneCache() and
+  /// each image given noise sigma 2 and a JPEG round trip at 90, instead of this package's renderer. The
+  /// estimator's model must be the one the script draws (config/model_4ball.yaml).
+  std::string povray_background;
+  std::string povray_script, povray_cache;  // empty: povrayScript(), defaultSceneCache()
+  /// With povray_background: false renders the scenes without the marker; a frame then succeeds by refusing
+  /// (not valid), and a valid pose counts as valid but wrong.
+  bool marker = true;
 };
 
 struct FrameError
@@ -80,6 +89,12 @@ struct AccuracyReport
 /// blur, far (1.4-2.0 m), near (0.32-0.45 m, a ball may leave a view), dim light with noise, and glossy balls (a
 /// specular highlight) through JPEG at quality 85 with noise 3.
 std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const AccuracyOptions& base);
+
+/// The conditions of real photographs behind the marker (POV-Ray scenes, see AccuracyOptions::povray_background):
+/// photo_wall (a photo as the back wall 1.2-3 m away), photo_card (a photo card 100-250 mm behind the marker),
+/// photo_same_hue (photo_card with a patch of each ball's own hue behind it), photo_dim (photo_wall at 55 %
+/// light), and photo_no_marker (photo_card scenes with the marker left out: success is a refusal).
+std::vector<std::pair<std::string, AccuracyOptions>> photoConditions(const AccuracyOptions& base);
 
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o);

@@ -29,11 +29,14 @@ SceneSet loadSceneSet(const std::string& dir);
 /// else ~/.cache/stereo_ga_pose/povray.
 std::string defaultSceneCache();
 
-/// `script` --poses `kind` --count `count` --seed `seed` [--model `model`] rendered once into
-/// cache/<kind>_<count>[_s<seed>] (seed 1 keeps the short name) and loaded. Throws std::runtime_error when the
-/// script or POV-Ray fails.
+/// `script` --poses `kind` --count `count` --seed `seed` [--model `model`] [--background `background`]
+/// [--no-marker] rendered once into cache/<kind>_<count>[_s<seed>][_<background>][_no_marker] (seed 1 and the
+/// room keep the short name) and loaded. `background`: room, or photo_wall, photo_card, photo_same_hue,
+/// photo_dim (real photographs from plasma-workspace-wallpapers behind the marker). Throws std::runtime_error
+/// when the script or POV-Ray fails, or no photographs are installed.
 SceneSet povraySceneSet(const std::string& script, const std::string& cache, const std::string& kind, int count,
-                        int seed = 1, const std::string& model = "");
+                        int seed = 1, const std::string& model = "", const std::string& background = "room",
+                        bool marker = true);
 
 /// scripts/povray_scenes.py beside this program (install: lib/stereo_ga_pose/, devel: a link there), or "".
 std::string povrayScript();
