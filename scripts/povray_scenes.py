@@ -174,16 +174,17 @@ def poses(kind, count, seed):
     return out
 
 
-def photo_pigment(path, w, h):
-    """A photo mapped once onto the w x h rectangle centred on the origin (POV-Ray's x right, y up)."""
-    kind = "png" if path.lower().endswith(".png") else "jpeg"
-    return (f"pigment {{ image_map {{ {kind} \"{path}\" interpolate 2 }} translate <-0.5, -0.5, 0> "
-            f"scale <{w:.6f}, {h:.6f}, 1> }}")
+def image_kind(path):
+    """POV-Ray's name for the image's file type."""
+    return "png" if path.lower().endswith(".png") else "jpeg"
 
 
-def photo_box(path, w, h, finish="ambient 0.3 diffuse 0.65"):
+def photo_box(path, w, h):
+    """A photo mapped once onto a thin w x h box centred on the origin (POV-Ray's x right, y up); the caller
+    closes it after its transforms."""
     return (f"box {{ <{-w / 2:.6f}, {-h / 2:.6f}, 0>, <{w / 2:.6f}, {h / 2:.6f}, 0.002>\n"
-            f"  texture {{ {photo_pigment(path, w, h)} finish {{ {finish} }} }}")
+            f"  texture {{ pigment {{ image_map {{ {image_kind(path)} \"{path}\" interpolate 2 }} "
+            f"translate <-0.5, -0.5, 0> scale <{w:.6f}, {h:.6f}, 1> }} finish {{ ambient 0.3 diffuse 0.65 }} }}")
 
 
 def background_plan(kind, photos, t, spheres_world, rng):
@@ -229,10 +230,13 @@ plane { x, -0.9 texture { pigment { bozo color_map { [0 color rgb <0.60, 0.60, 0
     if "card" in plan:
         c = plan["card"]
         zc = t[2] + c["behind"]
+        # 0.5 m wide at 0.7 m (scaled with its depth), at least 0.3 m high, the photo's aspect kept.
         cpw, cph = image_size(c["photo"])
         cw = 0.5 * zc / 0.7
-        chh = max(cw * cph / cpw, 0.3 * zc / 0.7)
-        cw = chh * cpw / cph if cw * cph / cpw < chh else cw
+        chh = cw * cph / cpw
+        if chh < 0.3 * zc / 0.7:
+            chh = 0.3 * zc / 0.7
+            cw = chh * cpw / cph
         cx, cy = t[0] + c["shift"][0] + BASELINE / 2 * c["behind"] / zc, t[1] + c["shift"][1]
         out.append("// a photo card behind the marker\n" + photo_box(c["photo"], cw, chh) +
                    f" rotate <{c['pitch']:.3f}, {c['yaw']:.3f}, 0> translate <{cx:.6f}, {-cy:.6f}, {zc:.6f}> }}")
@@ -248,11 +252,10 @@ plane { x, -0.9 texture { pigment { bozo color_map { [0 color rgb <0.60, 0.60, 0
             lo, hi = colors[color]
             hue = hue_mid(lo, hi) + patch["dhue"]
             dark, light = hsv_rgb(hue, patch["sat"], 0.3), hsv_rgb(hue, patch["sat"] * 0.9, 0.95)
-            kind = "png" if patch["photo"].lower().endswith(".png") else "jpeg"
             ox, oy = patch["offset"]
             out.append(
                 f"cylinder {{ <0, 0, 0>, <0, 0, 0.001>, 1 scale <{rx:.6f}, {ry:.6f}, 1>\n"
-                f"  texture {{ pigment {{ image_pattern {{ {kind} \"{patch['photo']}\" interpolate 2 }}\n"
+                f"  texture {{ pigment {{ image_pattern {{ {image_kind(patch['photo'])} \"{patch['photo']}\" interpolate 2 }}\n"
                 f"    color_map {{ [0 color rgb <{dark[0]:.4f}, {dark[1]:.4f}, {dark[2]:.4f}>]\n"
                 f"                [1 color rgb <{light[0]:.4f}, {light[1]:.4f}, {light[2]:.4f}>] }}\n"
                 f"    translate <{-ox:.3f}, {-oy:.3f}, 0> scale <{2.5 * rx:.6f}, {2.5 * ry:.6f}, 1> }}\n"
@@ -261,13 +264,19 @@ plane { x, -0.9 texture { pigment { bozo color_map { [0 color rgb <0.60, 0.60, 0
     return "\n".join(out) + "\n"
 
 
-def scene(colors, spheres, t, q, cam_x, plan, marker=True):
-    """POV-Ray is left-handed with y up: a point (x, y, z) of the optical frame (y down) is <x, -y, z>."""
-    obj = []
-    world = []
+def place(spheres, t, q):
+    """The model's spheres at pose (t, q): (colour, centre in the left optical frame, radius)."""
+    out = []
     for color, c, r in spheres:
         p = rotate(q, c)
-        world.append((color, [p[i] + t[i] for i in range(3)], r))
+        out.append((color, [p[i] + t[i] for i in range(3)], r))
+    return out
+
+
+def scene(colors, world, t, cam_x, plan, marker=True):
+    """One camera's view of the spheres `world` (place()) with the marker origin at t in front of `plan`'s
+    background. POV-Ray is left-handed with y up: a point (x, y, z) of the optical frame (y down) is <x, -y, z>."""
+    obj = []
     for color, p, r in world if marker else []:
         lo, hi = colors[color]
         rgb = hsv_rgb(hue_mid(lo, hi), 0.85, 0.9)
@@ -342,13 +351,13 @@ def main():
     jobs = []  # (output, scene text), one POV-Ray run each, as many at once as there are cores
     for i, (t, q) in enumerate(poses(a.poses, a.count, a.seed)):
         entry = {"frame": i, "left": f"left_{i:04d}.png", "right": f"right_{i:04d}.png", "t_m": t, "q_xyzw": q}
-        world = [(color, [p + o for p, o in zip(rotate(q, c), t)], r) for color, c, r in spheres]
+        world = place(spheres, t, q)
         plan = background_plan(a.background, photos, t, world, bg_rng)
         if a.background != "room":
             entry["background"] = {k: v for k, v in plan.items() if k != "kind"}
         frames.append(entry)
         for side, cam_x in (("left", 0.0), ("right", BASELINE)):
-            jobs.append((os.path.join(a.out, entry[side]), scene(colors, spheres, t, q, cam_x, plan, not a.no_marker)))
+            jobs.append((os.path.join(a.out, entry[side]), scene(colors, world, t, cam_x, plan, not a.no_marker)))
     rendered = {}  # scene text -> first output: a static scene renders once per camera
 
     def render(job, tmp):

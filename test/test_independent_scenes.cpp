@@ -22,14 +22,20 @@ namespace
 {
 using Scenes = SceneSet;
 
-/// The scenes of `scripts/povray_scenes.py --poses kind --count n`, rendered once into a cache: the build tree's,
-/// or $SGP_POVRAY_CACHE (test.sh shares one between its builds).
-Scenes povrayScenes(const std::string& kind, int count, int seed = 1)
+/// Where the POV-Ray scenes are rendered once: $SGP_POVRAY_CACHE (test.sh shares one between its builds), else
+/// the build tree's.
+std::string sceneCache()
 {
   const char* cache = std::getenv("SGP_POVRAY_CACHE");
+  return cache ? cache : SGP_POVRAY_CACHE;
+}
+
+/// The scenes of `scripts/povray_scenes.py --poses kind --count n`, from sceneCache().
+Scenes povrayScenes(const std::string& kind, int count, int seed = 1)
+{
   try
   {
-    return povraySceneSet(sourcePath("scripts/povray_scenes.py"), cache ? cache : SGP_POVRAY_CACHE, kind, count, seed);
+    return povraySceneSet(sourcePath("scripts/povray_scenes.py"), sceneCache(), kind, count, seed);
   }
   catch (const std::exception& e)
   {
@@ -194,8 +200,7 @@ TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
   base.pairs = 12;
   base.seed = 3;
   base.povray_script = sourcePath("scripts/povray_scenes.py");
-  const char* cache = std::getenv("SGP_POVRAY_CACHE");
-  base.povray_cache = cache ? cache : SGP_POVRAY_CACHE;
+  base.povray_cache = sceneCache();
   const std::map<std::string, int> at_least = {
       {"photo_wall", 10}, {"photo_card", 9}, {"photo_same_hue", 5}, {"photo_dim", 11}, {"photo_no_marker", 12}};
   for (const auto& [name, o] : photoConditions(base))

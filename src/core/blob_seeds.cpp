@@ -380,24 +380,27 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
   {
     return seeds;
   }
-  // Blobs per colour bit and image, from one scan of each image.
+  // Each sphere's colour bit by index, and per bit the largest image radius of one of its balls: its sphere at
+  // the near end of the depth range.
   std::vector<std::uint8_t> bits;
-  for (const auto& s : setup.spheres)
+  std::vector<int> colour_of(static_cast<std::size_t>(ns));
+  std::vector<double> max_radius;
+  const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
+  for (int i = 0; i < ns; ++i)
   {
-    if (std::find(bits.begin(), bits.end(), s.color_bit) == bits.end())
+    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+    const auto at = std::find(bits.begin(), bits.end(), s.color_bit);
+    const std::size_t c = static_cast<std::size_t>(at - bits.begin());
+    if (at == bits.end())
     {
       bits.push_back(s.color_bit);
+      max_radius.push_back(0.0);
     }
-  }
-  // The largest image radius of a ball of each colour bit: its sphere at the near end of the depth range.
-  std::vector<double> max_radius(bits.size(), 0.0);
-  for (const auto& s : setup.spheres)
-  {
-    const std::size_t c = static_cast<std::size_t>(std::find(bits.begin(), bits.end(), s.color_bit) - bits.begin());
+    colour_of[static_cast<std::size_t>(i)] = static_cast<int>(c);
     const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
-    const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
     max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
   }
+  // Blobs per colour bit and image, from one scan of each image.
   std::vector<std::vector<Blob>> blobs[2];
   for (int cam = 0; cam < 2; ++cam)
   {
@@ -408,13 +411,10 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     }
   }
   std::vector<std::vector<Point>> pts(static_cast<std::size_t>(ns));
-  std::vector<int> colour_of(static_cast<std::size_t>(ns));
   int with_points = 0;
   for (int i = 0; i < ns; ++i)
   {
     const auto& s = setup.spheres[static_cast<std::size_t>(i)];
-    colour_of[static_cast<std::size_t>(i)] =
-        static_cast<int>(std::find(bits.begin(), bits.end(), s.color_bit) - bits.begin());
     const int c = colour_of[static_cast<std::size_t>(i)];
     pts[static_cast<std::size_t>(i)] = pointsOf(setup.rig, s, blobs[0][c], blobs[1][c], o);
     with_points += pts[static_cast<std::size_t>(i)].empty() ? 0 : 1;

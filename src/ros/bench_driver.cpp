@@ -308,4 +308,11 @@ std::string BenchDriver::report() const
   }
   return out.str();
 }
+
+bool BenchDriver::writeReport(const std::string& path, const std::string& report)
+{
+  std::ofstream out(path);
+  out << report;
+  return static_cast<bool>(out);
+}
 }  // namespace stereo_ga_pose

@@ -47,6 +47,9 @@ class BenchDriver
   // What run() measured, as "key: value" lines (YAML).
   std::string report() const;
 
+  // Writes `report` to `path` (the ~report_file parameter); false when it cannot.
+  static bool writeReport(const std::string& path, const std::string& report);
+
  private:
   sensor_msgs::ImagePtr freeCopy(std::vector<sensor_msgs::ImagePtr>& pool);
   int nodePid() const;

@@ -9,7 +9,6 @@
 // end (read from /proc through the node's getPid). `_debug_subscriber:=true` also subscribes to ~debug_image;
 // `_report_file:=PATH` also writes the report there.
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
 
 #include "bench_driver.h"
@@ -27,15 +26,10 @@ int main(int argc, char** argv)
     bench.run();
     const std::string report = bench.report();
     std::fputs(report.c_str(), stdout);
-    if (!report_file.empty())
+    if (!report_file.empty() && !stereo_ga_pose::BenchDriver::writeReport(report_file, report))
     {
-      std::ofstream out(report_file);
-      out << report;
-      if (!out)
-      {
-        std::fprintf(stderr, "node_bench: cannot write ~report_file '%s'\n", report_file.c_str());
-        return 2;
-      }
+      std::fprintf(stderr, "node_bench: cannot write ~report_file '%s'\n", report_file.c_str());
+      return 2;
     }
   }
   catch (const std::exception& e)

@@ -7,7 +7,6 @@
 #include <ros/callback_queue.h>
 #include <std_msgs/String.h>
 
-#include <fstream>
 #include <memory>
 #include <pluginlib/class_list_macros.hpp>
 #include <thread>
@@ -72,14 +71,9 @@ class NodeBenchNodelet : public nodelet::Nodelet
     std_msgs::String msg;
     msg.data = report;
     report_pub_.publish(msg);
-    if (!file.empty())
+    if (!file.empty() && !BenchDriver::writeReport(file, report))
     {
-      std::ofstream out(file);
-      out << report;
-      if (!out)
-      {
-        NODELET_ERROR("%s: cannot write ~report_file '%s'", getName().c_str(), file.c_str());
-      }
+      NODELET_ERROR("%s: cannot write ~report_file '%s'", getName().c_str(), file.c_str());
     }
   }
 
