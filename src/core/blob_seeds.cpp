@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace stereo_ga_pose
 {
@@ -370,46 +371,75 @@ bool align(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& 
   return pose->t.allFinite();
 }
 
-}  // namespace
+// Circles in the image's outlines (cv::HoughCircles on its grey levels) inside `box` (a colour piece's, grown by a
+// ball radius) with radii in [r_lo, r_hi] px, each added as a blob of the colour `bit` where that colour covers most
+// of its inner disc. A ball against a background of its own colour merges with it in the labels, but its outline
+// still shows in the image: shading, brightness and saturation differ at its limb. The circles are several and mostly
+// not balls; pairing across the images (size and epipolar), the model's distances and the GA's fitness sort them out.
+constexpr std::size_t kMaxMergedPieces = 3;  // per colour and image, the largest
+constexpr int kMaxCirclesPerPiece = 6;
+constexpr int kMaxPieceSide = 160;     // px: larger pieces (a sky, a wall of the colour) are not searched
+constexpr double kCircleCover = 0.6;   // share of the inner disc (0.7 radii) of the colour
+constexpr double kCircleVotes = 16.0;  // HoughCircles' accumulator threshold (edge points on the circle)
 
-std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
+void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, std::uint8_t bit, double r_lo,
+                       double r_hi, std::vector<Blob>* blobs)
+{
+  const int grow = static_cast<int>(std::ceil(0.5 * r_hi)) + 2;
+  box = cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) &
+        cv::Rect(0, 0, bits.cols, bits.rows);
+  r_hi = std::min(r_hi, 0.5 * std::max(box.width, box.height));
+  if (box.width < 2.0 * r_lo + 2 || box.height < 2.0 * r_lo + 2 || box.width > kMaxPieceSide ||
+      box.height > kMaxPieceSide || r_hi < r_lo)
+  {
+    return;
+  }
+  cv::Mat grey;
+  cv::cvtColor(image(box), grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.0);
+  std::vector<cv::Vec3f> circles;
+  const int lo = std::max(2, static_cast<int>(std::floor(r_lo))),
+            hi = std::max(lo + 1, static_cast<int>(std::ceil(r_hi)));
+  cv::HoughCircles(grey, circles, cv::HOUGH_GRADIENT, 1.0, std::max(2.0, 0.8 * r_lo), 100.0, kCircleVotes, lo, hi);
+  int added = 0;
+  for (const cv::Vec3f& k : circles)
+  {
+    if (added >= kMaxCirclesPerPiece)
+    {
+      break;
+    }
+    const double cu = box.x + k[0], cv = box.y + k[1], ri = 0.7 * k[2];
+    int n = 0, hits = 0;
+    for (int v = std::max(0, static_cast<int>(std::floor(cv - ri)));
+         v <= std::min(bits.rows - 1, static_cast<int>(std::ceil(cv + ri))); ++v)
+    {
+      const std::uint8_t* row = bits.ptr<std::uint8_t>(v);
+      for (int u = std::max(0, static_cast<int>(std::floor(cu - ri)));
+           u <= std::min(bits.cols - 1, static_cast<int>(std::ceil(cu + ri))); ++u)
+      {
+        if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= ri * ri)
+        {
+          ++n;
+          hits += (row[u] & bit) != 0;
+        }
+      }
+    }
+    if (n > 0 && hits >= kCircleCover * n)
+    {
+      blobs->push_back({Eigen::Vector2d(cu, cv), static_cast<double>(k[2])});
+      ++added;
+    }
+  }
+}
+
+// The poses of the blobs `blobs` (per image, per colour index): each sphere's points, their assignments and each
+// assignment's alignment.
+std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::vector<Blob>> blobs[2],
+                          const std::vector<int>& colour_of, const BlobSeedOptions& o,
+                          std::vector<char>* colour_found = nullptr)
 {
   std::vector<Pose> seeds;
   const int ns = static_cast<int>(setup.spheres.size());
-  if (o.max_seeds <= 0 || ns < 3 || labels[0].bits.empty() || labels[1].bits.empty())
-  {
-    return seeds;
-  }
-  // Each sphere's colour bit by index, and per bit the largest image radius of one of its balls: its sphere at
-  // the near end of the depth range.
-  std::vector<std::uint8_t> bits;
-  std::vector<int> colour_of(static_cast<std::size_t>(ns));
-  std::vector<double> max_radius;
-  const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
-  for (int i = 0; i < ns; ++i)
-  {
-    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
-    const auto at = std::find(bits.begin(), bits.end(), s.color_bit);
-    const std::size_t c = static_cast<std::size_t>(at - bits.begin());
-    if (at == bits.end())
-    {
-      bits.push_back(s.color_bit);
-      max_radius.push_back(0.0);
-    }
-    colour_of[static_cast<std::size_t>(i)] = static_cast<int>(c);
-    const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
-    max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
-  }
-  // Blobs per colour bit and image, from one scan of each image.
-  std::vector<std::vector<Blob>> blobs[2];
-  for (int cam = 0; cam < 2; ++cam)
-  {
-    std::size_t c = 0;
-    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
-    {
-      blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
-    }
-  }
   std::vector<std::vector<Point>> pts(static_cast<std::size_t>(ns));
   int with_points = 0;
   for (int i = 0; i < ns; ++i)
@@ -418,6 +448,10 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     const int c = colour_of[static_cast<std::size_t>(i)];
     pts[static_cast<std::size_t>(i)] = pointsOf(setup.rig, s, blobs[0][c], blobs[1][c], o);
     with_points += pts[static_cast<std::size_t>(i)].empty() ? 0 : 1;
+    if (colour_found && !pts[static_cast<std::size_t>(i)].empty())
+    {
+      (*colour_found)[static_cast<std::size_t>(c)] = 1;
+    }
   }
   if (with_points < 3)
   {
@@ -517,6 +551,88 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     }
   }
   return seeds;
+}
+
+}  // namespace
+
+std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
+{
+  const int ns = static_cast<int>(setup.spheres.size());
+  if (o.max_seeds <= 0 || ns < 3 || labels[0].bits.empty() || labels[1].bits.empty())
+  {
+    return {};
+  }
+  // Each sphere's colour bit by index, and per bit the largest image radius of one of its balls: its sphere at
+  // the near end of the depth range.
+  std::vector<std::uint8_t> bits;
+  std::vector<int> colour_of(static_cast<std::size_t>(ns));
+  std::vector<double> max_radius;
+  const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
+  for (int i = 0; i < ns; ++i)
+  {
+    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+    const auto at = std::find(bits.begin(), bits.end(), s.color_bit);
+    const std::size_t c = static_cast<std::size_t>(at - bits.begin());
+    if (at == bits.end())
+    {
+      bits.push_back(s.color_bit);
+      max_radius.push_back(0.0);
+    }
+    colour_of[static_cast<std::size_t>(i)] = static_cast<int>(c);
+    const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
+    max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
+  }
+  // Blobs per colour bit and image, from one scan of each image.
+  // The boxes of each colour's largest pieces: where a ball merged with its colour's background can be.
+  std::vector<std::vector<Blob>> blobs[2];
+  std::vector<std::vector<cv::Rect>> boxes[2];
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    std::size_t c = 0;
+    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
+    {
+      std::sort(pieces.begin(), pieces.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
+      std::vector<cv::Rect> largest;
+      for (std::size_t k = 0; k < pieces.size() && largest.size() < kMaxMergedPieces; ++k)
+      {
+        largest.push_back(pieces[k].box);
+      }
+      boxes[cam].push_back(std::move(largest));
+      blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
+    }
+  }
+  std::vector<char> found(bits.size(), 0);  // colours with a sphere whose blobs pair up
+  std::vector<Pose> seeds = posesOf(setup, blobs, colour_of, o, &found);
+  if (!seeds.empty() || o.images[0].empty() || o.images[1].empty())
+  {
+    return seeds;
+  }
+  // No pose from the blobs: the outlines' circles join them, of the radii a ball can have in the depth range.
+  double r_lo = 0.0, r_hi = 0.0;
+  for (const auto& s : setup.spheres)
+  {
+    const double reach = s.center.norm() + s.radius;
+    const double lo = 0.8 * f * s.radius / (o.z_max + reach);
+    r_lo = r_lo > 0.0 ? std::min(r_lo, lo) : lo;
+    r_hi = std::max(r_hi, f * s.radius / std::max(o.z_min - reach, 2.0 * s.radius));
+  }
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    const cv::Mat& image = o.images[cam];
+    if (image.size() != labels[cam].bits.size() || image.depth() != CV_8U ||
+        (image.channels() != 3 && image.channels() != 4))
+    {
+      return seeds;
+    }
+    for (std::size_t c = 0; c < bits.size(); ++c)
+    {
+      for (const cv::Rect& box : boxes[cam][c])
+      {
+        addOutlineCircles(image, labels[cam].bits, box, bits[c], std::max(2.0, r_lo), r_hi, &blobs[cam][c]);
+      }
+    }
+  }
+  return posesOf(setup, blobs, colour_of, o);
 }
 
 }  // namespace stereo_ga_pose

@@ -132,11 +132,9 @@ RefineResult refinePose(const EvaluationSetup& setup, const StereoFrame& frame, 
   std::vector<SphereMeasurement> m;
   // The passes before the last bring the pose near by the blobs' centroids; the last one measures the outlines'
   // sub-pixel edges (refine.edges) at that pose, which is where their rays are radial, at a third of the cost.
-  RefineParams coarse = params;
-  coarse.edges = false;
   for (int it = 0; it < params.iterations; ++it)
   {
-    m = measureSpheres(setup, frame, pose, it + 1 < params.iterations ? coarse : params);
+    m = measureSpheres(setup, frame, pose, params, it + 1 < params.iterations);
     Pose fit;
     for (;;)
     {

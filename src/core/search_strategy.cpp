@@ -263,6 +263,8 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   o.max_seeds = std::min(ctx.params.blob_seeds, ctx.params.ga.population);
   o.z_min = ctx.params.z_min;
   o.z_max = ctx.params.z_max;
+  o.images[0] = frame.colourImage(0);
+  o.images[1] = frame.colourImage(1);
   const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   out.poses = blobSeeds(ctx.setup, labels, o);
   if (out.poses.empty())

@@ -24,6 +24,7 @@ using detail::visibleArea;
 
 // A ball mostly outside the image is left out: its arc is too short to say where its centre is.
 constexpr double kMinVisibleShare = 0.4;
+constexpr int kMergedRays = 48;
 
 // projectSphere's radii are the cone's angular radius, tan(alpha), times the focal length: the disc a sphere
 // on the optical axis projects to. Off the axis, at angle theta, the cone cuts the image plane in an ellipse
@@ -43,7 +44,7 @@ double ellipseAreaFactor(const StereoRig& rig, int cam, const Eigen::Vector3d& p
 }  // namespace
 
 std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& pose,
-                                              const RefineParams& params)
+                                              const RefineParams& params, bool coarse)
 {
   std::vector<SphereMeasurement> out;
   for (std::size_t k = 0; k < setup.spheres.size(); ++k)
@@ -88,11 +89,40 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
                     b.rim.end());
       }
       const double ratio = b.n / std::max(expected, 1.0);
+      const cv::Mat image = frame.colourImage(cam);
+      const bool have_image = !image.empty();
+      // A blob far larger than its ball is the ball merged with background of its colour (a same-hue card, grass
+      // behind a green ball): the labels cannot say where the ball ends, its outline in the colour image can.
+      const bool merged = ratio > params.max_area_ratio && !clipped && params.edges && have_image;
       ok = expected >= kMinVisibleShare * M_PI * rx * ry * area_factor && ratio >= params.min_area_ratio &&
-           ratio <= params.max_area_ratio;
+           (ratio <= params.max_area_ratio || merged);
       if (!ok)
       {
         break;
+      }
+      if (merged)
+      {
+        // The rays across the predicted outline, every 7.5 degrees, stand in for the blob's rim pixels.
+        const double ax = rx * equal_area, ay = ry * equal_area;
+        std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rim;
+        for (int k = 0; k < kMergedRays; ++k)
+        {
+          const double a = 2.0 * M_PI * (k + 0.5) / kMergedRays;
+          rim.emplace_back(conic + Eigen::Vector2d(ax * std::cos(a), ay * std::sin(a)),
+                           Eigen::Vector2d(std::cos(a) / ax, std::sin(a) / ay));
+        }
+        Eigen::Vector2d centre, sigma;
+        double width = 0.0;
+        if (!fitEdges(image, rim, conic, ax, ay, false, &centre, &sigma, &width))
+        {
+          ok = false;
+          break;
+        }
+        m.edge_width_px[cam] = width;
+        m.variance_ratio[cam] = kEdgePartialVarianceRatio;
+        m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
+        m.sigma_px[cam] = sigma.cwiseMax(0.02);
+        continue;
       }
       // The blob's centroid is its ellipse's centre, displaced from the projection of the sphere's centre
       // (the conic's shift, 1 / (1 - R^2 / z^2), different in each camera, so it biases disparity and depth):
@@ -107,12 +137,10 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       // the blob's centroid, not the edges that remain). Otherwise, a blob short of its ellipse: its visible arc
       // may locate the centre better than its centroid does. A clipped one: only its arc does.
       const bool whole = !clipped && ratio >= kArcBelowRatio;
-      const cv::Mat image = frame.colourImage(cam);
-      const bool have_image = !image.empty();
       Eigen::Vector2d edge_centre = Eigen::Vector2d::Zero(), edge_sigma = Eigen::Vector2d::Zero();
       Eigen::Vector2d arc_centre = Eigen::Vector2d::Zero(), arc_sigma = Eigen::Vector2d::Zero();
       double width = 0.0;
-      if (params.edges && have_image &&
+      if (params.edges && !coarse && have_image &&
           fitEdges(image, b.rim, whole ? b.centroid : conic, rx * equal_area, ry * equal_area, whole, &edge_centre,
                    &edge_sigma, &width))
       {

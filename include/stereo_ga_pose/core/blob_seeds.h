@@ -7,6 +7,7 @@
 // rarely finds such a pose from random individuals; started near it, it does.
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "stereo_ga_pose/core/evaluation.h"
@@ -22,6 +23,10 @@ struct BlobSeedOptions
   double z_max = 2.0;
   int max_blobs = 4;   // largest blobs per colour and image considered
   int min_pixels = 4;  // smaller blobs are noise
+  /// The colour images beside the labels (8-bit, 3 or 4 channels, the labels' size), or empty. Where the blobs give
+  /// no pose (balls merged with background of their own colour, so that no three pair up), circles found in the
+  /// images' outlines (cv::HoughCircles) and mostly of one model colour stand in as that colour's blobs.
+  cv::Mat images[2];
 };
 
 /// Up to `max_seeds` distinct poses, the most spheres and the best-matching distances first. Empty for a model

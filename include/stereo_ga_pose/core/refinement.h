@@ -57,9 +57,11 @@ struct SphereMeasurement
 /// The evidence of every sphere near its projection at `pose`, in both images of `frame`: its outline's sub-pixel
 /// edges in the colour image (refine.edges, where the frame has its images), else its blob's centroid or visible
 /// arc in the labels. Spheres whose blob is missing, mostly outside the image or of the wrong size
-/// (refine.min/max_area_ratio) in either image are left out.
+/// (refine.min/max_area_ratio) in either image are left out, except a blob larger than its ball (the ball merged
+/// with background of its colour), which its outline's edges locate where refine.edges is on and the frame has its
+/// images. `coarse` (the refinement's passes before the last): blobs by their centroids, edges only for merged ones.
 std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& pose,
-                                              const RefineParams& params);
+                                              const RefineParams& params, bool coarse = false);
 
 /// The weighted reprojection problem at `pose`: H = sum J^T W J, g = sum J^T W r, chi2 = sum r^T W r over the
 /// measurements (residual r = projection - measurement, W = diag(1 / sigma^2)), with J the derivative of the
