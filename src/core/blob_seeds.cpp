@@ -210,7 +210,19 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
       }
     }
   }
-  std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
+  // The largest few, the round ones (a whole ball's disc) first: leaves, stripes and lettering of a ball's colour
+  // behind it are often larger than the ball, rarely round.
+  const auto round = [](const Group& g)
+  {
+    const double w = g.box.width, h = g.box.height;
+    return g.area / (0.25 * M_PI * w * h) >= kMinFill && std::max(w, h) / std::max(1.0, std::min(w, h)) <= kCutAspect;
+  };
+  std::sort(groups.begin(), groups.end(),
+            [&](const Group& a, const Group& b)
+            {
+              const bool ra = round(a), rb = round(b);
+              return ra != rb ? ra : a.area > b.area;
+            });
   if (groups.size() > static_cast<std::size_t>(o.max_blobs))
   {
     groups.resize(static_cast<std::size_t>(o.max_blobs));
@@ -400,7 +412,7 @@ void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, 
   std::vector<cv::Vec3f> circles;
   const int lo = std::max(2, static_cast<int>(std::floor(r_lo))),
             hi = std::max(lo + 1, static_cast<int>(std::ceil(r_hi)));
-  cv::HoughCircles(grey, circles, cv::HOUGH_GRADIENT, 1.0, std::max(2.0, 0.8 * r_lo), 100.0, kCircleVotes, lo, hi);
+  cv::HoughCircles(grey, circles, cv::HOUGH_GRADIENT, 2.0, std::max(2.0, 0.8 * r_lo), 100.0, kCircleVotes, lo, hi);
   int added = 0;
   for (const cv::Vec3f& k : circles)
   {
@@ -624,11 +636,19 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     {
       return seeds;
     }
+  }
+  // Each colour's largest piece in both images first, then the second largest, ..., until the time share is spent.
+  for (std::size_t k = 0; k < kMaxMergedPieces; ++k)
+  {
     for (std::size_t c = 0; c < bits.size(); ++c)
     {
-      for (const cv::Rect& box : boxes[cam][c])
+      for (int cam = 0; cam < 2; ++cam)
       {
-        addOutlineCircles(image, labels[cam].bits, box, bits[c], std::max(2.0, r_lo), r_hi, &blobs[cam][c]);
+        if (k < boxes[cam][c].size() && !(o.out_of_time && o.out_of_time()))
+        {
+          addOutlineCircles(o.images[cam], labels[cam].bits, boxes[cam][c][k], bits[c], std::max(2.0, r_lo), r_hi,
+                            &blobs[cam][c]);
+        }
       }
     }
   }

@@ -265,6 +265,11 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   o.z_max = ctx.params.z_max;
   o.images[0] = frame.colourImage(0);
   o.images[1] = frame.colourImage(1);
+  if (ctx.params.ga.max_frame_ms > 0.0 && ctx.frame_ms)
+  {
+    // The circles may take half the frame's budget; the GA's first attempt needs the rest.
+    o.out_of_time = [&ctx] { return ctx.frame_ms() > 0.5 * ctx.params.ga.max_frame_ms; };
+  }
   const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   out.poses = blobSeeds(ctx.setup, labels, o);
   if (out.poses.empty())

@@ -120,6 +120,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         }
         m.edge_width_px[cam] = width;
         m.variance_ratio[cam] = kEdgePartialVarianceRatio;
+        m.merged = true;
         m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
         m.sigma_px[cam] = sigma.cwiseMax(0.02);
         continue;

@@ -7,6 +7,7 @@
 // rarely finds such a pose from random individuals; started near it, it does.
 #pragma once
 
+#include <functional>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -27,6 +28,8 @@ struct BlobSeedOptions
   /// no pose (balls merged with background of their own colour, so that no three pair up), circles found in the
   /// images' outlines (cv::HoughCircles) and mostly of one model colour stand in as that colour's blobs.
   cv::Mat images[2];
+  /// Checked before each search for circles: true ends it (the frame's time share for seeds is spent); null: never.
+  std::function<bool()> out_of_time;
 };
 
 /// Up to `max_seeds` distinct poses, the most spheres and the best-matching distances first. Empty for a model

@@ -48,6 +48,9 @@ struct SphereMeasurement
   double edge_width_px[2] = {0.0, 0.0};
   /// The correlation of its left and right errors, per image axis (edges: alike in both views); 0: independent.
   double camera_correlation = 0.0;
+  /// In either image its blob had merged with background of its colour and only its outline located it: weaker
+  /// evidence that the ball is there (the occlusion rule does not count it).
+  bool merged = false;
   /// The share of sigma_px^2 that is its error's variance, per image: the fit weighs edge-located balls with a
   /// conservative sigma (so that they do not outweigh blob-located ones in the same frame), the pose's covariance
   /// takes their calibrated size (ReprojectionSystem::meat).
