@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "blob.h"
 
 namespace stereo_ga_pose
 {
@@ -420,25 +423,13 @@ void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, 
     {
       break;
     }
-    const double cu = box.x + k[0], cv = box.y + k[1], ri = 0.7 * k[2];
-    int n = 0, hits = 0;
-    for (int v = std::max(0, static_cast<int>(std::floor(cv - ri)));
-         v <= std::min(bits.rows - 1, static_cast<int>(std::ceil(cv + ri))); ++v)
-    {
-      const std::uint8_t* row = bits.ptr<std::uint8_t>(v);
-      for (int u = std::max(0, static_cast<int>(std::floor(cu - ri)));
-           u <= std::min(bits.cols - 1, static_cast<int>(std::ceil(cu + ri))); ++u)
-      {
-        if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= ri * ri)
-        {
-          ++n;
-          hits += (row[u] & bit) != 0;
-        }
-      }
-    }
+    const Eigen::Vector2d c(box.x + k[0], box.y + k[1]);
+    const double ri = 0.7 * k[2];
+    const double n = detail::visibleArea(c, ri, ri, bits.cols, bits.rows);
+    const int hits = detail::measureBlob(bits, bit, c, ri, ri).n;
     if (n > 0 && hits >= kCircleCover * n)
     {
-      blobs->push_back({Eigen::Vector2d(cu, cv), static_cast<double>(k[2])});
+      blobs->push_back({c, static_cast<double>(k[2])});
       ++added;
     }
   }
@@ -447,8 +438,7 @@ void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, 
 // The poses of the blobs `blobs` (per image, per colour index): each sphere's points, their assignments and each
 // assignment's alignment.
 std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::vector<Blob>> blobs[2],
-                          const std::vector<int>& colour_of, const BlobSeedOptions& o,
-                          std::vector<char>* colour_found = nullptr)
+                          const std::vector<int>& colour_of, const BlobSeedOptions& o)
 {
   std::vector<Pose> seeds;
   const int ns = static_cast<int>(setup.spheres.size());
@@ -460,10 +450,6 @@ std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::v
     const int c = colour_of[static_cast<std::size_t>(i)];
     pts[static_cast<std::size_t>(i)] = pointsOf(setup.rig, s, blobs[0][c], blobs[1][c], o);
     with_points += pts[static_cast<std::size_t>(i)].empty() ? 0 : 1;
-    if (colour_found && !pts[static_cast<std::size_t>(i)].empty())
-    {
-      (*colour_found)[static_cast<std::size_t>(c)] = 1;
-    }
   }
   if (with_points < 3)
   {
@@ -594,8 +580,8 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
     max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
   }
-  // Blobs per colour bit and image, from one scan of each image.
-  // The boxes of each colour's largest pieces: where a ball merged with its colour's background can be.
+  // Blobs per colour bit and image, from one scan of each image, and the boxes of each colour's largest pieces:
+  // where a ball merged with its colour's background can be.
   std::vector<std::vector<Blob>> blobs[2];
   std::vector<std::vector<cv::Rect>> boxes[2];
   for (int cam = 0; cam < 2; ++cam)
@@ -603,18 +589,20 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     std::size_t c = 0;
     for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
     {
-      std::sort(pieces.begin(), pieces.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
-      std::vector<cv::Rect> largest;
-      for (std::size_t k = 0; k < pieces.size() && largest.size() < kMaxMergedPieces; ++k)
+      std::vector<std::size_t> order(pieces.size());
+      std::iota(order.begin(), order.end(), 0);
+      const std::size_t largest = std::min(pieces.size(), kMaxMergedPieces);
+      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(largest), order.end(),
+                        [&](std::size_t a, std::size_t b) { return pieces[a].area > pieces[b].area; });
+      boxes[cam].emplace_back();
+      for (std::size_t k = 0; k < largest; ++k)
       {
-        largest.push_back(pieces[k].box);
+        boxes[cam].back().push_back(pieces[order[k]].box);
       }
-      boxes[cam].push_back(std::move(largest));
       blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
     }
   }
-  std::vector<char> found(bits.size(), 0);  // colours with a sphere whose blobs pair up
-  std::vector<Pose> seeds = posesOf(setup, blobs, colour_of, o, &found);
+  std::vector<Pose> seeds = posesOf(setup, blobs, colour_of, o);
   if (!seeds.empty() || o.images[0].empty() || o.images[1].empty())
   {
     return seeds;
