@@ -159,6 +159,7 @@ add_library(stereo_ga_pose_core
   src/core/object_model.cpp
   src/core/param_schema.cpp
   src/core/pose.cpp
+  src/core/multi_pose_estimator.cpp
   src/core/pose_estimator.cpp
   src/core/blob_seeds.cpp
   src/core/color_adaptation.cpp
@@ -375,6 +376,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
     test/test_genetic_search.cpp
     test/test_independent_scenes.cpp
     test/test_model.cpp
+    test/test_multi_model.cpp
     test/test_params.cpp
     test/test_pose_recovery.cpp
     test/test_raw_camera.cpp

@@ -121,13 +121,21 @@ void PoseEstimator::setFrameBudget(double max_frame_ms)
 
 void PoseEstimator::setClock(std::function<double()> now_ms) { clock_ = now_ms ? std::move(now_ms) : steadyMs; }
 
+cv::Rect PoseEstimator::classificationRegion(int cam) const
+{
+  const CameraCalibration& c = rig_.camera(cam);
+  const bool roi = params_.tracking.enabled && have_track_;
+  return roi ? trackingRegion(rig_, cam, model_, params_, last_pose_) : cv::Rect(0, 0, c.width, c.height);
+}
+
 SearchSpace PoseEstimator::coldSpace() const { return coldSearchSpace(params_, rig_); }
 
-LabelImage PoseEstimator::classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const
+LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRig& rig, const cv::Mat& img,
+                               PixelOrder order, int cam, const cv::Rect& roi)
 {
   const std::string name = cam == 0 ? "left image" : "right image";
   const Input culprit = cam == 0 ? Input::LeftImage : Input::RightImage;
-  const CameraCalibration& c = rig_.camera(cam);
+  const CameraCalibration& c = rig.camera(cam);
   if (img.empty())
   {
     throw InputError(name + " is empty", culprit);
@@ -140,12 +148,17 @@ LabelImage PoseEstimator::classifyCamera(const cv::Mat& img, PixelOrder order, i
   }
   try
   {
-    return classifier_.classify(img, order, roi, name);
+    return classifier.classify(img, order, roi, name);
   }
   catch (const InputError& e)
   {
     throw InputError(e.what(), culprit);
   }
+}
+
+LabelImage PoseEstimator::classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const
+{
+  return classifyCameraImage(classifier_, rig_, img, order, cam, roi);
 }
 
 PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order,
@@ -154,13 +167,7 @@ PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, 
   const auto t0 = Clock::now();
   const double frame_start_ms = clock_();
   // A tracked frame can only look near the last pose: classify just that region of each image.
-  const bool roi = params_.tracking.enabled && have_track_;
-  cv::Rect region[2];
-  for (int cam = 0; cam < 2; ++cam)
-  {
-    const CameraCalibration& c = rig_.camera(cam);
-    region[cam] = roi ? trackingRegion(rig_, cam, model_, params_, last_pose_) : cv::Rect(0, 0, c.width, c.height);
-  }
+  const cv::Rect region[2] = {classificationRegion(0), classificationRegion(1)};
   StereoFrame frame;
   frame.images[0] = left;  // for the refinement's sub-pixel edges (references, not copies)
   frame.images[1] = right;

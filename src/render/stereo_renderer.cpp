@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "stereo_ga_pose/core/errors.h"
+
 namespace stereo_ga_pose
 {
 namespace
@@ -65,12 +67,50 @@ Eigen::Matrix3d cameraRotation(const RenderCamera& c)
 }
 }  // namespace
 
-StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o) : model_(model), opt_(o)
+ObjectModel sceneModel(const std::vector<ObjectModel>& models, const std::vector<Pose>& poses)
 {
+  if (models.empty() || models.size() != poses.size())
+  {
+    throw ConfigError("sceneModel: one pose per model, and at least one model");
+  }
+  ObjectModel scene = models[0];
+  scene.frame_id = "scene";
+  scene.spheres.clear();
+  scene.colors.clear();
+  for (std::size_t m = 0; m < models.size(); ++m)
+  {
+    for (const Sphere& s : models[m].spheres)
+    {
+      const ColorClass& c = models[m].colors[s.color];
+      auto it = std::find_if(scene.colors.begin(), scene.colors.end(),
+                             [&](const ColorClass& u) { return sameClassification(u, c); });
+      if (it == scene.colors.end())
+      {
+        scene.colors.push_back(c);
+        it = scene.colors.end() - 1;
+      }
+      Sphere placed = s;
+      placed.center = poses[m].apply(s.center);
+      placed.color = static_cast<int>(it - scene.colors.begin());
+      scene.spheres.push_back(placed);
+    }
+  }
+  return scene;
+}
+
+void StereoRenderer::setModel(const ObjectModel& model)
+{
+  model_ = model;
+  sphere_hue_.clear();
   for (const auto& s : model_.spheres)
   {
     sphere_hue_.push_back(model_.colors[s.color].hueCentreDeg());
   }
+}
+
+StereoRenderer::StereoRenderer(const ObjectModel& model, const RenderOptions& o) : opt_(o)
+{
+  setModel(model);
   if (o.calibrated_rig)
   {
     // Extrinsics in OpenCV's convention, p_right = R p_left + T, from each camera's turn and place in the rig.
@@ -394,9 +434,11 @@ SceneExtras StereoRenderer::randomExtras(const Pose& pose, std::mt19937_64& rng)
   return ex;
 }
 
-bool StereoRenderer::inView(const Pose& pose, double margin) const
+bool StereoRenderer::inView(const Pose& pose, double margin) const { return inView(model_, pose, margin); }
+
+bool StereoRenderer::inView(const ObjectModel& model, const Pose& pose, double margin) const
 {
-  for (const auto& s : model_.spheres)
+  for (const auto& s : model.spheres)
   {
     for (int cam = 0; cam < 2; ++cam)
     {
@@ -419,6 +461,61 @@ bool StereoRenderer::inView(const Pose& pose, double margin) const
 Pose StereoRenderer::randomPose(std::mt19937_64& rng, double z_min, double z_max, double max_angle_deg,
                                 double margin) const
 {
+  return randomPose(model_, rng, z_min, z_max, max_angle_deg, margin);
+}
+
+std::vector<Pose> StereoRenderer::randomApartPoses(const std::vector<ObjectModel>& models, std::mt19937_64& rng,
+                                                   double z_min, double z_max, double max_angle_deg,
+                                                   double margin) const
+{
+  // Each marker's box in each image: its balls' discs grown by `margin` radii.
+  const auto boxes = [&](const ObjectModel& m, const Pose& p, std::array<cv::Rect2d, 2>* out)
+  {
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+      for (const Sphere& s : m.spheres)
+      {
+        Eigen::Vector2d uv;
+        double rx = 0.0, ry = 0.0;
+        rig_.projectSphere(cam, p.apply(s.center), s.radius, &uv, &rx, &ry);
+        u0 = std::min(u0, uv.x() - margin * rx);
+        u1 = std::max(u1, uv.x() + margin * rx);
+        v0 = std::min(v0, uv.y() - margin * ry);
+        v1 = std::max(v1, uv.y() + margin * ry);
+      }
+      (*out)[cam] = cv::Rect2d(u0, v0, u1 - u0, v1 - v0);
+    }
+  };
+  std::vector<Pose> poses;
+  for (int attempt = 0; attempt < 1000; ++attempt)
+  {
+    poses.clear();
+    std::vector<std::array<cv::Rect2d, 2>> placed;
+    bool apart = true;
+    for (const ObjectModel& m : models)
+    {
+      poses.push_back(randomPose(m, rng, z_min, z_max, max_angle_deg, margin));
+      std::array<cv::Rect2d, 2> b;
+      boxes(m, poses.back(), &b);
+      for (const auto& other : placed)
+      {
+        apart = apart && (b[0] & other[0]).area() <= 0.0 && (b[1] & other[1]).area() <= 0.0;
+      }
+      placed.push_back(b);
+    }
+    if (apart)
+    {
+      return poses;
+    }
+  }
+  throw ConfigError("randomApartPoses: no " + std::to_string(models.size()) +
+                    " poses apart in both images in 1000 draws (a smaller depth range or fewer markers)");
+}
+
+Pose StereoRenderer::randomPose(const ObjectModel& model, std::mt19937_64& rng, double z_min, double z_max,
+                                double max_angle_deg, double margin) const
+{
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::normal_distribution<double> N(0.0, 1.0);
   for (int attempt = 0; attempt < 10000; ++attempt)
@@ -430,7 +527,7 @@ Pose StereoRenderer::randomPose(std::mt19937_64& rng, double z_min, double z_max
     const Eigen::Vector3d axis = Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
     const double angle = max_angle_deg * M_PI / 180.0 * U(rng);
     p.q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis));
-    if (inView(p, margin))
+    if (inView(model, p, margin))
     {
       return p;
     }

@@ -65,4 +65,11 @@ struct ColorClass
   }
 };
 
+/// Two classes that label the same pixels: the same hue window and gates (names aside).
+inline bool sameClassification(const ColorClass& a, const ColorClass& b)
+{
+  return a.hue_lo_deg == b.hue_lo_deg && a.hue_hi_deg == b.hue_hi_deg && a.min_saturation == b.min_saturation &&
+         a.min_value == b.min_value;
+}
+
 }  // namespace stereo_ga_pose

@@ -43,9 +43,12 @@ struct PoseEstimate
   int spheres_seen = 0;              // spheres seen in both images at `pose` (occlusion.min_inner_share, ...)
   double classified_fraction = 1.0;  // share of image pixels classified (below 1 with the tracking ROI)
   int generations = 0;
-  int attempts = 0;            // cold: runs from a fresh population; tracked: 1
-  int seeds = 0;               // cold: poses from the colour blobs in the first population (search.blob_seeds)
-  bool from_blobs = false;     // the pose is a blob pose, refined, that the GA's first attempt did not beat
+  int attempts = 0;         // cold: runs from a fresh population; tracked: 1
+  int seeds = 0;            // cold: poses from the colour blobs in the first population (search.blob_seeds)
+  bool from_blobs = false;  // the pose is a blob pose, refined, that the GA's first attempt did not beat
+  /// Several models (MultiPoseEstimator): this model's first pose used a ball a better model's pose had claimed,
+  /// and this is the cold search again without the claimed pixels.
+  bool excluded = false;
   double hue_shift_deg = 0.0;  // colors.adapt: the largest turn of a hue window from the model's, after this frame
   StopReason stop = StopReason::Generations;  // why the search ended (stopReasonName: the JSON's `stop`)
   StereoCounts counts;
@@ -62,6 +65,11 @@ struct FrameOptions
 {
   bool evaluation_points = false;
 };
+
+/// Classifies camera `cam`'s image inside `roi` after checking it against the rig's calibration; throws InputError
+/// naming the camera (empty, wrong size or type).
+LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRig& rig, const cv::Mat& img,
+                               PixelOrder order, int cam, const cv::Rect& roi);
 
 class PoseEstimator
 {
@@ -83,6 +91,11 @@ class PoseEstimator
 
   /// Forgets the tracked population and restarts the random stream (same results as a new estimator).
   void reset();
+  /// Forgets only the tracked pose: the next frame runs the cold search (the random stream goes on).
+  void dropTrack() { have_track_ = false; }
+  /// The region of camera `cam` the next estimate() classifies: the tracking window around the last pose while
+  /// tracking, else the whole image. A shell that classifies for several estimators classifies each one's region.
+  cv::Rect classificationRegion(int cam) const;
   /// A new calibration; keep_track keeps the tracked pose (a turning head whose extrinsics follow tf).
   void setRig(const StereoRig& rig, bool keep_track = false);
   /// Settings that need no new search (see the schema's `rebuilds`): applied from the next frame on.

@@ -75,6 +75,10 @@ struct SceneExtras
   std::vector<Board> occluders;
 };
 
+/// Several markers in one scene: one model holding every marker's spheres where `poses` put them (so it is
+/// rendered at the identity pose), each colour class once.
+ObjectModel sceneModel(const std::vector<ObjectModel>& models, const std::vector<Pose>& poses);
+
 class StereoRenderer
 {
  public:
@@ -103,11 +107,20 @@ class StereoRenderer
   /// A smooth moving sequence (`count` frames at `fps`) around a pose in view, as a hand would move it.
   std::vector<Pose> movingSequence(int count, double fps, std::uint64_t seed) const;
   bool inView(const Pose& pose, double margin_radii) const;
+  /// One random pose per model (as randomPose), each in view and the markers apart in both images: no ball of one
+  /// within `margin_radii` projected radii of the box around another's (boxes of balls grown by the same).
+  std::vector<Pose> randomApartPoses(const std::vector<ObjectModel>& models, std::mt19937_64& rng, double z_min,
+                                     double z_max, double max_angle_deg, double margin_radii = 2.0) const;
+  /// Renders another model from now on (sceneModel's, for several markers); the cameras stay.
+  void setModel(const ObjectModel& model);
 
  private:
   cv::Vec3b shade(int cam, const Eigen::Vector3d& d, const Pose& pose, const Eigen::Matrix3d& R,
                   const SceneExtras& extras) const;
   Eigen::Vector3d ray(int cam, int x, int y, int sx, int sy) const;
+  bool inView(const ObjectModel& model, const Pose& pose, double margin_radii) const;
+  Pose randomPose(const ObjectModel& model, std::mt19937_64& rng, double z_min, double z_max, double max_angle_deg,
+                  double margin_radii) const;
 
   ObjectModel model_;
   RenderOptions opt_;

@@ -1,0 +1,322 @@
+#include "stereo_ga_pose/core/multi_pose_estimator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "stereo_ga_pose/core/errors.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+/// Calls f(x, y) for each pixel of `size` inside the ellipse about `uv` with radii scale * (rx, ry) + 1.
+template <typename F>
+void forDisc(const cv::Size& size, const Eigen::Vector2d& uv, double rx, double ry, double scale, F f)
+{
+  const double ax = scale * rx + 1.0, ay = scale * ry + 1.0;
+  const int x0 = std::max(0, static_cast<int>(std::floor(uv.x() - ax)));
+  const int x1 = std::min(size.width - 1, static_cast<int>(std::ceil(uv.x() + ax)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(uv.y() - ay)));
+  const int y1 = std::min(size.height - 1, static_cast<int>(std::ceil(uv.y() + ay)));
+  for (int y = y0; y <= y1; ++y)
+  {
+    const double dy = (y - uv.y()) / ay;
+    for (int x = x0; x <= x1; ++x)
+    {
+      const double dx = (x - uv.x()) / ax;
+      if (dx * dx + dy * dy <= 1.0)
+      {
+        f(x, y);
+      }
+    }
+  }
+}
+}  // namespace
+
+MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator>> estimators)
+    : estimators_(std::move(estimators))
+{
+  if (estimators_.empty())
+  {
+    throw ConfigError("no object model to estimate");
+  }
+  for (const auto& e : estimators_)
+  {
+    if (!e)
+    {
+      throw ConfigError("MultiPoseEstimator: a null estimator");
+    }
+    if (estimators_.size() > 1 && e->params().colors.adapt)
+    {
+      throw ConfigError("colors.adapt needs a single model: with several models ('" + e->model().frame_id +
+                        "' among them) one classification serves them all, so no model may turn its hue windows");
+    }
+    std::vector<int> bits;
+    for (const ColorClass& c : e->model().colors)
+    {
+      auto it =
+          std::find_if(colors_.begin(), colors_.end(), [&](const ColorClass& u) { return sameClassification(u, c); });
+      if (it == colors_.end())
+      {
+        colors_.push_back(c);
+        it = colors_.end() - 1;
+      }
+      bits.push_back(static_cast<int>(it - colors_.begin()));
+    }
+    union_bit_.push_back(bits);
+  }
+  if (colors_.size() > static_cast<std::size_t>(kMaxColors))
+  {
+    throw ConfigError("the models have " + std::to_string(colors_.size()) + " distinct colour classes, but at most " +
+                      std::to_string(kMaxColors) +
+                      " fit the shared label image: give models the same classes where they share a colour");
+  }
+  for (const std::vector<int>& bits : union_bit_)
+  {
+    bool same = bits.size() == colors_.size();
+    for (std::size_t c = 0; c < bits.size(); ++c)
+    {
+      same = same && bits[c] == static_cast<int>(c);
+    }
+    cv::Mat lut;
+    if (!same)
+    {
+      lut.create(1, 256, CV_8U);
+      for (int v = 0; v < 256; ++v)
+      {
+        int out = 0;
+        for (std::size_t c = 0; c < bits.size(); ++c)
+        {
+          out |= ((v >> bits[c]) & 1) << c;
+        }
+        lut.at<std::uint8_t>(v) = static_cast<std::uint8_t>(out);
+      }
+    }
+    luts_.push_back(lut);
+  }
+  classifier_ = std::make_unique<LabelClassifier>(colors_);
+}
+
+LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shared) const
+{
+  if (luts_[i].empty())
+  {
+    return shared;
+  }
+  LabelImage out;
+  cv::LUT(shared.bits, luts_[i], out.bits);
+  return out;
+}
+
+std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order,
+                                                       const FrameOptions& opt)
+{
+  if (estimators_.size() == 1)
+  {
+    return {estimators_[0]->estimate(left, right, order, opt)};
+  }
+  const auto t0 = Clock::now();
+  const StereoRig& rig = estimators_[0]->rig();
+  const cv::Mat images[2] = {left, right};
+  LabelImage shared[2];
+  double classified = 0.0;
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    // Each model's region (its tracking window, or the whole image when it searches cold); a pixel in several is
+    // classified once per region, which costs less than a bounding box around windows far apart.
+    const cv::Rect full(0, 0, rig.camera(cam).width, rig.camera(cam).height);
+    std::vector<cv::Rect> regions;
+    bool whole = false;
+    for (const auto& e : estimators_)
+    {
+      const cv::Rect r = e->classificationRegion(cam) & full;
+      whole = whole || r == full;
+      regions.push_back(r);
+    }
+    if (whole)
+    {
+      regions.assign(1, full);
+    }
+    cv::Mat covered = regions.size() > 1 ? cv::Mat::zeros(full.size(), CV_8U) : cv::Mat();
+    for (std::size_t k = 0; k < regions.size(); ++k)
+    {
+      LabelImage l = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions[k]);
+      if (k == 0)
+      {
+        shared[cam].bits = l.bits.clone();  // the classifier's buffers are pooled: keep our own
+      }
+      else
+      {
+        cv::bitwise_or(shared[cam].bits(regions[k]), l.bits(regions[k]), shared[cam].bits(regions[k]));
+      }
+      if (!covered.empty())
+      {
+        covered(regions[k]).setTo(1);
+      }
+    }
+    classified += covered.empty() ? regions[0].area() : cv::countNonZero(covered);
+  }
+  const double classify_ms = msSince(t0);
+  const double fraction =
+      classified / (static_cast<double>(left.total()) + static_cast<double>(right.total()));  // both clipped
+
+  const auto run = [&](std::size_t i, const LabelImage labels[2])
+  {
+    const auto ts = Clock::now();
+    StereoFrame frame;
+    frame.images[0] = left;
+    frame.images[1] = right;
+    frame.labels = StereoLabels(modelLabels(i, labels[0]), modelLabels(i, labels[1]));
+    PoseEstimate e = estimators_[i]->estimateFrame(std::move(frame), opt);
+    e.timing.classify_ms = classify_ms;
+    e.classified_fraction = fraction;
+    e.timing.total_ms = msSince(ts);
+    return e;
+  };
+  std::vector<PoseEstimate> out;
+  for (std::size_t i = 0; i < estimators_.size(); ++i)
+  {
+    out.push_back(run(i, shared));
+  }
+
+  // The exclusion pass, best fitness first.
+  std::vector<std::size_t> order_of(estimators_.size());
+  std::iota(order_of.begin(), order_of.end(), 0);
+  std::stable_sort(order_of.begin(), order_of.end(),
+                   [&](std::size_t a, std::size_t b) { return out[a].fitness > out[b].fitness; });
+  cv::Mat claims[2] = {cv::Mat::zeros(shared[0].bits.size(), CV_8U), cv::Mat::zeros(shared[1].bits.size(), CV_8U)};
+  bool claimed_any = false;
+  for (std::size_t i : order_of)
+  {
+    if (!out[i].valid)
+    {
+      continue;
+    }
+    if (claimed_any && conflicts(i, out[i], claims))
+    {
+      LabelImage rest[2];
+      for (int cam = 0; cam < 2; ++cam)
+      {
+        cv::Mat keep;
+        cv::bitwise_not(claims[cam], keep);
+        cv::bitwise_and(shared[cam].bits, keep, rest[cam].bits);
+      }
+      estimators_[i]->dropTrack();
+      const double first_ms = out[i].timing.total_ms;
+      out[i] = run(i, rest);
+      out[i].excluded = true;
+      out[i].timing.total_ms += first_ms;
+      if (!out[i].valid)
+      {
+        continue;
+      }
+    }
+    claim(i, out[i], claims);
+    claimed_any = true;
+  }
+  const double all_ms = msSince(t0);
+  for (PoseEstimate& e : out)
+  {
+    e.timing.total_ms = all_ms;  // the frame's cost: the shared classification and every model's search
+  }
+  return out;
+}
+
+bool MultiPoseEstimator::conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const
+{
+  const PoseEstimator& est = *estimators_[i];
+  const ObjectModel& model = est.model();
+  for (const Sphere& s : model.spheres)
+  {
+    const std::uint8_t bit = static_cast<std::uint8_t>(1u << union_bit_[i][s.color]);
+    const Eigen::Vector3d p = e.search_pose.apply(s.center);
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      Eigen::Vector2d uv;
+      double rx = 0.0, ry = 0.0;
+      if (!est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry))
+      {
+        continue;
+      }
+      int all = 0, taken = 0;
+      forDisc(claims[cam].size(), uv, rx, ry, 1.0,
+              [&](int x, int y)
+              {
+                ++all;
+                taken += (claims[cam].at<std::uint8_t>(y, x) & bit) != 0;
+              });
+      if (all > 0 && taken > kConflictShare * all)
+      {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+void MultiPoseEstimator::claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const
+{
+  const PoseEstimator& est = *estimators_[i];
+  for (const Sphere& s : est.model().spheres)
+  {
+    const std::uint8_t bit = static_cast<std::uint8_t>(1u << union_bit_[i][s.color]);
+    const Eigen::Vector3d p = e.search_pose.apply(s.center);
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      Eigen::Vector2d uv;
+      double rx = 0.0, ry = 0.0;
+      if (est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry))
+      {
+        forDisc(claims[cam].size(), uv, rx, ry, kClaimScale,
+                [&](int x, int y) { claims[cam].at<std::uint8_t>(y, x) |= bit; });
+      }
+    }
+  }
+}
+
+void MultiPoseEstimator::reset()
+{
+  for (auto& e : estimators_)
+  {
+    e->reset();
+  }
+}
+
+void MultiPoseEstimator::setRig(const StereoRig& rig, bool keep_track)
+{
+  for (auto& e : estimators_)
+  {
+    e->setRig(rig, keep_track);
+  }
+}
+
+void MultiPoseEstimator::setMinFitness(double min_fitness)
+{
+  for (auto& e : estimators_)
+  {
+    e->setMinFitness(min_fitness);
+  }
+}
+
+void MultiPoseEstimator::setFrameBudget(double max_frame_ms)
+{
+  for (auto& e : estimators_)
+  {
+    e->setFrameBudget(max_frame_ms);
+  }
+}
+
+void MultiPoseEstimator::setClock(const std::function<double()>& now_ms)
+{
+  for (auto& e : estimators_)
+  {
+    e->setClock(now_ms);
+  }
+}
+
+}  // namespace stereo_ga_pose
