@@ -171,6 +171,50 @@ TEST_F(Cli, TrackAndBackendOptions)
   EXPECT_EQ(nlohmann::json::parse(ls[1])["generations"], 8) << "the second frame is tracked";
 }
 
+TEST(CliModels, SeveralModelsGiveOneObjectPerModelPerPairInOrder)
+{
+  const std::string dir = std::filesystem::temp_directory_path() / ("sgp_cli_two_" + std::to_string(::getpid()));
+  const std::string a = std::string(SGP_SOURCE_DIR) + "/config/model_4ball.yaml",
+                    b = std::string(SGP_SOURCE_DIR) + "/config/model_tool.yaml";
+  const CmdResult rendered =
+      run(std::string(SGP_RENDER_BIN) + " --model " + a + " --model " + b + " --out " + dir + " --count 2 --seed 6");
+  ASSERT_EQ(rendered.status, 0) << rendered.err;
+  std::ifstream gtf(dir + "/ground_truth.json");
+  const nlohmann::json gt = nlohmann::json::parse(gtf);
+  const std::string cmd = std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir + "/left.yaml --right-info " + dir +
+                          "/right.yaml --model " + b + " --model " + a + " " + dir + "/left_0000.png " + dir +
+                          "/right_0000.png " + dir + "/left_0001.png " + dir + "/right_0001.png";
+  const CmdResult r = run(cmd);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto ls = lines(r.out);
+  ASSERT_EQ(ls.size(), 4u) << r.out;
+  for (int k = 0; k < 4; ++k)
+  {
+    const nlohmann::json j = nlohmann::json::parse(ls[k]);
+    const int frame = k / 2, marker = k % 2 == 0 ? 1 : 0;  // the models in the order given: the tool first
+    const nlohmann::json& truth = gt["frames"][frame]["markers"][marker];
+    EXPECT_EQ(j["frame"], frame);
+    EXPECT_EQ(j["model"], truth["frame_id"]) << ls[k];
+    EXPECT_TRUE(j["ok"].get<bool>()) << ls[k];
+    EXPECT_FALSE(j["excluded"].get<bool>()) << ls[k];
+    double err = 0;
+    for (int i = 0; i < 3; ++i)
+    {
+      err += std::pow(j["t_m"][i].get<double>() - truth["t_m"][i].get<double>(), 2);
+    }
+    EXPECT_LT(std::sqrt(err), 0.005) << ls[k];
+  }
+  // One model: no "model" key, as before.
+  const CmdResult one = run(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir + "/left.yaml --right-info " + dir +
+                            "/right.yaml --model " + a + " " + dir + "/left_0000.png " + dir + "/right_0000.png");
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_FALSE(nlohmann::json::parse(lines(one.out).at(0)).contains("model"));
+  expectBad(std::string(SGP_ESTIMATE_BIN) + " --left-info " + dir + "/left.yaml --right-info " + dir +
+                "/right.yaml --model " + a + " --model " + a + " " + dir + "/left_0000.png " + dir + "/right_0000.png",
+            "two models have frame_id 'marker'");
+  std::filesystem::remove_all(dir);
+}
+
 TEST_F(Cli, BadInputExitsTwoWithOneLineNamingIt)
 {
   expectBad(base() + pair(0) + dir_ + "/left_0000.png", "pairs");

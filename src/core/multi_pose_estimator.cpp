@@ -56,6 +56,14 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
       throw ConfigError("colors.adapt needs a single model: with several models ('" + e->model().frame_id +
                         "' among them) one classification serves them all, so no model may turn its hue windows");
     }
+    for (const auto& other : estimators_)
+    {
+      if (other != e && other->model().frame_id == e->model().frame_id)
+      {
+        throw ConfigError("two models have frame_id '" + e->model().frame_id +
+                          "': each model's pose needs a frame (and topics) of its own");
+      }
+    }
     std::vector<int> bits;
     for (const ColorClass& c : e->model().colors)
     {

@@ -8,6 +8,7 @@
 #include "common.h"
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/multi_pose_estimator.h"
 #include "stereo_ga_pose/core/param_schema.h"
 
 using namespace stereo_ga_pose;
@@ -15,7 +16,8 @@ using namespace stereo_ga_pose;
 int main(int argc, char** argv)
 {
   CLI::App app{"Estimate the pose of a known object in rectified stereo pairs (one JSON line per pair)."};
-  std::string left_info, right_info, model_path, params_path, backend;
+  std::string left_info, right_info, params_path, backend;
+  std::vector<std::string> model_paths;
   std::string seed_text;
   bool track = false, list_backends = false, params_table = false;
   std::vector<std::string> images;
@@ -24,7 +26,10 @@ int main(int argc, char** argv)
                "print every parameter (schema) as the markdown table of docs/parameters.md");
   auto* li = app.add_option("--left-info", left_info, "left camera calibration YAML (camera_calibration format)");
   auto* ri = app.add_option("--right-info", right_info, "right camera calibration YAML");
-  auto* mo = app.add_option("--model", model_path, "object model YAML");
+  auto* mo = app.add_option("--model", model_paths,
+                            "object model YAML; give it again for more models, each found on one shared "
+                            "classification (one JSON object per model per pair, in this order, with \"model\")")
+                 ->allow_extra_args(false);
   app.add_option("--params", params_path, "parameter YAML (same file as the ROS node's)");
   auto* backend_opt = app.add_option("--backend", backend, "fitness backend (overrides the params file)");
   auto* seed_opt = app.add_option("--seed", seed_text, "GA random seed, 0 to 2^64-1 (overrides the params file)");
@@ -93,7 +98,7 @@ int main(int argc, char** argv)
     return tools::kBadInput;
   }
 
-  std::unique_ptr<PoseEstimator> estimator;
+  std::unique_ptr<MultiPoseEstimator> estimator;
   try
   {
     const CameraCalibration l = CameraCalibration::loadYamlFile(left_info);
@@ -127,7 +132,11 @@ int main(int argc, char** argv)
         throw ConfigError("calibration '" + left_info + "' + '" + right_info + "': " + e.what());
       }
     }();
-    const ObjectModel model = ObjectModel::loadFile(model_path);
+    std::vector<ObjectModel> models;
+    for (const std::string& path : model_paths)
+    {
+      models.push_back(ObjectModel::loadFile(path));
+    }
     if (*backend_opt)
     {
       params.backend = backend;
@@ -148,9 +157,14 @@ int main(int argc, char** argv)
     // Offline, a wall-clock budget would make the pose depend on the machine's load: none unless asked for.
     params.ga.max_frame_ms = *budget_opt ? max_frame_ms : 0.0;
     params.tracking.enabled = track;  // pairs on a command line are independent unless --track says otherwise
-    estimator = makePoseEstimator(model, rig, params);
-    std::cerr << "estimate: " << estimator->backendReason() << std::endl;
-    std::cerr << "estimate: backend " << estimator->backend().name() << ", " << params.ga.population
+    std::vector<std::unique_ptr<PoseEstimator>> each;
+    for (const ObjectModel& model : models)
+    {
+      each.push_back(makePoseEstimator(model, rig, params));
+    }
+    estimator = std::make_unique<MultiPoseEstimator>(std::move(each));
+    std::cerr << "estimate: " << estimator->at(0).backendReason() << std::endl;
+    std::cerr << "estimate: backend " << estimator->at(0).backend().name() << ", " << params.ga.population
               << " individuals x " << params.ga.generations << " generations"
               << (params.tracking.enabled ? ", tracking" : "") << std::endl;
   }
@@ -163,7 +177,7 @@ int main(int argc, char** argv)
   for (std::size_t i = 0; i + 1 < images.size(); i += 2)
   {
     const int frame = static_cast<int>(i / 2);
-    if (!estimator->params().tracking.enabled)
+    if (!track)
     {
       estimator->reset();  // pairs are independent: the same pair and seed give the same pose
     }
@@ -181,8 +195,17 @@ int main(int argc, char** argv)
     const cv::Mat &left = img[0], &right = img[1];
     try
     {
-      const PoseEstimate e = estimator->estimate(left, right, PixelOrder::BGR);
-      std::cout << tools::estimateJson(frame, e).dump() << std::endl;
+      const std::vector<PoseEstimate> all = estimator->estimate(left, right, PixelOrder::BGR);
+      for (std::size_t m = 0; m < all.size(); ++m)
+      {
+        nlohmann::json j = tools::estimateJson(frame, all[m]);
+        if (all.size() > 1)
+        {
+          j["model"] = estimator->at(m).model().frame_id;
+          j["excluded"] = all[m].excluded;
+        }
+        std::cout << j.dump() << std::endl;
+      }
     }
     catch (const InputError& e)
     {

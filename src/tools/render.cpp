@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common.h"
+#include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/render/stereo_renderer.h"
 
 using namespace stereo_ga_pose;
@@ -15,13 +16,17 @@ int main(int argc, char** argv)
 {
   CLI::App app{"Render a model at random poses (or a moving sequence) as rectified stereo PNG pairs."};
   RenderOptions ro;
-  std::string model_path, out_dir;
+  std::vector<std::string> model_paths;
+  std::string out_dir;
   int count = 5;
   std::uint64_t seed = 1;
   std::vector<double> z_range{0.5, 1.0};
   double max_angle = 45.0, fps = 30.0;
   bool sequence = false;
-  app.add_option("--model", model_path, "object model YAML (default: the package's 4-ball marker)");
+  app.add_option("--model", model_paths,
+                 "object model YAML (default: the package's 4-ball marker); give it again for a scene of several "
+                 "markers, each at its own random pose, apart in both images")
+      ->allow_extra_args(false);
   app.add_option("--out", out_dir, "output folder (created)")->required();
   app.add_option("--count", count, "number of pairs")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed for poses, scene and noise")->capture_default_str();
@@ -60,19 +65,37 @@ int main(int argc, char** argv)
   }
   try
   {
-    const ObjectModel model = tools::loadModelOrDefault(model_path);
+    std::vector<ObjectModel> models;
+    for (const std::string& path : model_paths.empty() ? std::vector<std::string>{""} : model_paths)
+    {
+      models.push_back(tools::loadModelOrDefault(path));
+    }
+    const ObjectModel& model = models[0];
+    if (models.size() > 1 && sequence)
+    {
+      throw ConfigError("--sequence moves one marker: give one --model");
+    }
     if (rig_kind == "verged")
     {
       ro = RenderOptions::verged(ro);
     }
-    const StereoRenderer renderer(model, ro);
+    StereoRenderer renderer(model, ro);
     std::filesystem::create_directories(out_dir);
     const std::filesystem::path dir(out_dir);
     std::ofstream(dir / "left.yaml") << renderer.left().toYamlString();
     std::ofstream(dir / "right.yaml") << renderer.right().toYamlString();
     std::mt19937_64 rng(seed);
     std::vector<Pose> poses;
-    if (sequence)
+    std::vector<std::vector<Pose>> scenes;  // several models: each frame's pose of every marker
+    if (models.size() > 1)
+    {
+      for (int i = 0; i < count; ++i)
+      {
+        scenes.push_back(renderer.randomApartPoses(models, rng, z_range[0], z_range[1], max_angle));
+        poses.push_back(scenes.back()[0]);
+      }
+    }
+    else if (sequence)
     {
       poses = renderer.movingSequence(count, fps, seed);
     }
@@ -92,7 +115,15 @@ int main(int argc, char** argv)
     {
       char name[64];
       cv::Mat l, r;
-      renderer.render(poses[i], renderer.randomExtras(poses[i], rng), seed * 100003 + i, &l, &r);
+      if (scenes.empty())
+      {
+        renderer.render(poses[i], renderer.randomExtras(poses[i], rng), seed * 100003 + i, &l, &r);
+      }
+      else
+      {
+        renderer.setModel(sceneModel(models, scenes[i]));
+        renderer.render(Pose(), renderer.randomExtras(Pose(), rng), seed * 100003 + i, &l, &r);
+      }
       std::snprintf(name, sizeof(name), "left_%04d.png", i);
       const std::string ln = name;
       std::snprintf(name, sizeof(name), "right_%04d.png", i);
@@ -114,6 +145,16 @@ int main(int argc, char** argv)
       f["frame"] = i;
       f["left"] = ln;
       f["right"] = rn;
+      if (!scenes.empty())
+      {
+        f["markers"] = nlohmann::json::array();  // every marker's pose; the frame's own keys are the first's
+        for (std::size_t m = 0; m < models.size(); ++m)
+        {
+          nlohmann::json one = tools::poseJson(scenes[i][m]);
+          one["frame_id"] = models[m].frame_id;
+          f["markers"].push_back(one);
+        }
+      }
       gt["frames"].push_back(f);
     }
     std::ofstream(dir / "ground_truth.json") << gt.dump(2) << "\n";

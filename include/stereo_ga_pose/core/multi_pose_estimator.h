@@ -26,7 +26,7 @@ class MultiPoseEstimator
   static constexpr double kConflictShare = 0.3;
 
   /// One estimator per model, in the order results are reported, all built for the same rig. Throws ConfigError
-  /// when there is none, when the models' distinct colour classes do not fit a label image (8), or when
+  /// when there is none, when two models share a frame_id, when the models' distinct colour classes do not fit a label image (8), or when
   /// colors.adapt is on with several models (the classification is shared, so no model may turn its windows).
   explicit MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator>> estimators);
 
