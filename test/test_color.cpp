@@ -157,6 +157,55 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
     const LabelClassifier model_only(m.colors, level);
     EXPECT_EQ(cv::countNonZero(model_only.classify(all, PixelOrder::BGR).bits != want4), 0) << simdLevelName(level);
   }
+  // Two models on one classification: the default marker's and the tool marker's eight colours, one shared gate
+  // (the other specialized path).
+  std::vector<ColorClass> eight = m.colors;
+  for (const ColorClass& c : ObjectModel::loadFile(sourcePath("config/model_tool.yaml")).colors)
+  {
+    eight.push_back(c);
+  }
+  cv::Mat want8(4096, 4096, CV_8UC1);
+  for (int i = 0; i < (1 << 24); ++i)
+  {
+    const Hsv hsv = hsvFromRgb(i >> 16, (i >> 8) & 255, i & 255);
+    std::uint8_t bits = 0;
+    for (std::size_t c = 0; c < eight.size(); ++c)
+    {
+      bits |= eight[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
+    }
+    want8.at<std::uint8_t>(i >> 12, i & 4095) = bits;
+  }
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
+  {
+    const LabelClassifier both(eight, level);
+    EXPECT_EQ(cv::countNonZero(both.classify(all, PixelOrder::BGR).bits != want8), 0) << simdLevelName(level);
+  }
+}
+
+TEST(Classify, SeveralRegionsEachPixelOnceTheRestZero)
+{
+  const ObjectModel m = defaultModel();
+  cv::Mat img(60, 90, CV_8UC3);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+  const LabelImage ref = classify(img, PixelOrder::BGR, m.colors);
+  const std::vector<cv::Rect> regions = {{5, 5, 40, 30}, {30, 20, 50, 30}, {-10, 55, 300, 20}, {70, 0, 0, 10}};
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
+  {
+    const LabelImage got = LabelClassifier(m.colors, level).classify(img, PixelOrder::BGR, regions, "image");
+    for (int y = 0; y < img.rows; ++y)
+    {
+      for (int x = 0; x < img.cols; ++x)
+      {
+        bool inside = false;
+        for (const cv::Rect& r : regions)
+        {
+          inside = inside || r.contains(cv::Point(x, y));
+        }
+        ASSERT_EQ(got.bits.at<std::uint8_t>(y, x), inside ? ref.bits.at<std::uint8_t>(y, x) : 0)
+            << simdLevelName(level) << " at " << x << ", " << y;
+      }
+    }
+  }
 }
 
 TEST(Classify, FastImageEqualsReferenceImage)

@@ -80,12 +80,14 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
     {
       row_begin[c] = runs[c].size();
     }
+    int n_open = 0;  // runs open on this row: none, and zero words need no look at the colours
     const auto close = [&](std::size_t c, int x1)
     {
       const int id = static_cast<int>(runs[c].size());
       runs[c].push_back({y, open[c], x1});
       parent[c].push_back(id);
       open[c] = -1;
+      --n_open;
       // Join with the runs above it that touch it, x ranges overlapping by at least a diagonal.
       for (std::size_t k = prev_begin[c]; k < prev_end[c]; ++k)
       {
@@ -98,8 +100,21 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       }
     };
     int x = 0;
+    const int cols = bits.cols;
     while (x < bits.cols)
     {
+      if (n_open == 0)
+      {
+        std::uint64_t w = 0;
+        while (x + 8 <= cols && (std::memcpy(&w, row + x, 8), w == 0))
+        {
+          x += 8;
+        }
+        if (x >= cols)
+        {
+          break;
+        }
+      }
       std::uint64_t word = 0;
       if (x + 8 <= bits.cols)
       {
@@ -124,6 +139,7 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
         if (on && open[c] < 0)
         {
           open[c] = x;
+          ++n_open;
         }
         else if (!on && open[c] >= 0)
         {

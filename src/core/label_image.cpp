@@ -96,7 +96,8 @@ cv::MatAllocator* labelBuffers()
   return pool;
 }
 
-// A rows x cols label image from the pool; its contents are undefined.
+}  // namespace
+
 LabelImage pooledLabels(int rows, int cols)
 {
   LabelImage out;
@@ -104,7 +105,6 @@ LabelImage pooledLabels(int rows, int cols)
   out.bits.create(rows, cols, CV_8UC1);
   return out;
 }
-}  // namespace
 
 PixelOrder pixelOrderFromEncoding(const std::string& encoding)
 {
@@ -296,35 +296,72 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
 LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const cv::Rect& region,
                                      const std::string& what) const
 {
+  return classify(image, order, std::vector<cv::Rect>{region}, what);
+}
+
+LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const std::vector<cv::Rect>& regions,
+                                     const std::string& what) const
+{
   checkImage(image, order, what);
-  const cv::Rect roi = region & cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect full(0, 0, image.cols, image.rows);
+  std::vector<cv::Rect> rois;
+  for (const cv::Rect& r : regions)
+  {
+    if ((r & full).area() > 0)
+    {
+      rois.push_back(r & full);
+    }
+  }
   const bool four = order == PixelOrder::BGRA || order == PixelOrder::RGBA;
   const bool rgb_first = order == PixelOrder::RGB || order == PixelOrder::RGBA;
   const int step = four ? 4 : 3;
   const int ri = rgb_first ? 0 : 2, bi = rgb_first ? 2 : 0;
   LabelImage out = pooledLabels(image.rows, image.cols);
-  if (roi.area() != image.rows * image.cols)
+  if (rois.size() != 1 || rois[0] != full)
   {
     out.bits.setTo(0);
   }
-  for (int y = roi.y; y < roi.y + roi.height; ++y)
+  const auto run = [&](int y, int x0, int x1)
   {
-    const std::uint8_t* px = image.ptr<std::uint8_t>(y) + roi.x * step;
+    const std::uint8_t* px = image.ptr<std::uint8_t>(y) + x0 * step;
     std::uint8_t* dst = out.bits.ptr<std::uint8_t>(y);
-    int x = roi.x;
+    int x = x0;
     if (gates_)
     {
-      const int done = level_ == SimdLevel::kAvx512
-                           ? label_simd::classifyRowAvx512(px, roi.width, step, rgb_first, *gates_, dst + roi.x)
-                       : level_ == SimdLevel::kNeon
-                           ? label_simd::classifyRowNeon(px, roi.width, step, rgb_first, *gates_, dst + roi.x)
-                           : label_simd::classifyRowAvx2(px, roi.width, step, rgb_first, *gates_, dst + roi.x);
+      const int n = x1 - x0;
+      const int done =
+          level_ == SimdLevel::kAvx512 ? label_simd::classifyRowAvx512(px, n, step, rgb_first, *gates_, dst + x0)
+          : level_ == SimdLevel::kNeon ? label_simd::classifyRowNeon(px, n, step, rgb_first, *gates_, dst + x0)
+                                       : label_simd::classifyRowAvx2(px, n, step, rgb_first, *gates_, dst + x0);
       x += done;
       px += done * step;
     }
-    for (; x < roi.x + roi.width; ++x, px += step)
+    for (; x < x1; ++x, px += step)
     {
       dst[x] = bitsOf(px[ri], px[1], px[bi]);
+    }
+  };
+  std::vector<std::pair<int, int>> spans;
+  for (int y = 0; y < image.rows; ++y)
+  {
+    // The row's pieces of the regions, merged: each pixel is classified once.
+    spans.clear();
+    for (const cv::Rect& r : rois)
+    {
+      if (y >= r.y && y < r.y + r.height)
+      {
+        spans.emplace_back(r.x, r.x + r.width);
+      }
+    }
+    std::sort(spans.begin(), spans.end());
+    for (std::size_t k = 0; k < spans.size();)
+    {
+      int x0 = spans[k].first, x1 = spans[k].second;
+      for (++k; k < spans.size() && spans[k].first <= x1; ++k)
+      {
+        x1 = std::max(x1, spans[k].second);
+      }
+      run(y, x0, x1);
     }
   }
   return out;

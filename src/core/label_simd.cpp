@@ -93,11 +93,17 @@ __attribute__((target("avx512f,avx512bw"))) int rowAvx512(const std::uint8_t* px
     __m512i bits = _mm512_setzero_si512();
     for (int k = 0; k < nc; ++k)
     {
+      // A window not through 0: the second compare masked by the first (an AND for free); one shared gate is applied
+      // once to all the bits below.
       const __mmask16 ge = _mm512_cmp_ps_mask(h, lo[k], _CMP_GE_OQ);
-      const __mmask16 le = _mm512_cmp_ps_mask(h, hi[k], _CMP_LE_OQ);
-      const __mmask16 in_window = wraps[k] ? _mm512_kor(ge, le) : _mm512_kand(ge, le);
-      const __mmask16 gate = kGates == 1 ? sv[0] : sv[gates.gate[k]];
-      bits = _mm512_mask_or_epi32(bits, _mm512_kand(in_window, gate), bits, _mm512_set1_epi32(1 << k));
+      const __mmask16 in_window = wraps[k] ? _mm512_kor(ge, _mm512_cmp_ps_mask(h, hi[k], _CMP_LE_OQ))
+                                           : _mm512_mask_cmp_ps_mask(ge, h, hi[k], _CMP_LE_OQ);
+      const __mmask16 in = kGates == 1 ? in_window : _mm512_kand(in_window, sv[gates.gate[k]]);
+      bits = _mm512_mask_or_epi32(bits, in, bits, _mm512_set1_epi32(1 << k));
+    }
+    if (kGates == 1)
+    {
+      bits = _mm512_maskz_mov_epi32(sv[0], bits);
     }
     _mm512_mask_cvtepi32_storeu_epi8(dst + x, static_cast<__mmask16>(count == 16 ? 0xffff : (1u << count) - 1), bits);
   }
@@ -108,22 +114,16 @@ __attribute__((target("avx512f,avx512bw"))) int rowAvx512(const std::uint8_t* px
 int classifyRowAvx512(const std::uint8_t* px, int n, int step, bool rgb_first, const ColourGates& gates,
                       std::uint8_t* dst)
 {
-  // The default model (4 colours, one shared S/V gate) gets loops the compiler unrolls; pixel order and size
-  // are template arguments so the loop carries no branch on them.
-  const bool common = gates.n == 4 && gates.n_gates == 1;
-  if (step == 3)
-  {
-    if (rgb_first)
-    {
-      return common ? rowAvx512<4, 1, 3, true>(px, n, gates, dst) : rowAvx512<0, 0, 3, true>(px, n, gates, dst);
-    }
-    return common ? rowAvx512<4, 1, 3, false>(px, n, gates, dst) : rowAvx512<0, 0, 3, false>(px, n, gates, dst);
-  }
-  if (rgb_first)
-  {
-    return common ? rowAvx512<4, 1, 4, true>(px, n, gates, dst) : rowAvx512<0, 0, 4, true>(px, n, gates, dst);
-  }
-  return common ? rowAvx512<4, 1, 4, false>(px, n, gates, dst) : rowAvx512<0, 0, 4, false>(px, n, gates, dst);
+  // The default model (4 colours, one shared S/V gate) and two such models on one classification (8 colours, one
+  // gate) get loops the compiler unrolls; pixel order and size are template arguments so the loop carries no branch
+  // on them.
+  const int fixed = gates.n_gates == 1 && (gates.n == 4 || gates.n == 8) ? gates.n : 0;
+  using Row = int (*)(const std::uint8_t*, int, const ColourGates&, std::uint8_t*);
+  static const Row rows[3][2][2] = {
+      {{rowAvx512<0, 0, 3, false>, rowAvx512<0, 0, 3, true>}, {rowAvx512<0, 0, 4, false>, rowAvx512<0, 0, 4, true>}},
+      {{rowAvx512<4, 1, 3, false>, rowAvx512<4, 1, 3, true>}, {rowAvx512<4, 1, 4, false>, rowAvx512<4, 1, 4, true>}},
+      {{rowAvx512<8, 1, 3, false>, rowAvx512<8, 1, 3, true>}, {rowAvx512<8, 1, 4, false>, rowAvx512<8, 1, 4, true>}}};
+  return rows[fixed / 4][step == 4 ? 1 : 0][rgb_first ? 1 : 0](px, n, gates, dst);
 }
 
 __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int n, int step, bool rgb_first,
@@ -196,7 +196,12 @@ __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int 
       const __m256i le = _mm256_castps_si256(_mm256_cmp_ps(h, hi[k], _CMP_LE_OQ));
       const __m256i in_window =
           _mm256_or_si256(_mm256_and_si256(ge, le), _mm256_and_si256(wraps[k], _mm256_or_si256(ge, le)));
-      bits = _mm256_or_si256(bits, _mm256_and_si256(_mm256_and_si256(in_window, sv[gates.gate[k]]), bit[k]));
+      const __m256i in = ng == 1 ? in_window : _mm256_and_si256(in_window, sv[gates.gate[k]]);
+      bits = _mm256_or_si256(bits, _mm256_and_si256(in, bit[k]));
+    }
+    if (ng == 1)
+    {
+      bits = _mm256_and_si256(bits, sv[0]);  // one shared gate: once for all the colours
     }
     bits = _mm256_and_si256(bits, defined);
     const __m256i packed = _mm256_shuffle_epi8(bits, low_bytes);

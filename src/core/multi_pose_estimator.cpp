@@ -110,16 +110,80 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
   classifier_ = std::make_unique<LabelClassifier>(colors_);
 }
 
-LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shared) const
+LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shared, const cv::Rect& box) const
 {
   if (luts_[i].empty())
   {
     return shared;
   }
-  LabelImage out;
-  cv::LUT(shared.bits, luts_[i], out.bits);
+  // A plain loop, not cv::LUT: OpenCV would hand an image this size to its worker threads, whose wake-ups and
+  // spinning cost more than the lookup on a small machine.
+  const std::vector<int>& bits = union_bit_[i];
+  bool run = true;  // the model's colours are consecutive bits of the shared image: a shift and a mask
+  for (std::size_t c = 1; c < bits.size(); ++c)
+  {
+    run = run && bits[c] == bits[0] + static_cast<int>(c);
+  }
+  const int shift = bits[0];
+  const std::uint8_t mask = static_cast<std::uint8_t>((1u << bits.size()) - 1u);
+  const std::uint8_t* lut = luts_[i].ptr<std::uint8_t>();
+  LabelImage out = pooledLabels(shared.bits.rows, shared.bits.cols);
+  if (box.area() < shared.bits.rows * shared.bits.cols)
+  {
+    out.bits.setTo(0);  // nothing was classified outside `box`
+  }
+  // Locals: a byte store may alias any field, which would stop the vectoriser.
+  const int x0 = box.x, x1 = box.x + box.width;
+  for (int y = box.y; y < box.y + box.height; ++y)
+  {
+    const std::uint8_t* __restrict src = shared.bits.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict dst = out.bits.ptr<std::uint8_t>(y);
+    if (run)
+    {
+      for (int x = x0; x < x1; ++x)
+      {
+        dst[x] = static_cast<std::uint8_t>((src[x] >> shift) & mask);
+      }
+    }
+    else
+    {
+      for (int x = x0; x < x1; ++x)
+      {
+        dst[x] = lut[src[x]];
+      }
+    }
+  }
   return out;
 }
+
+namespace
+{
+/// Pixels inside any of `regions`.
+double unionArea(const std::vector<cv::Rect>& regions, int rows)
+{
+  double area = 0.0;
+  std::vector<std::pair<int, int>> spans;
+  for (int y = 0; y < rows; ++y)
+  {
+    spans.clear();
+    for (const cv::Rect& r : regions)
+    {
+      if (y >= r.y && y < r.y + r.height && r.width > 0)
+      {
+        spans.emplace_back(r.x, r.x + r.width);
+      }
+    }
+    std::sort(spans.begin(), spans.end());
+    int end = -1;
+    for (const auto& s : spans)
+    {
+      area += std::max(0, s.second - std::max(s.first, end));
+      end = std::max(end, s.second);
+    }
+  }
+  return area;
+}
+}  // namespace
 
 std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order,
                                                        const FrameOptions& opt)
@@ -132,42 +196,24 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   const StereoRig& rig = estimators_[0]->rig();
   const cv::Mat images[2] = {left, right};
   LabelImage shared[2];
+  cv::Rect box[2];  // around everything classified
   double classified = 0.0;
   for (int cam = 0; cam < 2; ++cam)
   {
-    // Each model's region (its tracking window, or the whole image when it searches cold); a pixel in several is
-    // classified once per region, which costs less than a bounding box around windows far apart.
+    // Each model's region (its tracking window, or the whole image when it searches cold), each pixel once: less
+    // than a bounding box around windows far apart.
     const cv::Rect full(0, 0, rig.camera(cam).width, rig.camera(cam).height);
     std::vector<cv::Rect> regions;
-    bool whole = false;
     for (const auto& e : estimators_)
     {
-      const cv::Rect r = e->classificationRegion(cam) & full;
-      whole = whole || r == full;
-      regions.push_back(r);
+      regions.push_back(e->classificationRegion(cam) & full);
     }
-    if (whole)
+    shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions);
+    for (const cv::Rect& r : regions)
     {
-      regions.assign(1, full);
+      box[cam] = box[cam].area() > 0 ? (box[cam] | r) : r;
     }
-    cv::Mat covered = regions.size() > 1 ? cv::Mat::zeros(full.size(), CV_8U) : cv::Mat();
-    for (std::size_t k = 0; k < regions.size(); ++k)
-    {
-      LabelImage l = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions[k]);
-      if (k == 0)
-      {
-        shared[cam].bits = l.bits.clone();  // the classifier's buffers are pooled: keep our own
-      }
-      else
-      {
-        cv::bitwise_or(shared[cam].bits(regions[k]), l.bits(regions[k]), shared[cam].bits(regions[k]));
-      }
-      if (!covered.empty())
-      {
-        covered(regions[k]).setTo(1);
-      }
-    }
-    classified += covered.empty() ? regions[0].area() : cv::countNonZero(covered);
+    classified += unionArea(regions, full.height);
   }
   const double classify_ms = msSince(t0);
   const double fraction =
@@ -179,7 +225,7 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     StereoFrame frame;
     frame.images[0] = left;
     frame.images[1] = right;
-    frame.labels = StereoLabels(modelLabels(i, labels[0]), modelLabels(i, labels[1]));
+    frame.labels = StereoLabels(modelLabels(i, labels[0], box[0]), modelLabels(i, labels[1], box[1]));
     PoseEstimate e = estimators_[i]->estimateFrame(std::move(frame), opt);
     e.timing.classify_ms = classify_ms;
     e.classified_fraction = fraction;
@@ -197,7 +243,21 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   std::iota(order_of.begin(), order_of.end(), 0);
   std::stable_sort(order_of.begin(), order_of.end(),
                    [&](std::size_t a, std::size_t b) { return out[a].fitness > out[b].fitness; });
-  cv::Mat claims[2] = {cv::Mat::zeros(shared[0].bits.size(), CV_8U), cv::Mat::zeros(shared[1].bits.size(), CV_8U)};
+  // The claimed colour bits per pixel, from the label pool (a frame with fewer than two valid poses claims nothing).
+  int valid = 0;
+  for (const PoseEstimate& e : out)
+  {
+    valid += e.valid;
+  }
+  cv::Mat claims[2];
+  if (valid >= 2)
+  {
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      claims[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols).bits;
+      claims[cam].setTo(0);
+    }
+  }
   bool claimed_any = false;
   for (std::size_t i : order_of)
   {
@@ -210,9 +270,15 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
       LabelImage rest[2];
       for (int cam = 0; cam < 2; ++cam)
       {
-        cv::Mat keep;
-        cv::bitwise_not(claims[cam], keep);
-        cv::bitwise_and(shared[cam].bits, keep, rest[cam].bits);
+        rest[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols);
+        const std::size_t n = shared[cam].bits.total();  // pooled label images are continuous
+        const std::uint8_t* __restrict src = shared[cam].bits.ptr<std::uint8_t>();
+        const std::uint8_t* __restrict taken = claims[cam].ptr<std::uint8_t>();
+        std::uint8_t* __restrict dst = rest[cam].bits.ptr<std::uint8_t>();
+        for (std::size_t k = 0; k < n; ++k)
+        {
+          dst[k] = static_cast<std::uint8_t>(src[k] & ~taken[k]);
+        }
       }
       estimators_[i]->dropTrack();
       const double first_ms = out[i].timing.total_ms;
@@ -224,8 +290,11 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
         continue;
       }
     }
-    claim(i, out[i], claims);
-    claimed_any = true;
+    if (valid >= 2)
+    {
+      claim(i, out[i], claims);
+      claimed_any = true;
+    }
   }
   const double all_ms = msSince(t0);
   for (PoseEstimate& e : out)

@@ -131,7 +131,7 @@ cv::Rect PoseEstimator::classificationRegion(int cam) const
 SearchSpace PoseEstimator::coldSpace() const { return coldSearchSpace(params_, rig_); }
 
 LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRig& rig, const cv::Mat& img,
-                               PixelOrder order, int cam, const cv::Rect& roi)
+                               PixelOrder order, int cam, const std::vector<cv::Rect>& regions)
 {
   const std::string name = cam == 0 ? "left image" : "right image";
   const Input culprit = cam == 0 ? Input::LeftImage : Input::RightImage;
@@ -148,7 +148,7 @@ LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRi
   }
   try
   {
-    return classifier.classify(img, order, roi, name);
+    return classifier.classify(img, order, regions, name);
   }
   catch (const InputError& e)
   {
@@ -158,7 +158,7 @@ LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRi
 
 LabelImage PoseEstimator::classifyCamera(const cv::Mat& img, PixelOrder order, int cam, const cv::Rect& roi) const
 {
-  return classifyCameraImage(classifier_, rig_, img, order, cam, roi);
+  return classifyCameraImage(classifier_, rig_, img, order, cam, std::vector<cv::Rect>{roi});
 }
 
 PoseEstimate PoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order,

@@ -6,6 +6,7 @@
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/multi_pose_estimator.h"
 #include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/independent_scenes.h"
 
@@ -239,6 +240,111 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
     rep.centre_normalized_rms = std::sqrt(centre_z2 / rep.centres_measured);
   }
   summarize(rep, o.pairs, true);
+  return rep;
+}
+
+MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models, const EstimatorParams& params,
+                                         const AccuracyOptions& o)
+{
+  if (models.size() < 2 || o.render.calibrated_rig || !o.povray_background.empty())
+  {
+    throw ConfigError("measureMultiAccuracy: two models or more, on the ideal rig's rendered scenes");
+  }
+  StereoRenderer renderer(models[0], o.render);
+  const StereoRig& rig = renderer.rig();
+  EstimatorParams tracking = params;
+  tracking.tracking.enabled = true;
+  const auto build = [&](const EstimatorParams& p)
+  {
+    std::vector<std::unique_ptr<PoseEstimator>> each;
+    for (const ObjectModel& m : models)
+    {
+      each.push_back(makePoseEstimator(m, rig, p));
+    }
+    return each;
+  };
+  std::vector<std::unique_ptr<PoseEstimator>> alone = build(params), alone_tracking = build(tracking);
+  MultiPoseEstimator together(build(params)), together_tracking(build(tracking));
+  MultiAccuracyReport rep;
+  rep.alone.resize(models.size());
+  rep.together.resize(models.size());
+  for (const ObjectModel& m : models)
+  {
+    rep.models.push_back(m.frame_id);
+  }
+  std::vector<double> alone_cold, together_cold, alone_tracked, together_tracked, extra_cold, extra_tracked;
+  std::mt19937_64 rng(o.seed);
+  for (int i = 0; i < o.pairs; ++i)
+  {
+    const std::vector<Pose> truth =
+        renderer.randomApartPoses(models, rng, o.z_min, o.z_max, o.max_angle_deg, o.margin_radii);
+    renderer.setModel(sceneModel(models, truth));
+    cv::Mat l, r;
+    renderer.render(Pose(), renderer.randomExtras(Pose(), rng), o.seed * 1000 + i, &l, &r);
+    together.reset();
+    const std::vector<PoseEstimate> all = together.estimate(l, r, PixelOrder::BGR);
+    together_cold.push_back(all[0].timing.total_ms);
+    double others_cold = 0.0;
+    for (std::size_t m = 0; m < models.size(); ++m)
+    {
+      alone[m]->reset();
+      const PoseEstimate e = alone[m]->estimate(l, r, PixelOrder::BGR);
+      (m == 0 ? alone_cold.emplace_back() : others_cold) += e.timing.total_ms;
+      rep.alone[m].frames.push_back(compareToTruth(e, truth[m], o));
+      rep.together[m].frames.push_back(compareToTruth(all[m], truth[m], o));
+    }
+    // Any two valid poses: no ball of one within a radius of a ball of the other in either image.
+    bool twice = false;
+    for (std::size_t a = 0; a < models.size(); ++a)
+    {
+      for (std::size_t b = a + 1; b < models.size(); ++b)
+      {
+        for (const Sphere& sa : models[a].spheres)
+        {
+          for (const Sphere& sb : models[b].spheres)
+          {
+            for (int cam = 0; cam < 2 && all[a].valid && all[b].valid; ++cam)
+            {
+              Eigen::Vector2d ua, ub;
+              double ra = 0.0, rb = 0.0, unused = 0.0;
+              if (rig.projectSphere(cam, all[a].search_pose.apply(sa.center), sa.radius, &ua, &ra, &unused) &&
+                  rig.projectSphere(cam, all[b].search_pose.apply(sb.center), sb.radius, &ub, &rb, &unused))
+              {
+                twice = twice || (ua - ub).norm() < 0.5 * (ra + rb);
+              }
+            }
+          }
+        }
+      }
+    }
+    rep.claimed_twice += twice;
+    extra_cold.push_back(others_cold > 0.0 ? (together_cold.back() - alone_cold.back()) / others_cold : 0.0);
+    // Tracked cost: a cold frame, then the same frame again on the track.
+    together_tracking.reset();
+    together_tracking.estimate(l, r, PixelOrder::BGR);
+    together_tracked.push_back(together_tracking.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms);
+    double others_tracked = 0.0;
+    for (std::size_t m = 0; m < models.size(); ++m)
+    {
+      alone_tracking[m]->reset();
+      alone_tracking[m]->estimate(l, r, PixelOrder::BGR);
+      const double ms = alone_tracking[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms;
+      (m == 0 ? alone_tracked.emplace_back() : others_tracked) += ms;
+    }
+    extra_tracked.push_back(others_tracked > 0.0 ? (together_tracked.back() - alone_tracked.back()) / others_tracked
+                                                 : 0.0);
+  }
+  for (std::size_t m = 0; m < models.size(); ++m)
+  {
+    summarize(rep.alone[m], o.pairs, true);
+    summarize(rep.together[m], o.pairs, true);
+  }
+  rep.alone_cold_ms = median(alone_cold);
+  rep.together_cold_ms = median(together_cold);
+  rep.alone_tracked_ms = median(alone_tracked);
+  rep.together_tracked_ms = median(together_tracked);
+  rep.extra_cold = median(extra_cold);
+  rep.extra_tracked = median(extra_tracked);
   return rep;
 }
 

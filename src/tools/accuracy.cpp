@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "stereo_ga_pose/core/errors.h"
 
 using namespace stereo_ga_pose;
 
@@ -14,10 +15,14 @@ int main(int argc, char** argv)
 {
   CLI::App app{"Accuracy of the estimator on rendered stereo pairs at random poses."};
   AccuracyOptions o;
-  std::string model_path, params_path;
+  std::vector<std::string> model_paths;
+  std::string params_path;
   bool json = false, verbose = false;
   app.add_flag("-v,--verbose", verbose, "one line per pair");
-  app.add_option("--model", model_path, "object model YAML (default: the package's 4-ball marker)");
+  app.add_option("--model", model_paths,
+                 "object model YAML (default: the package's 4-ball marker); give it again for scenes of several "
+                 "markers, apart in the images: each model alone and all together on one classification")
+      ->allow_extra_args(false);
   std::string scene_model_path;
   app.add_option("--scene-model", scene_model_path,
                  "model the scenes are drawn with (default: --model); e.g. the original model when --model is "
@@ -75,7 +80,12 @@ int main(int argc, char** argv)
   };
   try
   {
-    const ObjectModel model = tools::loadModelOrDefault(model_path);
+    std::vector<ObjectModel> models;
+    for (const std::string& path : model_paths.empty() ? std::vector<std::string>{""} : model_paths)
+    {
+      models.push_back(tools::loadModelOrDefault(path));
+    }
+    const ObjectModel& model = models[0];
     if (!scene_model_path.empty())
     {
       o.scene_model = ObjectModel::loadFile(scene_model_path);
@@ -88,6 +98,63 @@ int main(int argc, char** argv)
     else
     {
       configs = {{params_path, EstimatorParams::loadFile(params_path)}};
+    }
+    if (models.size() > 1)
+    {
+      if (conditions || rig_kind != "ideal" || !scene_model_path.empty())
+      {
+        throw ConfigError(
+            "several --model: the ideal rig's scenes only (no --conditions, --rig verged, --scene-model)");
+      }
+      for (const auto& [name, params] : configs)
+      {
+        const MultiAccuracyReport r = measureMultiAccuracy(models, params, o);
+        if (json)
+        {
+          nlohmann::json j{{"config", name},
+                           {"pairs", o.pairs},
+                           {"claimed_twice", r.claimed_twice},
+                           {"alone_cold_ms", r.alone_cold_ms},
+                           {"together_cold_ms", r.together_cold_ms},
+                           {"alone_tracked_ms", r.alone_tracked_ms},
+                           {"together_tracked_ms", r.together_tracked_ms},
+                           {"extra_cold", r.extra_cold},
+                           {"extra_tracked", r.extra_tracked},
+                           {"models", nlohmann::json::array()}};
+          for (std::size_t m = 0; m < models.size(); ++m)
+          {
+            j["models"].push_back({{"model", r.models[m]},
+                                   {"alone_success_rate", r.alone[m].success_rate},
+                                   {"together_success_rate", r.together[m].success_rate},
+                                   {"alone_valid_but_wrong", r.alone[m].valid_but_wrong},
+                                   {"together_valid_but_wrong", r.together[m].valid_but_wrong},
+                                   {"alone_median_translation_mm", 1000 * r.alone[m].median_translation_m},
+                                   {"together_median_translation_mm", 1000 * r.together[m].median_translation_m}});
+          }
+          std::cout << j.dump() << std::endl;
+          continue;
+        }
+        std::printf(
+            "%s, %d scenes of %zu markers\n| model | alone | together | valid but wrong (alone, together) | "
+            "median mm (alone, together) | median deg (alone, together) |\n|---|---|---|---|---|---|\n",
+            name.c_str(), o.pairs, models.size());
+        for (std::size_t m = 0; m < models.size(); ++m)
+        {
+          const AccuracyReport &a = r.alone[m], &t = r.together[m];
+          std::printf("| %s | %.1f %% | %.1f %% | %d, %d | %.2f, %.2f | %.2f, %.2f |\n", r.models[m].c_str(),
+                      100 * a.success_rate, 100 * t.success_rate, a.valid_but_wrong, t.valid_but_wrong,
+                      1000 * a.median_translation_m, 1000 * t.median_translation_m, a.median_rotation_deg,
+                      t.median_rotation_deg);
+        }
+        std::printf("frames with a ball claimed twice: %d\n", r.claimed_twice);
+        std::printf("median ms, cold: %s alone %.2f, all %zu together %.2f; the others add %.2f of their cost alone\n",
+                    r.models[0].c_str(), r.alone_cold_ms, models.size(), r.together_cold_ms, r.extra_cold);
+        std::printf(
+            "median ms, tracked: %s alone %.2f, all %zu together %.2f; the others add %.2f of their cost "
+            "alone\n",
+            r.models[0].c_str(), r.alone_tracked_ms, models.size(), r.together_tracked_ms, r.extra_tracked);
+      }
+      return 0;
     }
     if (conditions)
     {

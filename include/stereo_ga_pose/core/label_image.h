@@ -33,6 +33,10 @@ struct LabelImage
   int height() const { return bits.rows; }
 };
 
+/// A rows x cols label image from a pool of buffers (contents undefined): a frame's label images reuse the memory
+/// of earlier frames' instead of faulting fresh pages in.
+LabelImage pooledLabels(int rows, int cols);
+
 /// The plainly correct reference: HSV per pixel, every class tested. `image` is CV_8UC3 or CV_8UC4 in
 /// `order`; throws InputError (naming `what`) for an empty image or a wrong type.
 LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<ColorClass>& colors,
@@ -53,6 +57,9 @@ class LabelClassifier
   LabelImage classify(const cv::Mat& image, PixelOrder order, const std::string& what = "image") const;
   /// Classifies only the pixels inside `roi` (clipped to the image); the rest of the label image is 0.
   LabelImage classify(const cv::Mat& image, PixelOrder order, const cv::Rect& roi, const std::string& what) const;
+  /// Classifies the pixels inside any of `regions` (each clipped to the image), each pixel once; the rest is 0.
+  LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<cv::Rect>& regions,
+                      const std::string& what) const;
   std::uint8_t bitsOf(std::uint8_t r, std::uint8_t g, std::uint8_t b) const
   {
     const int mx = std::max(r, std::max(g, b));

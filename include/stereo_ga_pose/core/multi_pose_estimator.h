@@ -26,8 +26,9 @@ class MultiPoseEstimator
   static constexpr double kConflictShare = 0.3;
 
   /// One estimator per model, in the order results are reported, all built for the same rig. Throws ConfigError
-  /// when there is none, when two models share a frame_id, when the models' distinct colour classes do not fit a label image (8), or when
-  /// colors.adapt is on with several models (the classification is shared, so no model may turn its windows).
+  /// when there is none, when two models share a frame_id, when the models' distinct colour classes do not fit a label
+  /// image (8), or when colors.adapt is on with several models (the classification is shared, so no model may turn its
+  /// windows).
   explicit MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator>> estimators);
 
   /// Classifies both images once with the union of the models' colours, then estimates every model: one estimate
@@ -50,7 +51,8 @@ class MultiPoseEstimator
   void setClock(const std::function<double()>& now_ms);
 
  private:
-  LabelImage modelLabels(std::size_t i, const LabelImage& shared) const;
+  /// Model i's label image from the shared one; outside `box` (where nothing was classified) it is 0.
+  LabelImage modelLabels(std::size_t i, const LabelImage& shared, const cv::Rect& box) const;
   /// Model i's valid pose has a ball on pixels `claims` already holds in that ball's colour.
   bool conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const;
   void claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const;

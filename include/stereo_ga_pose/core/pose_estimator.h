@@ -66,10 +66,10 @@ struct FrameOptions
   bool evaluation_points = false;
 };
 
-/// Classifies camera `cam`'s image inside `roi` after checking it against the rig's calibration; throws InputError
-/// naming the camera (empty, wrong size or type).
+/// Classifies camera `cam`'s image inside `regions` after checking it against the rig's calibration; throws
+/// InputError naming the camera (empty, wrong size or type).
 LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRig& rig, const cv::Mat& img,
-                               PixelOrder order, int cam, const cv::Rect& roi);
+                               PixelOrder order, int cam, const std::vector<cv::Rect>& regions);
 
 class PoseEstimator
 {

@@ -96,6 +96,24 @@ std::vector<std::pair<std::string, AccuracyOptions>> roomConditions(const Accura
 /// light), and photo_no_marker (photo_card scenes with the marker left out: success is a refusal).
 std::vector<std::pair<std::string, AccuracyOptions>> photoConditions(const AccuracyOptions& base);
 
+/// Several markers in each rendered scene (the ideal rig; poses apart in both images): every model estimated alone
+/// on the scenes, and all of them together on one shared classification (MultiPoseEstimator), frame by frame.
+struct MultiAccuracyReport
+{
+  std::vector<std::string> models;              // frame_ids, in order
+  std::vector<AccuracyReport> alone, together;  // per model
+  int claimed_twice = 0;                        // frames where two valid poses put a ball on the same spot
+  /// Medians over the frames, ms: the first model alone (its classification and search), all models together.
+  /// Cold: each frame from scratch; tracked: the same frame again with tracking on, after a cold one.
+  double alone_cold_ms = 0.0, together_cold_ms = 0.0, alone_tracked_ms = 0.0, together_tracked_ms = 0.0;
+  /// What the models after the first add, as a share of what they cost alone: the median over the frames of
+  /// (together - first alone) / (the others alone, summed). 1: no saving; the shared classification makes it less.
+  double extra_cold = 0.0, extra_tracked = 0.0;
+};
+
+MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models, const EstimatorParams& params,
+                                         const AccuracyOptions& o);
+
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o);
 
