@@ -341,29 +341,7 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
       dst[x] = bitsOf(px[ri], px[1], px[bi]);
     }
   };
-  std::vector<std::pair<int, int>> spans;
-  for (int y = 0; y < image.rows; ++y)
-  {
-    // The row's pieces of the regions, merged: each pixel is classified once.
-    spans.clear();
-    for (const cv::Rect& r : rois)
-    {
-      if (y >= r.y && y < r.y + r.height)
-      {
-        spans.emplace_back(r.x, r.x + r.width);
-      }
-    }
-    std::sort(spans.begin(), spans.end());
-    for (std::size_t k = 0; k < spans.size();)
-    {
-      int x0 = spans[k].first, x1 = spans[k].second;
-      for (++k; k < spans.size() && spans[k].first <= x1; ++k)
-      {
-        x1 = std::max(x1, spans[k].second);
-      }
-      run(y, x0, x1);
-    }
-  }
+  forEachRegionRun(rois, image.rows, run);  // each pixel once
   return out;
 }
 

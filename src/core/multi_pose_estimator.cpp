@@ -67,14 +67,7 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
     std::vector<int> bits;
     for (const ColorClass& c : e->model().colors)
     {
-      auto it =
-          std::find_if(colors_.begin(), colors_.end(), [&](const ColorClass& u) { return sameClassification(u, c); });
-      if (it == colors_.end())
-      {
-        colors_.push_back(c);
-        it = colors_.end() - 1;
-      }
-      bits.push_back(static_cast<int>(it - colors_.begin()));
+      bits.push_back(addColorClass(&colors_, c));
     }
     union_bit_.push_back(bits);
   }
@@ -86,47 +79,41 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
   }
   for (const std::vector<int>& bits : union_bit_)
   {
-    bool same = bits.size() == colors_.size();
+    BitMap map;
+    bool consecutive = true;
     for (std::size_t c = 0; c < bits.size(); ++c)
     {
-      same = same && bits[c] == static_cast<int>(c);
+      consecutive = consecutive && bits[c] == bits[0] + static_cast<int>(c);
     }
-    cv::Mat lut;
-    if (!same)
+    map.as_is = consecutive && bits[0] == 0 && bits.size() == colors_.size();
+    map.shift = consecutive ? bits[0] : -1;
+    map.mask = static_cast<std::uint8_t>((1u << bits.size()) - 1u);
+    for (int v = 0; v < 256; ++v)
     {
-      lut.create(1, 256, CV_8U);
-      for (int v = 0; v < 256; ++v)
+      int out = 0;
+      for (std::size_t c = 0; c < bits.size(); ++c)
       {
-        int out = 0;
-        for (std::size_t c = 0; c < bits.size(); ++c)
-        {
-          out |= ((v >> bits[c]) & 1) << c;
-        }
-        lut.at<std::uint8_t>(v) = static_cast<std::uint8_t>(out);
+        out |= ((v >> bits[c]) & 1) << c;
       }
+      map.lut[static_cast<std::size_t>(v)] = static_cast<std::uint8_t>(out);
     }
-    luts_.push_back(lut);
+    maps_.push_back(map);
   }
   classifier_ = std::make_unique<LabelClassifier>(colors_);
 }
 
 LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shared, const cv::Rect& box) const
 {
-  if (luts_[i].empty())
+  const BitMap& map = maps_[i];
+  if (map.as_is)
   {
     return shared;
   }
   // A plain loop, not cv::LUT: OpenCV would hand an image this size to its worker threads, whose wake-ups and
-  // spinning cost more than the lookup on a small machine.
-  const std::vector<int>& bits = union_bit_[i];
-  bool run = true;  // the model's colours are consecutive bits of the shared image: a shift and a mask
-  for (std::size_t c = 1; c < bits.size(); ++c)
-  {
-    run = run && bits[c] == bits[0] + static_cast<int>(c);
-  }
-  const int shift = bits[0];
-  const std::uint8_t mask = static_cast<std::uint8_t>((1u << bits.size()) - 1u);
-  const std::uint8_t* lut = luts_[i].ptr<std::uint8_t>();
+  // spinning cost more than the lookup on a small machine. Consecutive bits are a shift and a mask.
+  const int shift = map.shift;
+  const std::uint8_t mask = map.mask;
+  const std::uint8_t* lut = map.lut.data();
   LabelImage out = pooledLabels(shared.bits.rows, shared.bits.cols);
   if (box.area() < shared.bits.rows * shared.bits.cols)
   {
@@ -138,7 +125,7 @@ LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shar
   {
     const std::uint8_t* __restrict src = shared.bits.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict dst = out.bits.ptr<std::uint8_t>(y);
-    if (run)
+    if (shift >= 0)
     {
       for (int x = x0; x < x1; ++x)
       {
@@ -155,35 +142,6 @@ LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shar
   }
   return out;
 }
-
-namespace
-{
-/// Pixels inside any of `regions`.
-double unionArea(const std::vector<cv::Rect>& regions, int rows)
-{
-  double area = 0.0;
-  std::vector<std::pair<int, int>> spans;
-  for (int y = 0; y < rows; ++y)
-  {
-    spans.clear();
-    for (const cv::Rect& r : regions)
-    {
-      if (y >= r.y && y < r.y + r.height && r.width > 0)
-      {
-        spans.emplace_back(r.x, r.x + r.width);
-      }
-    }
-    std::sort(spans.begin(), spans.end());
-    int end = -1;
-    for (const auto& s : spans)
-    {
-      area += std::max(0, s.second - std::max(s.first, end));
-      end = std::max(end, s.second);
-    }
-  }
-  return area;
-}
-}  // namespace
 
 std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, const cv::Mat& right, PixelOrder order,
                                                        const FrameOptions& opt)
@@ -213,7 +171,7 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     {
       box[cam] = box[cam].area() > 0 ? (box[cam] | r) : r;
     }
-    classified += unionArea(regions, full.height);
+    forEachRegionRun(regions, full.height, [&](int, int x0, int x1) { classified += x1 - x0; });
   }
   const double classify_ms = msSince(t0);
   const double fraction =
@@ -221,7 +179,6 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
 
   const auto run = [&](std::size_t i, const LabelImage labels[2])
   {
-    const auto ts = Clock::now();
     StereoFrame frame;
     frame.images[0] = left;
     frame.images[1] = right;
@@ -229,7 +186,6 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     PoseEstimate e = estimators_[i]->estimateFrame(std::move(frame), opt);
     e.timing.classify_ms = classify_ms;
     e.classified_fraction = fraction;
-    e.timing.total_ms = msSince(ts);
     return e;
   };
   std::vector<PoseEstimate> out;
@@ -238,62 +194,45 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     out.push_back(run(i, shared));
   }
 
-  // The exclusion pass, best fitness first.
-  std::vector<std::size_t> order_of(estimators_.size());
-  std::iota(order_of.begin(), order_of.end(), 0);
-  std::stable_sort(order_of.begin(), order_of.end(),
-                   [&](std::size_t a, std::size_t b) { return out[a].fitness > out[b].fitness; });
-  // The claimed colour bits per pixel, from the label pool (a frame with fewer than two valid poses claims nothing).
-  int valid = 0;
-  for (const PoseEstimate& e : out)
-  {
-    valid += e.valid;
-  }
-  cv::Mat claims[2];
+  // The exclusion pass, best fitness first. With fewer than two valid poses no ball can serve two.
+  const auto valid = std::count_if(out.begin(), out.end(), [](const PoseEstimate& e) { return e.valid; });
   if (valid >= 2)
   {
+    std::vector<std::size_t> order_of(estimators_.size());
+    std::iota(order_of.begin(), order_of.end(), 0);
+    std::stable_sort(order_of.begin(), order_of.end(),
+                     [&](std::size_t a, std::size_t b) { return out[a].fitness > out[b].fitness; });
+    cv::Mat claims[2];  // the claimed colour bits per pixel
     for (int cam = 0; cam < 2; ++cam)
     {
       claims[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols).bits;
       claims[cam].setTo(0);
     }
-  }
-  bool claimed_any = false;
-  for (std::size_t i : order_of)
-  {
-    if (!out[i].valid)
+    for (std::size_t i : order_of)
     {
-      continue;
-    }
-    if (claimed_any && conflicts(i, out[i], claims))
-    {
-      LabelImage rest[2];
-      for (int cam = 0; cam < 2; ++cam)
+      if (out[i].valid && conflicts(i, out[i], claims))
       {
-        rest[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols);
-        const std::size_t n = shared[cam].bits.total();  // pooled label images are continuous
-        const std::uint8_t* __restrict src = shared[cam].bits.ptr<std::uint8_t>();
-        const std::uint8_t* __restrict taken = claims[cam].ptr<std::uint8_t>();
-        std::uint8_t* __restrict dst = rest[cam].bits.ptr<std::uint8_t>();
-        for (std::size_t k = 0; k < n; ++k)
+        LabelImage rest[2];
+        for (int cam = 0; cam < 2; ++cam)
         {
-          dst[k] = static_cast<std::uint8_t>(src[k] & ~taken[k]);
+          rest[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols);
+          const std::size_t n = shared[cam].bits.total();  // pooled label images are continuous
+          const std::uint8_t* __restrict src = shared[cam].bits.ptr<std::uint8_t>();
+          const std::uint8_t* __restrict taken = claims[cam].ptr<std::uint8_t>();
+          std::uint8_t* __restrict dst = rest[cam].bits.ptr<std::uint8_t>();
+          for (std::size_t k = 0; k < n; ++k)
+          {
+            dst[k] = static_cast<std::uint8_t>(src[k] & ~taken[k]);
+          }
         }
+        estimators_[i]->dropTrack();
+        out[i] = run(i, rest);
+        out[i].excluded = true;
       }
-      estimators_[i]->dropTrack();
-      const double first_ms = out[i].timing.total_ms;
-      out[i] = run(i, rest);
-      out[i].excluded = true;
-      out[i].timing.total_ms += first_ms;
-      if (!out[i].valid)
+      if (out[i].valid)
       {
-        continue;
+        claim(i, out[i], claims);
       }
-    }
-    if (valid >= 2)
-    {
-      claim(i, out[i], claims);
-      claimed_any = true;
     }
   }
   const double all_ms = msSince(t0);
@@ -304,39 +243,8 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   return out;
 }
 
-bool MultiPoseEstimator::conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const
-{
-  const PoseEstimator& est = *estimators_[i];
-  const ObjectModel& model = est.model();
-  for (const Sphere& s : model.spheres)
-  {
-    const std::uint8_t bit = static_cast<std::uint8_t>(1u << union_bit_[i][s.color]);
-    const Eigen::Vector3d p = e.search_pose.apply(s.center);
-    for (int cam = 0; cam < 2; ++cam)
-    {
-      Eigen::Vector2d uv;
-      double rx = 0.0, ry = 0.0;
-      if (!est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry))
-      {
-        continue;
-      }
-      int all = 0, taken = 0;
-      forDisc(claims[cam].size(), uv, rx, ry, 1.0,
-              [&](int x, int y)
-              {
-                ++all;
-                taken += (claims[cam].at<std::uint8_t>(y, x) & bit) != 0;
-              });
-      if (all > 0 && taken > kConflictShare * all)
-      {
-        return true;
-      }
-    }
-  }
-  return false;
-}
-
-void MultiPoseEstimator::claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const
+template <typename F>
+void MultiPoseEstimator::forEachBall(std::size_t i, const PoseEstimate& e, F f) const
 {
   const PoseEstimator& est = *estimators_[i];
   for (const Sphere& s : est.model().spheres)
@@ -347,13 +255,42 @@ void MultiPoseEstimator::claim(std::size_t i, const PoseEstimate& e, cv::Mat cla
     {
       Eigen::Vector2d uv;
       double rx = 0.0, ry = 0.0;
-      if (est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry))
+      if (est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry) && f(cam, bit, uv, rx, ry))
       {
-        forDisc(claims[cam].size(), uv, rx, ry, kClaimScale,
-                [&](int x, int y) { claims[cam].at<std::uint8_t>(y, x) |= bit; });
+        return;
       }
     }
   }
+}
+
+bool MultiPoseEstimator::conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const
+{
+  bool conflict = false;
+  forEachBall(i, e,
+              [&](int cam, std::uint8_t bit, const Eigen::Vector2d& uv, double rx, double ry)
+              {
+                int all = 0, taken = 0;
+                forDisc(claims[cam].size(), uv, rx, ry, 1.0,
+                        [&](int x, int y)
+                        {
+                          ++all;
+                          taken += (claims[cam].at<std::uint8_t>(y, x) & bit) != 0;
+                        });
+                conflict = all > 0 && taken > kConflictShare * all;
+                return conflict;  // one ball is enough
+              });
+  return conflict;
+}
+
+void MultiPoseEstimator::claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const
+{
+  forEachBall(i, e,
+              [&](int cam, std::uint8_t bit, const Eigen::Vector2d& uv, double rx, double ry)
+              {
+                forDisc(claims[cam].size(), uv, rx, ry, kClaimScale,
+                        [&](int x, int y) { claims[cam].at<std::uint8_t>(y, x) |= bit; });
+                return false;
+              });
 }
 
 void MultiPoseEstimator::reset()

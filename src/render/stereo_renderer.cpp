@@ -81,17 +81,9 @@ ObjectModel sceneModel(const std::vector<ObjectModel>& models, const std::vector
   {
     for (const Sphere& s : models[m].spheres)
     {
-      const ColorClass& c = models[m].colors[s.color];
-      auto it = std::find_if(scene.colors.begin(), scene.colors.end(),
-                             [&](const ColorClass& u) { return sameClassification(u, c); });
-      if (it == scene.colors.end())
-      {
-        scene.colors.push_back(c);
-        it = scene.colors.end() - 1;
-      }
       Sphere placed = s;
       placed.center = poses[m].apply(s.center);
-      placed.color = static_cast<int>(it - scene.colors.begin());
+      placed.color = addColorClass(&scene.colors, models[m].colors[s.color]);
       scene.spheres.push_back(placed);
     }
   }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <opencv2/core/matx.hpp>
 #include <string>
+#include <vector>
 
 namespace stereo_ga_pose
 {
@@ -70,6 +71,20 @@ inline bool sameClassification(const ColorClass& a, const ColorClass& b)
 {
   return a.hue_lo_deg == b.hue_lo_deg && a.hue_hi_deg == b.hue_hi_deg && a.min_saturation == b.min_saturation &&
          a.min_value == b.min_value;
+}
+
+/// The index of `c` in `classes`, appended when no class there classifies the same (sameClassification).
+inline int addColorClass(std::vector<ColorClass>* classes, const ColorClass& c)
+{
+  for (std::size_t k = 0; k < classes->size(); ++k)
+  {
+    if (sameClassification((*classes)[k], c))
+    {
+      return static_cast<int>(k);
+    }
+  }
+  classes->push_back(c);
+  return static_cast<int>(classes->size()) - 1;
 }
 
 }  // namespace stereo_ga_pose

@@ -7,6 +7,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stereo_ga_pose/core/color.h"
@@ -32,6 +33,35 @@ struct LabelImage
   int width() const { return bits.cols; }
   int height() const { return bits.rows; }
 };
+
+/// Calls f(y, x0, x1) for every row y in [0, rows) and every run [x0, x1) of pixels inside any of `regions`, the
+/// regions' pieces of a row merged so that each pixel is in one run.
+template <typename F>
+void forEachRegionRun(const std::vector<cv::Rect>& regions, int rows, F f)
+{
+  std::vector<std::pair<int, int>> spans;
+  for (int y = 0; y < rows; ++y)
+  {
+    spans.clear();
+    for (const cv::Rect& r : regions)
+    {
+      if (y >= r.y && y < r.y + r.height && r.width > 0)
+      {
+        spans.emplace_back(r.x, r.x + r.width);
+      }
+    }
+    std::sort(spans.begin(), spans.end());
+    for (std::size_t k = 0; k < spans.size();)
+    {
+      int x0 = spans[k].first, x1 = spans[k].second;
+      for (++k; k < spans.size() && spans[k].first <= x1; ++k)
+      {
+        x1 = std::max(x1, spans[k].second);
+      }
+      f(y, x0, x1);
+    }
+  }
+}
 
 /// A rows x cols label image from a pool of buffers (contents undefined): a frame's label images reuse the memory
 /// of earlier frames' instead of faulting fresh pages in.

@@ -9,6 +9,8 @@
 // (valid or not) is its estimate, and a valid one claims in turn. Invalid poses claim nothing.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -56,11 +58,24 @@ class MultiPoseEstimator
   /// Model i's valid pose has a ball on pixels `claims` already holds in that ball's colour.
   bool conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const;
   void claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const;
+  /// Calls f(cam, bit, uv, rx, ry) for each of model i's balls at `e` in each image it projects into (bit: its
+  /// colour in the shared image); stops when f returns true.
+  template <typename F>
+  void forEachBall(std::size_t i, const PoseEstimate& e, F f) const;
+
+  /// How model i's label byte comes from the shared one: the same byte, a shift and a mask, or a table.
+  struct BitMap
+  {
+    bool as_is = false;  // the model's colours are the shared image's, in order
+    int shift = -1;      // >= 0: its colours are consecutive bits from this one
+    std::uint8_t mask = 0;
+    std::array<std::uint8_t, 256> lut{};
+  };
 
   std::vector<std::unique_ptr<PoseEstimator>> estimators_;
   std::vector<ColorClass> colors_;
   std::vector<std::vector<int>> union_bit_;
-  std::vector<cv::Mat> luts_;  // per model: shared label byte -> the model's label byte (empty: the same byte)
+  std::vector<BitMap> maps_;                     // per model
   std::unique_ptr<LabelClassifier> classifier_;  // of colors_
 };
 
