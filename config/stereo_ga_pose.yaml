@@ -91,6 +91,8 @@ occlusion:                 # a pose below min_fitness is still valid when part o
 
 # ROS node only (the estimate CLI ignores these).
 model: ""                # object model YAML; empty: the package's config/model_4ball.yaml
+models: []               # several model YAMLs on one stream instead (docs/several-models.md): each model's
+                         # topics under ~<frame_id>/, e.g. [/path/model_tool.yaml, /path/model_4ball.yaml]
 colors_file: ""          # the colour services save the model here; loaded at start when set and present
                          # empty: saved to $ROS_HOME/stereo_ga_pose_model.yaml, never loaded
 publish_tf: true         # broadcast the pose on tf

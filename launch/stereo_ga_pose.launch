@@ -8,6 +8,7 @@
   <arg name="right" default="$(arg camera)/right" doc="right camera namespace"/>
   <arg name="params" default="$(find stereo_ga_pose)/config/stereo_ga_pose.yaml" doc="parameter YAML (same as estimate --params)"/>
   <arg name="model" default="" doc="object model YAML (~model); empty: the params file's, else config/model_4ball.yaml"/>
+  <arg name="models" default="" doc="several object models, a YAML list &quot;[a.yaml, b.yaml]&quot; (~models): each model's topics under ~&lt;frame_id&gt;/; empty: the params file's"/>
   <arg name="backend" default="" doc="fitness backend (~backend); empty: the params file's"/>
   <arg name="image_transport" default="" doc="raw or compressed (~image_transport); empty: the params file's"/>
   <arg name="approximate_sync" default="" doc="true/false (~approximate_sync); empty: the params file's"/>
@@ -26,6 +27,7 @@
   <node pkg="nodelet" type="nodelet" name="$(arg name)" args="$(arg nodelet_args)" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg params)"/>
     <param if="$(eval model != '')" name="model" value="$(arg model)"/>
+    <rosparam if="$(eval models != '')" param="models" subst_value="true">$(arg models)</rosparam>
     <param if="$(eval backend != '')" name="backend" value="$(arg backend)"/>
     <param if="$(eval image_transport != '')" name="image_transport" value="$(arg image_transport)"/>
     <param if="$(eval approximate_sync != '')" name="approximate_sync" value="$(arg approximate_sync)"/>

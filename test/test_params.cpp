@@ -70,6 +70,15 @@ TEST(Params, ErrorsNameTheKey)
   bad("tracking: {enabled: maybe}\n", {"tracking.enabled"});
   bad("preset: fast\n", {"preset"});
   bad("ga: [1, 2]\n", {"'ga' must be a map"});
+  // Several models: a list of paths, and the single-model settings they cannot share.
+  bad("models: a.yaml\n", {"models", "list"});
+  bad("models: [a.yaml, \"\"]\n", {"models[1]", "empty"});
+  bad("model: a.yaml\nmodels: [b.yaml]\n", {"model", "models", "not both"});
+  bad("models: [a.yaml, b.yaml]\nchild_frame_id: x\n", {"child_frame_id", "several models"});
+  bad("models: [a.yaml, b.yaml]\ncolors_file: c.yaml\n", {"colors_file", "several models"});
+  bad("models: [a.yaml, b.yaml]\ncolors: {adapt: true}\n", {"colors.adapt", "single model"});
+  EXPECT_EQ(EstimatorParams::fromYamlString("models: [a.yaml, b.yaml]\n", "p.yaml").node.models,
+            (std::vector<std::string>{"a.yaml", "b.yaml"}));
   expectError<ConfigError>([] { EstimatorParams::loadFile("/nonexistent/p.yaml"); }, {"/nonexistent/p.yaml"});
 }
 

@@ -218,6 +218,28 @@ void EstimatorParams::validate(const std::string& src) const
   {
     fail("ga.generations must be at least one per coarse level of search.dilation_px");
   }
+  if (!node.models.empty() && !node.model.empty())
+  {
+    fail("set either model (one object) or models (a list), not both");
+  }
+  if (node.models.size() > 1 && colors.adapt)
+  {
+    fail(
+        "colors.adapt needs a single model: with several models one classification serves them all, so no "
+        "model may turn its hue windows");
+  }
+  if (node.models.size() > 1 && !node.child_frame_id.empty())
+  {
+    fail(
+        "child_frame_id names one tf frame; with several models each model's frame_id is its tf child (leave "
+        "child_frame_id empty)");
+  }
+  if (node.models.size() > 1 && !node.colors_file.empty())
+  {
+    fail(
+        "colors_file holds one model's colours; with several models each model's colour services write "
+        "$ROS_HOME/stereo_ga_pose_<frame_id>.yaml, a model file to list in models (leave colors_file empty)");
+  }
   if (!(refine.window_scale > 1.0) || !(refine.min_area_ratio < refine.max_area_ratio))
   {
     fail("refine: window_scale > 1 and min_area_ratio < max_area_ratio are required");

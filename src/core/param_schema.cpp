@@ -391,6 +391,43 @@ std::vector<ParamSpec> build()
   node(text(
       "model", [](P& p) -> std::string& { return p.node.model; }, {},
       "object model YAML; empty: the package's config/model_4ball.yaml"));
+  {
+    ParamSpec s;
+    s.path = "models";
+    s.type = "string list";
+    s.description =
+        "several object model YAMLs found on one stream (one classification for all): each model's topics and "
+        "services move under ~<frame_id>/, its tf child is its frame_id; empty: ~model alone (docs/several-models.md)";
+    s.read = [](P& p, const YAML::Node& n, const std::string& src)
+    {
+      if (!n.IsSequence() || n.size() > 8)
+      {
+        throw ConfigError(src + ": field 'models' must be a list of at most 8 model file paths");
+      }
+      p.node.models.clear();
+      for (std::size_t i = 0; i < n.size(); ++i)
+      {
+        const std::string f = "models[" + std::to_string(i) + "]";
+        p.node.models.push_back(yaml_util::as<std::string>(n[i], src, f, "a model file path"));
+        if (p.node.models.back().empty())
+        {
+          throw ConfigError(src + ": field '" + f + "' is empty; expected a model file path");
+        }
+      }
+    };
+    s.show = [](const P& p)
+    {
+      std::string out = "[";
+      for (std::size_t i = 0; i < p.node.models.size(); ++i)
+      {
+        out += (i ? ", " : "") + p.node.models[i];
+      }
+      return out + "]";
+    };
+    s.node_only = true;
+    s.rebuilds = false;
+    v.push_back(s);
+  }
   node(text(
       "colors_file", [](P& p) -> std::string& { return p.node.colors_file; }, {},
       "where ~calibrate_colors and ~save_colors write the model with its colours (atomically; never through a "

@@ -13,19 +13,21 @@
 
 namespace stereo_ga_pose
 {
-ColorServices::ColorServices(ros::NodeHandle& pnh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
-                             std::string model_path, std::string colors_file, Apply apply, CurrentRig rig)
+ColorServices::ColorServices(ros::NodeHandle& nh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
+                             std::string model_path, std::string colors_file, std::string default_name, Apply apply,
+                             CurrentRig rig)
     : mutex_(mutex),
       name_(std::move(node_name)),
       model_(model),
       model_path_(std::move(model_path)),
       colors_file_(std::move(colors_file)),
+      default_name_(std::move(default_name)),
       apply_(std::move(apply)),
       rig_(std::move(rig))
 {
-  calibrate_service_ = pnh.advertiseService("calibrate_colors", &ColorServices::calibrate, this);
-  set_color_service_ = pnh.advertiseService("set_color", &ColorServices::setColor, this);
-  save_service_ = pnh.advertiseService("save_colors", &ColorServices::save, this);
+  calibrate_service_ = nh.advertiseService("calibrate_colors", &ColorServices::calibrate, this);
+  set_color_service_ = nh.advertiseService("set_color", &ColorServices::setColor, this);
+  save_service_ = nh.advertiseService("save_colors", &ColorServices::save, this);
 }
 
 bool ColorServices::write(const ObjectModel& m, const std::string& what, std::string* message) const
@@ -41,7 +43,8 @@ bool ColorServices::write(const ObjectModel& m, const std::string& what, std::st
     return false;
   }
   *message = "written to " + path +
-             (colors_file_.empty() ? " (set ~colors_file to it to load it at start)" : " (loaded at start)");
+             (colors_file_.empty() ? " (to load it at start: set ~colors_file to it, or give it as the model)"
+                                   : " (loaded at start)");
   return true;
 }
 
@@ -92,7 +95,7 @@ std::string ColorServices::colorsFile() const
   }
   const char* ros_home = std::getenv("ROS_HOME");
   const char* home = std::getenv("HOME");
-  return std::string(ros_home ? ros_home : (std::string(home ? home : ".") + "/.ros")) + "/stereo_ga_pose_model.yaml";
+  return std::string(ros_home ? ros_home : (std::string(home ? home : ".") + "/.ros")) + "/" + default_name_;
 }
 
 bool ColorServices::calibrate(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)

@@ -30,11 +30,12 @@ class ColorServices
   /// The rig the node estimates with now (null while it has no estimator), read under the node's lock.
   using CurrentRig = std::function<const StereoRig*()>;
 
-  /// Advertises both services on `pnh`. `mutex` is the node's lock, taken by each call; `model` the model in use
-  /// (its colours are read; the node changes them through `apply`), loaded from `model_path`; `colors_file` where
-  /// ~calibrate_colors writes (empty: $ROS_HOME/stereo_ga_pose_model.yaml); `rig` the rig the poses are found with.
-  ColorServices(ros::NodeHandle& pnh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
-                std::string model_path, std::string colors_file, Apply apply, CurrentRig rig);
+  /// Advertises the services on `nh` (the node's private namespace; with several models, ~<frame_id>). `mutex` is
+  /// the node's lock, taken by each call; `model` the model in use (its colours are read; the node changes them
+  /// through `apply`), loaded from `model_path`; `colors_file` where ~calibrate_colors writes (empty:
+  /// $ROS_HOME/`default_name`), loaded at start when set; `rig` the rig the poses are found with.
+  ColorServices(ros::NodeHandle& nh, std::mutex& mutex, std::string node_name, const ObjectModel& model,
+                std::string model_path, std::string colors_file, std::string default_name, Apply apply, CurrentRig rig);
 
   /// A frame with a valid pose (under the node's lock): its messages (kept, not copied) and the pose in the search
   /// frame, for ~calibrate_colors.
@@ -55,7 +56,7 @@ class ColorServices
   std::mutex& mutex_;
   std::string name_;
   const ObjectModel& model_;
-  std::string model_path_, colors_file_;
+  std::string model_path_, colors_file_, default_name_;
   Apply apply_;
   CurrentRig rig_;
   ros::ServiceServer calibrate_service_, set_color_service_, save_service_;

@@ -5,7 +5,6 @@
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <sensor_msgs/image_encodings.h>
-#include <visualization_msgs/MarkerArray.h>
 
 #include <opencv2/imgproc.hpp>
 
@@ -38,16 +37,24 @@ void toBgr(const cv::Mat& img, PixelOrder order, cv::Mat& out)
 }
 }  // namespace
 
-EstimatePublisher::EstimatePublisher(ros::NodeHandle& pnh, const ObjectModel& model, double debug_rate_hz)
-    : model_(model), debug_period_s_(debug_rate_hz > 0.0 ? 1.0 / debug_rate_hz : 0.0)
+EstimatePublisher::EstimatePublisher(ros::NodeHandle& pnh, const std::vector<ObjectModel>& models, double debug_rate_hz)
+    : debug_period_s_(debug_rate_hz > 0.0 ? 1.0 / debug_rate_hz : 0.0)
 {
-  for (const auto& s : model_.spheres)
+  for (const ObjectModel& model : models)
   {
-    sphere_hue_.push_back(model_.colors[s.color].hueCentreDeg());
+    ModelOutput out;
+    out.model = model;
+    for (const auto& s : model.spheres)
+    {
+      out.sphere_hue.push_back(model.colors[s.color].hueCentreDeg());
+    }
+    // One model: today's ~pose; several: each under ~<frame_id>/, as apriltag_ros gives each tag its own frame.
+    ros::NodeHandle nh = models.size() == 1 ? pnh : ros::NodeHandle(pnh, model.frame_id);
+    out.pose_pub = nh.advertise<geometry_msgs::PoseStamped>("pose", 5);
+    out.pose_cov_pub = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose_with_covariance", 5);
+    out.estimate_pub = nh.advertise<stereo_ga_pose::Estimate>("estimate", 5);
+    outputs_.push_back(std::move(out));
   }
-  pose_pub_ = pnh.advertise<geometry_msgs::PoseStamped>("pose", 5);
-  pose_cov_pub_ = pnh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose_with_covariance", 5);
-  estimate_pub_ = pnh.advertise<stereo_ga_pose::Estimate>("estimate", 5);
   markers_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 5);
   image_transport::ImageTransport it(pnh);
   debug_pub_ = it.advertise("debug_image", 1);
@@ -116,35 +123,52 @@ void EstimatePublisher::publishError(const std_msgs::Header& header, const std::
   msg.valid = false;
   msg.error = error;
   msg.backend = backend;
-  estimate_pub_.publish(msg);
+  for (const ModelOutput& out : outputs_)
+  {
+    out.estimate_pub.publish(msg);
+  }
 }
 
-void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& header, const std::string& child_frame,
-                                bool publish_tf, const DebugFrame* debug)
+void EstimatePublisher::publish(const std::vector<PoseEstimate>& estimates, const std_msgs::Header& header,
+                                const std::vector<std::string>& child_frames, bool publish_tf, const DebugFrame* debug)
 {
-  stereo_ga_pose::Estimate msg;
-  msg.header = header;
-  msg.valid = e.valid;
-  msg.tracking = e.tracked;
-  msg.fitness = e.fitness;
-  msg.generations = e.generations;
-  msg.attempts = e.attempts;
-  msg.stop = stopReasonName(e.stop);
-  msg.compute_ms = e.timing.total_ms;
-  msg.classify_ms = e.timing.classify_ms;
-  msg.search_ms = e.timing.search_ms;
-  msg.refine_ms = e.timing.refine_ms;
-  msg.backend = e.backend;
-  msg.pose = ros_conversions::toPoseMsg(e.pose);
-  if (e.valid)  // no pose, no tf for an invalid estimate: a wrong pose is worse than none
+  const bool markers = markers_pub_.getNumSubscribers() > 0;
+  visualization_msgs::MarkerArray arr;
+  for (std::size_t i = 0; i < outputs_.size() && i < estimates.size(); ++i)
   {
-    publishPose(e, msg.pose, header, child_frame, publish_tf);
+    const PoseEstimate& e = estimates[i];
+    stereo_ga_pose::Estimate msg;
+    msg.header = header;
+    msg.valid = e.valid;
+    msg.tracking = e.tracked;
+    msg.fitness = e.fitness;
+    msg.generations = e.generations;
+    msg.attempts = e.attempts;
+    msg.stop = stopReasonName(e.stop);
+    msg.compute_ms = e.timing.total_ms;
+    msg.classify_ms = e.timing.classify_ms;
+    msg.search_ms = e.timing.search_ms;
+    msg.refine_ms = e.timing.refine_ms;
+    msg.backend = e.backend;
+    msg.pose = ros_conversions::toPoseMsg(e.pose);
+    if (e.valid)  // no pose, no tf for an invalid estimate: a wrong pose is worse than none
+    {
+      publishPose(outputs_[i], e, msg.pose, header, child_frames[i], publish_tf);
+      if (markers)
+      {
+        addMarkers(outputs_[i], e, header, &arr);
+      }
+    }
+    outputs_[i].estimate_pub.publish(msg);
   }
-  estimate_pub_.publish(msg);
+  if (!arr.markers.empty())
+  {
+    markers_pub_.publish(arr);
+  }
   if (debug)
   {
     auto job = std::make_unique<DebugJob>();
-    job->estimate = e;
+    job->estimates = estimates;
     job->header = header;
     job->frame = *debug;
     {
@@ -155,13 +179,13 @@ void EstimatePublisher::publish(const PoseEstimate& e, const std_msgs::Header& h
   }
 }
 
-void EstimatePublisher::publishPose(const PoseEstimate& e, const geometry_msgs::Pose& pose,
+void EstimatePublisher::publishPose(const ModelOutput& out, const PoseEstimate& e, const geometry_msgs::Pose& pose,
                                     const std_msgs::Header& header, const std::string& child_frame, bool publish_tf)
 {
   geometry_msgs::PoseStamped ps;
   ps.header = header;
   ps.pose = pose;
-  pose_pub_.publish(ps);
+  out.pose_pub.publish(ps);
   geometry_msgs::PoseWithCovarianceStamped pc;
   pc.header = header;
   pc.pose.pose = pose;
@@ -172,7 +196,7 @@ void EstimatePublisher::publishPose(const PoseEstimate& e, const geometry_msgs::
       pc.pose.covariance[i * 6 + j] = e.covariance(i, j);
     }
   }
-  pose_cov_pub_.publish(pc);
+  out.pose_cov_pub.publish(pc);
   if (publish_tf)
   {
     geometry_msgs::TransformStamped tf;
@@ -184,34 +208,34 @@ void EstimatePublisher::publishPose(const PoseEstimate& e, const geometry_msgs::
     tf.transform.rotation = pose.orientation;
     tf_.sendTransform(tf);
   }
-  if (markers_pub_.getNumSubscribers() == 0)
-  {
-    return;
-  }
-  visualization_msgs::MarkerArray arr;
-  for (std::size_t i = 0; i < model_.spheres.size(); ++i)
+}
+
+void EstimatePublisher::addMarkers(const ModelOutput& out, const PoseEstimate& e, const std_msgs::Header& header,
+                                   visualization_msgs::MarkerArray* arr) const
+{
+  const ObjectModel& model = out.model;
+  for (std::size_t i = 0; i < model.spheres.size(); ++i)
   {
     visualization_msgs::Marker m;
     m.header = header;
-    m.ns = "stereo_ga_pose";
+    m.ns = outputs_.size() == 1 ? "stereo_ga_pose" : model.frame_id;
     m.id = static_cast<int>(i);
     m.type = visualization_msgs::Marker::SPHERE;
     m.action = visualization_msgs::Marker::ADD;
-    const Eigen::Vector3d c = e.pose.apply(model_.spheres[i].center);
+    const Eigen::Vector3d c = e.pose.apply(model.spheres[i].center);
     m.pose.position.x = c.x();
     m.pose.position.y = c.y();
     m.pose.position.z = c.z();
     m.pose.orientation.w = 1.0;
-    m.scale.x = m.scale.y = m.scale.z = 2.0 * model_.spheres[i].radius;
-    const cv::Vec3b bgr = bgrFromHsv(sphere_hue_[i], 0.8, 0.9);
+    m.scale.x = m.scale.y = m.scale.z = 2.0 * model.spheres[i].radius;
+    const cv::Vec3b bgr = bgrFromHsv(out.sphere_hue[i], 0.8, 0.9);
     m.color.r = bgr[2] / 255.0f;
     m.color.g = bgr[1] / 255.0f;
     m.color.b = bgr[0] / 255.0f;
     m.color.a = 0.9f;
     m.lifetime = ros::Duration(0.5);
-    arr.markers.push_back(m);
+    arr->markers.push_back(m);
   }
-  markers_pub_.publish(arr);
 }
 
 void EstimatePublisher::publishDebug(const DebugJob& job)
@@ -219,7 +243,6 @@ void EstimatePublisher::publishDebug(const DebugJob& job)
   // Left and right side by side, each with the evaluation points the fitness scored there: green where the
   // point agrees with its area (inner hit, outer miss), red where it does not. Drawn straight into the message's
   // buffer: one conversion per image, no further copy.
-  const PoseEstimate& e = job.estimate;
   const cv::Mat& l = job.frame.left;
   const cv::Mat& r = job.frame.right;
   const bool side_by_side = l.rows == r.rows;
@@ -237,19 +260,26 @@ void EstimatePublisher::publishDebug(const DebugJob& job)
   {
     toBgr(c == 0 ? l : r, job.frame.order, img[c]);
   }
-  for (const auto& p : e.points)
+  for (std::size_t i = 0; i < job.estimates.size(); ++i)
   {
-    if (!p.in_image || p.camera < 0 || p.camera > 1 || img[p.camera].empty())
+    const PoseEstimate& e = job.estimates[i];
+    for (const auto& p : e.points)
     {
-      continue;
+      if (!p.in_image || p.camera < 0 || p.camera > 1 || img[p.camera].empty())
+      {
+        continue;
+      }
+      const cv::Scalar colour = p.hit == p.inner ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255);
+      cv::circle(img[p.camera], cv::Point(p.u, p.v), p.inner ? 1 : 2, colour, p.inner ? cv::FILLED : 1);
     }
-    const cv::Scalar colour = p.hit == p.inner ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255);
-    cv::circle(img[p.camera], cv::Point(p.u, p.v), p.inner ? 1 : 2, colour, p.inner ? cv::FILLED : 1);
+    // One line per model (named when there are several).
+    const std::string name = job.estimates.size() == 1 ? "" : outputs_[i].model.frame_id + ": ";
+    char text[192];
+    std::snprintf(text, sizeof text, "%sfitness %.3f %s%s", name.c_str(), e.fitness, e.valid ? "valid" : "NOT VALID",
+                  e.tracked ? " (tracking)" : "");
+    cv::putText(img[0], text, cv::Point(8, 20 + 22 * static_cast<int>(i)), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                cv::Scalar(255, 255, 255), 2);
   }
-  char text[128];
-  std::snprintf(text, sizeof text, "fitness %.3f %s%s", e.fitness, e.valid ? "valid" : "NOT VALID",
-                e.tracked ? " (tracking)" : "");
-  cv::putText(img[0], text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2);
   debug_pub_.publish(msg);
 }
 

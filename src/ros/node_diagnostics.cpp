@@ -19,7 +19,7 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0)
 }  // namespace
 
 NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, double expected_hz,
-                                 std::function<NodeState()> snapshot)
+                                 std::function<NodeState()> snapshot, const std::vector<std::string>& models)
     : snapshot_(std::move(snapshot)),
       expected_hz_(expected_hz),
       updater_(nh, pnh, name),
@@ -29,6 +29,11 @@ NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, cons
   updater_.add("pose estimation", this, &NodeDiagnostics::run);
   updater_.add("processed frames rate", this, &NodeDiagnostics::runRate);
   updater_.add(stamps_);
+  for (std::size_t i = 0; models.size() > 1 && i < models.size(); ++i)
+  {
+    updater_.add("pose estimation: " + models[i],
+                 [this, i](diagnostic_updater::DiagnosticStatusWrapper& stat) { runModel(i, stat); });
+  }
   // Wall time: Updater::update() rate-limits on ROS time, which stops when a looped bag jumps back.
   timer_ = nh.createWallTimer(ros::WallDuration(0.5),
                               [this](const ros::WallTimerEvent&)
@@ -181,6 +186,19 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
                      format("; the estimator was busy %.0f %% of the last %.1f s", 100.0 * r.busy_share, r.seconds) +
                      (r.busy_share < 0.8 ? ": the messages' transport and sync are the bottleneck)" : ")"));
   }
+  else if (s.models.size() > 1 && !s.last_valid)
+  {
+    std::string lost;
+    for (const ModelState& m : s.models)
+    {
+      lost += m.last_valid ? "" : (lost.empty() ? "" : ", ") + m.frame_id;
+    }
+    stat.summary(DiagnosticStatus::WARN, "not found: " + lost + " (a status per model)");
+  }
+  else if (s.models.size() > 1)
+  {
+    stat.summary(DiagnosticStatus::OK, "all " + std::to_string(s.models.size()) + " models found");
+  }
   else if (!s.last_valid)
   {
     stat.summary(DiagnosticStatus::WARN, s.last_stop == "budget"
@@ -214,6 +232,41 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("ROS time jumps back", jumps);
   stat.add("last error", s.last_error);
   stat.add("last refused reconfigure", s.reconfigure_error);
+}
+
+void NodeDiagnostics::runModel(std::size_t i, diagnostic_updater::DiagnosticStatusWrapper& stat)
+{
+  using diagnostic_msgs::DiagnosticStatus;
+  if (i >= state_.models.size())
+  {
+    stat.summary(DiagnosticStatus::ERROR, "no such model");
+    return;
+  }
+  const ModelState& m = state_.models[i];
+  if (!state_.init_error.empty())
+  {
+    stat.summary(DiagnosticStatus::ERROR, "not estimating: " + state_.init_error);
+  }
+  else if (!m.have_estimate)
+  {
+    stat.summary(DiagnosticStatus::WARN, "no estimate yet");
+  }
+  else if (!m.last_valid)
+  {
+    stat.summary(DiagnosticStatus::WARN, m.last_stop == "budget"
+                                             ? "not found within ga.max_frame_ms (search cut at the budget)"
+                                             : "not found (fitness below min_fitness)");
+  }
+  else
+  {
+    stat.summary(DiagnosticStatus::OK, m.last_tracked ? "tracking" : "found");
+  }
+  stat.add("frame_id", m.frame_id);
+  stat.add("valid estimates", m.valid);
+  stat.add("fitness", m.last_fitness);
+  stat.add("search stopped by", m.last_stop);
+  stat.add("tracking", state_.tracking_enabled ? (m.last_tracked ? "locked" : "searching") : "off");
+  stat.add("searched again without another model's balls", m.last_excluded ? "yes" : "no");
 }
 
 void NodeDiagnostics::runRate(diagnostic_updater::DiagnosticStatusWrapper& stat)

@@ -14,9 +14,20 @@
 #include <functional>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace stereo_ga_pose
 {
+/// One model's latest result (a node with several models reports each on a line of its own).
+struct ModelState
+{
+  std::string frame_id;
+  std::uint64_t valid = 0;  // valid estimates so far
+  bool have_estimate = false, last_valid = false, last_tracked = false, last_excluded = false;
+  double last_fitness = 0.0;
+  std::string last_stop;
+};
+
 /// What the node knows about its state, filled by the nodelet under its state lock.
 struct NodeState
 {
@@ -33,6 +44,9 @@ struct NodeState
   std::string last_stop;  // why the last search ended (stopReasonName)
   std::string backend, backend_reason;
   bool debug_active = false;
+  /// Per model, in the node's order; with one model its fields repeat the node's (last_valid, ...). With several,
+  /// last_valid is true when every model's last estimate was valid and `valid` counts frames where all were.
+  std::vector<ModelState> models;
 };
 
 /// The rates over the diagnostics window, from the counters and wall time alone.
@@ -55,9 +69,10 @@ class NodeDiagnostics
   static constexpr double kWindowS = 3.0;
 
   /// `snapshot` is called from the timer thread and copies the state under the nodelet's state lock.
-  /// `expected_hz` (0: the input's own rate) is what the processed rate is held to.
+  /// `expected_hz` (0: the input's own rate) is what the processed rate is held to. With more than one name in
+  /// `models`, each model gets a status of its own, "pose estimation: <frame_id>".
   NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, double expected_hz,
-                  std::function<NodeState()> snapshot);
+                  std::function<NodeState()> snapshot, const std::vector<std::string>& models = {});
   /// One processed frame: its stamp and the wall time spent on it.
   void frameDone(const ros::Time& stamp, double compute_ms);
 
@@ -74,6 +89,7 @@ class NodeDiagnostics
   void sample();
   void run(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void runRate(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void runModel(std::size_t i, diagnostic_updater::DiagnosticStatusWrapper& stat);
 
   std::function<NodeState()> snapshot_;
   double expected_hz_;

@@ -1,5 +1,6 @@
-// The ROS 1 shell around the core's PoseEstimator: synchronizes the four stereo topics, checks and converts
-// the messages, forwards them to the estimator and hands the estimate to the publisher. The rig comes from a
+// The ROS 1 shell around the core's MultiPoseEstimator (one model, ~model, or several, ~models): synchronizes the
+// four stereo topics, checks and converts the messages, forwards them to the estimator and hands the estimates to
+// the publisher. The rig comes from a
 // RigSource, the colour services live in ColorServices; parameters come from the core's schema, and live changes
 // (dynamic_reconfigure) are written back where a restart reads them.
 #include <cv_bridge/cv_bridge.h>
@@ -23,6 +24,7 @@
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/data_paths.h"
 #include "stereo_ga_pose/core/errors.h"
+#include "stereo_ga_pose/core/multi_pose_estimator.h"
 #include "stereo_ga_pose/ros/conversions.h"
 #include "stereo_subscription.h"
 
@@ -70,6 +72,7 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
  private:
   void onInit() override;
   void loadParameters();
+  void loadModels();
   void loadSavedColors();
   void subscribe();
   void reconfigure(Config& config);
@@ -82,8 +85,10 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   std::string topicOf(Input culprit) const;
   NodeState snapshot();
   void noteError(const std::string& what);
-  /// The model's colours changed (a colour service): estimate with them from the next frame.
-  void useColors(const std::vector<ColorClass>& colors);
+  /// Model i's colours changed (a colour service): estimate with them from the next frame.
+  void useColors(std::size_t i, const std::vector<ColorClass>& colors);
+  /// Model i's tf child frame.
+  std::string childFrame(std::size_t i) const;
 
   std::mutex mutex_;  // the estimator's: frame callback, reconfigure and the colour services
   /// state_'s own: held only to copy or update it, so diagnostics and the input counters never wait on a frame.
@@ -101,13 +106,13 @@ class StereoGaPoseNodelet : public nodelet::Nodelet
   std::unique_ptr<dynamic_reconfigure::Server<Config>> reconfigure_;
   boost::recursive_mutex reconfigure_mutex_;
 
-  ObjectModel model_;
+  std::vector<ObjectModel> models_;  // filled once by loadModels() (the colour services hold references)
+  std::vector<std::string> model_paths_;
   EstimatorParams params_;
-  std::unique_ptr<PoseEstimator> estimator_;  // owned here; built and rebuilt only by ensureEstimator()
+  std::unique_ptr<MultiPoseEstimator> estimator_;  // owned here; built and rebuilt only by ensureEstimator()
   std::unique_ptr<RigSource> rig_source_;
-  std::unique_ptr<ColorServices> colors_;
-  std::string model_path_;
-  std::string init_error_;  // set once in onInit (also in state_): the node cannot estimate
+  std::vector<std::unique_ptr<ColorServices>> colors_;  // per model
+  std::string init_error_;                              // set once in onInit (also in state_): the node cannot estimate
   std::string last_backend_reason_;
   NodeState state_;  // under state_mutex_ only
 };
@@ -119,13 +124,25 @@ void StereoGaPoseNodelet::onInit()
   loadParameters();
   rig_source_ = std::make_unique<RigSource>(nh_, params_.node.input, params_.node.extrinsics,
                                             [this](Input culprit) { return topicOf(culprit); });
-  diagnostics_ = std::make_unique<NodeDiagnostics>(nh_, pnh_, getName(), params_.node.expected_rate,
-                                                   [this] { return snapshot(); });
-  publisher_ = std::make_unique<EstimatePublisher>(pnh_, model_, params_.node.debug_image_rate);
-  colors_ = std::make_unique<ColorServices>(
-      pnh_, mutex_, getName(), model_, model_path_, params_.node.colors_file,
-      [this](const std::vector<ColorClass>& c) { useColors(c); },
-      [this] { return estimator_ ? &estimator_->rig() : nullptr; });
+  std::vector<std::string> names;
+  for (const ObjectModel& m : models_)
+  {
+    names.push_back(m.frame_id);
+  }
+  diagnostics_ = std::make_unique<NodeDiagnostics>(
+      nh_, pnh_, getName(), params_.node.expected_rate, [this] { return snapshot(); }, names);
+  publisher_ = std::make_unique<EstimatePublisher>(pnh_, models_, params_.node.debug_image_rate);
+  const bool several = models_.size() > 1;
+  for (std::size_t i = 0; i < models_.size(); ++i)
+  {
+    // One model: ~calibrate_colors, ...; several: ~<frame_id>/calibrate_colors, each writing a file of its own.
+    ros::NodeHandle nh = several ? ros::NodeHandle(pnh_, models_[i].frame_id) : pnh_;
+    colors_.push_back(std::make_unique<ColorServices>(
+        nh, mutex_, getName(), models_[i], model_paths_[i], several ? "" : params_.node.colors_file,
+        several ? "stereo_ga_pose_" + models_[i].frame_id + ".yaml" : "stereo_ga_pose_model.yaml",
+        [this, i](const std::vector<ColorClass>& c) { useColors(i, c); },
+        [this] { return estimator_ ? &estimator_->at(0).rig() : nullptr; }));
+  }
   if (init_error_.empty())
   {
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<Config>>(reconfigure_mutex_, pnh_);
@@ -133,9 +150,14 @@ void StereoGaPoseNodelet::onInit()
     reconfigure_->setCallback([this](Config& cfg, uint32_t) { reconfigure(cfg); });
   }
   subscribe();
-  NODELET_INFO("%s: model '%s' (%zu spheres), backend %s, input %s%s, %s sync, queue %d, listening on %s and %s",
-               getName().c_str(), model_path_.c_str(), model_.spheres.size(), params_.backend.c_str(),
-               params_.node.input.c_str(),
+  std::string what;
+  for (std::size_t i = 0; i < models_.size(); ++i)
+  {
+    what += (i ? ", '" : "'") + model_paths_[i] + "' (" + std::to_string(models_[i].spheres.size()) + " spheres" +
+            (several ? ", on " + publisher_->poseTopic(i) : "") + ")";
+  }
+  NODELET_INFO("%s: model%s %s, backend %s, input %s%s, %s sync, queue %d, listening on %s and %s", getName().c_str(),
+               several ? "s" : "", what.c_str(), params_.backend.c_str(), params_.node.input.c_str(),
                params_.node.input == "raw" ? (" (extrinsics from " + params_.node.extrinsics + ")").c_str() : "",
                params_.node.approximate_sync ? "approximate" : "exact", params_.node.queue_size,
                inputs_->topic(Input::LeftImage).c_str(), inputs_->topic(Input::RightImage).c_str());
@@ -154,14 +176,15 @@ void StereoGaPoseNodelet::loadParameters()
       yaml = ros_conversions::toYaml(tree);
     }
     params_ = EstimatorParams::fromYamlString(yaml, "parameters of " + getName());
-    model_path_ = params_.node.model.empty() ? packageDataFile("config/model_4ball.yaml") : params_.node.model;
-    model_ = ObjectModel::loadFile(model_path_);
-    loadSavedColors();
+    loadModels();
   }
   catch (const std::exception& e)
   {
     init_error_ = e.what();
     NODELET_ERROR("%s: cannot start estimating: %s", getName().c_str(), e.what());
+    // Nothing is estimated; the single model's topics and services still answer (with the error).
+    models_.assign(1, ObjectModel());
+    model_paths_.assign(1, params_.node.model);
   }
   updateState(
       [this](NodeState& st)
@@ -170,6 +193,44 @@ void StereoGaPoseNodelet::loadParameters()
         st.tracking_enabled = params_.tracking.enabled;
         st.backend = params_.backend;
       });
+}
+
+void StereoGaPoseNodelet::loadModels()
+{
+  model_paths_ = params_.node.models;
+  if (model_paths_.empty())
+  {
+    model_paths_.push_back(params_.node.model.empty() ? packageDataFile("config/model_4ball.yaml")
+                                                      : params_.node.model);
+  }
+  std::vector<ColorClass> classes;
+  for (std::size_t i = 0; i < model_paths_.size(); ++i)
+  {
+    ObjectModel m = ObjectModel::loadFile(model_paths_[i]);
+    for (const ObjectModel& other : models_)
+    {
+      if (other.frame_id == m.frame_id)
+      {
+        throw ConfigError("~models: '" + model_paths_[i] + "' has frame_id '" + m.frame_id +
+                          "', as an earlier model does: each model needs a frame (and topics) of its own");
+      }
+    }
+    for (const ColorClass& c : m.colors)
+    {
+      addColorClass(&classes, c);
+    }
+    models_.push_back(std::move(m));
+  }
+  if (classes.size() > static_cast<std::size_t>(kMaxColors))
+  {
+    throw ConfigError("~models: the models have " + std::to_string(classes.size()) +
+                      " distinct colour classes, but one classification holds at most " + std::to_string(kMaxColors) +
+                      ": give models the same classes where they share a colour");
+  }
+  if (models_.size() == 1)
+  {
+    loadSavedColors();
+  }
 }
 
 void StereoGaPoseNodelet::loadSavedColors()
@@ -183,19 +244,21 @@ void StereoGaPoseNodelet::loadSavedColors()
     return;
   }
   const ObjectModel saved = ObjectModel::loadFile(path);
-  std::vector<ColorClass> colors = model_.colors;
+  ObjectModel& model = models_[0];
+  std::vector<ColorClass> colors = model.colors;
   for (ColorClass& c : colors)
   {
     const auto it =
         std::find_if(saved.colors.begin(), saved.colors.end(), [&](const ColorClass& s) { return s.name == c.name; });
     if (it == saved.colors.end())
     {
-      throw ConfigError("~colors_file '" + path + "' has no colour '" + c.name + "', which the model '" + model_path_ +
+      throw ConfigError("~colors_file '" + path + "' has no colour '" + c.name + "', which the model '" +
+                        model_paths_[0] +
                         "' uses: it was saved for another model (remove it or point ~colors_file elsewhere)");
     }
     c = *it;
   }
-  model_.colors = colors;
+  model.colors = colors;
   NODELET_INFO("%s: colours from ~colors_file '%s'", getName().c_str(), path.c_str());
 }
 
@@ -308,7 +371,7 @@ std::string StereoGaPoseNodelet::topicOf(Input culprit) const { return inputs_->
 void StereoGaPoseNodelet::ensureEstimator(const Image& l, const CameraInfo& li, const Image& r, const CameraInfo& ri)
 {
   StereoRig rig;
-  if (!rig_source_->update(l, li, r, ri, estimator_ ? &estimator_->rig() : nullptr, &rig))
+  if (!rig_source_->update(l, li, r, ri, estimator_ ? &estimator_->at(0).rig() : nullptr, &rig))
   {
     return;
   }
@@ -317,10 +380,15 @@ void StereoGaPoseNodelet::ensureEstimator(const Image& l, const CameraInfo& li, 
     estimator_->setRig(rig, rig_source_->perFrame());  // a turning head keeps its track: the pose is in the left frame
     return;
   }
-  estimator_ = makePoseEstimator(model_, rig, params_);
-  if (estimator_->backendReason() != last_backend_reason_)
+  std::vector<std::unique_ptr<PoseEstimator>> each;
+  for (const ObjectModel& m : models_)
   {
-    last_backend_reason_ = estimator_->backendReason();
+    each.push_back(makePoseEstimator(m, rig, params_));
+  }
+  estimator_ = std::make_unique<MultiPoseEstimator>(std::move(each));
+  if (estimator_->at(0).backendReason() != last_backend_reason_)
+  {
+    last_backend_reason_ = estimator_->at(0).backendReason();
     NODELET_INFO("%s: %s", getName().c_str(), last_backend_reason_.c_str());
   }
 }
@@ -328,7 +396,10 @@ void StereoGaPoseNodelet::ensureEstimator(const Image& l, const CameraInfo& li, 
 void StereoGaPoseNodelet::dropEstimator()
 {
   estimator_.reset();
-  colors_->forgetValid();
+  for (auto& c : colors_)
+  {
+    c->forgetValid();
+  }
 }
 
 void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfoConstPtr& li, const ImageConstPtr& r,
@@ -341,7 +412,7 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
   {
     return;
   }
-  PoseEstimate e;
+  std::vector<PoseEstimate> es;
   DebugFrame debug;
   bool want_debug = false;
   try
@@ -372,7 +443,7 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
     FrameOptions opt;
     want_debug = publisher_->debugDue();
     opt.evaluation_points = want_debug;
-    e = estimator_->estimate(debug.left, debug.right, debug.order, opt);
+    es = estimator_->estimate(debug.left, debug.right, debug.order, opt);
   }
   catch (const InputError& ex)
   {
@@ -398,30 +469,58 @@ void StereoGaPoseNodelet::frameCallback(const ImageConstPtr& l, const CameraInfo
   {
     header.frame_id = params_.node.frame_id;
   }
-  const std::string child = params_.node.child_frame_id.empty() ? model_.frame_id : params_.node.child_frame_id;
+  std::vector<std::string> children;
+  for (std::size_t i = 0; i < models_.size(); ++i)
+  {
+    children.push_back(childFrame(i));
+  }
   if (want_debug)
   {
     debug.left_msg = l;
     debug.right_msg = r;
   }
   // The pose, its covariance and tf go out first; the overlay (if due) is drawn on the publisher's own thread.
-  publisher_->publish(e, header, child, params_.node.publish_tf, want_debug ? &debug : nullptr);
-  if (e.valid)
+  publisher_->publish(es, header, children, params_.node.publish_tf, want_debug ? &debug : nullptr);
+  for (std::size_t i = 0; i < es.size(); ++i)
   {
-    colors_->rememberValid(l, r, debug.order, e.search_pose);
+    if (es[i].valid)
+    {
+      colors_[i]->rememberValid(l, r, debug.order, es[i].search_pose);
+    }
   }
-  const std::string backend = estimator_->backend().name(), reason = estimator_->backendReason();
+  const std::string backend = estimator_->at(0).backend().name(), reason = estimator_->at(0).backendReason();
+  // The node's line: every model valid (tracked) or not; the per-model lines say which.
+  const bool all_valid = std::all_of(es.begin(), es.end(), [](const PoseEstimate& e) { return e.valid; });
+  const bool all_tracked = std::all_of(es.begin(), es.end(), [](const PoseEstimate& e) { return e.tracked; });
+  const bool any_cut =
+      std::any_of(es.begin(), es.end(), [](const PoseEstimate& e) { return e.stop == StopReason::Budget; });
+  const auto worst = std::min_element(es.begin(), es.end(),
+                                      [](const PoseEstimate& a, const PoseEstimate& b)
+                                      { return a.valid != b.valid ? !a.valid : a.fitness < b.fitness; });
   const bool watched = publisher_->debugWatched();
   updateState(
       [&](NodeState& st)
       {
         st.have_estimate = true;
-        st.last_valid = e.valid;
-        st.last_tracked = e.tracked;
-        st.last_fitness = e.fitness;
-        st.last_stop = stopReasonName(e.stop);
-        st.valid += e.valid;
-        st.budget_cut += e.stop == StopReason::Budget;
+        st.last_valid = all_valid;
+        st.last_tracked = all_tracked;
+        st.last_fitness = worst->fitness;
+        st.last_stop = stopReasonName(worst->stop);
+        st.valid += all_valid;
+        st.budget_cut += any_cut;
+        st.models.resize(es.size());
+        for (std::size_t i = 0; i < es.size(); ++i)
+        {
+          ModelState& m = st.models[i];
+          m.frame_id = models_[i].frame_id;
+          m.have_estimate = true;
+          m.last_valid = es[i].valid;
+          m.last_tracked = es[i].tracked;
+          m.last_excluded = es[i].excluded;
+          m.last_fitness = es[i].fitness;
+          m.last_stop = stopReasonName(es[i].stop);
+          m.valid += es[i].valid;
+        }
         st.backend = backend;
         st.backend_reason = reason;
         st.debug_active = watched;
@@ -439,9 +538,14 @@ void StereoGaPoseNodelet::noteError(const std::string& what)
       });
 }
 
-void StereoGaPoseNodelet::useColors(const std::vector<ColorClass>& colors)
+std::string StereoGaPoseNodelet::childFrame(std::size_t i) const
 {
-  model_.colors = colors;  // the publisher keeps its marker colours: re-advertising would drop subscribers
+  return params_.node.child_frame_id.empty() ? models_[i].frame_id : params_.node.child_frame_id;
+}
+
+void StereoGaPoseNodelet::useColors(std::size_t i, const std::vector<ColorClass>& colors)
+{
+  models_[i].colors = colors;  // the publisher keeps its marker colours: re-advertising would drop subscribers
   dropEstimator();
 }
 

@@ -41,8 +41,9 @@ struct OcclusionParams
 /// describe a node completely. The estimator ignores them.
 struct NodeParams
 {
-  std::string model;        // object model YAML; empty: the package's config/model_4ball.yaml
-  std::string colors_file;  // ~calibrate_colors writes here; empty: $ROS_HOME/stereo_ga_pose_model.yaml
+  std::string model;                // object model YAML; empty: the package's config/model_4ball.yaml
+  std::vector<std::string> models;  // several object models on one stream (then `model` must be empty)
+  std::string colors_file;          // ~calibrate_colors writes here; empty: $ROS_HOME/stereo_ga_pose_model.yaml
   bool publish_tf = true;
   std::string frame_id;                    // overrides the image header's frame_id when not empty
   std::string child_frame_id;              // tf child frame; empty: the model's frame_id
