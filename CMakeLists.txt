@@ -430,6 +430,12 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
       add_dependencies(test_servo_loop ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_servo_nodelet
         stereo_ga_pose_sim_nodelet stereo_ga_pose_nodelet)
       target_compile_options(test_servo_loop PRIVATE ${SGP_WARNINGS})
+      add_rostest_gtest(test_eye_to_hand test/eye_to_hand.test test/test_eye_to_hand.cpp)
+      target_include_directories(test_eye_to_hand SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+      target_link_libraries(test_eye_to_hand ${catkin_LIBRARIES} gtest)
+      add_dependencies(test_eye_to_hand ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_servo_nodelet
+        stereo_ga_pose_sim_nodelet stereo_ga_pose_nodelet)
+      target_compile_options(test_eye_to_hand PRIVATE ${SGP_WARNINGS})
     endif()
     add_rostest(test/raw.test DEPENDENCIES test_pipeline)  # the same checks, raw input straight from the bag
     target_compile_definitions(test_restart PRIVATE SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>")

@@ -390,6 +390,116 @@ TEST(ServoSimulator, LatencyHidingAndSteps)
       ConfigError);
 }
 
+TEST(Servo, EyeToHandTheToolMovesAsTheRelativeLawAssumes)
+{
+  // The law servos tMo as if the tool were a camera: moving the tool by its twist (rotated into the camera's
+  // axes) must change tMo exactly as applyCameraTwist changes a camera's view of a marker.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 20; ++i)
+  {
+    const Pose cMt =
+        poseOf(0.2 * u(rng), 0.2 * u(rng), 0.7 + 0.2 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)), 60.0 * u(rng));
+    const Pose cMo =
+        poseOf(0.2 * u(rng), 0.2 * u(rng), 0.7 + 0.2 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)), 60.0 * u(rng));
+    Twist v_tool;
+    v_tool << 0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng);
+    const Pose moved = applyToolTwist(cMt, rotateTwist(cMt.q, v_tool), kDt);
+    const Pose got = relativePose(moved, cMo);
+    const Pose want = applyCameraTwist(relativePose(cMt, cMo), v_tool, kDt);
+    EXPECT_LT((got.t - want.t).norm(), 1e-9);
+    EXPECT_LT(rotationDistance(got.q, want.q), 1e-9);
+  }
+  Pose bad;
+  bad.t.x() = NAN;
+  EXPECT_FALSE(relativePose(bad, poseOf(0, 0, 0.7)).t.allFinite());
+}
+
+TEST(Servo, EyeToHandConvergesFrom150mmAnd25Degrees)
+{
+  // A fixed camera: the target 0.7 m ahead, the tool's goal 0.2 m to its left; the tool starts 150 mm and 25
+  // degrees off that goal.
+  ServoParams p;
+  p.eye_to_hand = true;
+  const Pose cMo = poseOf(0.10, 0.0, 0.7);
+  const Pose goal = poseOf(-0.10, 0.0, 0.7);
+  p.desired = relativePose(goal, cMo);
+  ASSERT_NO_THROW(p.validate());
+  PbvsController c(p);
+  c.setEnabled(true, 0.0);
+  Pose cMt = poseOf(-0.192, 0.065, 0.8, Eigen::Vector3d(1, 2, 0.5), 25.0);
+  ASSERT_NEAR((cMt.t - goal.t).norm(), 0.15, 0.002);
+  double converged_at = -1.0;
+  for (int k = 0; k * kDt <= 10.0; ++k)
+  {
+    const ServoOutput out = c.update(relativePose(cMt, cMo), k * kDt, k * kDt);
+    ASSERT_TRUE(out.twist.allFinite());
+    if (out.state == ServoStateWord::Converged && converged_at < 0.0)
+    {
+      converged_at = k * kDt;
+    }
+    cMt = applyToolTwist(cMt, rotateTwist(cMt.q, out.twist), kDt);
+  }
+  std::cout << "eye-to-hand converged in " << converged_at << " s\n";
+  EXPECT_GE(converged_at, 0.0);
+  EXPECT_LE(converged_at, 10.0);
+  EXPECT_LT((cMt.t - goal.t).norm(), 1e-3);
+  EXPECT_LT(rotationDistance(cMt.q, goal.q), 0.0035);
+  // desired_relative_pose may put the target anywhere about the tool (z <= 0 too), but must be a pose.
+  p.desired.t.z() = -0.3;
+  EXPECT_NO_THROW(p.validate());
+  p.desired.q.coeffs() *= 2.0;
+  try
+  {
+    p.validate();
+    ADD_FAILURE() << "a quaternion of norm 2 was taken";
+  }
+  catch (const ConfigError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("desired_relative_pose"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ServoSimulator, EyeToHandMovesTheToolBesideAFixedTarget)
+{
+  const ObjectModel tool = ObjectModel::loadFile(packageDataFile("config/model_tool.yaml"));
+  const ObjectModel target = ObjectModel::loadFile(packageDataFile("config/model_4ball.yaml"));
+  ServoSimulatorParams p;
+  p.eye_to_hand = true;
+  p.start = poseOf(-0.1, 0.0, 0.7);
+  p.target = poseOf(0.1, 0.0, 0.7);
+  EXPECT_THROW(ServoSimulator(tool, p), ConfigError);  // one model is not the eye-to-hand set-up
+  ServoSimulator sim(tool, target, p);
+  Twist v = Twist::Zero();
+  v[0] = -0.3;  // the tool to the left, in the camera's axes
+  for (int k = 0; k < 3; ++k)
+  {
+    sim.step(v);
+  }
+  const ServoSimulator::Frame f = sim.frame();
+  EXPECT_NEAR(f.truth.t.x(), -0.1 - 0.3 * 3 * kDt, 1e-9);
+  EXPECT_TRUE(f.target.t.isApprox(p.target.t));
+  // Both markers are drawn: the tool's cyan left of the middle, the target's red right of it.
+  cv::Mat hsv;
+  cv::cvtColor(f.left, hsv, cv::COLOR_BGR2HSV);
+  int cyan_left = 0, red_right = 0;
+  for (int y = 0; y < hsv.rows; ++y)
+  {
+    for (int x = 0; x < hsv.cols; ++x)
+    {
+      const cv::Vec3b h = hsv.at<cv::Vec3b>(y, x);
+      if (h[1] < 120 || h[2] < 60)
+      {
+        continue;
+      }
+      cyan_left += x < hsv.cols / 2 && h[0] >= 83 && h[0] <= 97;
+      red_right += x > hsv.cols / 2 && (h[0] <= 9 || h[0] >= 171);
+    }
+  }
+  EXPECT_GT(cyan_left, 50);
+  EXPECT_GT(red_right, 50);
+}
+
 TEST(Servo, DefaultsAreTheParameterFileAndReconfigureDefaults)
 {
   const ServoParams d;

@@ -80,15 +80,23 @@ Pose ServoParams::defaultDesired()
 
 void ServoParams::validate() const
 {
+  const std::string name = eye_to_hand ? "desired_relative_pose" : "desired_pose";
   if (!desired.t.allFinite())
   {
-    throw ConfigError("servo parameter desired_pose/translation is not finite");
+    throw ConfigError("servo parameter " + name + "/translation is not finite");
   }
-  requireRange("desired_pose/translation[2] (z, the marker's distance ahead)", desired.t.z(), 0.0, 100.0, true);
+  if (eye_to_hand)
+  {
+    requireRange("desired_relative_pose/translation (its length)", desired.t.norm(), 0.0, 100.0);
+  }
+  else
+  {
+    requireRange("desired_pose/translation[2] (z, the marker's distance ahead)", desired.t.z(), 0.0, 100.0, true);
+  }
   const double qn = desired.q.coeffs().norm();
   if (!std::isfinite(qn) || std::abs(qn - 1.0) > 1e-3)
   {
-    throw ConfigError("servo parameter desired_pose/quaternion has norm " + number(qn) +
+    throw ConfigError("servo parameter " + name + "/quaternion has norm " + number(qn) +
                       "; expected a unit quaternion [x, y, z, w]");
   }
   requireRange("gain/lambda_inf", gain.lambda_inf, 0.0, 50.0, true);
@@ -205,10 +213,12 @@ ServoOutput PbvsController::update(const Pose& cMo, double stamp_s, double now_s
     return stop(enabled_ ? ServoStateWord::Lost : ServoStateWord::Disabled, "the pose is not finite");
   }
   const double qn = cMo.q.coeffs().norm();
-  if (std::abs(qn - 1.0) > 0.01 || cMo.t.z() <= 0.0)
+  const bool behind =
+      !params_.eye_to_hand && cMo.t.z() <= 0.0;  // eye-to-hand: the target may be anywhere about the tool
+  if (std::abs(qn - 1.0) > 0.01 || behind)
   {
     return stop(enabled_ ? ServoStateWord::Lost : ServoStateWord::Disabled,
-                cMo.t.z() <= 0.0 ? "the pose puts the marker behind the camera" : "the pose's quaternion is not unit");
+                behind ? "the pose puts the marker behind the camera" : "the pose's quaternion is not unit");
   }
   const double age = now_s - stamp_s;
   if (!(std::abs(age) <= params_.pose_timeout_s))
@@ -283,6 +293,39 @@ Pose applyCameraTwist(const Pose& cMo, const Eigen::Matrix<double, 6, 1>& twist,
   }
   const vpHomogeneousMatrix c0Mc1 = vpExponentialMap::direct(v, dt);
   return fromVisp(c0Mc1.inverse() * toVisp(cMo));
+}
+
+Pose relativePose(const Pose& cMt, const Pose& cMo)
+{
+  if (!finite(cMt) || !finite(cMo) || cMt.q.norm() < 0.5)
+  {
+    Pose bad;
+    bad.t.setConstant(std::nan(""));  // the controller counts a non-finite pose as lost
+    return bad;
+  }
+  return fromVisp(toVisp(cMt).inverse() * toVisp(cMo));
+}
+
+Eigen::Matrix<double, 6, 1> rotateTwist(const Eigen::Quaterniond& q, const Eigen::Matrix<double, 6, 1>& twist)
+{
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  Eigen::Matrix<double, 6, 1> out;
+  out.head<3>() = R * twist.head<3>();
+  out.tail<3>() = R * twist.tail<3>();
+  return out;
+}
+
+Pose applyToolTwist(const Pose& cMt, const Eigen::Matrix<double, 6, 1>& twist, double dt)
+{
+  // The tool's own twist (in its axes) moves it as a camera-frame twist moves a camera, seen from the other side:
+  // tMc' = exp(v_t dt)^-1 * tMc, so cMt' = cMt * exp(v_t dt).
+  const Eigen::Matrix<double, 6, 1> in_tool = rotateTwist(cMt.q.conjugate(), twist);
+  vpColVector v(6);
+  for (int i = 0; i < 6; ++i)
+  {
+    v[i] = in_tool[i];
+  }
+  return fromVisp(toVisp(cMt) * vpExponentialMap::direct(v, dt));
 }
 
 }  // namespace stereo_ga_pose

@@ -1,11 +1,14 @@
-// The ROS 1 shell around the core's PbvsController: the marker's pose in, the camera's twist out. It converts
-// and forwards only: parameters (servo_parameters.h), the enable service, live gains (dynamic_reconfigure), the
-// twist into ~output_frame through tf, ~state and /diagnostics. It starts disabled; a stale or bad pose sends
-// one zero twist and then nothing.
+// The ROS 1 shell around the core's PbvsController. Eye-in-hand (~mode: eye_in_hand): the marker's pose in, the
+// camera's twist out. Eye-to-hand: the tool marker's and the target's poses (same stamp, the camera frame) in, the
+// tool's twist out, in the camera's axes. It converts and forwards only: parameters (servo_parameters.h), the enable
+// service, live gains (dynamic_reconfigure), the twist into ~output_frame through tf, ~state and /diagnostics. It
+// starts disabled; a stale or bad pose sends one zero twist and then nothing.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/time_synchronizer.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
@@ -27,6 +30,10 @@ class PbvsServoNodelet : public nodelet::Nodelet
  private:
   void onInit() override;
   void poseCallback(const geometry_msgs::PoseStampedConstPtr& msg);
+  /// Eye-to-hand: the tool marker's and the target's poses of one frame.
+  void pairCallback(const geometry_msgs::PoseStampedConstPtr& tool, const geometry_msgs::PoseStampedConstPtr& target);
+  /// Takes the pose's frame as the camera frame (warning when it changes).
+  void noteFrame(const std::string& frame_id);
   bool enableCallback(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
   void reconfigure(ServoConfig& config, uint32_t level);
   void tick(const ros::TimerEvent&);
@@ -40,6 +47,10 @@ class PbvsServoNodelet : public nodelet::Nodelet
   std::mutex mutex_;  // pose callback, timer, services, reconfigure, diagnostics
   ros::NodeHandle nh_, pnh_;
   ros::Subscriber pose_sub_;
+  bool eye_to_hand_ = false;
+  message_filters::Subscriber<geometry_msgs::PoseStamped> tool_sub_, target_sub_;
+  using PairSync = message_filters::TimeSynchronizer<geometry_msgs::PoseStamped, geometry_msgs::PoseStamped>;
+  std::unique_ptr<PairSync> pair_sync_;
   ros::Publisher cmd_pub_, state_pub_;
   ros::ServiceServer enable_srv_;
   ros::Timer tick_timer_;
@@ -76,6 +87,14 @@ geometry_msgs::Twist toTwist(const Eigen::Matrix<double, 6, 1>& v)
 }
 
 double nowSeconds() { return ros::Time::now().toSec(); }
+
+Pose toPose(const geometry_msgs::Pose& m)
+{
+  Pose p;
+  p.t = Eigen::Vector3d(m.position.x, m.position.y, m.position.z);
+  p.q = Eigen::Quaterniond(m.orientation.w, m.orientation.x, m.orientation.y, m.orientation.z);
+  return p;
+}
 }  // namespace
 
 void PbvsServoNodelet::onInit()
@@ -94,6 +113,8 @@ void PbvsServoNodelet::onInit()
     params = ServoParams();
     params.desired = ServoParams::defaultDesired();
   }
+  std::string mode;
+  eye_to_hand_ = params.eye_to_hand || (pnh_.getParam("mode", mode) && mode == "eye_to_hand");
   controller_ = std::make_unique<PbvsController>(params);
   output_frame_ = pnh_.param<std::string>("output_frame", "");
   const bool start_enabled = pnh_.param("start_enabled", false);
@@ -115,7 +136,23 @@ void PbvsServoNodelet::onInit()
   reconfigure_->updateConfig(toServoConfig(params));
   reconfigure_->setCallback([this](ServoConfig& c, uint32_t level) { reconfigure(c, level); });
 
-  pose_sub_ = nh_.subscribe("pose", 5, &PbvsServoNodelet::poseCallback, this);
+  std::string inputs;
+  if (eye_to_hand_)
+  {
+    // Both poses of one frame carry its stamp: an exact-time pair, so a frame where either marker is missing
+    // gives no command (and the pose timeout stops the servo).
+    tool_sub_.subscribe(nh_, "tool_pose", 5);
+    target_sub_.subscribe(nh_, "target_pose", 5);
+    pair_sync_ = std::make_unique<PairSync>(tool_sub_, target_sub_, 10);
+    pair_sync_->registerCallback(
+        boost::bind(&PbvsServoNodelet::pairCallback, this, boost::placeholders::_1, boost::placeholders::_2));
+    inputs = "eye-to-hand, " + tool_sub_.getTopic() + " and " + target_sub_.getTopic();
+  }
+  else
+  {
+    pose_sub_ = nh_.subscribe("pose", 5, &PbvsServoNodelet::poseCallback, this);
+    inputs = pose_sub_.getTopic();
+  }
   tick_timer_ = nh_.createTimer(ros::Duration(0.02), &PbvsServoNodelet::tick, this);
   if (start_enabled)
   {
@@ -126,33 +163,60 @@ void PbvsServoNodelet::onInit()
       NODELET_WARN("~start_enabled is true: the servo is enabled and will command the robot on the first pose");
     }
   }
-  NODELET_INFO("servo ready (%s) on %s -> %s; desired marker at [%.3f %.3f %.3f] m; enable with %s",
-               controller_->enabled() ? "ENABLED" : "disabled", pose_sub_.getTopic().c_str(),
-               cmd_pub_.getTopic().c_str(), params.desired.t.x(), params.desired.t.y(), params.desired.t.z(),
-               enable_srv_.getService().c_str());
+  NODELET_INFO("servo ready (%s) on %s -> %s; desired %s at [%.3f %.3f %.3f] m; enable with %s",
+               controller_->enabled() ? "ENABLED" : "disabled", inputs.c_str(), cmd_pub_.getTopic().c_str(),
+               eye_to_hand_ ? "target in the tool's frame" : "marker", params.desired.t.x(), params.desired.t.y(),
+               params.desired.t.z(), enable_srv_.getService().c_str());
 }
 
 void PbvsServoNodelet::poseCallback(const geometry_msgs::PoseStampedConstPtr& msg)
 {
   std::lock_guard<std::mutex> lock(mutex_);
   ++poses_;
-  if (!msg->header.frame_id.empty() && msg->header.frame_id != camera_frame_)
+  noteFrame(msg->header.frame_id);
+  const auto t0 = std::chrono::steady_clock::now();
+  const ServoOutput out = controller_->update(toPose(msg->pose), msg->header.stamp.toSec(), nowSeconds());
+  update_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  emit(out, msg->header.stamp);
+}
+
+void PbvsServoNodelet::noteFrame(const std::string& frame_id)
+{
+  if (!frame_id.empty() && frame_id != camera_frame_)
   {
     if (!camera_frame_.empty())
     {
-      NODELET_WARN("the pose's frame changed from '%s' to '%.64s'", camera_frame_.c_str(),
-                   msg->header.frame_id.c_str());
+      NODELET_WARN("the pose's frame changed from '%s' to '%.64s'", camera_frame_.c_str(), frame_id.c_str());
     }
-    camera_frame_ = msg->header.frame_id.substr(0, 256);
+    camera_frame_ = frame_id.substr(0, 256);
   }
-  Pose p;
-  p.t = Eigen::Vector3d(msg->pose.position.x, msg->pose.position.y, msg->pose.position.z);
-  p.q = Eigen::Quaterniond(msg->pose.orientation.w, msg->pose.orientation.x, msg->pose.orientation.y,
-                           msg->pose.orientation.z);
+}
+
+void PbvsServoNodelet::pairCallback(const geometry_msgs::PoseStampedConstPtr& tool,
+                                    const geometry_msgs::PoseStampedConstPtr& target)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++poses_;
+  noteFrame(tool->header.frame_id);
+  const Pose cMt = toPose(tool->pose), cMo = toPose(target->pose);
+  const bool same_frame = tool->header.frame_id == target->header.frame_id;
+  // Two frames would need tf between them at the stamp; a fixed camera gives both in its own: refuse the pair
+  // (the controller stops on a non-finite pose) and say why.
   const auto t0 = std::chrono::steady_clock::now();
-  const ServoOutput out = controller_->update(p, msg->header.stamp.toSec(), nowSeconds());
+  ServoOutput out = controller_->update(same_frame ? relativePose(cMt, cMo) : Pose{Eigen::Vector3d::Constant(NAN), {}},
+                                        tool->header.stamp.toSec(), nowSeconds());
+  if (!same_frame)
+  {
+    out.reason = "tool_pose is in '" + tool->header.frame_id.substr(0, 64) + "', target_pose in '" +
+                 target->header.frame_id.substr(0, 64) + "': both must be in the camera's frame";
+    NODELET_ERROR_THROTTLE(1.0, "%s", out.reason.c_str());
+  }
+  else if (out.publish && !out.twist.isZero(0.0))
+  {
+    out.twist = rotateTwist(cMt.q, out.twist);  // the tool's twist, from its own axes into the camera's
+  }
   update_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-  emit(out, msg->header.stamp);
+  emit(out, tool->header.stamp);
 }
 
 void PbvsServoNodelet::tick(const ros::TimerEvent&)
@@ -318,6 +382,7 @@ void PbvsServoNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
   {
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, toString(o.state));
   }
+  stat.add("mode", eye_to_hand_ ? "eye_to_hand" : "eye_in_hand");
   stat.add("state", toString(o.state));
   stat.add("enabled", controller_->enabled());
   stat.add("translation error (m)", o.translation_error_m);

@@ -122,7 +122,38 @@ double readNumberParam(const ros::NodeHandle& pnh, const std::string& name, doub
 ServoParams readServoParams(const ros::NodeHandle& pnh)
 {
   ServoParams p;
-  p.desired = readPoseParam(pnh, "desired_pose", ServoParams::defaultDesired());
+  XmlRpc::XmlRpcValue mode;
+  if (pnh.getParam("mode", mode))
+  {
+    if (mode.getType() != XmlRpc::XmlRpcValue::TypeString ||
+        (static_cast<std::string>(mode) != "eye_in_hand" && static_cast<std::string>(mode) != "eye_to_hand"))
+    {
+      throw ConfigError(where(pnh, "mode") +
+                        " must be 'eye_in_hand' (the camera moves) or 'eye_to_hand' (a fixed "
+                        "camera watches the tool marker and the target)");
+    }
+    p.eye_to_hand = static_cast<std::string>(mode) == "eye_to_hand";
+  }
+  if (p.eye_to_hand)
+  {
+    // No default: a goal made up here would drive the tool somewhere nobody asked for.
+    if (!pnh.hasParam("desired_relative_pose"))
+    {
+      throw ConfigError(where(pnh, "desired_relative_pose") +
+                        " is not set: eye_to_hand needs the target's pose in the tool marker's frame at the goal");
+    }
+    p.desired = readPoseParam(pnh, "desired_relative_pose", Pose());
+  }
+  else
+  {
+    if (pnh.hasParam("desired_relative_pose"))
+    {
+      throw ConfigError(where(pnh, "desired_relative_pose") +
+                        " is the eye_to_hand goal; this servo is eye_in_hand (set ~mode: eye_to_hand, or use "
+                        "~desired_pose)");
+    }
+    p.desired = readPoseParam(pnh, "desired_pose", ServoParams::defaultDesired());
+  }
   XmlRpc::XmlRpcValue gain;
   if (pnh.getParam("gain", gain))
   {

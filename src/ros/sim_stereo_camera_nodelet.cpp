@@ -1,9 +1,10 @@
 // The closed-loop stereo simulator's ROS shell: a ServoSimulator (the renderer moved by cmd_vel) published as a
 // rectified stereo camera (left/right image_rect_color + camera_info) with the ground truth on
-// ground_truth/pose. In lockstep mode it also publishes /clock and takes one step only when the answer to the
-// last frame has come (a twist on cmd_vel stamped with that frame, the servo's state saying it will not send
-// one, or an estimate that is not valid), or after ~lockstep_timeout_s of wall time, so a loop's result does
-// not depend on the machine's load.
+// ground_truth/pose. With ~mode eye_to_hand the camera stays and cmd_vel moves the tool marker (~model) beside
+// a fixed target marker (~target_model at ~target_pose, its truth on ground_truth/target_pose). In lockstep mode it
+// also publishes /clock and takes one step only when the answer to the last frame has come (a twist on cmd_vel stamped
+// with that frame, the servo's state saying it will not send one, or an estimate that is not valid), or after
+// ~lockstep_timeout_s of wall time, so a loop's result does not depend on the machine's load.
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
@@ -57,8 +58,8 @@ class SimStereoCameraNodelet : public nodelet::Nodelet
   ros::Time clockNow() const;
 
   ros::NodeHandle nh_, pnh_;
-  ros::Publisher image_pub_[2], info_pub_[2], truth_pub_, clock_pub_;
-  ros::Subscriber cmd_sub_, state_sub_, estimate_sub_;
+  ros::Publisher image_pub_[2], info_pub_[2], truth_pub_, target_truth_pub_, clock_pub_;
+  ros::Subscriber cmd_sub_, state_sub_, estimate_sub_, target_estimate_sub_;
   ros::ServiceServer reset_srv_;
   std::string frame_id_[2];
   bool lockstep_ = false;
@@ -84,11 +85,22 @@ void SimStereoCameraNodelet::onInit()
   pnh_ = getPrivateNodeHandle();
   ServoSimulatorParams p;
   std::string model_path;
+  std::string target_path;
   try
   {
-    model_path = pnh_.param<std::string>("model", packageDataFile("config/model_4ball.yaml"));
+    const std::string mode = pnh_.param<std::string>("mode", "eye_in_hand");
+    if (mode != "eye_in_hand" && mode != "eye_to_hand")
+    {
+      throw ConfigError(pnh_.resolveName("mode") +
+                        " must be 'eye_in_hand' (the camera moves) or 'eye_to_hand' (the "
+                        "tool marker moves)");
+    }
+    p.eye_to_hand = mode == "eye_to_hand";
+    model_path = pnh_.param<std::string>(
+        "model", packageDataFile(p.eye_to_hand ? "config/model_tool.yaml" : "config/model_4ball.yaml"));
     const ObjectModel model = ObjectModel::loadFile(model_path);
-    p.start.t = Eigen::Vector3d(0.05, -0.03, 0.7);
+    p.start.t = p.eye_to_hand ? Eigen::Vector3d(-0.1, 0.0, 0.7) : Eigen::Vector3d(0.05, -0.03, 0.7);
+    p.target.t = Eigen::Vector3d(0.1, 0.0, 0.7);
     p.render.noise_sigma = readNumberParam(pnh_, "noise_sigma", 1.5);
     p.render.jpeg_quality = static_cast<int>(readNumberParam(pnh_, "jpeg_quality", 0));
     p.render.supersample = static_cast<int>(readNumberParam(pnh_, "supersample", 1));  // 2: smoother rims, 4x slower
@@ -109,7 +121,15 @@ void SimStereoCameraNodelet::onInit()
       throw ConfigError(pnh_.resolveName("lockstep_timeout_s") + " and " + pnh_.resolveName("cmd_timeout_s") +
                         " must be in (0, 60] s");
     }
-    sim_ = std::make_unique<ServoSimulator>(model, p);
+    if (p.eye_to_hand)
+    {
+      target_path = pnh_.param<std::string>("target_model", packageDataFile("config/model_4ball.yaml"));
+      sim_ = std::make_unique<ServoSimulator>(model, ObjectModel::loadFile(target_path), p);
+    }
+    else
+    {
+      sim_ = std::make_unique<ServoSimulator>(model, p);
+    }
   }
   catch (const std::exception& e)
   {
@@ -125,6 +145,11 @@ void SimStereoCameraNodelet::onInit()
     info_pub_[c] = nh_.advertise<sensor_msgs::CameraInfo>(std::string(side[c]) + "/camera_info", 2);
   }
   truth_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("ground_truth/pose", 10);
+  if (p.eye_to_hand)
+  {
+    target_truth_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("ground_truth/target_pose", 10);
+    target_estimate_sub_ = nh_.subscribe("target_estimate", 10, &SimStereoCameraNodelet::estimateCallback, this);
+  }
   if (lockstep_)
   {
     bool sim_time = false;
@@ -139,9 +164,11 @@ void SimStereoCameraNodelet::onInit()
   state_sub_ = nh_.subscribe("servo_state", 10, &SimStereoCameraNodelet::stateCallback, this);
   estimate_sub_ = nh_.subscribe("estimate", 10, &SimStereoCameraNodelet::estimateCallback, this);
   reset_srv_ = pnh_.advertiseService("reset", &SimStereoCameraNodelet::resetCallback, this);
-  NODELET_INFO("simulated stereo camera: %s at %.1f Hz%s, marker from %s at [%.3f %.3f %.3f] m, latency %.3f s",
+  NODELET_INFO("simulated stereo camera: %s at %.1f Hz%s, %s from %s at [%.3f %.3f %.3f] m%s, latency %.3f s",
                nh_.resolveName("left/image_rect_color").c_str(), p.rate_hz, lockstep_ ? " (lockstep, /clock)" : "",
-               model_path.c_str(), p.start.t.x(), p.start.t.y(), p.start.t.z(), p.latency_s);
+               p.eye_to_hand ? "eye-to-hand: the moving tool marker" : "marker", model_path.c_str(), p.start.t.x(),
+               p.start.t.y(), p.start.t.z(), p.eye_to_hand ? (", the fixed target from " + target_path).c_str() : "",
+               p.latency_s);
   running_ = true;
   thread_ = std::thread(&SimStereoCameraNodelet::run, this);
 }
@@ -150,6 +177,7 @@ ServoSimulatorParams SimStereoCameraNodelet::readParams(const ServoSimulatorPara
 {
   ServoSimulatorParams p = base;
   p.start = readPoseParam(pnh_, "start_pose", base.start);
+  p.target = readPoseParam(pnh_, "target_pose", base.target);
   p.rate_hz = readNumberParam(pnh_, "rate", base.rate_hz);
   p.latency_s = readNumberParam(pnh_, "latency_s", base.latency_s);
   p.hide_marker_after_s = readNumberParam(pnh_, "hide_marker_after_s", base.hide_marker_after_s);
@@ -215,6 +243,11 @@ void SimStereoCameraNodelet::publishFrame(const ServoSimulator::Frame& f, const 
   truth.header.frame_id = frame_id_[0];
   truth.pose = ros_conversions::toPoseMsg(f.truth);
   truth_pub_.publish(truth);
+  if (sim_->params().eye_to_hand)
+  {
+    truth.pose = ros_conversions::toPoseMsg(f.target);
+    target_truth_pub_.publish(truth);
+  }
   for (int c = 0; c < 2; ++c)
   {
     std_msgs::Header h;
@@ -231,8 +264,9 @@ void SimStereoCameraNodelet::cmdCallback(const geometry_msgs::TwistStampedConstP
 {
   if (!msg->header.frame_id.empty() && msg->header.frame_id != frame_id_[0])
   {
-    NODELET_ERROR_THROTTLE(1.0, "%s: the twist is in '%.64s'; this simulator takes the camera's velocity in '%s'",
-                           cmd_sub_.getTopic().c_str(), msg->header.frame_id.c_str(), frame_id_[0].c_str());
+    NODELET_ERROR_THROTTLE(1.0, "%s: the twist is in '%.64s'; this simulator takes the %s velocity in '%s'",
+                           cmd_sub_.getTopic().c_str(), msg->header.frame_id.c_str(),
+                           sim_->params().eye_to_hand ? "tool's" : "camera's", frame_id_[0].c_str());
     return;
   }
   Eigen::Matrix<double, 6, 1> v;

@@ -1,8 +1,10 @@
-// Position-based visual servoing, eye-in-hand (ROS-free): the marker's measured pose in the camera frame in,
-// the camera's velocity twist out. The control law is ViSP's vpServo on vpFeatureTranslation (cdMc) and
-// vpFeatureThetaU (cdRc) with a vpAdaptiveGain, as in ViSP's tutorial-simu-pbvs; around it the safety a servo
-// needs: it starts disabled, a stale or bad pose stops it (one zero twist, then nothing), the twist is scaled
-// down to the speed limits, and no NaN ever leaves it.
+// Position-based visual servoing (ROS-free). Eye-in-hand: the marker's measured pose in the camera frame in, the
+// camera's velocity twist out. Eye-to-hand (a fixed camera watching a tool marker and a target marker): the
+// target's pose in the tool's frame (relativePose) in, the tool's velocity twist in the tool's axes out, which
+// rotateTwist turns into the camera's axes; the law is the same, with the tool in the camera's place. The control law
+// is ViSP's vpServo on vpFeatureTranslation (cdMc) and vpFeatureThetaU (cdRc) with a vpAdaptiveGain, as in ViSP's
+// tutorial-simu-pbvs; around it the safety a servo needs: it starts disabled, a stale or bad pose stops it (one zero
+// twist, then nothing), the twist is scaled down to the speed limits, and no NaN ever leaves it.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,8 +26,10 @@ struct ServoGain
 
 struct ServoParams
 {
-  /// The marker in the camera's optical frame at the goal (cdMo).
+  /// Eye-in-hand: the marker in the camera's optical frame at the goal (cdMo, ~desired_pose). Eye-to-hand: the
+  /// target in the tool marker's frame at the goal (tdMo, ~desired_relative_pose).
   Pose desired = defaultDesired();
+  bool eye_to_hand = false;
   ServoGain gain;
   double max_linear_mps = 0.1;   // the twist is scaled (as a whole, so its direction holds) to keep |v| under this
   double max_angular_rps = 0.5;  // ... and |w| under this
@@ -107,6 +111,15 @@ class PbvsController
   bool nonzero_sent_ = false;  // the last twist sent was not zero: stopping must send a zero once
   ServoOutput last_;
 };
+
+/// Eye-to-hand: the target's pose in the tool's frame from both poses in the camera frame, tMo = cMt^-1 * cMo.
+Pose relativePose(const Pose& cMt, const Pose& cMo);
+/// The twist (an origin's velocity, the angular velocity) re-expressed in the axes rotated by `q` from its own:
+/// with q = cRt, a tool twist in the tool's axes becomes the same motion in the camera's axes.
+Eigen::Matrix<double, 6, 1> rotateTwist(const Eigen::Quaterniond& q, const Eigen::Matrix<double, 6, 1>& twist);
+/// Moves a tool seen by a fixed camera: `twist` is the tool's (its origin's velocity, its angular velocity) in the
+/// camera's axes, applied for dt with the exponential map in the tool's frame, cMt' = cMt * exp(cRt^T twist dt).
+Pose applyToolTwist(const Pose& cMt, const Eigen::Matrix<double, 6, 1>& twist, double dt);
 
 /// Applies a camera-frame twist for dt seconds to the marker's pose in the camera frame, with the exponential
 /// map (vpExponentialMap::direct), as vpSimulatorCamera moves its camera: cMo' = exp(v dt)^-1 * cMo.

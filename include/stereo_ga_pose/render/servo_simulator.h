@@ -1,7 +1,9 @@
-// The closed-loop simulator's stepping (ROS-free): a stereo camera that moves under a velocity command in front
-// of a static marker. The state is the marker's pose in the camera frame; each step integrates the camera-frame
-// twist with the exponential map (as vpSimulatorCamera does) and the renderer draws the pair the camera saw
-// `latency_s` ago. From `hide_marker_after_s` on, a board in front of the camera hides the marker.
+// The closed-loop simulator's stepping (ROS-free). Eye-in-hand: a stereo camera that moves under a velocity
+// command in front of a static marker; the state is the marker's pose in the camera frame, and each step
+// integrates the camera-frame twist with the exponential map (as vpSimulatorCamera does). Eye-to-hand: the camera
+// stays and a tool marker moves under the command (the tool's twist in the camera's axes, applyToolTwist) beside a
+// static target marker. The renderer draws the pair the camera saw `latency_s` ago; from `hide_marker_after_s` on,
+// a board in front of the camera hides the markers.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,7 +18,9 @@ namespace stereo_ga_pose
 {
 struct ServoSimulatorParams
 {
-  Pose start;                         // the marker in the camera's optical frame at t = 0
+  Pose start;                         // the marker (eye-to-hand: the tool marker) in the camera frame at t = 0
+  bool eye_to_hand = false;           // the camera stays; the tool marker moves
+  Pose target;                        // eye-to-hand: the target marker in the camera frame (it never moves)
   double rate_hz = 30.0;              // steps (frames) per second
   double latency_s = 0.0;             // the images show the scene this long ago (rounded to whole steps)
   double hide_marker_after_s = -1.0;  // < 0: never
@@ -34,15 +38,20 @@ class ServoSimulator
   {
     cv::Mat left, right;   // BGR8, rectified (the renderer's ideal rig)
     double stamp_s = 0.0;  // when these images were taken: time() - latency
-    Pose truth;            // the marker in the camera frame at stamp_s
+    Pose truth;            // the marker (eye-to-hand: the tool marker) in the camera frame at stamp_s
+    Pose target;           // eye-to-hand: the target marker in the camera frame
     bool marker_hidden = false;
   };
 
+  /// Eye-in-hand (params.eye_to_hand false).
   ServoSimulator(const ObjectModel& model, const ServoSimulatorParams& params);
+  /// Eye-to-hand: `tool` moves, `target` stays (params.eye_to_hand must be true).
+  ServoSimulator(const ObjectModel& tool, const ObjectModel& target, const ServoSimulatorParams& params);
 
   /// Starts again from `params` (the start pose, latency, hiding) at time 0.
   void reset(const ServoSimulatorParams& params);
-  /// Moves the camera by `twist` (vx, vy, vz, wx, wy, wz; m/s, rad/s; camera frame) for one step.
+  /// Moves the camera (eye-to-hand: the tool) by `twist` (vx, vy, vz, wx, wy, wz; m/s, rad/s; the camera's axes)
+  /// for one step.
   void step(const Eigen::Matrix<double, 6, 1>& twist);
   /// Renders the pair of the current step (seen `latency_s` ago).
   Frame frame() const;
@@ -57,8 +66,9 @@ class ServoSimulator
   int latencySteps() const;
 
   ServoSimulatorParams params_;
-  StereoRenderer renderer_;
-  std::deque<Pose> history_;  // the last latencySteps() + 1 states, newest last
+  std::vector<ObjectModel> models_;  // eye-to-hand: the tool's, the target's
+  mutable StereoRenderer renderer_;  // eye-to-hand: its scene is both markers, set per frame
+  std::deque<Pose> history_;         // the last latencySteps() + 1 states, newest last
   long step_ = 0;
 };
 
