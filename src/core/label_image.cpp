@@ -1,5 +1,6 @@
 #include "stereo_ga_pose/core/label_image.h"
 
+#include <algorithm>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
@@ -307,9 +308,15 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   std::vector<cv::Rect> rois;
   for (const cv::Rect& r : regions)
   {
-    if ((r & full).area() > 0)
+    const cv::Rect c = r & full;
+    if (c == full)
     {
-      rois.push_back(r & full);
+      rois.assign(1, full);  // the whole image: no other region adds a pixel, and nothing needs zeroing
+      break;
+    }
+    if (c.area() > 0 && std::none_of(rois.begin(), rois.end(), [&](const cv::Rect& k) { return (k & c) == c; }))
+    {
+      rois.push_back(c);  // not inside one already there
     }
   }
   const bool four = order == PixelOrder::BGRA || order == PixelOrder::RGBA;

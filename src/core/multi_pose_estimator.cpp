@@ -85,7 +85,9 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
     {
       consecutive = consecutive && bits[c] == bits[0] + static_cast<int>(c);
     }
-    map.as_is = consecutive && bits[0] == 0 && bits.size() == colors_.size();
+    // The model's colours are the shared image's first bits, in order: it reads the shared image itself. The other
+    // models' bits above them are never looked at (every reader tests a model's own colour bits).
+    map.as_is = consecutive && bits[0] == 0;
     map.shift = consecutive ? bits[0] : -1;
     map.mask = static_cast<std::uint8_t>((1u << bits.size()) - 1u);
     for (int v = 0; v < 256; ++v)

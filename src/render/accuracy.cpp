@@ -273,6 +273,8 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
     rep.models.push_back(m.frame_id);
   }
   std::vector<double> alone_cold, together_cold, alone_tracked, together_tracked, extra_cold, extra_tracked;
+  std::vector<double> alone_classify, together_classify;
+  std::vector<std::vector<double>> together_search(models.size()), together_refine(models.size());
   std::mt19937_64 rng(o.seed);
   for (int i = 0; i < o.pairs; ++i)
   {
@@ -284,11 +286,18 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
     together.reset();
     const std::vector<PoseEstimate> all = together.estimate(l, r, PixelOrder::BGR);
     together_cold.push_back(all[0].timing.total_ms);
+    together_classify.push_back(all[0].timing.classify_ms);
     double others_cold = 0.0;
     for (std::size_t m = 0; m < models.size(); ++m)
     {
+      together_search[m].push_back(all[m].timing.search_ms);
+      together_refine[m].push_back(all[m].timing.refine_ms);
       alone[m]->reset();
       const PoseEstimate e = alone[m]->estimate(l, r, PixelOrder::BGR);
+      if (m == 0)
+      {
+        alone_classify.push_back(e.timing.classify_ms);
+      }
       (m == 0 ? alone_cold.emplace_back() : others_cold) += e.timing.total_ms;
       rep.alone[m].frames.push_back(compareToTruth(e, truth[m], o));
       rep.together[m].frames.push_back(compareToTruth(all[m], truth[m], o));
@@ -343,6 +352,13 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
   rep.together_cold_ms = median(together_cold);
   rep.alone_tracked_ms = median(alone_tracked);
   rep.together_tracked_ms = median(together_tracked);
+  rep.alone_classify_ms = median(alone_classify);
+  rep.together_classify_ms = median(together_classify);
+  for (std::size_t m = 0; m < models.size(); ++m)
+  {
+    rep.together_search_ms.push_back(median(together_search[m]));
+    rep.together_refine_ms.push_back(median(together_refine[m]));
+  }
   rep.extra_cold = median(extra_cold);
   rep.extra_tracked = median(extra_tracked);
   return rep;

@@ -120,10 +120,14 @@ int main(int argc, char** argv)
                            {"together_tracked_ms", r.together_tracked_ms},
                            {"extra_cold", r.extra_cold},
                            {"extra_tracked", r.extra_tracked},
+                           {"alone_classify_ms", r.alone_classify_ms},
+                           {"together_classify_ms", r.together_classify_ms},
                            {"models", nlohmann::json::array()}};
           for (std::size_t m = 0; m < models.size(); ++m)
           {
             j["models"].push_back({{"model", r.models[m]},
+                                   {"together_search_ms", r.together_search_ms[m]},
+                                   {"together_refine_ms", r.together_refine_ms[m]},
                                    {"alone_success_rate", r.alone[m].success_rate},
                                    {"together_success_rate", r.together[m].success_rate},
                                    {"alone_valid_but_wrong", r.alone[m].valid_but_wrong},
@@ -153,6 +157,14 @@ int main(int argc, char** argv)
             "median ms, tracked: %s alone %.2f, all %zu together %.2f; the others add %.2f of their cost "
             "alone\n",
             r.models[0].c_str(), r.alone_tracked_ms, models.size(), r.together_tracked_ms, r.extra_tracked);
+        std::printf("median ms of a cold frame: classification %.2f alone (%s), %.2f shared;", r.alone_classify_ms,
+                    r.models[0].c_str(), r.together_classify_ms);
+        for (std::size_t m = 0; m < r.models.size(); ++m)
+        {
+          std::printf("%s %s search %.2f refinement %.2f", m ? "," : "", r.models[m].c_str(), r.together_search_ms[m],
+                      r.together_refine_ms[m]);
+        }
+        std::printf("\n");
       }
       return 0;
     }

@@ -66,7 +66,7 @@ class MultiPoseEstimator
   /// How model i's label byte comes from the shared one: the same byte, a shift and a mask, or a table.
   struct BitMap
   {
-    bool as_is = false;  // the model's colours are the shared image's, in order
+    bool as_is = false;  // the model's colours are the shared image's first bits, in order
     int shift = -1;      // >= 0: its colours are consecutive bits from this one
     std::uint8_t mask = 0;
     std::array<std::uint8_t, 256> lut{};

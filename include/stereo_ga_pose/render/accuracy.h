@@ -109,6 +109,10 @@ struct MultiAccuracyReport
   /// What the models after the first add, as a share of what they cost alone: the median over the frames of
   /// (together - first alone) / (the others alone, summed). 1: no saving; the shared classification makes it less.
   double extra_cold = 0.0, extra_tracked = 0.0;
+  /// Where a cold frame's time goes, medians in ms: the classification alone (the first model's) and shared (all
+  /// models' colours), and per model its search (blob seeds and GA) and refinement when together.
+  double alone_classify_ms = 0.0, together_classify_ms = 0.0;
+  std::vector<double> together_search_ms, together_refine_ms;
 };
 
 MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models, const EstimatorParams& params,
