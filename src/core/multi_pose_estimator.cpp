@@ -38,6 +38,39 @@ void forDisc(const cv::Size& size, const Eigen::Vector2d& uv, double rx, double 
 }
 }  // namespace
 
+std::vector<ColorClass> sharedColorClasses(const std::vector<const ObjectModel*>& models,
+                                           std::vector<std::vector<int>>* bits)
+{
+  std::vector<ColorClass> classes;
+  for (std::size_t i = 0; i < models.size(); ++i)
+  {
+    for (std::size_t k = 0; k < i; ++k)
+    {
+      if (models[k]->frame_id == models[i]->frame_id)
+      {
+        throw ConfigError("two models have frame_id '" + models[i]->frame_id +
+                          "': each model's pose needs a frame (and topics) of its own");
+      }
+    }
+    std::vector<int> own;
+    for (const ColorClass& c : models[i]->colors)
+    {
+      own.push_back(addColorClass(&classes, c));
+    }
+    if (bits)
+    {
+      bits->push_back(own);
+    }
+  }
+  if (classes.size() > static_cast<std::size_t>(kMaxColors))
+  {
+    throw ConfigError("the models have " + std::to_string(classes.size()) + " distinct colour classes, but at most " +
+                      std::to_string(kMaxColors) +
+                      " fit the shared label image: give models the same classes where they share a colour");
+  }
+  return classes;
+}
+
 MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator>> estimators)
     : estimators_(std::move(estimators))
 {
@@ -45,6 +78,7 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
   {
     throw ConfigError("no object model to estimate");
   }
+  std::vector<const ObjectModel*> models;
   for (const auto& e : estimators_)
   {
     if (!e)
@@ -56,27 +90,9 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
       throw ConfigError("colors.adapt needs a single model: with several models ('" + e->model().frame_id +
                         "' among them) one classification serves them all, so no model may turn its hue windows");
     }
-    for (const auto& other : estimators_)
-    {
-      if (other != e && other->model().frame_id == e->model().frame_id)
-      {
-        throw ConfigError("two models have frame_id '" + e->model().frame_id +
-                          "': each model's pose needs a frame (and topics) of its own");
-      }
-    }
-    std::vector<int> bits;
-    for (const ColorClass& c : e->model().colors)
-    {
-      bits.push_back(addColorClass(&colors_, c));
-    }
-    union_bit_.push_back(bits);
+    models.push_back(&e->model());
   }
-  if (colors_.size() > static_cast<std::size_t>(kMaxColors))
-  {
-    throw ConfigError("the models have " + std::to_string(colors_.size()) + " distinct colour classes, but at most " +
-                      std::to_string(kMaxColors) +
-                      " fit the shared label image: give models the same classes where they share a colour");
-  }
+  colors_ = sharedColorClasses(models, &union_bit_);
   for (const std::vector<int>& bits : union_bit_)
   {
     BitMap map;

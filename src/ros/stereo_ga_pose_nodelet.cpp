@@ -203,29 +203,20 @@ void StereoGaPoseNodelet::loadModels()
     model_paths_.push_back(params_.node.model.empty() ? packageDataFile("config/model_4ball.yaml")
                                                       : params_.node.model);
   }
-  std::vector<ColorClass> classes;
-  for (std::size_t i = 0; i < model_paths_.size(); ++i)
+  std::vector<const ObjectModel*> loaded;
+  models_.reserve(model_paths_.size());  // the pointers stay valid while it fills
+  for (const std::string& path : model_paths_)
   {
-    ObjectModel m = ObjectModel::loadFile(model_paths_[i]);
-    for (const ObjectModel& other : models_)
-    {
-      if (other.frame_id == m.frame_id)
-      {
-        throw ConfigError("~models: '" + model_paths_[i] + "' has frame_id '" + m.frame_id +
-                          "', as an earlier model does: each model needs a frame (and topics) of its own");
-      }
-    }
-    for (const ColorClass& c : m.colors)
-    {
-      addColorClass(&classes, c);
-    }
-    models_.push_back(std::move(m));
+    models_.push_back(ObjectModel::loadFile(path));
+    loaded.push_back(&models_.back());
   }
-  if (classes.size() > static_cast<std::size_t>(kMaxColors))
+  try
   {
-    throw ConfigError("~models: the models have " + std::to_string(classes.size()) +
-                      " distinct colour classes, but one classification holds at most " + std::to_string(kMaxColors) +
-                      ": give models the same classes where they share a colour");
+    sharedColorClasses(loaded);  // what the estimator would refuse on the first frame, refused at start
+  }
+  catch (const ConfigError& e)
+  {
+    throw ConfigError(std::string("~models: ") + e.what());
   }
   if (models_.size() == 1)
   {

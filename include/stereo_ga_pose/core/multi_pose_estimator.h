@@ -19,6 +19,12 @@
 
 namespace stereo_ga_pose
 {
+/// The colour classes one classification of `models` needs: each distinct class once (sameClassification), in the
+/// order first met; `bits` (when given) gets per model the shared bit of each of its colours. Throws ConfigError
+/// when two models share a frame_id or the classes do not fit a label image (kMaxColors).
+std::vector<ColorClass> sharedColorClasses(const std::vector<const ObjectModel*>& models,
+                                           std::vector<std::vector<int>>* bits = nullptr);
+
 class MultiPoseEstimator
 {
  public:
