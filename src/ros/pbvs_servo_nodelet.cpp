@@ -309,13 +309,9 @@ bool PbvsServoNodelet::toOutputFrame(const Eigen::Matrix<double, 6, 1>& twist, c
     tf_error_ = "the tf from '" + camera_frame_ + "' to '" + output_frame_ + "' has no valid rotation";
     return false;
   }
-  // The camera's velocity (of its origin) expressed in the output frame's axes.
-  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-  Eigen::Matrix<double, 6, 1> v;
-  v.head<3>() = R * twist.head<3>();
-  v.tail<3>() = R * twist.tail<3>();
+  // The same velocity (of the camera's origin, or the tool's) expressed in the output frame's axes.
   msg->header.frame_id = output_frame_;
-  msg->twist = toTwist(v);
+  msg->twist = toTwist(rotateTwist(q, twist));
   tf_error_.clear();
   return true;
 }

@@ -119,21 +119,27 @@ double readNumberParam(const ros::NodeHandle& pnh, const std::string& name, doub
   return toNumber(v);
 }
 
+bool readEyeToHandMode(const ros::NodeHandle& pnh)
+{
+  XmlRpc::XmlRpcValue mode;
+  if (!pnh.getParam("mode", mode))
+  {
+    return false;
+  }
+  if (mode.getType() != XmlRpc::XmlRpcValue::TypeString ||
+      (static_cast<std::string>(mode) != "eye_in_hand" && static_cast<std::string>(mode) != "eye_to_hand"))
+  {
+    throw ConfigError(where(pnh, "mode") +
+                      " must be 'eye_in_hand' (the camera moves) or 'eye_to_hand' (a fixed camera watches the tool "
+                      "marker and the target)");
+  }
+  return static_cast<std::string>(mode) == "eye_to_hand";
+}
+
 ServoParams readServoParams(const ros::NodeHandle& pnh)
 {
   ServoParams p;
-  XmlRpc::XmlRpcValue mode;
-  if (pnh.getParam("mode", mode))
-  {
-    if (mode.getType() != XmlRpc::XmlRpcValue::TypeString ||
-        (static_cast<std::string>(mode) != "eye_in_hand" && static_cast<std::string>(mode) != "eye_to_hand"))
-    {
-      throw ConfigError(where(pnh, "mode") +
-                        " must be 'eye_in_hand' (the camera moves) or 'eye_to_hand' (a fixed "
-                        "camera watches the tool marker and the target)");
-    }
-    p.eye_to_hand = static_cast<std::string>(mode) == "eye_to_hand";
-  }
+  p.eye_to_hand = readEyeToHandMode(pnh);
   if (p.eye_to_hand)
   {
     // No default: a goal made up here would drive the tool somewhere nobody asked for.

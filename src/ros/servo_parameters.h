@@ -17,7 +17,10 @@ Pose readPoseParam(const ros::NodeHandle& pnh, const std::string& name, const Po
 /// A number parameter (int or double) or `fallback`; a string or other type is an error naming it.
 double readNumberParam(const ros::NodeHandle& pnh, const std::string& name, double fallback);
 
-/// ~mode (eye_in_hand, eye_to_hand), ~desired_pose (eye_in_hand) or ~desired_relative_pose (eye_to_hand, required),
+/// ~mode: false for eye_in_hand (also when unset), true for eye_to_hand; anything else is an error naming it.
+bool readEyeToHandMode(const ros::NodeHandle& pnh);
+
+/// ~mode (readEyeToHandMode), ~desired_pose (eye_in_hand) or ~desired_relative_pose (eye_to_hand, required),
 /// ~gain/{lambda_0,lambda_inf,slope_0}, ~max_linear_mps, ~max_angular_rps, ~pose_timeout_s,
 /// ~converged_translation_m, ~converged_rotation_rad; validated.
 ServoParams readServoParams(const ros::NodeHandle& pnh);

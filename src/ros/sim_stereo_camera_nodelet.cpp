@@ -88,14 +88,7 @@ void SimStereoCameraNodelet::onInit()
   std::string target_path;
   try
   {
-    const std::string mode = pnh_.param<std::string>("mode", "eye_in_hand");
-    if (mode != "eye_in_hand" && mode != "eye_to_hand")
-    {
-      throw ConfigError(pnh_.resolveName("mode") +
-                        " must be 'eye_in_hand' (the camera moves) or 'eye_to_hand' (the "
-                        "tool marker moves)");
-    }
-    p.eye_to_hand = mode == "eye_to_hand";
+    p.eye_to_hand = readEyeToHandMode(pnh_);
     model_path = pnh_.param<std::string>(
         "model", packageDataFile(p.eye_to_hand ? "config/model_tool.yaml" : "config/model_4ball.yaml"));
     const ObjectModel model = ObjectModel::loadFile(model_path);
