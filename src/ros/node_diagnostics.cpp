@@ -16,6 +16,22 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0)
   std::snprintf(buf, sizeof buf, fmt, a, b, c);
   return buf;
 }
+/// The last estimate's summary: OK "tracking" or "found" when valid, else WARN `not_found` with why the search ended.
+void summarizeLast(diagnostic_updater::DiagnosticStatusWrapper& stat, const std::string& not_found, bool valid,
+                   bool tracked, const std::string& stop)
+{
+  using diagnostic_msgs::DiagnosticStatus;
+  if (!valid)
+  {
+    stat.summary(DiagnosticStatus::WARN,
+                 not_found + (stop == "budget" ? " within ga.max_frame_ms (search cut at the budget)"
+                                               : " (fitness below min_fitness)"));
+  }
+  else
+  {
+    stat.summary(DiagnosticStatus::OK, tracked ? "tracking" : "found");
+  }
+}
 }  // namespace
 
 NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, double expected_hz,
@@ -199,15 +215,9 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   {
     stat.summary(DiagnosticStatus::OK, "all " + std::to_string(s.models.size()) + " models found");
   }
-  else if (!s.last_valid)
-  {
-    stat.summary(DiagnosticStatus::WARN, s.last_stop == "budget"
-                                             ? "target not found within ga.max_frame_ms (search cut at the budget)"
-                                             : "target not found (fitness below min_fitness)");
-  }
   else
   {
-    stat.summary(DiagnosticStatus::OK, s.last_tracked ? "tracking" : "found");
+    summarizeLast(stat, "target not found", s.last_valid, s.last_tracked, s.last_stop);
   }
   stat.add("left images received", s.left_in);
   stat.add("right images received", s.right_in);
@@ -251,15 +261,9 @@ void NodeDiagnostics::runModel(std::size_t i, diagnostic_updater::DiagnosticStat
   {
     stat.summary(DiagnosticStatus::WARN, "no estimate yet");
   }
-  else if (!m.last_valid)
-  {
-    stat.summary(DiagnosticStatus::WARN, m.last_stop == "budget"
-                                             ? "not found within ga.max_frame_ms (search cut at the budget)"
-                                             : "not found (fitness below min_fitness)");
-  }
   else
   {
-    stat.summary(DiagnosticStatus::OK, m.last_tracked ? "tracking" : "found");
+    summarizeLast(stat, "not found", m.last_valid, m.last_tracked, m.last_stop);
   }
   stat.add("frame_id", m.frame_id);
   stat.add("valid estimates", m.valid);
