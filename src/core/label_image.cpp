@@ -285,6 +285,7 @@ LabelClassifier::LabelClassifier(const std::vector<ColorClass>& colors, SimdLeve
       }
       g->gate[k] = gi;
     }
+    label_simd::setHueRanges(g.get());
     gates_ = g;
   }
 }

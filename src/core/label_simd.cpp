@@ -1,5 +1,6 @@
 #include "label_simd.h"
 
+#include <cmath>
 #include <cstring>
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -18,6 +19,39 @@ namespace stereo_ga_pose
 {
 namespace label_simd
 {
+void setHueRanges(ColourGates* g)
+{
+  const auto bits = [](float f)
+  {
+    std::uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+  };
+  g->ranges = true;
+  g->range_flip = 0;
+  for (int k = 0; k < g->n; ++k)
+  {
+    float lo = g->lo[k], hi = g->hi[k];
+    if (g->wraps[k])
+    {
+      // h >= lo or h <= hi, the complement of (hi, lo) = [next float above hi, next float below lo].
+      const float a = std::nextafter(hi, 1e9f), b = std::nextafter(lo, -1e9f);
+      lo = a;
+      hi = b;
+      g->range_flip |= 1 << k;
+    }
+    // A defined hue is never below +0, so a lower bound at or below 0 is +0.
+    lo = lo <= 0.0f ? 0.0f : lo;
+    if (!(lo <= hi) || !(hi >= 0.0f) || !(hi <= 360.0f) || !(lo <= 360.0f))
+    {
+      g->ranges = false;  // an empty range, or a bound these kernels do not order
+      return;
+    }
+    g->range_lo[k] = bits(lo);
+    g->range_span[k] = bits(hi) - bits(lo);
+  }
+}
+
 #ifdef SGP_X86_SIMD
 namespace
 {
@@ -46,12 +80,18 @@ __attribute__((target("avx512f,avx512bw"))) int rowAvx512(const std::uint8_t* px
   const int nc = kColours > 0 ? kColours : gates.n;
   const int ng = kGates > 0 ? kGates : gates.n_gates;
   __m512 lo[8], hi[8], min_s[8];
-  __m512i min_max[8];
+  __m512i min_max[8], range_lo[8], range_span[8];
+  // The fixed kernels (one shared gate) test windows as integer ranges of the hue's bit patterns (setHueRanges):
+  // integer ops, which issue on more ports than float compares, and no case split for windows through 0.
+  constexpr bool kRanges = kColours > 0 && kGates == 1;
   for (int k = 0; k < nc; ++k)
   {
     lo[k] = _mm512_set1_ps(gates.lo[k]);
     hi[k] = _mm512_set1_ps(gates.hi[k]);
+    range_lo[k] = _mm512_set1_epi32(static_cast<int>(gates.range_lo[k]));
+    range_span[k] = _mm512_set1_epi32(static_cast<int>(gates.range_span[k]));
   }
+  const __m512i range_flip = _mm512_set1_epi32(gates.range_flip);
   for (int k = 0; k < ng; ++k)
   {
     min_s[k] = _mm512_set1_ps(gates.min_s[k]);
@@ -91,7 +131,13 @@ __attribute__((target("avx512f,avx512bw"))) int rowAvx512(const std::uint8_t* px
                           _mm512_cmpge_epi32_mask(mx, min_max[k]));
     }
     __m512i bits = _mm512_setzero_si512();
-    for (int k = 0; k < nc; ++k)
+    for (int k = 0; k < nc && kRanges; ++k)
+    {
+      const __mmask16 in =
+          _mm512_cmple_epu32_mask(_mm512_sub_epi32(_mm512_castps_si512(h), range_lo[k]), range_span[k]);
+      bits = _mm512_mask_or_epi32(bits, in, bits, _mm512_set1_epi32(1 << k));
+    }
+    for (int k = 0; k < nc && !kRanges; ++k)
     {
       // A window not through 0: the second compare masked by the first (an AND for free); one shared gate is applied
       // once to all the bits below.
@@ -101,7 +147,11 @@ __attribute__((target("avx512f,avx512bw"))) int rowAvx512(const std::uint8_t* px
       const __mmask16 in = kGates == 1 ? in_window : _mm512_kand(in_window, sv[gates.gate[k]]);
       bits = _mm512_mask_or_epi32(bits, in, bits, _mm512_set1_epi32(1 << k));
     }
-    if (kGates == 1)
+    if (kRanges)
+    {
+      bits = _mm512_maskz_xor_epi32(sv[0], bits, range_flip);  // NaN hues (in no range) are not `defined`
+    }
+    else if (kGates == 1)
     {
       bits = _mm512_maskz_mov_epi32(sv[0], bits);
     }
@@ -117,7 +167,7 @@ int classifyRowAvx512(const std::uint8_t* px, int n, int step, bool rgb_first, c
   // The default model (4 colours, one shared S/V gate) and two such models on one classification (8 colours, one
   // gate) get loops the compiler unrolls; pixel order and size are template arguments so the loop carries no branch
   // on them.
-  const int fixed = gates.n_gates == 1 && (gates.n == 4 || gates.n == 8) ? gates.n : 0;
+  const int fixed = gates.n_gates == 1 && gates.ranges && (gates.n == 4 || gates.n == 8) ? gates.n : 0;
   using Row = int (*)(const std::uint8_t*, int, const ColourGates&, std::uint8_t*);
   static const Row rows[3][2][2] = {
       {{rowAvx512<0, 0, 3, false>, rowAvx512<0, 0, 3, true>}, {rowAvx512<0, 0, 4, false>, rowAvx512<0, 0, 4, true>}},
@@ -142,15 +192,20 @@ __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int 
   // The gates as vectors, once per row. A window is (h >= lo and h <= hi), or for one through 0
   // (h >= lo or h <= hi): written as and | (wraps & or), without a branch.
   __m256 lo[8], hi[8], min_s[8];
-  __m256i wraps[8], min_max[8], bit[8];
+  __m256i wraps[8], min_max[8], bit[8], range_lo[8], range_span[8];
   const int nc = gates.n, ng = gates.n_gates;
+  // One shared gate: the windows as integer ranges of the hue's bit patterns (setHueRanges), as for AVX-512.
+  const bool ranges = ng == 1 && gates.ranges;
   for (int k = 0; k < nc; ++k)
   {
     lo[k] = _mm256_set1_ps(gates.lo[k]);
     hi[k] = _mm256_set1_ps(gates.hi[k]);
     wraps[k] = _mm256_set1_epi32(gates.wraps[k] ? -1 : 0);
     bit[k] = _mm256_set1_epi32(1 << k);
+    range_lo[k] = _mm256_set1_epi32(static_cast<int>(gates.range_lo[k]));
+    range_span[k] = _mm256_set1_epi32(static_cast<int>(gates.range_span[k]));
   }
+  const __m256i range_flip = _mm256_set1_epi32(ranges ? gates.range_flip : 0);
   for (int k = 0; k < ng; ++k)
   {
     min_s[k] = _mm256_set1_ps(gates.min_s[k]);
@@ -190,7 +245,15 @@ __attribute__((target("avx2"))) int classifyRowAvx2(const std::uint8_t* px, int 
                                _mm256_cmpgt_epi32(mx, min_max[k]));
     }
     __m256i bits = _mm256_setzero_si256();
-    for (int k = 0; k < nc; ++k)
+    for (int k = 0; k < nc && ranges; ++k)
+    {
+      // Unsigned x <= span as min(x, span) == x (AVX2 has no unsigned compare).
+      const __m256i off = _mm256_sub_epi32(_mm256_castps_si256(h), range_lo[k]);
+      const __m256i in = _mm256_cmpeq_epi32(_mm256_min_epu32(off, range_span[k]), off);
+      bits = _mm256_or_si256(bits, _mm256_and_si256(in, bit[k]));
+    }
+    bits = _mm256_xor_si256(bits, range_flip);
+    for (int k = 0; k < nc && !ranges; ++k)
     {
       const __m256i ge = _mm256_castps_si256(_mm256_cmp_ps(h, lo[k], _CMP_GE_OQ));
       const __m256i le = _mm256_castps_si256(_mm256_cmp_ps(h, hi[k], _CMP_LE_OQ));
@@ -233,7 +296,11 @@ struct NeonGates
       lo[k] = vdupq_n_f32(gates.lo[k]);
       hi[k] = vdupq_n_f32(gates.hi[k]);
       wraps[k] = vdupq_n_u32(gates.wraps[k] ? ~0u : 0u);
+      range_lo[k] = vdupq_n_u32(gates.range_lo[k]);
+      range_span[k] = vdupq_n_u32(gates.range_span[k]);
     }
+    ranges = ng == 1 && gates.ranges;  // one shared gate: the windows as integer ranges (setHueRanges)
+    range_flip = vdupq_n_u32(ranges ? static_cast<std::uint32_t>(gates.range_flip) : 0u);
     for (int k = 0; k < ng; ++k)
     {
       min_s[k] = vdupq_n_f32(gates.min_s[k]);
@@ -260,6 +327,15 @@ struct NeonGates
       sv[k] = vandq_u32(vcgeq_f32(s, min_s[k]), vcgeq_u32(mx, min_max[k]));
     }
     uint32x4_t out = vdupq_n_u32(0);
+    if (ranges)
+    {
+      for (int k = 0; k < nc; ++k)
+      {
+        const uint32x4_t in = vcleq_u32(vsubq_u32(vreinterpretq_u32_f32(h), range_lo[k]), range_span[k]);
+        out = vorrq_u32(out, vandq_u32(in, vdupq_n_u32(1u << k)));
+      }
+      return vandq_u32(vandq_u32(veorq_u32(out, range_flip), sv[0]), defined);
+    }
     for (int k = 0; k < nc; ++k)
     {
       const uint32x4_t ge = vcgeq_f32(h, lo[k]), le = vcleq_f32(h, hi[k]);
@@ -270,8 +346,9 @@ struct NeonGates
     return vandq_u32(out, defined);
   }
   float32x4_t lo[kC], hi[kC], min_s[kG];
-  uint32x4_t wraps[kC], min_max[kG];
+  uint32x4_t wraps[kC], min_max[kG], range_lo[kC], range_span[kC], range_flip;
   int nc, ng;
+  bool ranges;
   const int* gate;
 };
 

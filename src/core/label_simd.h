@@ -19,7 +19,18 @@ struct ColourGates
   int n_gates = 0;
   float min_s[8];
   int min_max[8];  // smallest max(r, g, b) whose V passes (256: none)
+  /// The hue windows as ranges of IEEE bit patterns, for kernels that test a window with one integer subtraction
+  /// and one unsigned compare (a defined hue is a float in [0, 360], whose bit patterns order as the floats do):
+  /// colour k holds when (bits(h) - range_lo[k]) <= range_span[k], unsigned, flipped for the colours in
+  /// `range_flip` (a window through 0 is tested as its complement, the open gap (hi, lo)). `ranges` is false
+  /// when some window cannot be put so (a bound outside [0, 360], a window covering every hue).
+  bool ranges = false;
+  std::uint32_t range_lo[8], range_span[8];
+  int range_flip = 0;
 };
+
+/// Fills `g`'s range fields from its lo, hi and wraps.
+void setHueRanges(ColourGates* g);
 
 // The kernels are internal to the core library (direct calls, no PLT); which one runs: cpuSimdLevel().
 #pragma GCC visibility push(hidden)

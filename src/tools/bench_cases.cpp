@@ -13,6 +13,7 @@
 #include "stereo_ga_pose/backends/cpu_fast.h"
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/data_paths.h"
+#include "stereo_ga_pose/core/multi_pose_estimator.h"
 #include "stereo_ga_pose/core/refinement.h"
 #include "stereo_ga_pose/core/statistics.h"
 #include "stereo_ga_pose/render/accuracy.h"
@@ -92,6 +93,21 @@ void BM_Classify(benchmark::State& st, SimdLevel level)
 {
   Scene& s = scene();
   const LabelClassifier classifier(s.model.colors, level);
+  for (auto _ : st)
+  {
+    benchmark::DoNotOptimize(classifier.classify(s.left, PixelOrder::BGR));
+  }
+  st.counters["pixels_per_s"] = benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The default marker's and the tool marker's colours together (8 classes, one gate): the shared classification of
+// a node with both models.
+void BM_ClassifyTwoModels(benchmark::State& st)
+{
+  Scene& s = scene();
+  const ObjectModel tool = ObjectModel::loadFile(packageDataFile("config/model_tool.yaml"));
+  const std::vector<ColorClass> colors = sharedColorClasses({&s.model, &tool});
+  const LabelClassifier classifier(colors);
   for (auto _ : st)
   {
     benchmark::DoNotOptimize(classifier.classify(s.left, PixelOrder::BGR));
@@ -551,6 +567,7 @@ std::vector<Case> registerCases()
   };
   add("BM_Classify640x480", BM_Classify, SimdLevel::kBest)->Unit(benchmark::kMillisecond);
   add("BM_Classify640x480Reference", BM_ClassifyReference)->Unit(benchmark::kMillisecond);
+  add("BM_Classify640x480/two_models", BM_ClassifyTwoModels)->Unit(benchmark::kMillisecond);
   for (SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kNeon, SimdLevel::kScalar})
   {
     if (usableSimdLevel(level) == level && level != cpuSimdLevel())

@@ -73,7 +73,8 @@ LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<Co
                     const std::string& what = "image");
 
 /// The fast classifier. On CPUs with AVX-512 or AVX2 it runs the reference's float HSV arithmetic on 16 or 8
-/// pixels at a time (value gates as integer thresholds); otherwise, and for the last pixels of a row, the HSV test
+/// pixels at a time (value gates as integer thresholds; with one shared saturation/value gate, hue windows as
+/// ranges of the hue's bit patterns); otherwise, and for the last pixels of a row, the HSV test
 /// factored into two tables built from the reference functions (hue bits by max channel, max - min and the
 /// hue numerator; S/V bits by max and max - min). Either way its labels equal the reference's for every one
 /// of the 2^24 colours (a test checks all of them, on both paths).
