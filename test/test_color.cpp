@@ -231,6 +231,52 @@ TEST(Classify, SeveralRegionsEachPixelOnceTheRestZero)
   }
 }
 
+TEST(Classify, ViewsHoldEachReadersBitsInsideTheRegionsTheRestZero)
+{
+  // Two models' eight colours: one view takes bits 4-7 (a shift), one bits 6, 1, 3 (a table); the view of
+  // bits 0-3 is the shared image itself.
+  std::vector<ColorClass> eight = defaultModel().colors;
+  for (const ColorClass& c : ObjectModel::loadFile(sourcePath("config/model_tool.yaml")).colors)
+  {
+    eight.push_back(c);
+  }
+  const LabelView shifted({4, 5, 6, 7}), picked({6, 1, 3}), first({0, 1, 2, 3});
+  EXPECT_FALSE(shifted.asIs());
+  EXPECT_FALSE(picked.asIs());
+  EXPECT_TRUE(first.asIs());
+  cv::Mat img(60, 90, CV_8UC3);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+  const LabelImage ref = classify(img, PixelOrder::BGR, eight);
+  const std::vector<std::vector<cv::Rect>> region_sets = {{{0, 0, 90, 60}}, {{5, 5, 40, 30}, {30, 20, 50, 30}}};
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
+  {
+    for (const std::vector<cv::Rect>& regions : region_sets)
+    {
+      std::vector<LabelImage> views;
+      const LabelImage got =
+          LabelClassifier(eight, level).classify(img, PixelOrder::BGR, regions, "image", {&shifted, &picked}, &views);
+      ASSERT_EQ(views.size(), 2u);
+      for (int y = 0; y < img.rows; ++y)
+      {
+        for (int x = 0; x < img.cols; ++x)
+        {
+          bool inside = false;
+          for (const cv::Rect& r : regions)
+          {
+            inside = inside || r.contains(cv::Point(x, y));
+          }
+          const int b = inside ? ref.bits.at<std::uint8_t>(y, x) : 0;
+          ASSERT_EQ(got.bits.at<std::uint8_t>(y, x), b) << simdLevelName(level);
+          ASSERT_EQ(views[0].bits.at<std::uint8_t>(y, x), b >> 4) << simdLevelName(level) << " at " << x << ", " << y;
+          ASSERT_EQ(views[1].bits.at<std::uint8_t>(y, x),
+                    ((b >> 6) & 1) | (((b >> 1) & 1) << 1) | (((b >> 3) & 1) << 2))
+              << simdLevelName(level) << " at " << x << ", " << y;
+        }
+      }
+    }
+  }
+}
+
 TEST(Classify, FastImageEqualsReferenceImage)
 {
   const ObjectModel m = defaultModel();

@@ -301,8 +301,56 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   return classify(image, order, std::vector<cv::Rect>{region}, what);
 }
 
+LabelView::LabelView(const std::vector<int>& bits)
+{
+  bool consecutive = true;
+  for (std::size_t c = 0; c < bits.size(); ++c)
+  {
+    consecutive = consecutive && bits[c] == bits[0] + static_cast<int>(c);
+  }
+  as_is_ = consecutive && !bits.empty() && bits[0] == 0;
+  shift_ = consecutive && !bits.empty() ? bits[0] : -1;
+  mask_ = static_cast<std::uint8_t>((1u << bits.size()) - 1u);
+  for (int v = 0; v < 256; ++v)
+  {
+    int out = 0;
+    for (std::size_t c = 0; c < bits.size(); ++c)
+    {
+      out |= ((v >> bits[c]) & 1) << c;
+    }
+    lut_[v] = static_cast<std::uint8_t>(out);
+  }
+}
+
+void LabelView::apply(const std::uint8_t* __restrict src, std::uint8_t* __restrict dst, int n) const
+{
+  // Locals: a byte store may alias any field, which would stop the vectoriser.
+  const int shift = shift_;
+  const std::uint8_t mask = mask_;
+  if (shift >= 0)
+  {
+    for (int x = 0; x < n; ++x)
+    {
+      dst[x] = static_cast<std::uint8_t>((src[x] >> shift) & mask);
+    }
+    return;
+  }
+  const std::uint8_t* lut = lut_;
+  for (int x = 0; x < n; ++x)
+  {
+    dst[x] = lut[src[x]];
+  }
+}
+
 LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const std::vector<cv::Rect>& regions,
                                      const std::string& what) const
+{
+  return classify(image, order, regions, what, {}, nullptr);
+}
+
+LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, const std::vector<cv::Rect>& regions,
+                                     const std::string& what, const std::vector<const LabelView*>& views,
+                                     std::vector<LabelImage>* view_images) const
 {
   checkImage(image, order, what);
   const cv::Rect full(0, 0, image.cols, image.rows);
@@ -325,9 +373,22 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
   const int step = four ? 4 : 3;
   const int ri = rgb_first ? 0 : 2, bi = rgb_first ? 2 : 0;
   LabelImage out = pooledLabels(image.rows, image.cols);
-  if (rois.size() != 1 || rois[0] != full)
+  const bool partial = rois.size() != 1 || rois[0] != full;
+  if (partial)
   {
     out.bits.setTo(0);
+  }
+  if (view_images)
+  {
+    view_images->clear();
+    for (std::size_t v = 0; v < views.size(); ++v)
+    {
+      view_images->push_back(pooledLabels(image.rows, image.cols));
+      if (partial)
+      {
+        view_images->back().bits.setTo(0);
+      }
+    }
   }
   const auto run = [&](int y, int x0, int x1)
   {
@@ -347,6 +408,10 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
     for (; x < x1; ++x, px += step)
     {
       dst[x] = bitsOf(px[ri], px[1], px[bi]);
+    }
+    for (std::size_t v = 0; view_images && v < views.size(); ++v)
+    {
+      views[v]->apply(dst + x0, (*view_images)[v].bits.ptr<std::uint8_t>(y) + x0, x1 - x0);
     }
   };
   forEachRegionRun(rois, image.rows, run);  // each pixel once

@@ -14,28 +14,6 @@ namespace
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-/// Calls f(x, y) for each pixel of `size` inside the ellipse about `uv` with radii scale * (rx, ry) + 1.
-template <typename F>
-void forDisc(const cv::Size& size, const Eigen::Vector2d& uv, double rx, double ry, double scale, F f)
-{
-  const double ax = scale * rx + 1.0, ay = scale * ry + 1.0;
-  const int x0 = std::max(0, static_cast<int>(std::floor(uv.x() - ax)));
-  const int x1 = std::min(size.width - 1, static_cast<int>(std::ceil(uv.x() + ax)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(uv.y() - ay)));
-  const int y1 = std::min(size.height - 1, static_cast<int>(std::ceil(uv.y() + ay)));
-  for (int y = y0; y <= y1; ++y)
-  {
-    const double dy = (y - uv.y()) / ay;
-    for (int x = x0; x <= x1; ++x)
-    {
-      const double dx = (x - uv.x()) / ax;
-      if (dx * dx + dy * dy <= 1.0)
-      {
-        f(x, y);
-      }
-    }
-  }
-}
 }  // namespace
 
 std::vector<ColorClass> sharedColorClasses(const std::vector<const ObjectModel*>& models,
@@ -95,68 +73,21 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
   colors_ = sharedColorClasses(models, &union_bit_);
   for (const std::vector<int>& bits : union_bit_)
   {
-    BitMap map;
-    bool consecutive = true;
-    for (std::size_t c = 0; c < bits.size(); ++c)
-    {
-      consecutive = consecutive && bits[c] == bits[0] + static_cast<int>(c);
-    }
-    // The model's colours are the shared image's first bits, in order: it reads the shared image itself. The other
-    // models' bits above them are never looked at (every reader tests a model's own colour bits).
-    map.as_is = consecutive && bits[0] == 0;
-    map.shift = consecutive ? bits[0] : -1;
-    map.mask = static_cast<std::uint8_t>((1u << bits.size()) - 1u);
-    for (int v = 0; v < 256; ++v)
-    {
-      int out = 0;
-      for (std::size_t c = 0; c < bits.size(); ++c)
-      {
-        out |= ((v >> bits[c]) & 1) << c;
-      }
-      map.lut[static_cast<std::size_t>(v)] = static_cast<std::uint8_t>(out);
-    }
-    maps_.push_back(map);
+    views_.emplace_back(bits);
   }
   classifier_ = std::make_unique<LabelClassifier>(colors_);
 }
 
-LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shared, const cv::Rect& box) const
+LabelImage MultiPoseEstimator::modelLabels(std::size_t i, const LabelImage& shared) const
 {
-  const BitMap& map = maps_[i];
-  if (map.as_is)
+  if (views_[i].asIs())
   {
     return shared;
   }
-  // A plain loop, not cv::LUT: OpenCV would hand an image this size to its worker threads, whose wake-ups and
-  // spinning cost more than the lookup on a small machine. Consecutive bits are a shift and a mask.
-  const int shift = map.shift;
-  const std::uint8_t mask = map.mask;
-  const std::uint8_t* lut = map.lut.data();
   LabelImage out = pooledLabels(shared.bits.rows, shared.bits.cols);
-  if (box.area() < shared.bits.rows * shared.bits.cols)
+  for (int y = 0; y < shared.bits.rows; ++y)
   {
-    out.bits.setTo(0);  // nothing was classified outside `box`
-  }
-  // Locals: a byte store may alias any field, which would stop the vectoriser.
-  const int x0 = box.x, x1 = box.x + box.width;
-  for (int y = box.y; y < box.y + box.height; ++y)
-  {
-    const std::uint8_t* __restrict src = shared.bits.ptr<std::uint8_t>(y);
-    std::uint8_t* __restrict dst = out.bits.ptr<std::uint8_t>(y);
-    if (shift >= 0)
-    {
-      for (int x = x0; x < x1; ++x)
-      {
-        dst[x] = static_cast<std::uint8_t>((src[x] >> shift) & mask);
-      }
-    }
-    else
-    {
-      for (int x = x0; x < x1; ++x)
-      {
-        dst[x] = lut[src[x]];
-      }
-    }
+    views_[i].apply(shared.bits.ptr<std::uint8_t>(y), out.bits.ptr<std::uint8_t>(y), shared.bits.cols);
   }
   return out;
 }
@@ -171,8 +102,20 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   const auto t0 = Clock::now();
   const StereoRig& rig = estimators_[0]->rig();
   const cv::Mat images[2] = {left, right};
+  // Models whose colours are not the shared image's first bits get their own label images, written by the
+  // classification row by row (a copy afterwards would read the whole image once more per model).
+  std::vector<const LabelView*> views;
+  std::vector<int> view_of(estimators_.size(), -1);
+  for (std::size_t i = 0; i < estimators_.size(); ++i)
+  {
+    if (!views_[i].asIs())
+    {
+      view_of[i] = static_cast<int>(views.size());
+      views.push_back(&views_[i]);
+    }
+  }
   LabelImage shared[2];
-  cv::Rect box[2];  // around everything classified
+  std::vector<LabelImage> viewed[2];
   double classified = 0.0;
   for (int cam = 0; cam < 2; ++cam)
   {
@@ -184,23 +127,19 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     {
       regions.push_back(e->classificationRegion(cam) & full);
     }
-    shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions);
-    for (const cv::Rect& r : regions)
-    {
-      box[cam] = box[cam].area() > 0 ? (box[cam] | r) : r;
-    }
+    shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions, views, &viewed[cam]);
     forEachRegionRun(regions, full.height, [&](int, int x0, int x1) { classified += x1 - x0; });
   }
   const double classify_ms = msSince(t0);
   const double fraction =
       classified / (static_cast<double>(left.total()) + static_cast<double>(right.total()));  // both clipped
 
-  const auto run = [&](std::size_t i, const LabelImage labels[2])
+  const auto run = [&](std::size_t i, const LabelImage& l, const LabelImage& r)
   {
     StereoFrame frame;
     frame.images[0] = left;
     frame.images[1] = right;
-    frame.labels = StereoLabels(modelLabels(i, labels[0], box[0]), modelLabels(i, labels[1], box[1]));
+    frame.labels = StereoLabels(l, r);
     PoseEstimate e = estimators_[i]->estimateFrame(std::move(frame), opt);
     e.timing.classify_ms = classify_ms;
     e.classified_fraction = fraction;
@@ -209,7 +148,8 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   std::vector<PoseEstimate> out;
   for (std::size_t i = 0; i < estimators_.size(); ++i)
   {
-    out.push_back(run(i, shared));
+    const int v = view_of[i];
+    out.push_back(v < 0 ? run(i, shared[0], shared[1]) : run(i, viewed[0][v], viewed[1][v]));
   }
 
   // The exclusion pass, best fitness first. With fewer than two valid poses no ball can serve two.
@@ -220,12 +160,9 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     std::iota(order_of.begin(), order_of.end(), 0);
     std::stable_sort(order_of.begin(), order_of.end(),
                      [&](std::size_t a, std::size_t b) { return out[a].fitness > out[b].fitness; });
-    cv::Mat claims[2];  // the claimed colour bits per pixel
-    for (int cam = 0; cam < 2; ++cam)
-    {
-      claims[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols).bits;
-      claims[cam].setTo(0);
-    }
+    // The claimed balls' discs: models of different colours never conflict, and far apart balls are not looked
+    // at pixel by pixel, so the common case costs a few projections.
+    std::vector<Disc> claims;
     for (std::size_t i : order_of)
     {
       if (out[i].valid && conflicts(i, out[i], claims))
@@ -233,23 +170,35 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
         LabelImage rest[2];
         for (int cam = 0; cam < 2; ++cam)
         {
+          cv::Mat taken = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols).bits;
+          taken.setTo(0);
+          for (const Disc& d : claims)
+          {
+            for (int y = d.y0; d.cam == cam && y <= d.y1; ++y)
+            {
+              for (int x = d.x0; x <= d.x1; ++x)
+              {
+                taken.at<std::uint8_t>(y, x) |= d.contains(x, y) ? d.bit : 0;
+              }
+            }
+          }
           rest[cam] = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols);
           const std::size_t n = shared[cam].bits.total();  // pooled label images are continuous
           const std::uint8_t* __restrict src = shared[cam].bits.ptr<std::uint8_t>();
-          const std::uint8_t* __restrict taken = claims[cam].ptr<std::uint8_t>();
+          const std::uint8_t* __restrict t = taken.ptr<std::uint8_t>();
           std::uint8_t* __restrict dst = rest[cam].bits.ptr<std::uint8_t>();
           for (std::size_t k = 0; k < n; ++k)
           {
-            dst[k] = static_cast<std::uint8_t>(src[k] & ~taken[k]);
+            dst[k] = static_cast<std::uint8_t>(src[k] & ~t[k]);
           }
         }
         estimators_[i]->dropTrack();
-        out[i] = run(i, rest);
+        out[i] = run(i, modelLabels(i, rest[0]), modelLabels(i, rest[1]));
         out[i].excluded = true;
       }
       if (out[i].valid)
       {
-        claim(i, out[i], claims);
+        claim(i, out[i], &claims);
       }
     }
   }
@@ -261,8 +210,14 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   return out;
 }
 
+bool MultiPoseEstimator::Disc::contains(int x, int y) const
+{
+  const double dx = (x - u) / ax, dy = (y - v) / ay;
+  return dx * dx + dy * dy <= 1.0;
+}
+
 template <typename F>
-void MultiPoseEstimator::forEachBall(std::size_t i, const PoseEstimate& e, F f) const
+void MultiPoseEstimator::forEachBall(std::size_t i, const PoseEstimate& e, double scale, F f) const
 {
   const PoseEstimator& est = *estimators_[i];
   for (const Sphere& s : est.model().spheres)
@@ -273,7 +228,23 @@ void MultiPoseEstimator::forEachBall(std::size_t i, const PoseEstimate& e, F f) 
     {
       Eigen::Vector2d uv;
       double rx = 0.0, ry = 0.0;
-      if (est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry) && f(cam, bit, uv, rx, ry))
+      if (!est.rig().projectSphere(cam, p, s.radius, &uv, &rx, &ry))
+      {
+        continue;
+      }
+      const CameraCalibration& c = est.rig().camera(cam);
+      Disc d;
+      d.cam = cam;
+      d.bit = bit;
+      d.u = uv.x();
+      d.v = uv.y();
+      d.ax = scale * rx + 1.0;
+      d.ay = scale * ry + 1.0;
+      d.x0 = std::max(0, static_cast<int>(std::floor(d.u - d.ax)));
+      d.x1 = std::min(c.width - 1, static_cast<int>(std::ceil(d.u + d.ax)));
+      d.y0 = std::max(0, static_cast<int>(std::floor(d.v - d.ay)));
+      d.y1 = std::min(c.height - 1, static_cast<int>(std::ceil(d.v + d.ay)));
+      if (f(d))
       {
         return;
       }
@@ -281,32 +252,49 @@ void MultiPoseEstimator::forEachBall(std::size_t i, const PoseEstimate& e, F f) 
   }
 }
 
-bool MultiPoseEstimator::conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const
+bool MultiPoseEstimator::conflicts(std::size_t i, const PoseEstimate& e, const std::vector<Disc>& claims) const
 {
   bool conflict = false;
-  forEachBall(i, e,
-              [&](int cam, std::uint8_t bit, const Eigen::Vector2d& uv, double rx, double ry)
+  std::vector<const Disc*> near;
+  forEachBall(i, e, 1.0,
+              [&](const Disc& ball)
               {
+                near.clear();
+                for (const Disc& c : claims)
+                {
+                  if (c.cam == ball.cam && (c.bit & ball.bit) != 0 && c.overlaps(ball))
+                  {
+                    near.push_back(&c);
+                  }
+                }
+                if (near.empty())
+                {
+                  return false;  // nothing of its colour claimed near it
+                }
                 int all = 0, taken = 0;
-                forDisc(claims[cam].size(), uv, rx, ry, 1.0,
-                        [&](int x, int y)
-                        {
-                          ++all;
-                          taken += (claims[cam].at<std::uint8_t>(y, x) & bit) != 0;
-                        });
+                for (int y = ball.y0; y <= ball.y1; ++y)
+                {
+                  for (int x = ball.x0; x <= ball.x1; ++x)
+                  {
+                    if (ball.contains(x, y))
+                    {
+                      ++all;
+                      taken += std::any_of(near.begin(), near.end(), [&](const Disc* c) { return c->contains(x, y); });
+                    }
+                  }
+                }
                 conflict = all > 0 && taken > kConflictShare * all;
                 return conflict;  // one ball is enough
               });
   return conflict;
 }
 
-void MultiPoseEstimator::claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const
+void MultiPoseEstimator::claim(std::size_t i, const PoseEstimate& e, std::vector<Disc>* claims) const
 {
-  forEachBall(i, e,
-              [&](int cam, std::uint8_t bit, const Eigen::Vector2d& uv, double rx, double ry)
+  forEachBall(i, e, kClaimScale,
+              [&](const Disc& d)
               {
-                forDisc(claims[cam].size(), uv, rx, ry, kClaimScale,
-                        [&](int x, int y) { claims[cam].at<std::uint8_t>(y, x) |= bit; });
+                claims->push_back(d);
                 return false;
               });
 }

@@ -131,7 +131,8 @@ cv::Rect PoseEstimator::classificationRegion(int cam) const
 SearchSpace PoseEstimator::coldSpace() const { return coldSearchSpace(params_, rig_); }
 
 LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRig& rig, const cv::Mat& img,
-                               PixelOrder order, int cam, const std::vector<cv::Rect>& regions)
+                               PixelOrder order, int cam, const std::vector<cv::Rect>& regions,
+                               const std::vector<const LabelView*>& views, std::vector<LabelImage>* view_images)
 {
   const std::string name = cam == 0 ? "left image" : "right image";
   const Input culprit = cam == 0 ? Input::LeftImage : Input::RightImage;
@@ -148,7 +149,7 @@ LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRi
   }
   try
   {
-    return classifier.classify(img, order, regions, name);
+    return classifier.classify(img, order, regions, name, views, view_images);
   }
   catch (const InputError& e)
   {

@@ -283,9 +283,18 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
     renderer.setModel(sceneModel(models, truth));
     cv::Mat l, r;
     renderer.render(Pose(), renderer.randomExtras(Pose(), rng), o.seed * 1000 + i, &l, &r);
+    // Costs are each frame's fastest of kCostRuns (the same frame, reset before each cold run): one run's time
+    // swings with what the renderer left in the caches and with whichever estimator ran first.
+    constexpr int kCostRuns = 3;
     together.reset();
     const std::vector<PoseEstimate> all = together.estimate(l, r, PixelOrder::BGR);
-    together_cold.push_back(all[0].timing.total_ms);
+    double fastest = all[0].timing.total_ms;
+    for (int k = 1; k < kCostRuns; ++k)
+    {
+      together.reset();
+      fastest = std::min(fastest, together.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms);
+    }
+    together_cold.push_back(fastest);
     together_classify.push_back(all[0].timing.classify_ms);
     double others_cold = 0.0;
     for (std::size_t m = 0; m < models.size(); ++m)
@@ -298,7 +307,13 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
       {
         alone_classify.push_back(e.timing.classify_ms);
       }
-      (m == 0 ? alone_cold.emplace_back() : others_cold) += e.timing.total_ms;
+      double ms = e.timing.total_ms;
+      for (int k = 1; k < kCostRuns; ++k)
+      {
+        alone[m]->reset();
+        ms = std::min(ms, alone[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms);
+      }
+      (m == 0 ? alone_cold.emplace_back() : others_cold) += ms;
       rep.alone[m].frames.push_back(compareToTruth(e, truth[m], o));
       rep.together[m].frames.push_back(compareToTruth(all[m], truth[m], o));
     }
@@ -331,13 +346,22 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
     // Tracked cost: a cold frame, then the same frame again on the track.
     together_tracking.reset();
     together_tracking.estimate(l, r, PixelOrder::BGR);
-    together_tracked.push_back(together_tracking.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms);
+    fastest = 1e300;
+    for (int k = 0; k < kCostRuns; ++k)
+    {
+      fastest = std::min(fastest, together_tracking.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms);
+    }
+    together_tracked.push_back(fastest);
     double others_tracked = 0.0;
     for (std::size_t m = 0; m < models.size(); ++m)
     {
       alone_tracking[m]->reset();
       alone_tracking[m]->estimate(l, r, PixelOrder::BGR);
-      const double ms = alone_tracking[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms;
+      double ms = 1e300;
+      for (int k = 0; k < kCostRuns; ++k)
+      {
+        ms = std::min(ms, alone_tracking[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms);
+      }
       (m == 0 ? alone_tracked.emplace_back() : others_tracked) += ms;
     }
     extra_tracked.push_back(others_tracked > 0.0 ? (together_tracked.back() - alone_tracked.back()) / others_tracked

@@ -63,6 +63,26 @@ void forEachRegionRun(const std::vector<cv::Rect>& regions, int rows, F f)
   }
 }
 
+/// One reader's view of a label image classified with more colours than it has: its colours' bits moved to bits 0,
+/// 1, ... (a shift and a mask where they are consecutive, else a table); the other bits are dropped.
+class LabelView
+{
+ public:
+  /// `bits[c]`: the shared bit of the reader's colour c.
+  explicit LabelView(const std::vector<int>& bits);
+  /// The reader's colours are the shared image's first bits, in order: the shared image serves it as it is
+  /// (every reader tests its own colours' bits only).
+  bool asIs() const { return as_is_; }
+  /// dst[x] = the view of src[x], for x in [0, n).
+  void apply(const std::uint8_t* src, std::uint8_t* dst, int n) const;
+
+ private:
+  bool as_is_ = false;
+  int shift_ = -1;  // >= 0: consecutive bits from this one
+  std::uint8_t mask_ = 0;
+  std::uint8_t lut_[256] = {};
+};
+
 /// A rows x cols label image from a pool of buffers (contents undefined): a frame's label images reuse the memory
 /// of earlier frames' instead of faulting fresh pages in.
 LabelImage pooledLabels(int rows, int cols);
@@ -91,6 +111,11 @@ class LabelClassifier
   /// Classifies the pixels inside any of `regions` (each clipped to the image), each pixel once; the rest is 0.
   LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<cv::Rect>& regions,
                       const std::string& what) const;
+  /// The same, and `view_images` gets one label image per view, each pixel's view written right after the pixel is
+  /// classified (its row still in cache): cheaper than a pass over the finished image per view.
+  LabelImage classify(const cv::Mat& image, PixelOrder order, const std::vector<cv::Rect>& regions,
+                      const std::string& what, const std::vector<const LabelView*>& views,
+                      std::vector<LabelImage>* view_images) const;
   std::uint8_t bitsOf(std::uint8_t r, std::uint8_t g, std::uint8_t b) const
   {
     const int mx = std::max(r, std::max(g, b));

@@ -59,29 +59,31 @@ class MultiPoseEstimator
   void setClock(const std::function<double()>& now_ms);
 
  private:
-  /// Model i's label image from the shared one; outside `box` (where nothing was classified) it is 0.
-  LabelImage modelLabels(std::size_t i, const LabelImage& shared, const cv::Rect& box) const;
-  /// Model i's valid pose has a ball on pixels `claims` already holds in that ball's colour.
-  bool conflicts(std::size_t i, const PoseEstimate& e, const cv::Mat claims[2]) const;
-  void claim(std::size_t i, const PoseEstimate& e, cv::Mat claims[2]) const;
-  /// Calls f(cam, bit, uv, rx, ry) for each of model i's balls at `e` in each image it projects into (bit: its
-  /// colour in the shared image); stops when f returns true.
-  template <typename F>
-  void forEachBall(std::size_t i, const PoseEstimate& e, F f) const;
-
-  /// How model i's label byte comes from the shared one: the same byte, a shift and a mask, or a table.
-  struct BitMap
+  /// A ball's projected disc in one image, clipped to it: the pixels whose centres lie in the ellipse about `uv`
+  /// with radii scale * (rx, ry) + 1.
+  struct Disc
   {
-    bool as_is = false;  // the model's colours are the shared image's first bits, in order
-    int shift = -1;      // >= 0: its colours are consecutive bits from this one
-    std::uint8_t mask = 0;
-    std::array<std::uint8_t, 256> lut{};
+    int cam = 0;
+    std::uint8_t bit = 0;  // the ball's colour in the shared image
+    double u = 0.0, v = 0.0, ax = 0.0, ay = 0.0;
+    int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // inclusive bounds, inside the image
+    bool contains(int x, int y) const;
+    bool overlaps(const Disc& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
   };
+  /// Model i's label image from a shared one (the shared image itself where its colours are the first bits).
+  LabelImage modelLabels(std::size_t i, const LabelImage& shared) const;
+  /// Model i's valid pose has a ball on pixels the `claims` already hold in that ball's colour.
+  bool conflicts(std::size_t i, const PoseEstimate& e, const std::vector<Disc>& claims) const;
+  void claim(std::size_t i, const PoseEstimate& e, std::vector<Disc>* claims) const;
+  /// Calls f(disc) for each of model i's balls at `e` in each image it projects into, its disc grown by `scale`;
+  /// stops when f returns true.
+  template <typename F>
+  void forEachBall(std::size_t i, const PoseEstimate& e, double scale, F f) const;
 
   std::vector<std::unique_ptr<PoseEstimator>> estimators_;
   std::vector<ColorClass> colors_;
   std::vector<std::vector<int>> union_bit_;
-  std::vector<BitMap> maps_;                     // per model
+  std::vector<LabelView> views_;                 // per model
   std::unique_ptr<LabelClassifier> classifier_;  // of colors_
 };
 

@@ -67,9 +67,12 @@ struct FrameOptions
 };
 
 /// Classifies camera `cam`'s image inside `regions` after checking it against the rig's calibration; throws
-/// InputError naming the camera (empty, wrong size or type).
+/// InputError naming the camera (empty, wrong size or type). `views` and `view_images` as for
+/// LabelClassifier::classify.
 LabelImage classifyCameraImage(const LabelClassifier& classifier, const StereoRig& rig, const cv::Mat& img,
-                               PixelOrder order, int cam, const std::vector<cv::Rect>& regions);
+                               PixelOrder order, int cam, const std::vector<cv::Rect>& regions,
+                               const std::vector<const LabelView*>& views = {},
+                               std::vector<LabelImage>* view_images = nullptr);
 
 class PoseEstimator
 {
