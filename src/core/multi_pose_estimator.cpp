@@ -114,26 +114,23 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
       views.push_back(&views_[i]);
     }
   }
-  LabelImage shared[2];
-  std::vector<LabelImage> viewed[2];
-  double classified = 0.0;
+  // Each model's region: its tracking window, or the whole image when it searches cold.
+  std::vector<cv::Rect> regions[2];
+  bool apart = true;  // no two models' regions share a pixel in either image
   for (int cam = 0; cam < 2; ++cam)
   {
-    // Each model's region (its tracking window, or the whole image when it searches cold), each pixel once: less
-    // than a bounding box around windows far apart.
     const cv::Rect full(0, 0, rig.camera(cam).width, rig.camera(cam).height);
-    std::vector<cv::Rect> regions;
     for (const auto& e : estimators_)
     {
-      regions.push_back(e->classificationRegion(cam) & full);
+      const cv::Rect r = e->classificationRegion(cam) & full;
+      for (const cv::Rect& k : regions[cam])
+      {
+        apart = apart && (k & r).area() == 0;
+      }
+      regions[cam].push_back(r);
     }
-    shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions, views, &viewed[cam]);
-    forEachRegionRun(regions, full.height, [&](int, int x0, int x1) { classified += x1 - x0; });
   }
-  const double classify_ms = msSince(t0);
-  const double fraction =
-      classified / (static_cast<double>(left.total()) + static_cast<double>(right.total()));  // both clipped
-
+  double classify_ms = 0.0, fraction = 0.0;
   const auto run = [&](std::size_t i, const LabelImage& l, const LabelImage& r)
   {
     StereoFrame frame;
@@ -145,11 +142,40 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     e.classified_fraction = fraction;
     return e;
   };
+  LabelImage shared[2];  // the union's labels; only classified here when the models' regions meet
   std::vector<PoseEstimate> out;
-  for (std::size_t i = 0; i < estimators_.size(); ++i)
+  if (apart)
   {
-    const int v = view_of[i];
-    out.push_back(v < 0 ? run(i, shared[0], shared[1]) : run(i, viewed[0][v], viewed[1][v]));
+    // Tracked windows apart (markers far from each other): each pixel is read by one model only, so each window is
+    // classified once, with its model's colours, as that model's own estimator does: it costs what it would alone.
+    for (auto& e : estimators_)
+    {
+      out.push_back(e->estimate(left, right, order, opt));
+      classify_ms += out.back().timing.classify_ms;
+      fraction += out.back().classified_fraction;
+    }
+    for (PoseEstimate& e : out)
+    {
+      e.timing.classify_ms = classify_ms;
+      e.classified_fraction = fraction;
+    }
+  }
+  else
+  {
+    std::vector<LabelImage> viewed[2];
+    double classified = 0.0;
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions[cam], views, &viewed[cam]);
+      forEachRegionRun(regions[cam], images[cam].rows, [&](int, int x0, int x1) { classified += x1 - x0; });
+    }
+    classify_ms = msSince(t0);
+    fraction = classified / (static_cast<double>(left.total()) + static_cast<double>(right.total()));  // clipped
+    for (std::size_t i = 0; i < estimators_.size(); ++i)
+    {
+      const int v = view_of[i];
+      out.push_back(v < 0 ? run(i, shared[0], shared[1]) : run(i, viewed[0][v], viewed[1][v]));
+    }
   }
 
   // The exclusion pass, best fitness first. With fewer than two valid poses no ball can serve two.
@@ -170,6 +196,12 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
         LabelImage rest[2];
         for (int cam = 0; cam < 2; ++cam)
         {
+          if (shared[cam].bits.empty())
+          {
+            // The windows were classified apart; a pose has left its window for another's (rare): the whole image.
+            const cv::Rect full(0, 0, images[cam].cols, images[cam].rows);
+            shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, {full});
+          }
           cv::Mat taken = pooledLabels(shared[cam].bits.rows, shared[cam].bits.cols).bits;
           taken.setTo(0);
           for (const Disc& d : claims)
