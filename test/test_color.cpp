@@ -110,6 +110,30 @@ TEST(Classify, RejectsBadImages)
   EXPECT_EQ(pixelOrderFromEncoding("rgba8"), PixelOrder::RGBA);
 }
 
+namespace
+{
+// Each kernel's labels of `all` (every colour once, pixel i = colour i) against the reference's bits for `colors`.
+void expectEveryKernelMatches(const std::vector<ColorClass>& colors, const cv::Mat& all)
+{
+  cv::Mat want(4096, 4096, CV_8UC1);
+  for (int i = 0; i < (1 << 24); ++i)
+  {
+    const Hsv hsv = hsvFromRgb(i >> 16, (i >> 8) & 255, i & 255);
+    std::uint8_t bits = 0;
+    for (std::size_t c = 0; c < colors.size(); ++c)
+    {
+      bits |= colors[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
+    }
+    want.at<std::uint8_t>(i >> 12, i & 4095) = bits;
+  }
+  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
+  {
+    const LabelClassifier classifier(colors, level);
+    EXPECT_EQ(cv::countNonZero(classifier.classify(all, PixelOrder::BGR).bits != want), 0) << simdLevelName(level);
+  }
+}
+}  // namespace
+
 TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
 {
   const ObjectModel m = defaultModel();
@@ -164,22 +188,7 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
   {
     eight.push_back(c);
   }
-  cv::Mat want8(4096, 4096, CV_8UC1);
-  for (int i = 0; i < (1 << 24); ++i)
-  {
-    const Hsv hsv = hsvFromRgb(i >> 16, (i >> 8) & 255, i & 255);
-    std::uint8_t bits = 0;
-    for (std::size_t c = 0; c < eight.size(); ++c)
-    {
-      bits |= eight[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
-    }
-    want8.at<std::uint8_t>(i >> 12, i & 4095) = bits;
-  }
-  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
-  {
-    const LabelClassifier both(eight, level);
-    EXPECT_EQ(cv::countNonZero(both.classify(all, PixelOrder::BGR).bits != want8), 0) << simdLevelName(level);
-  }
+  expectEveryKernelMatches(eight, all);
   // Eight windows at the edges of the specialized kernels' integer ranges, one shared gate: bounds at 0 and 360,
   // a single hue, fractional bounds a colour calibration leaves, windows through 0 from narrow to almost all round.
   const std::vector<ColorClass> edges = {
@@ -187,22 +196,7 @@ TEST(Classify, FastPathsEqualTheReferenceForEveryColour)
       {"wrap_narrow", 359.9f, 0.1f, 0.3f, 0.2f}, {"wrap_wide", 300.0f, 299.0f, 0.3f, 0.2f},
       {"point", 120.0f, 120.0f, 0.3f, 0.2f},     {"frac", 37.35f, 61.8f, 0.3f, 0.2f},
       {"wrap_frac", 339.7f, 20.3f, 0.3f, 0.2f},  {"top", 350.0f, 360.0f, 0.3f, 0.2f}};
-  cv::Mat want_edges(4096, 4096, CV_8UC1);
-  for (int i = 0; i < (1 << 24); ++i)
-  {
-    const Hsv hsv = hsvFromRgb(i >> 16, (i >> 8) & 255, i & 255);
-    std::uint8_t bits = 0;
-    for (std::size_t c = 0; c < edges.size(); ++c)
-    {
-      bits |= edges[c].matches(hsv) ? static_cast<std::uint8_t>(1u << c) : 0;
-    }
-    want_edges.at<std::uint8_t>(i >> 12, i & 4095) = bits;
-  }
-  for (SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512, SimdLevel::kNeon})
-  {
-    const LabelClassifier at_edges(edges, level);
-    EXPECT_EQ(cv::countNonZero(at_edges.classify(all, PixelOrder::BGR).bits != want_edges), 0) << simdLevelName(level);
-  }
+  expectEveryKernelMatches(edges, all);
 }
 
 TEST(Classify, SeveralRegionsEachPixelOnceTheRestZero)
