@@ -173,6 +173,19 @@ AccuracyReport measureOnScenes(const ObjectModel& model, const EstimatorParams& 
   summarize(rep, static_cast<int>(set.left.size()), o.marker);
   return rep;
 }
+// The fastest of `runs` calls of f (each returning a frame's ms): one run's time swings with what the renderer left
+// in the caches and with whichever estimator ran first.
+template <typename F>
+double fastestMs(int runs, F f)
+{
+  double best = f();
+  for (int k = 1; k < runs; ++k)
+  {
+    best = std::min(best, f());
+  }
+  return best;
+}
+
 }  // namespace
 
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o)
@@ -283,18 +296,17 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
     renderer.setModel(sceneModel(models, truth));
     cv::Mat l, r;
     renderer.render(Pose(), renderer.randomExtras(Pose(), rng), o.seed * 1000 + i, &l, &r);
-    // Costs are each frame's fastest of kCostRuns (the same frame, reset before each cold run): one run's time
-    // swings with what the renderer left in the caches and with whichever estimator ran first.
+    // Costs are each frame's fastest of kCostRuns runs of it (reset before each cold run).
     constexpr int kCostRuns = 3;
     together.reset();
     const std::vector<PoseEstimate> all = together.estimate(l, r, PixelOrder::BGR);
-    double fastest = all[0].timing.total_ms;
-    for (int k = 1; k < kCostRuns; ++k)
-    {
-      together.reset();
-      fastest = std::min(fastest, together.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms);
-    }
-    together_cold.push_back(fastest);
+    together_cold.push_back(
+        std::min(all[0].timing.total_ms, fastestMs(kCostRuns - 1,
+                                                   [&]
+                                                   {
+                                                     together.reset();
+                                                     return together.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms;
+                                                   })));
     together_classify.push_back(all[0].timing.classify_ms);
     double others_cold = 0.0;
     for (std::size_t m = 0; m < models.size(); ++m)
@@ -307,12 +319,13 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
       {
         alone_classify.push_back(e.timing.classify_ms);
       }
-      double ms = e.timing.total_ms;
-      for (int k = 1; k < kCostRuns; ++k)
-      {
-        alone[m]->reset();
-        ms = std::min(ms, alone[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms);
-      }
+      const double ms =
+          std::min(e.timing.total_ms, fastestMs(kCostRuns - 1,
+                                                [&]
+                                                {
+                                                  alone[m]->reset();
+                                                  return alone[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms;
+                                                }));
       (m == 0 ? alone_cold.emplace_back() : others_cold) += ms;
       rep.alone[m].frames.push_back(compareToTruth(e, truth[m], o));
       rep.together[m].frames.push_back(compareToTruth(all[m], truth[m], o));
@@ -346,22 +359,15 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
     // Tracked cost: a cold frame, then the same frame again on the track.
     together_tracking.reset();
     together_tracking.estimate(l, r, PixelOrder::BGR);
-    fastest = 1e300;
-    for (int k = 0; k < kCostRuns; ++k)
-    {
-      fastest = std::min(fastest, together_tracking.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms);
-    }
-    together_tracked.push_back(fastest);
+    together_tracked.push_back(
+        fastestMs(kCostRuns, [&] { return together_tracking.estimate(l, r, PixelOrder::BGR)[0].timing.total_ms; }));
     double others_tracked = 0.0;
     for (std::size_t m = 0; m < models.size(); ++m)
     {
       alone_tracking[m]->reset();
       alone_tracking[m]->estimate(l, r, PixelOrder::BGR);
-      double ms = 1e300;
-      for (int k = 0; k < kCostRuns; ++k)
-      {
-        ms = std::min(ms, alone_tracking[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms);
-      }
+      const double ms =
+          fastestMs(kCostRuns, [&] { return alone_tracking[m]->estimate(l, r, PixelOrder::BGR).timing.total_ms; });
       (m == 0 ? alone_tracked.emplace_back() : others_tracked) += ms;
     }
     extra_tracked.push_back(others_tracked > 0.0 ? (together_tracked.back() - alone_tracked.back()) / others_tracked
