@@ -75,6 +75,16 @@ MultiPoseEstimator::MultiPoseEstimator(std::vector<std::unique_ptr<PoseEstimator
   {
     views_.emplace_back(bits);
   }
+  // Models whose colours are not the shared image's first bits get their own label images, written by the
+  // classification row by row (a copy afterwards would read the whole image once more per model).
+  for (const LabelView& v : views_)
+  {
+    written_view_of_.push_back(v.asIs() ? -1 : static_cast<int>(written_views_.size()));
+    if (!v.asIs())
+    {
+      written_views_.push_back(&v);
+    }
+  }
   classifier_ = std::make_unique<LabelClassifier>(colors_);
 }
 
@@ -102,18 +112,6 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
   const auto t0 = Clock::now();
   const StereoRig& rig = estimators_[0]->rig();
   const cv::Mat images[2] = {left, right};
-  // Models whose colours are not the shared image's first bits get their own label images, written by the
-  // classification row by row (a copy afterwards would read the whole image once more per model).
-  std::vector<const LabelView*> views;
-  std::vector<int> view_of(estimators_.size(), -1);
-  for (std::size_t i = 0; i < estimators_.size(); ++i)
-  {
-    if (!views_[i].asIs())
-    {
-      view_of[i] = static_cast<int>(views.size());
-      views.push_back(&views_[i]);
-    }
-  }
   // Each model's region: its tracking window, or the whole image when it searches cold.
   std::vector<cv::Rect> regions[2];
   bool apart = true;  // no two models' regions share a pixel in either image
@@ -166,14 +164,15 @@ std::vector<PoseEstimate> MultiPoseEstimator::estimate(const cv::Mat& left, cons
     double classified = 0.0;
     for (int cam = 0; cam < 2; ++cam)
     {
-      shared[cam] = classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions[cam], views, &viewed[cam]);
+      shared[cam] =
+          classifyCameraImage(*classifier_, rig, images[cam], order, cam, regions[cam], written_views_, &viewed[cam]);
       forEachRegionRun(regions[cam], images[cam].rows, [&](int, int x0, int x1) { classified += x1 - x0; });
     }
     classify_ms = msSince(t0);
     fraction = classified / (static_cast<double>(left.total()) + static_cast<double>(right.total()));  // clipped
     for (std::size_t i = 0; i < estimators_.size(); ++i)
     {
-      const int v = view_of[i];
+      const int v = written_view_of_[i];
       out.push_back(v < 0 ? run(i, shared[0], shared[1]) : run(i, viewed[0][v], viewed[1][v]));
     }
   }

@@ -83,7 +83,11 @@ class MultiPoseEstimator
   std::vector<std::unique_ptr<PoseEstimator>> estimators_;
   std::vector<ColorClass> colors_;
   std::vector<std::vector<int>> union_bit_;
-  std::vector<LabelView> views_;                 // per model
+  std::vector<LabelView> views_;  // per model
+  /// The views the classification writes (models whose colours are not the shared image's first bits), and per
+  /// model its index among them (-1: it reads the shared image).
+  std::vector<const LabelView*> written_views_;
+  std::vector<int> written_view_of_;
   std::unique_ptr<LabelClassifier> classifier_;  // of colors_
 };
 
