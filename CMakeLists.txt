@@ -424,18 +424,15 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
     add_dependencies(test_node_bench stereo_ga_pose_bench_nodelet stereo_ga_pose_nodelet)
     target_compile_options(test_node_bench PRIVATE ${SGP_WARNINGS})
     if(SGP_WITH_VISP)
-      add_rostest_gtest(test_servo_loop test/servo_loop.test test/test_servo_loop.cpp)
-      target_include_directories(test_servo_loop SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-      target_link_libraries(test_servo_loop ${catkin_LIBRARIES} gtest)
-      add_dependencies(test_servo_loop ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_servo_nodelet
-        stereo_ga_pose_sim_nodelet stereo_ga_pose_nodelet)
-      target_compile_options(test_servo_loop PRIVATE ${SGP_WARNINGS})
-      add_rostest_gtest(test_eye_to_hand test/eye_to_hand.test test/test_eye_to_hand.cpp)
-      target_include_directories(test_eye_to_hand SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
-      target_link_libraries(test_eye_to_hand ${catkin_LIBRARIES} gtest)
-      add_dependencies(test_eye_to_hand ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_servo_nodelet
-        stereo_ga_pose_sim_nodelet stereo_ga_pose_nodelet)
-      target_compile_options(test_eye_to_hand PRIVATE ${SGP_WARNINGS})
+      # The closed servo loops, eye in hand and eye to hand: ROS-only test code (test/ros_service_util.h).
+      foreach(loop servo_loop eye_to_hand)
+        add_rostest_gtest(test_${loop} test/${loop}.test test/test_${loop}.cpp)
+        target_include_directories(test_${loop} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+        target_link_libraries(test_${loop} ${catkin_LIBRARIES} gtest)
+        add_dependencies(test_${loop} ${PROJECT_NAME}_generate_messages_cpp stereo_ga_pose_servo_nodelet
+          stereo_ga_pose_sim_nodelet stereo_ga_pose_nodelet)
+        target_compile_options(test_${loop} PRIVATE ${SGP_WARNINGS})
+      endforeach()
     endif()
     add_rostest(test/raw.test DEPENDENCIES test_pipeline)  # the same checks, raw input straight from the bag
     target_compile_definitions(test_restart PRIVATE SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>")

@@ -11,7 +11,6 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
-#include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -25,6 +24,7 @@
 #include <set>
 #include <sstream>
 
+#include "ros_service_util.h"
 #include "stereo_ga_pose/Estimate.h"
 #include "stereo_ga_pose/ServoState.h"
 
@@ -100,18 +100,7 @@ class Rig
 
   bool enable(const std::string& service, bool on, std::string* message = nullptr)
   {
-    std_srvs::SetBool s;
-    s.request.data = on;
-    if (!ros::service::waitForService(service, ros::Duration(30.0)) || !ros::service::call(service, s))
-    {
-      ADD_FAILURE() << service << " did not answer";
-      return false;
-    }
-    if (message)
-    {
-      *message = s.response.message;
-    }
-    return s.response.success;
+    return stereo_ga_pose::rostest_util::callSetBool(service, on, message);
   }
 
   std::mutex mutex_;

@@ -9,7 +9,6 @@
 #include <geometry_msgs/TwistStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
-#include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
@@ -19,6 +18,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "ros_service_util.h"
 #include "stereo_ga_pose/ServoState.h"
 
 namespace
@@ -83,18 +83,7 @@ class Loop
 
   bool enable(bool on, const std::string& service = "/pbvs_servo/enable", std::string* message = nullptr)
   {
-    std_srvs::SetBool s;
-    s.request.data = on;
-    if (!ros::service::waitForService(service, ros::Duration(30.0)) || !ros::service::call(service, s))
-    {
-      ADD_FAILURE() << service << " did not answer";
-      return false;
-    }
-    if (message)
-    {
-      *message = s.response.message;
-    }
-    return s.response.success;
+    return stereo_ga_pose::rostest_util::callSetBool(service, on, message);
   }
 
   /// Puts the marker back at `start` and waits until the estimator has it (the servo's pose is fresh).
