@@ -164,6 +164,7 @@ add_library(stereo_ga_pose_core
   src/core/blob_seeds.cpp
   src/core/color_adaptation.cpp
   src/core/blob.cpp
+  src/core/outline.cpp
   src/core/edges.cpp
   src/core/pose_fit.cpp
   src/core/sphere_measurement.cpp
@@ -377,13 +378,14 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
     test/test_independent_scenes.cpp
     test/test_model.cpp
     test/test_multi_model.cpp
+    test/test_outline.cpp
     test/test_params.cpp
     test/test_pose_recovery.cpp
     test/test_raw_camera.cpp
     test/test_primitives.cpp
     test/test_stereo_rig.cpp)
   target_link_libraries(test_core stereo_ga_pose_render ${SGP_BACKEND_LIBRARIES})
-  target_include_directories(test_core PRIVATE kernel)
+  target_include_directories(test_core PRIVATE kernel src/core)
   target_link_libraries(test_core nlohmann_json::nlohmann_json)
   target_compile_definitions(test_core PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_POVRAY_CACHE="${CMAKE_BINARY_DIR}/povray_scenes"

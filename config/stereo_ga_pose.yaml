@@ -88,6 +88,7 @@ occlusion:                 # a pose below min_fitness is still valid when part o
   min_fitness: 0.2         # and its fitness reaches this
   min_inner_share: 0.3     # seen (refinement off): this share of a sphere's inner points has its colour
   max_outer_share: 0.2     # and at most this share of its background ring
+  min_outline_support: 0.5  # a ball merged with same-hue background counts if every ball's outline is this clear
 
 # ROS node only (the estimate CLI ignores these).
 model: ""                # object model YAML; empty: the package's config/model_4ball.yaml

@@ -254,6 +254,9 @@ TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
     EstimatorParams p = unbudgeted();
     p.tracking.enabled = true;
     p.colors.adapt = adapt == 1;
+    // Under this cast the yellow ball's pixels join the green window and the balls' outlines alone (the occlusion
+    // rule's merged spheres) would hold the track: off here, so that only the windows decide.
+    p.occlusion.min_outline_support = 2.0;
     const auto est = makePoseEstimator(model, neutral.rig(), p);
     for (int i = 0; i < frames; ++i)
     {

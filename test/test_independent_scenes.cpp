@@ -193,7 +193,8 @@ TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
 // The photo conditions of `accuracy --conditions` on held-out poses and photos (seed 3; the figures in
 // docs/accuracy.md are seed 7): a wrong pose is worse than a refusal, so none may be valid but wrong, and without
 // the marker every frame is refused. Where a ball sits against a background of its own hue its blob merges with
-// it and only its outline finds it; the bounds below are today's less one frame (another CPU's arithmetic may turn
+// it and only its outline finds it (circles of high outline support, poses swept about two balls that do form
+// blobs); the bounds below are today's less one frame (another CPU's arithmetic may turn
 // one), to catch a regression, not the goal.
 TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
 {
@@ -203,7 +204,7 @@ TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
   base.povray_script = sourcePath("scripts/povray_scenes.py");
   base.povray_cache = sceneCache();
   const std::map<std::string, int> at_least = {
-      {"photo_wall", 11}, {"photo_card", 10}, {"photo_same_hue", 6}, {"photo_dim", 11}, {"photo_no_marker", 12}};
+      {"photo_wall", 11}, {"photo_card", 11}, {"photo_same_hue", 10}, {"photo_dim", 11}, {"photo_no_marker", 12}};
   for (const auto& [name, o] : photoConditions(base))
   {
     if (testShort() && name != "photo_card" && name != "photo_no_marker")

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "blob.h"
+#include "outline.h"
 
 namespace stereo_ga_pose
 {
@@ -184,6 +185,13 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
   return out;
 }
 
+// A piece that fills its box's ellipse and is about square: a whole ball's disc.
+bool isRound(const Group& g)
+{
+  const double w = g.box.width, h = g.box.height;
+  return g.area / (0.25 * M_PI * w * h) >= kMinFill && std::max(w, h) / std::max(1.0, std::min(w, h)) <= kCutAspect;
+}
+
 // `max_radius_px`: the largest image radius a ball of this colour can have in the depth range (with the radius
 // ratio a blob may exceed it by). Larger pieces are background of the ball's colour (grass behind a green ball, a
 // wall of its paint) or a ball merged with such background: neither can seed, and kept they would push the balls'
@@ -231,11 +239,7 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
   }
   // The largest few, the round ones (a whole ball's disc) first: leaves, stripes and lettering of a ball's colour
   // behind it are often larger than the ball, rarely round.
-  const auto round = [](const Group& g)
-  {
-    const double w = g.box.width, h = g.box.height;
-    return g.area / (0.25 * M_PI * w * h) >= kMinFill && std::max(w, h) / std::max(1.0, std::min(w, h)) <= kCutAspect;
-  };
+  const auto round = isRound;
   std::sort(groups.begin(), groups.end(),
             [&](const Group& a, const Group& b)
             {
@@ -402,70 +406,71 @@ bool align(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& 
   return pose->t.allFinite();
 }
 
-// Circles in the image's outlines (cv::HoughCircles on its grey levels) inside `box` (a colour piece's, grown by a
-// ball radius) with radii in [r_lo, r_hi] px, each added as a blob of the colour `bit` where that colour covers most
-// of its inner disc. A ball against a background of its own colour merges with it in the labels, but its outline
-// still shows in the image: shading, brightness and saturation differ at its limb. The circles are several and mostly
-// not balls; pairing across the images (size and epipolar), the model's distances and the GA's fitness sort them out.
+// Circles in the colour image's outlines inside `box` (a colour piece's) with radii in [r_lo, r_hi] px, each added
+// as a blob of the colour `bit` (detail::findOutlineCircles). A ball against a background of its own colour merges
+// with it in the labels, but its outline still shows in the image: shading, brightness and saturation differ at its
+// limb. The circles are several and not all balls; pairing across the images (size and epipolar), the model's
+// distances and the GA's fitness sort them out.
 constexpr std::size_t kMaxMergedPieces = 3;  // per colour and image, the largest
-constexpr int kMaxCirclesPerPiece = 6;
-constexpr int kMaxPieceSide = 160;     // px: larger pieces (a sky, a wall of the colour) are not searched
-constexpr double kCircleCover = 0.6;   // share of the inner disc (0.7 radii) of the colour
-constexpr double kCircleVotes = 16.0;  // HoughCircles' accumulator threshold (edge points on the circle)
+constexpr int kMaxCirclesPerPiece = 4;
+constexpr int kMaxPieceSide = 160;           // px: larger pieces (a sky, a wall of the colour) are not searched
+constexpr double kMinCircleSupport = 0.45;   // detail::outlineSupport of a circle kept
+constexpr double kMinCircleRadius = 5.0;     // px, where nothing says where a ball is
+constexpr double kMinPredictedRadius = 3.0;  // px, around where a pose puts it
+constexpr double kPredictedReach = 1.5;      // radii around there
 
 void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, std::uint8_t bit, double r_lo,
                        double r_hi, std::vector<Blob>* blobs)
 {
-  const int grow = static_cast<int>(std::ceil(0.5 * r_hi)) + 2;
-  box = cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) &
-        cv::Rect(0, 0, bits.cols, bits.rows);
+  box = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & cv::Rect(0, 0, bits.cols, bits.rows);
   r_hi = std::min(r_hi, 0.5 * std::max(box.width, box.height));
-  if (box.width < 2.0 * r_lo + 2 || box.height < 2.0 * r_lo + 2 || box.width > kMaxPieceSide ||
-      box.height > kMaxPieceSide || r_hi < r_lo)
+  if (box.width < 2.0 * r_lo || box.height < 2.0 * r_lo || box.width > kMaxPieceSide || box.height > kMaxPieceSide ||
+      r_hi < r_lo)
   {
     return;
   }
-  cv::Mat grey;
-  cv::cvtColor(image(box), grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
-  cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.0);
-  std::vector<cv::Vec3f> circles;
-  const int lo = std::max(2, static_cast<int>(std::floor(r_lo))),
-            hi = std::max(lo + 1, static_cast<int>(std::ceil(r_hi)));
-  cv::HoughCircles(grey, circles, cv::HOUGH_GRADIENT, 2.0, std::max(2.0, 0.8 * r_lo), 100.0, kCircleVotes, lo, hi);
-  int added = 0;
-  for (const cv::Vec3f& k : circles)
+  for (const detail::OutlineCircle& k :
+       detail::findOutlineCircles(image, bits, bit, box, r_lo, r_hi, kMinCircleSupport, kMaxCirclesPerPiece))
   {
-    if (added >= kMaxCirclesPerPiece)
-    {
-      break;
-    }
-    const Eigen::Vector2d c(box.x + k[0], box.y + k[1]);
-    const double ri = 0.7 * k[2];
-    const double n = detail::visibleArea(c, ri, ri, bits.cols, bits.rows);
-    const int hits = detail::measureBlob(bits, bit, c, ri, ri).n;
-    if (n > 0 && hits >= kCircleCover * n)
-    {
-      blobs->push_back({c, static_cast<double>(k[2])});
-      ++added;
-    }
+    blobs->push_back({k.c, k.radius_px});
   }
 }
 
 // The poses of the blobs `blobs` (per image, per colour index): each sphere's points, their assignments and each
 // assignment's alignment.
-std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::vector<Blob>> blobs[2],
-                          const std::vector<int>& colour_of, const BlobSeedOptions& o)
+std::vector<std::vector<Point>> spherePoints(const EvaluationSetup& setup,
+                                             const std::vector<std::vector<Blob>> blobs[2],
+                                             const std::vector<int>& colour_of, const BlobSeedOptions& o)
 {
+  std::vector<std::vector<Point>> pts(setup.spheres.size());
+  for (std::size_t i = 0; i < setup.spheres.size(); ++i)
+  {
+    const int c = colour_of[i];
+    pts[i] = pointsOf(setup.rig, setup.spheres[i], blobs[0][c], blobs[1][c], o);
+  }
+  return pts;
+}
+
+// The distance tolerance between two spheres' points.
+double pairTolerance(const EvaluationSetup& setup, int i, int j, const Point& a, const Point& b)
+{
+  const double d = (setup.spheres[i].center - setup.spheres[j].center).norm();
+  return 0.1 * d + 2.5 * std::hypot(a.sigma_m, b.sigma_m);
+}
+
+std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& pts,
+                          const std::vector<int>& colour_of, const BlobSeedOptions& o, Assignment* best = nullptr)
+{
+  if (best)
+  {
+    *best = Assignment();
+  }
   std::vector<Pose> seeds;
   const int ns = static_cast<int>(setup.spheres.size());
-  std::vector<std::vector<Point>> pts(static_cast<std::size_t>(ns));
   int with_points = 0;
-  for (int i = 0; i < ns; ++i)
+  for (const auto& p : pts)
   {
-    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
-    const int c = colour_of[static_cast<std::size_t>(i)];
-    pts[static_cast<std::size_t>(i)] = pointsOf(setup.rig, s, blobs[0][c], blobs[1][c], o);
-    with_points += pts[static_cast<std::size_t>(i)].empty() ? 0 : 1;
+    with_points += p.empty() ? 0 : 1;
   }
   if (with_points < 3)
   {
@@ -476,11 +481,6 @@ std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::v
   // three spheres: a depth-first walk, at most (kMaxPointsPerSphere + 1)^spheres leaves, pruned by each pair.
   std::vector<Assignment> found;
   std::vector<int> choice(static_cast<std::size_t>(ns), -1);
-  const auto tolerance = [&](int i, int j, const Point& a, const Point& b)
-  {
-    const double d = (setup.spheres[i].center - setup.spheres[j].center).norm();
-    return 0.1 * d + 2.5 * std::hypot(a.sigma_m, b.sigma_m);
-  };
   const auto walk = [&](auto&& self, int i, int present, double cost) -> void
   {
     if (present + (ns - i) < 3 || found.size() > 4096)
@@ -514,7 +514,7 @@ std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::v
           break;
         }
         const double d = (setup.spheres[i].center - setup.spheres[j].center).norm();
-        const double e = ((a.p - b.p).norm() - d) / tolerance(i, j, a, b);
+        const double e = ((a.p - b.p).norm() - d) / pairTolerance(setup, i, j, a, b);
         ok = std::abs(e) <= 1.0;
         add += e * e;
       }
@@ -531,6 +531,10 @@ std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::v
   std::sort(found.begin(), found.end(),
             [](const Assignment& a, const Assignment& b)
             { return a.present > b.present || (a.present == b.present && a.cost < b.cost); });
+  if (best && !found.empty())
+  {
+    *best = found.front();
+  }
 
   // Best first, each assignment's alignment and then (an occluded ball's point may be centimetres off in depth)
   // those leaving one of its spheres out, so that one bad point does not spoil every seed.
@@ -567,6 +571,131 @@ std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::v
   return seeds;
 }
 
+// Poses through two spheres' points: where no three spheres' blobs pair up (balls merged with background of their
+// colour), two that do fix the pose but for a turn about the line through them. The turn is swept in kSweepSteps,
+// then halved twice about the best, scored by the other spheres' support in both images; each pair of points
+// consistent with the model's distance gives its best turn, and the best-supported of those are the seeds.
+constexpr int kSweepSteps = 36;
+
+std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& pts,
+                             const std::vector<int>& colour_of, const LabelImage labels[2], const BlobSeedOptions& o)
+{
+  struct Candidate
+  {
+    Pose pose;
+    double score;
+  };
+  std::vector<Candidate> found;
+  const int ns = static_cast<int>(setup.spheres.size());
+  const auto score = [&](const Pose& pose, int i, int j)
+  {
+    double sum = 0.0;
+    for (int k = 0; k < ns; ++k)
+    {
+      if (k == i || k == j)
+      {
+        continue;
+      }
+      const auto& s = setup.spheres[static_cast<std::size_t>(k)];
+      const Eigen::Vector3d p = pose.apply(s.center);
+      for (int cam = 0; cam < 2; ++cam)
+      {
+        Eigen::Vector2d c;
+        double rx = 0.0, ry = 0.0;
+        if (setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry))
+        {
+          sum += detail::outlineSupport(o.images[cam], labels[cam].bits, s.color_bit, c, rx, ry);
+        }
+      }
+    }
+    return sum;
+  };
+  for (int i = 0; i < ns; ++i)
+  {
+    for (int j = i + 1; j < ns; ++j)
+    {
+      const Eigen::Vector3d ci = setup.spheres[static_cast<std::size_t>(i)].center,
+                            cj = setup.spheres[static_cast<std::size_t>(j)].center;
+      const double d = (cj - ci).norm();
+      if (d < 1e-6)
+      {
+        continue;
+      }
+      for (const Point& a : pts[static_cast<std::size_t>(i)])
+      {
+        for (const Point& b : pts[static_cast<std::size_t>(j)])
+        {
+          if (colour_of[static_cast<std::size_t>(i)] == colour_of[static_cast<std::size_t>(j)] &&
+              (a.left == b.left || a.right == b.right))
+          {
+            continue;
+          }
+          const double dist = (b.p - a.p).norm();
+          if (std::abs(dist - d) > pairTolerance(setup, i, j, a, b))
+          {
+            continue;
+          }
+          const Eigen::Vector3d axis = (b.p - a.p) / dist;
+          const Eigen::Quaterniond q0 = Eigen::Quaterniond::FromTwoVectors((cj - ci) / d, axis);
+          const Eigen::Vector3d mid_w = 0.5 * (a.p + b.p), mid_m = 0.5 * (ci + cj);
+          const auto at = [&](double theta)
+          {
+            Pose p;
+            p.q = (Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)) * q0).normalized();
+            p.t = mid_w - p.q * mid_m;
+            return p;
+          };
+          double best_theta = 0.0, best = -1.0;
+          for (int k = 0; k < kSweepSteps; ++k)
+          {
+            const double theta = 2.0 * M_PI * k / kSweepSteps;
+            const double v = score(at(theta), i, j);
+            if (v > best)
+            {
+              best = v;
+              best_theta = theta;
+            }
+          }
+          for (double step = M_PI / kSweepSteps; step > 0.2 * M_PI / kSweepSteps; step *= 0.5)
+          {
+            const double centre = best_theta;
+            for (const double theta : {centre - step, centre + step})
+            {
+              const double v = score(at(theta), i, j);
+              if (v > best)
+              {
+                best = v;
+                best_theta = theta;
+              }
+            }
+          }
+          if (best > 0.0)
+          {
+            found.push_back({at(best_theta), best});
+          }
+        }
+      }
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
+  std::vector<Pose> seeds;
+  for (const Candidate& c : found)
+  {
+    if (static_cast<int>(seeds.size()) >= o.max_seeds)
+    {
+      break;
+    }
+    const bool seen = std::any_of(seeds.begin(), seeds.end(),
+                                  [&](const Pose& q)
+                                  { return (q.t - c.pose.t).norm() < 2e-3 && q.q.angularDistance(c.pose.q) < 0.03; });
+    if (!seen)
+    {
+      seeds.push_back(c.pose);
+    }
+  }
+  return seeds;
+}
+
 }  // namespace
 
 std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
@@ -596,34 +725,8 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
     max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
   }
-  // Blobs per colour bit and image, from one scan of each image, and the boxes of each colour's largest pieces:
-  // where a ball merged with its colour's background can be.
-  std::vector<std::vector<Blob>> blobs[2];
-  std::vector<std::vector<cv::Rect>> boxes[2];
-  for (int cam = 0; cam < 2; ++cam)
-  {
-    std::size_t c = 0;
-    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
-    {
-      std::vector<std::size_t> order(pieces.size());
-      std::iota(order.begin(), order.end(), 0);
-      const std::size_t largest = std::min(pieces.size(), kMaxMergedPieces);
-      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(largest), order.end(),
-                        [&](std::size_t a, std::size_t b) { return pieces[a].area > pieces[b].area; });
-      boxes[cam].emplace_back();
-      for (std::size_t k = 0; k < largest; ++k)
-      {
-        boxes[cam].back().push_back(pieces[order[k]].box);
-      }
-      blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
-    }
-  }
-  std::vector<Pose> seeds = posesOf(setup, blobs, colour_of, o);
-  if (!seeds.empty() || o.images[0].empty() || o.images[1].empty())
-  {
-    return seeds;
-  }
-  // No pose from the blobs: the outlines' circles join them, of the radii a ball can have in the depth range.
+  // The radii a ball can have in the depth range, for the circles in its outline (kMinCircleRadius at least: a
+  // smaller circle's outline is a few pixels, which texture matches anywhere).
   double r_lo = 0.0, r_hi = 0.0;
   for (const auto& s : setup.spheres)
   {
@@ -632,6 +735,49 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     r_lo = r_lo > 0.0 ? std::min(r_lo, lo) : lo;
     r_hi = std::max(r_hi, f * s.radius / std::max(o.z_min - reach, 2.0 * s.radius));
   }
+  r_lo = std::max(r_lo, kMinCircleRadius);
+  // Blobs per colour bit and image, from one scan of each image, and the boxes of each colour's largest pieces:
+  // where a ball merged with its colour's background can be.
+  std::vector<std::vector<Blob>> blobs[2];
+  struct Piece
+  {
+    cv::Rect box;
+    bool round;
+  };
+  std::vector<std::vector<Piece>> boxes[2];
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    std::size_t c = 0;
+    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
+    {
+      // Where a ball can have merged with background of its colour: the largest pieces not smaller than the
+      // smallest ball.
+      std::vector<std::size_t> order;
+      for (std::size_t k = 0; k < pieces.size(); ++k)
+      {
+        if (pieces[k].area >= M_PI * r_lo * r_lo)
+        {
+          order.push_back(k);
+        }
+      }
+      const std::size_t largest = std::min(order.size(), kMaxMergedPieces);
+      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(largest), order.end(),
+                        [&](std::size_t a, std::size_t b) { return pieces[a].area > pieces[b].area; });
+      boxes[cam].emplace_back();
+      for (std::size_t k = 0; k < largest; ++k)
+      {
+        boxes[cam].back().push_back({pieces[order[k]].box, isRound(pieces[order[k]])});
+      }
+      blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
+    }
+  }
+  Assignment best;
+  std::vector<Pose> seeds = posesOf(setup, spherePoints(setup, blobs, colour_of, o), colour_of, o, &best);
+  if (best.present == ns || o.images[0].empty() || o.images[1].empty())
+  {
+    return seeds;
+  }
+  // No pose from the blobs, or none with every sphere: the outlines' circles join them.
   for (int cam = 0; cam < 2; ++cam)
   {
     const cv::Mat& image = o.images[cam];
@@ -641,22 +787,82 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
       return seeds;
     }
   }
-  // Each colour's largest piece in both images first, then the second largest, ..., until the time share is spent.
-  for (std::size_t k = 0; k < kMaxMergedPieces; ++k)
+  if (best.present >= 3 && !seeds.empty())
+  {
+    // Three or more spheres' blobs agree: the others are where their pose puts them, merged with background of
+    // their colour or hidden. Circles are looked for there only, of about the size the pose predicts.
+    for (int i = 0; i < ns; ++i)
+    {
+      const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+      const std::size_t c = static_cast<std::size_t>(colour_of[static_cast<std::size_t>(i)]);
+      for (int cam = 0; cam < 2 && best.point[static_cast<std::size_t>(i)] < 0; ++cam)
+      {
+        Eigen::Vector2d uv;
+        double rx = 0.0, ry = 0.0;
+        if (setup.rig.projectSphere(cam, seeds.front().apply(s.center), s.radius, &uv, &rx, &ry))
+        {
+          const double r = 0.5 * (rx + ry);
+          const int reach = static_cast<int>(std::ceil(kPredictedReach * r));
+          const cv::Rect box(static_cast<int>(uv.x()) - reach, static_cast<int>(uv.y()) - reach, 2 * reach + 1,
+                             2 * reach + 1);
+          addOutlineCircles(o.images[cam], labels[cam].bits, box, bits[c], std::max(kMinPredictedRadius, 0.75 * r),
+                            1.3 * r, &blobs[cam][c]);
+        }
+      }
+    }
+  }
+  // Where three or more agree, a round piece of a ball's predicted size in the colour of a sphere they found is
+  // that ball: only the rest can hide a merged one.
+  std::vector<double> predicted[2] = {std::vector<double>(bits.size(), 0.0), std::vector<double>(bits.size(), 0.0)};
+  bool whole = best.present < 3;
+  if (!whole)
+  {
+    posesOf(setup, spherePoints(setup, blobs, colour_of, o), colour_of, o, &best);
+    whole = best.present < ns;
+    for (int i = 0; i < ns; ++i)
+    {
+      const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+      for (int cam = 0; cam < 2 && best.point[static_cast<std::size_t>(i)] >= 0; ++cam)
+      {
+        Eigen::Vector2d uv;
+        double rx = 0.0, ry = 0.0;
+        if (setup.rig.projectSphere(cam, seeds.front().apply(s.center), s.radius, &uv, &rx, &ry))
+        {
+          predicted[cam][static_cast<std::size_t>(colour_of[static_cast<std::size_t>(i)])] = 0.5 * (rx + ry);
+        }
+      }
+    }
+  }
+  const auto ball = [&](int cam, std::size_t c, const Piece& p)
+  {
+    const double r = predicted[cam][c], half = 0.5 * std::max(p.box.width, p.box.height);
+    return p.round && r > 0.0 && half > 0.7 * r && half < 1.4 * r;
+  };
+  // Otherwise (or if that found none of them) each colour's largest piece in both images first, then the second
+  // largest, ..., until the time share is spent.
+  for (std::size_t k = 0; k < kMaxMergedPieces && whole; ++k)
   {
     for (std::size_t c = 0; c < bits.size(); ++c)
     {
       for (int cam = 0; cam < 2; ++cam)
       {
-        if (k < boxes[cam][c].size() && !(o.out_of_time && o.out_of_time()))
+        if (k < boxes[cam][c].size() && !ball(cam, c, boxes[cam][c][k]) && !(o.out_of_time && o.out_of_time()))
         {
-          addOutlineCircles(o.images[cam], labels[cam].bits, boxes[cam][c][k], bits[c], std::max(2.0, r_lo), r_hi,
-                            &blobs[cam][c]);
+          addOutlineCircles(o.images[cam], labels[cam].bits, boxes[cam][c][k].box, bits[c], r_lo, r_hi, &blobs[cam][c]);
         }
       }
     }
   }
-  return posesOf(setup, blobs, colour_of, o);
+  const std::vector<std::vector<Point>> pts = spherePoints(setup, blobs, colour_of, o);
+  seeds = sweepSeeds(setup, pts, colour_of, labels, o);
+  for (const Pose& p : posesOf(setup, pts, colour_of, o))
+  {
+    if (static_cast<int>(seeds.size()) < o.max_seeds)
+    {
+      seeds.push_back(p);
+    }
+  }
+  return seeds;
 }
 
 }  // namespace stereo_ga_pose

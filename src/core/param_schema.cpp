@@ -381,6 +381,12 @@ std::vector<ParamSpec> build()
   v.push_back(real(
       "occlusion.max_outer_share", [](P& p) -> double& { return p.occlusion.max_outer_share; }, 0, 1,
       "...and at most this share of its background ring"));
+  v.push_back(real(
+      "occlusion.min_outline_support", [](P& p) -> double& { return p.occlusion.min_outline_support; }, 0, 2,
+      "a kept sphere merged with background of its colour (a same-hue card behind it, located by its outline "
+      "alone) counts towards min_spheres when every kept sphere's outline stands out this clearly in both images: "
+      "its inner points' share of its colour times the mean colour step across its outline, 0-1 (docs/method.md); "
+      "above 1: never"));
 
   const auto node = [&](ParamSpec s)
   {

@@ -281,10 +281,10 @@ PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions&
   // Under the occlusion rule, refinement's kept spheres are the evidence: each was found in both images, of
   // the right size, where one rigid pose reprojects it within refine.max_residual_m. Without refinement the
   // photometric test (spheres seen) decides.
-  // A sphere located only by its outline inside a blob merged with same-coloured background is not such evidence.
-  const int clean = static_cast<int>(std::count_if(s.best.measurements.begin(), s.best.measurements.end(),
-                                                   [](const SphereMeasurement& m) { return !m.merged; }));
-  const int evidence = params_.refine.enabled ? clean : e.spheres_seen;
+  // A sphere located only by its outline inside a blob merged with same-coloured background counts only where
+  // every kept sphere's outline is clear (occlusion.min_outline_support).
+  const int evidence =
+      params_.refine.enabled ? evidenceSpheres(s.best.measurements, occ.min_outline_support) : e.spheres_seen;
   e.valid = finite && (!params_.refine.enabled || e.refined) &&
             (e.fitness >= params_.min_fitness || (occlusion_rule && evidence >= occ.min_spheres));
   if (opt.evaluation_points)

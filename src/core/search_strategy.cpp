@@ -383,9 +383,23 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
 {
   const Candidate& c = blobs.best;
   if (!ctx.params.seed_stop || !blobs.found || blobs.rivalled || !c.refined ||
-      c.spheres_kept.size() != ctx.setup.spheres.size() || c.fitness < ctx.params.min_fitness)
+      c.spheres_kept.size() != ctx.setup.spheres.size())
   {
     return SeedVerdict::None;
+  }
+  if (c.fitness < ctx.params.min_fitness)
+  {
+    // Balls merged with background of their own colour (a same-hue card behind them) cost the true pose the
+    // paper's fitness that its rings lose, so the GA, which ranks by it, would not end there: a complete fit whose
+    // every sphere is evidence (occlusion.min_outline_support) explains the image as it is.
+    const OcclusionParams& occ = ctx.params.occlusion;
+    const bool merged =
+        std::any_of(c.measurements.begin(), c.measurements.end(), [](const SphereMeasurement& m) { return m.merged; });
+    const int n = static_cast<int>(ctx.setup.spheres.size());
+    return merged && occ.min_spheres > 0 && c.fitness >= occ.min_fitness &&
+                   evidenceSpheres(c.measurements, occ.min_outline_support) == n
+               ? SeedVerdict::Explains
+               : SeedVerdict::None;
   }
   return c.fitness >= ctx.params.ga.stop_fitness ? SeedVerdict::Explains : SeedVerdict::Stands;
 }

@@ -3,6 +3,7 @@
 
 #include "blob.h"
 #include "edges.h"
+#include "outline.h"
 #include "stereo_ga_pose/core/refinement.h"
 
 namespace stereo_ga_pose
@@ -20,6 +21,7 @@ using detail::kEdgePartialVarianceRatio;
 using detail::kEdgeVarianceRatio;
 using detail::kRimFlipVariance;
 using detail::measureBlob;
+using detail::outlineSupport;
 using detail::visibleArea;
 
 // A ball mostly outside the image is left out: its arc is too short to say where its centre is.
@@ -121,6 +123,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         m.edge_width_px[cam] = width;
         m.variance_ratio[cam] = kEdgePartialVarianceRatio;
         m.merged = true;
+        m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, ax, ay);
         m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
         m.sigma_px[cam] = sigma.cwiseMax(0.02);
         continue;
@@ -161,6 +164,10 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         ok = false;
         break;
       }
+      if (have_image)
+      {
+        m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, rx * equal_area, ry * equal_area);
+      }
       m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
       m.sigma_px[cam] = sigma;
       // A floor: a blob is never located better than its pixels' own quantization allows.
@@ -176,6 +183,16 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
     }
   }
   return out;
+}
+
+int evidenceSpheres(const std::vector<SphereMeasurement>& kept, double min_outline_support)
+{
+  const bool clear = std::all_of(kept.begin(), kept.end(),
+                                 [&](const SphereMeasurement& m) {
+                                   return std::min(m.outline_support[0], m.outline_support[1]) >= min_outline_support;
+                                 });
+  return static_cast<int>(
+      std::count_if(kept.begin(), kept.end(), [&](const SphereMeasurement& m) { return !m.merged || clear; }));
 }
 
 }  // namespace stereo_ga_pose

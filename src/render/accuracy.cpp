@@ -21,6 +21,7 @@ FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const Accura
   f.valid = e.valid;
   f.success = e.valid && f.translation_m <= o.success_translation_m && f.rotation_deg <= o.success_rotation_deg;
   f.ms = e.timing.total_ms;
+  f.stages = e.timing;
   f.attempts = e.attempts;
   f.seeds = e.seeds;
   f.spheres_refined = e.refined ? e.spheres_refined : 0;

@@ -71,11 +71,12 @@ int main(int argc, char** argv)
     {
       const auto& f = r.frames[i];
       std::printf(
-          "  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms  %d attempt(s), %d seed(s), "
+          "  pair %2zu %s err %8.2f mm %7.2f deg  fitness %.3f (truth %.3f)  %.1f ms (classify %.1f, search %.1f, "
+          "refine %.1f)  %d attempt(s), %d seed(s), "
           "stop %s, %d refined, %d seen, NEES %.1f %.1f\n",
           i, f.success ? "ok  " : "FAIL", 1000 * f.translation_m, f.rotation_deg, f.fitness, f.truth_fitness, f.ms,
-          f.attempts, f.seeds, stopReasonName(f.stop), f.spheres_refined, f.spheres_seen, f.nees_position,
-          f.nees_rotation);
+          f.stages.classify_ms, f.stages.search_ms, f.stages.refine_ms, f.attempts, f.seeds, stopReasonName(f.stop),
+          f.spheres_refined, f.spheres_seen, f.nees_position, f.nees_rotation);
     }
   };
   try

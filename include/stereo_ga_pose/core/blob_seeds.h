@@ -25,8 +25,9 @@ struct BlobSeedOptions
   int max_blobs = 4;   // largest blobs per colour and image considered
   int min_pixels = 4;  // smaller blobs are noise
   /// The colour images beside the labels (8-bit, 3 or 4 channels, the labels' size), or empty. Where the blobs give
-  /// no pose (balls merged with background of their own colour, so that no three pair up), circles found in the
-  /// images' outlines (cv::HoughCircles) and mostly of one model colour stand in as that colour's blobs.
+  /// no pose with every sphere (balls merged with background of their own colour), circles of high outline support
+  /// in the images (core/outline.h) stand in as their colour's blobs, and poses are swept about the line through
+  /// two spheres' blobs, scored by the other spheres' outline support.
   cv::Mat images[2];
   /// Checked before each search for circles: true ends it (the frame's time share for seeds is spent); null: never.
   std::function<bool()> out_of_time;

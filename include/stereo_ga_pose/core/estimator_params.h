@@ -35,6 +35,9 @@ struct OcclusionParams
   double min_fitness = 0.2;      // ...and its fitness reaches this
   double min_inner_share = 0.3;  // refinement off: seen in an image when this share of its inner points has its colour
   double max_outer_share = 0.2;  // ...and at most this share of its ring
+  /// A sphere kept by the fit but merged with background of its colour (located by its outline alone) counts
+  /// towards min_spheres when every kept sphere's outline support reaches this in both images (above 1: never).
+  double min_outline_support = 0.5;
 };
 
 /// Settings only the ROS node reads; kept in the same schema so that one file and one `rosparam dump`

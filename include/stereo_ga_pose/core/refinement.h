@@ -49,13 +49,23 @@ struct SphereMeasurement
   /// The correlation of its left and right errors, per image axis (edges: alike in both views); 0: independent.
   double camera_correlation = 0.0;
   /// In either image its blob had merged with background of its colour and only its outline located it: weaker
-  /// evidence that the ball is there (the occlusion rule does not count it).
+  /// evidence that the ball is there (the occlusion rule counts it only where its outline is clear).
   bool merged = false;
+  /// Per image where it merged, how clearly its outline stands out at the fitted centre (detail::outlineSupport:
+  /// the share of its inner points of its colour times the mean colour step across the outline, 0-1); 1 where its
+  /// blob located it.
+  double outline_support[2] = {1.0, 1.0};
   /// The share of sigma_px^2 that is its error's variance, per image: the fit weighs edge-located balls with a
   /// conservative sigma (so that they do not outweigh blob-located ones in the same frame), the pose's covariance
   /// takes their calibrated size (ReprojectionSystem::meat).
   double variance_ratio[2] = {1.0, 1.0};
 };
+
+/// How many of a fit's kept spheres are evidence that the marker is there, for occlusion.min_spheres: every one
+/// located by its blob, and those merged with background of their colour (located by their outline alone) only
+/// where every kept sphere's outline stands out by `min_outline_support` in both images: one blurred by a same-hue
+/// background or half hidden can pull the fit a few degrees, and the rule leans on the fit.
+int evidenceSpheres(const std::vector<SphereMeasurement>& kept, double min_outline_support);
 
 /// The evidence of every sphere near its projection at `pose`, in both images of `frame`: its outline's sub-pixel
 /// edges in the colour image (refine.edges, where the frame has its images), else its blob's centroid or visible

@@ -51,6 +51,7 @@ struct FrameError
   bool valid;
   bool success;
   double ms;
+  StageTiming stages;                         // the estimate's own split of ms (PoseEstimate::timing)
   int attempts = 0;                           // cold search attempts (PoseEstimate::attempts)
   int seeds = 0;                              // blob poses in the first population (PoseEstimate::seeds)
   int spheres_refined = 0, spheres_seen = 0;  // PoseEstimate's (0 seen: the occlusion rule was not needed)

@@ -1,0 +1,292 @@
+#include "outline.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace stereo_ga_pose
+{
+namespace detail
+{
+namespace
+{
+constexpr int kRays = 16;
+constexpr double kStepCap = 45.0;
+constexpr double kStepPx = 1.5;  // a limb's step is sharp: a wider straddle reads shading and texture
+
+const std::array<Eigen::Vector2d, kRays>& rays()
+{
+  static const std::array<Eigen::Vector2d, kRays> r = []
+  {
+    std::array<Eigen::Vector2d, kRays> out;
+    for (int k = 0; k < kRays; ++k)
+    {
+      const double a = 2.0 * M_PI * (k + 0.5) / kRays;
+      out[static_cast<std::size_t>(k)] = Eigen::Vector2d(std::cos(a), std::sin(a));
+    }
+    return out;
+  }();
+  return r;
+}
+
+// The nearest integer of a pixel coordinate (> -1024): std::lround is a library call, and this is in the inner loops.
+inline int nearest(double v) { return static_cast<int>(v + 1024.5) - 1024; }
+
+// Vote peaks examined per wanted circle; radii tried at each, 8 % apart; the weakest gradient that votes (3 x 3
+// Sobel, 4 times the step: a step of 15 in one channel).
+constexpr int kPeaksPerCircle = 3;
+constexpr double kRadiusStep = 1.08;
+constexpr int kMinVoteGradient = 60;
+constexpr double kApartRadii = 0.7;
+// A circle within kApartRadii of a better one is the same unless their radii differ by kSameRadius or more; the
+// best radius kNestedRatio or more outside a peak's best is tried too where it scores kNestedShare of it.
+constexpr double kSameRadius = 0.25;
+constexpr double kNestedRatio = 1.25;
+constexpr double kNestedShare = 0.8;
+}  // namespace
+
+double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
+                      double ry)
+{
+  const int ch = image.channels();
+  const double step = kStepPx;
+  int in = 0, on = 0, crossings = 0;
+  double contrast = 0.0;
+  for (const Eigen::Vector2d& e : rays())
+  {
+    const int xi = (nearest(c.x() + 0.5 * rx * e.x())), yi = (nearest(c.y() + 0.5 * ry * e.y()));
+    if (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows)
+    {
+      ++in;
+      on += (bits.ptr<std::uint8_t>(yi)[xi] & bit) != 0 ? 1 : 0;
+    }
+    const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
+    const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
+    if (x0 >= 0 && y0 >= 0 && x0 < image.cols && y0 < image.rows && x1 >= 0 && y1 >= 0 && x1 < image.cols &&
+        y1 < image.rows)
+    {
+      const std::uint8_t* p0 = image.ptr<std::uint8_t>(y0) + x0 * ch;
+      const std::uint8_t* p1 = image.ptr<std::uint8_t>(y1) + x1 * ch;
+      contrast += std::min(
+          kStepCap, static_cast<double>(std::abs(p0[0] - p1[0]) + std::abs(p0[1] - p1[1]) + std::abs(p0[2] - p1[2])));
+      ++crossings;
+    }
+  }
+  if (2 * in < kRays || 2 * on < in || crossings == 0)
+  {
+    return 0.0;
+  }
+  return (static_cast<double>(on) / in) * contrast / (crossings * kStepCap);
+}
+
+std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit,
+                                              const cv::Rect& box_in, double r_lo, double r_hi, double min_support,
+                                              int max_circles)
+{
+  std::vector<OutlineCircle> out;
+  const cv::Rect box = box_in & cv::Rect(1, 1, bits.cols - 2, bits.rows - 2);
+  if (box.width < 3 || box.height < 3 || !(r_lo > 0.0) || r_hi < r_lo || max_circles <= 0)
+  {
+    return out;
+  }
+  const auto at = [&](const Eigen::Vector2d& c, double r) { return outlineSupport(image, bits, bit, c, r, r); };
+  // Votes for centres: each pixel with a strong colour step (its strongest channel's 3 x 3 Sobel gradient) votes
+  // for the points a radius away along its gradient, both ways (a ball can be darker or brighter than what is
+  // behind it), for every radius in range. A ball's outline votes for one centre; texture scatters its votes.
+  const int ch = image.channels();
+  // The gradient over the box and a pixel around it, then only its ridges vote (a pixel at least as strong as its
+  // two neighbours across the edge, as Canny thins): a blurred edge votes once, not once per pixel of its width.
+  const cv::Rect grad_box =
+      cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(1, 1, bits.cols - 2, bits.rows - 2);
+  const int gw = grad_box.width, gh = grad_box.height;
+  std::vector<int> gxs(static_cast<std::size_t>(gw * gh)), gys(gxs.size()), mags(gxs.size());
+  for (int y = grad_box.y; y < grad_box.y + gh; ++y)
+  {
+    const std::uint8_t* up = image.ptr<std::uint8_t>(y - 1);
+    const std::uint8_t* mid = image.ptr<std::uint8_t>(y);
+    const std::uint8_t* down = image.ptr<std::uint8_t>(y + 1);
+    for (int x = grad_box.x; x < grad_box.x + gw; ++x)
+    {
+      int best_gx = 0, best_gy = 0, best = 0;
+      for (int k = 0; k < 3; ++k)
+      {
+        const int l = (x - 1) * ch + k, c = x * ch + k, r = (x + 1) * ch + k;
+        const int gx = (up[r] + 2 * mid[r] + down[r]) - (up[l] + 2 * mid[l] + down[l]);
+        const int gy = (down[l] + 2 * down[c] + down[r]) - (up[l] + 2 * up[c] + up[r]);
+        const int m = gx * gx + gy * gy;
+        if (m > best)
+        {
+          best = m;
+          best_gx = gx;
+          best_gy = gy;
+        }
+      }
+      const std::size_t at_k = static_cast<std::size_t>((y - grad_box.y) * gw + (x - grad_box.x));
+      gxs[at_k] = best_gx;
+      gys[at_k] = best_gy;
+      mags[at_k] = best;
+    }
+  }
+  cv::Mat votes = cv::Mat::zeros(box.size(), CV_32F);
+  const int r0 = static_cast<int>(std::floor(r_lo)), r1 = static_cast<int>(std::ceil(r_hi));
+  for (int y = std::max(box.y, grad_box.y + 1); y < std::min(box.y + box.height, grad_box.y + gh - 1); ++y)
+  {
+    for (int x = std::max(box.x, grad_box.x + 1); x < std::min(box.x + box.width, grad_box.x + gw - 1); ++x)
+    {
+      const int k = (y - grad_box.y) * gw + (x - grad_box.x);
+      const int m = mags[static_cast<std::size_t>(k)];
+      if (m < kMinVoteGradient * kMinVoteGradient)
+      {
+        continue;
+      }
+      const int gx = gxs[static_cast<std::size_t>(k)], gy = gys[static_cast<std::size_t>(k)];
+      // The neighbours across the edge: the gradient's direction to the nearest 45 degrees.
+      const int ax = std::abs(gx), ay = std::abs(gy);
+      const int dx = 2 * ax > ay ? (gx > 0 ? 1 : -1) : 0;
+      const int dy = 2 * ay > ax ? (gy > 0 ? 1 : -1) : 0;
+      const int across = dy * gw + dx;
+      if (mags[static_cast<std::size_t>(k + across)] > m || mags[static_cast<std::size_t>(k - across)] >= m)
+      {
+        continue;
+      }
+      const double norm = std::sqrt(static_cast<double>(m));
+      const double ex = gx / norm, ey = gy / norm;
+      for (int rho = r0; rho <= r1; ++rho)
+      {
+        for (const int sign : {-1, 1})
+        {
+          const int u = nearest(x + sign * rho * ex) - box.x, v = nearest(y + sign * rho * ey) - box.y;
+          if (u >= 0 && v >= 0 && u < box.width && v < box.height)
+          {
+            votes.ptr<float>(v)[u] += 1.0f;
+          }
+        }
+      }
+    }
+  }
+  cv::Mat smooth;
+  cv::blur(votes, smooth, cv::Size(3, 3));
+  // The strongest local maxima on pixels of the colour, each given its best radius by the outline's support and
+  // brought to its peak by a pattern search (steps in u, v and radius, halved down to a quarter pixel).
+  struct Peak
+  {
+    int u, v;
+    float votes;
+  };
+  std::vector<Peak> peaks;
+  for (int v = 1; v + 1 < box.height; ++v)
+  {
+    for (int u = 1; u + 1 < box.width; ++u)
+    {
+      const float c = smooth.ptr<float>(v)[u];
+      if (c <= 0.0f || (bits.ptr<std::uint8_t>(box.y + v)[box.x + u] & bit) == 0)
+      {
+        continue;
+      }
+      bool peak = true;
+      for (int dv = -1; dv <= 1 && peak; ++dv)
+      {
+        for (int du = -1; du <= 1 && peak; ++du)
+        {
+          peak = (du == 0 && dv == 0) || smooth.ptr<float>(v + dv)[u + du] < c ||
+                 (smooth.ptr<float>(v + dv)[u + du] == c && (dv > 0 || (dv == 0 && du > 0)));
+        }
+      }
+      if (peak)
+      {
+        peaks.push_back({u, v, c});
+      }
+    }
+  }
+  const std::size_t wanted = static_cast<std::size_t>(kPeaksPerCircle * max_circles);
+  if (peaks.size() > wanted)
+  {
+    std::partial_sort(peaks.begin(), peaks.begin() + static_cast<std::ptrdiff_t>(wanted), peaks.end(),
+                      [](const Peak& a, const Peak& b) { return a.votes > b.votes; });
+    peaks.resize(wanted);
+  }
+  const auto polish = [&](OutlineCircle s, double r_min)
+  {
+    for (double step = std::max(1.0, s.radius_px / 8.0); step >= 0.5; step *= 0.5)
+    {
+      for (int moves = 0, moved = 1; moved && moves < 4; ++moves)
+      {
+        moved = 0;
+        const Eigen::Vector2d c = s.c;
+        const double r = s.radius_px;
+        const std::array<std::pair<Eigen::Vector2d, double>, 6> tries = {{{c + Eigen::Vector2d(step, 0), r},
+                                                                          {c - Eigen::Vector2d(step, 0), r},
+                                                                          {c + Eigen::Vector2d(0, step), r},
+                                                                          {c - Eigen::Vector2d(0, step), r},
+                                                                          {c, std::min(r_hi, r + step)},
+                                                                          {c, std::max(r_min, r - step)}}};
+        for (const auto& t : tries)
+        {
+          const double v = at(t.first, t.second);
+          if (v > s.support)
+          {
+            s = {t.first, t.second, v};
+            moved = 1;
+          }
+        }
+      }
+    }
+    if (s.support >= min_support)
+    {
+      out.push_back(s);
+    }
+  };
+  for (const Peak& p : peaks)
+  {
+    // The best radius about the peak, and the best of those well outside it: a shaded ball's shading can step as
+    // sharply as its limb on the lit side, so the circle inside it may score as well as its outline.
+    const Eigen::Vector2d c(box.x + p.u, box.y + p.v);
+    OutlineCircle best{c, r_lo, -1.0};
+    std::vector<std::pair<double, double>> scan;
+    for (double r = r_lo; r <= r_hi * 1.0001; r *= kRadiusStep)
+    {
+      scan.emplace_back(r, at(c, r));
+      if (scan.back().second > best.support)
+      {
+        best = {c, r, scan.back().second};
+      }
+    }
+    OutlineCircle outer{c, 0.0, -1.0};
+    for (const auto& [r, v] : scan)
+    {
+      if (r >= kNestedRatio * best.radius_px && v > outer.support)
+      {
+        outer = {c, r, v};
+      }
+    }
+    polish(best, r_lo);
+    if (outer.support >= kNestedShare * best.support)
+    {
+      polish(outer, kNestedRatio * best.radius_px);  // kept outside: the outline, not the shading again
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const OutlineCircle& a, const OutlineCircle& b) { return a.support > b.support; });
+  std::vector<OutlineCircle> kept;
+  for (const OutlineCircle& o : out)
+  {
+    if (static_cast<int>(kept.size()) >= max_circles)
+    {
+      break;
+    }
+    const bool near = std::any_of(kept.begin(), kept.end(),
+                                  [&](const OutlineCircle& k) {
+                                    return (k.c - o.c).norm() < kApartRadii * k.radius_px &&
+                                           std::abs(o.radius_px / k.radius_px - 1.0) < kSameRadius;
+                                  });
+    if (!near)
+    {
+      kept.push_back(o);
+    }
+  }
+  return kept;
+}
+
+}  // namespace detail
+}  // namespace stereo_ga_pose

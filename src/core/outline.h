@@ -1,0 +1,40 @@
+// A ball's outline in the colour image where its blob has merged with background of its colour (a same-hue card
+// or patch behind it): the labels cannot say where the ball ends, the colour step at its limb can. Internal to the
+// blob seeds and the refinement.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace stereo_ga_pose
+{
+namespace detail
+{
+/// How clearly a ball's outline stands out at the ellipse (c, rx, ry) in one image, 0-1: the share of points
+/// halfway inside it whose label carries `bit` (under half: 0) times the mean colour step across it, between points
+/// 1.5 px inside and outside it on each of 16 rays (|dB| + |dG| + |dR|, capped at 45 8-bit units). A ball put
+/// anywhere on background of its colour fills the first; only at its own outline does the second stay high all
+/// round. `image`: 8-bit, 3 or 4 channels, colour first; `bits`: the labels, the image's size.
+double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
+                      double ry);
+
+struct OutlineCircle
+{
+  Eigen::Vector2d c;
+  double radius_px;
+  double support;  // outlineSupport there
+};
+
+/// Circles of radius [r_lo, r_hi] px centred in `box` whose outline support reaches `min_support`, the best first,
+/// at most `max_circles`, none centred within 0.7 radii of a better one: the colour gradient's votes for centres
+/// (a Hough transform), the strongest peaks on pixels of the colour each given its best radius by the support (and
+/// the best one well outside it where that scores nearly as well: shading inside a ball can step like its outline)
+/// and refined by a pattern search.
+std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit,
+                                              const cv::Rect& box, double r_lo, double r_hi, double min_support,
+                                              int max_circles);
+
+}  // namespace detail
+}  // namespace stereo_ga_pose
