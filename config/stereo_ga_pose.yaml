@@ -58,8 +58,9 @@ search:
   dilation_px: [12, 4, 0]  # coarse-to-fine label dilation per level, pixels; must end with 0
   blob_seeds: 8          # poses from the colour blobs in a cold search's first population (0: random, the paper's)
   seed_stop: true        # end a cold search at a refined blob pose that fits every sphere and reaches
-                         # ga.stop_fitness unrivalled, without the GA (stop "seed"); below the stop
-                         # fitness but valid, once the GA's first attempt ends on it again
+                         # seed_stop_fitness unrivalled, without the GA (stop "seed"); below it but
+                         # valid, once the GA's first attempt ends on it again
+  seed_stop_fitness: 0.35  # 0.47 (ga.stop_fitness) has the GA confirm every pose below it
 
 colors:
   adapt: false           # the hue windows follow the light (turned by a smoothed share of the balls' hue drift)

@@ -147,7 +147,8 @@ TEST(IndependentScenes, TrackingASlowDriftStaysValid)
 
 // Cold frames of random poses (0.55-1.0 m, tilted up to 40 degrees), a held-out set (seed 2; the bench's is seed 1),
 // through noise and JPEG: found, accurate, and mostly by the blob pose alone (search.seed_stop), which then reports
-// what the GA would (measured: 20/20, median 0.32 mm, 18 of 20 without the GA).
+// what the GA would (measured: 20/20, median 0.32 mm, 20 of 20 without the GA). A seed below ga.stop_fitness
+// ends the search from search.seed_stop_fitness on; with that bound at the stop fitness the GA confirms it.
 TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
 {
   const Scenes s = povrayScenes("random", 20, 2);
@@ -156,6 +157,10 @@ TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
   EstimatorParams off = unbudgeted();
   off.seed_stop = false;
   const auto ga = makePoseEstimator(defaultModel(), s.rig, off);
+  EstimatorParams confirm = unbudgeted();
+  confirm.seed_stop_fitness = confirm.ga.stop_fitness;
+  const auto confirming = makePoseEstimator(defaultModel(), s.rig, confirm);
+  int below_stop = 0;
   std::mt19937_64 rng(3);
   const std::size_t n = testShort() ? 8 : s.left.size();
   int found = 0, wrong = 0, seeded = 0;
@@ -178,8 +183,17 @@ TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
       const PoseEstimate g = ga->estimate(l, r, PixelOrder::BGR);
       EXPECT_TRUE(g.valid) << "pair " << i;
       EXPECT_LT((g.pose.t - e.pose.t).norm(), 0.002) << "pair " << i << ": the GA would report another pose";
+      if (e.fitness < confirm.ga.stop_fitness)
+      {
+        ++below_stop;
+        const PoseEstimate c = confirming->estimate(l, r, PixelOrder::BGR);
+        EXPECT_NE(c.stop, StopReason::Seed) << "pair " << i << ": below the stop fitness, the GA confirms";
+        EXPECT_GE(c.attempts, 1) << "pair " << i;
+        EXPECT_LT((c.pose.t - e.pose.t).norm(), 0.002) << "pair " << i;
+      }
     }
   }
+  EXPECT_GE(below_stop, 1) << "JPEG and noise keep some seeds below the stop fitness";
   std::sort(err_mm.begin(), err_mm.end());
   const double med = err_mm.empty() ? 1e9 : err_mm[err_mm.size() / 2];
   std::cout << "cold: " << found << "/" << n << " found, " << wrong << " valid but wrong, median " << med << " mm, "

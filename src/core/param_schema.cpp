@@ -310,9 +310,15 @@ std::vector<ParamSpec> build()
   v.push_back(boolean(
       "search.seed_stop", [](P& p) -> bool& { return p.seed_stop; },
       "a cold search ends at its best blob pose, refined, without the GA (stop `seed`) when that pose fits every "
-      "sphere in both images, reaches ga.stop_fitness and no other blob pose far from it reaches min_fitness; such "
-      "a pose that is valid but below ga.stop_fitness ends the search when the GA's first attempt ends on it again "
-      "(stop `agreement`); off: the GA always runs, restarting until the stop fitness or a restart agrees"));
+      "sphere in both images, reaches search.seed_stop_fitness and no other blob pose far from it reaches "
+      "min_fitness; such a pose that is valid but below search.seed_stop_fitness ends the search when the GA's "
+      "first attempt ends on it again (stop `agreement`); off: the GA always runs, restarting until the stop "
+      "fitness or a restart agrees"));
+  v.push_back(real(
+      "search.seed_stop_fitness", [](P& p) -> double& { return p.seed_stop_fitness; }, -0.5, 0.5,
+      "the fitness from which search.seed_stop ends a search at a complete, unrivalled blob pose without the GA "
+      "(real backgrounds, shading and JPEG keep a real image's best fitness below a render's; ga.stop_fitness, "
+      "0.47, makes the GA confirm every pose below it)"));
 
   v.push_back(boolean(
       "colors.adapt", [](P& p) -> bool& { return p.colors.adapt; },

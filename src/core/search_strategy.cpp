@@ -365,9 +365,9 @@ std::function<bool()> outOfTime(const SearchContext& ctx)
 }
 
 // What search.seed_stop makes of the best blob pose, refined. Complete (every sphere fitted in both images by one
-// rigid pose) and unrivalled (no other blob pose far from it reaches min_fitness), it explains the image as a GA run
-// that reached the stop fitness would: the search ends there. Complete and unrivalled and valid but below the stop
-// fitness (shading, JPEG and noise keep real images' best fitness lower), it stands: when the GA's first attempt
+// rigid pose), unrivalled (no other blob pose far from it reaches min_fitness) and at search.seed_stop_fitness, it
+// explains the image as a GA run that reached the stop fitness would: the search ends there. Complete and
+// unrivalled and valid but below it, it stands: when the GA's first attempt
 // (seeded with it) ends on it again, within ga.agreement_m, the search ends there, as when a restart finds an
 // earlier attempt's pose, instead of restarting until one does. Anything else (a distractor's blobs, a hidden or
 // missing ball, a fit that dropped a sphere) leaves the judgement to the GA, whose first attempt starts from the blobs'
@@ -401,7 +401,7 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
                ? SeedVerdict::Explains
                : SeedVerdict::None;
   }
-  return c.fitness >= ctx.params.ga.stop_fitness ? SeedVerdict::Explains : SeedVerdict::Stands;
+  return c.fitness >= ctx.params.seed_stop_fitness ? SeedVerdict::Explains : SeedVerdict::Stands;
 }
 }  // namespace
 

@@ -80,10 +80,13 @@ struct EstimatorParams
   /// (0: none, the paper's random start).
   int blob_seeds = 8;
   /// A cold search whose best blob pose, refined, is complete (every sphere fitted in both images by one rigid
-  /// pose), reaches ga.stop_fitness and has no rival (no other blob pose far from it that reaches min_fitness)
-  /// ends there without the GA (stop "seed"); complete, unrivalled and valid but below the stop fitness, it ends
+  /// pose), reaches seed_stop_fitness and has no rival (no other blob pose far from it that reaches min_fitness)
+  /// ends there without the GA (stop "seed"); complete, unrivalled and valid but below seed_stop_fitness, it ends
   /// the search when the GA's first attempt ends on it again (stop "agreement"). Off: the GA always runs.
   bool seed_stop = true;
+  /// Real backgrounds, shading and JPEG keep a real image's best fitness below a render's: a complete and
+  /// unrivalled fit of every ball at min_fitness explains it as well as the GA's confirmation would.
+  double seed_stop_fitness = 0.35;
   TrackingParams tracking;
   RefineParams refine;
   OcclusionParams occlusion;
