@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -239,11 +240,10 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
   }
   // The largest few, the round ones (a whole ball's disc) first: leaves, stripes and lettering of a ball's colour
   // behind it are often larger than the ball, rarely round.
-  const auto round = isRound;
   std::sort(groups.begin(), groups.end(),
             [&](const Group& a, const Group& b)
             {
-              const bool ra = round(a), rb = round(b);
+              const bool ra = isRound(a), rb = isRound(b);
               return ra != rb ? ra : a.area > b.area;
             });
   if (groups.size() > static_cast<std::size_t>(o.max_blobs))
@@ -787,49 +787,54 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
       return seeds;
     }
   }
-  if (best.present >= 3 && !seeds.empty())
+  // Where three or more spheres' blobs agree, each sphere's image where their pose puts it (centre, mean radius).
+  const bool agreed = best.present >= 3 && !seeds.empty();
+  std::vector<std::array<Eigen::Vector3d, 2>> image_of(static_cast<std::size_t>(ns));
+  for (int i = 0; i < ns && agreed; ++i)
   {
-    // Three or more spheres' blobs agree: the others are where their pose puts them, merged with background of
-    // their colour or hidden. Circles are looked for there only, of about the size the pose predicts.
-    for (int i = 0; i < ns; ++i)
+    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+    for (int cam = 0; cam < 2; ++cam)
     {
-      const auto& s = setup.spheres[static_cast<std::size_t>(i)];
-      const std::size_t c = static_cast<std::size_t>(colour_of[static_cast<std::size_t>(i)]);
-      for (int cam = 0; cam < 2 && best.point[static_cast<std::size_t>(i)] < 0; ++cam)
+      Eigen::Vector2d uv;
+      double rx = 0.0, ry = 0.0;
+      const bool seen = setup.rig.projectSphere(cam, seeds.front().apply(s.center), s.radius, &uv, &rx, &ry);
+      image_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(cam)] =
+          seen ? Eigen::Vector3d(uv.x(), uv.y(), 0.5 * (rx + ry)) : Eigen::Vector3d::Zero();
+    }
+  }
+  // The spheres they lack are there, merged with background of their colour or hidden: circles are looked for
+  // there first, of about the size the pose predicts.
+  for (int i = 0; i < ns && agreed; ++i)
+  {
+    const std::size_t c = static_cast<std::size_t>(colour_of[static_cast<std::size_t>(i)]);
+    for (int cam = 0; cam < 2 && best.point[static_cast<std::size_t>(i)] < 0; ++cam)
+    {
+      const Eigen::Vector3d& at = image_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(cam)];
+      const double r = at.z();
+      if (r > 0.0)
       {
-        Eigen::Vector2d uv;
-        double rx = 0.0, ry = 0.0;
-        if (setup.rig.projectSphere(cam, seeds.front().apply(s.center), s.radius, &uv, &rx, &ry))
-        {
-          const double r = 0.5 * (rx + ry);
-          const int reach = static_cast<int>(std::ceil(kPredictedReach * r));
-          const cv::Rect box(static_cast<int>(uv.x()) - reach, static_cast<int>(uv.y()) - reach, 2 * reach + 1,
-                             2 * reach + 1);
-          addOutlineCircles(o.images[cam], labels[cam].bits, box, bits[c], std::max(kMinPredictedRadius, 0.75 * r),
-                            1.3 * r, &blobs[cam][c]);
-        }
+        const int reach = static_cast<int>(std::ceil(kPredictedReach * r));
+        const cv::Rect box(static_cast<int>(at.x()) - reach, static_cast<int>(at.y()) - reach, 2 * reach + 1,
+                           2 * reach + 1);
+        addOutlineCircles(o.images[cam], labels[cam].bits, box, bits[c], std::max(kMinPredictedRadius, 0.75 * r),
+                          1.3 * r, &blobs[cam][c]);
       }
     }
   }
-  // Where three or more agree, a round piece of a ball's predicted size in the colour of a sphere they found is
-  // that ball: only the rest can hide a merged one.
+  // Then, while spheres are still missing, a round piece of a ball's predicted size in the colour of a sphere
+  // they found is that ball: only the rest can hide a merged one.
   std::vector<double> predicted[2] = {std::vector<double>(bits.size(), 0.0), std::vector<double>(bits.size(), 0.0)};
-  bool whole = best.present < 3;
-  if (!whole)
+  bool whole = !agreed;
+  if (agreed)
   {
     posesOf(setup, spherePoints(setup, blobs, colour_of, o), colour_of, o, &best);
     whole = best.present < ns;
-    for (int i = 0; i < ns; ++i)
+    // (The circles can push a blob's point out of a sphere's few, so the assignment may now be another, or none.)
+    for (std::size_t i = 0; i < best.point.size(); ++i)
     {
-      const auto& s = setup.spheres[static_cast<std::size_t>(i)];
-      for (int cam = 0; cam < 2 && best.point[static_cast<std::size_t>(i)] >= 0; ++cam)
+      for (int cam = 0; cam < 2 && best.point[i] >= 0; ++cam)
       {
-        Eigen::Vector2d uv;
-        double rx = 0.0, ry = 0.0;
-        if (setup.rig.projectSphere(cam, seeds.front().apply(s.center), s.radius, &uv, &rx, &ry))
-        {
-          predicted[cam][static_cast<std::size_t>(colour_of[static_cast<std::size_t>(i)])] = 0.5 * (rx + ry);
-        }
+        predicted[cam][static_cast<std::size_t>(colour_of[i])] = image_of[i][static_cast<std::size_t>(cam)].z();
       }
     }
   }

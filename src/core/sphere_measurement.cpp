@@ -123,7 +123,10 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         m.edge_width_px[cam] = width;
         m.variance_ratio[cam] = kEdgePartialVarianceRatio;
         m.merged = true;
-        m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, ax, ay);
+        if (!coarse)  // read from the last pass's measurements only
+        {
+          m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, ax, ay);
+        }
         m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
         m.sigma_px[cam] = sigma.cwiseMax(0.02);
         continue;
@@ -164,7 +167,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         ok = false;
         break;
       }
-      if (have_image)
+      if (have_image && !coarse)
       {
         m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, rx * equal_area, ry * equal_area);
       }
