@@ -9,6 +9,9 @@
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "blob.h"
 #include "outline.h"
@@ -63,124 +66,205 @@ int findRoot(std::vector<int>& parent, int i)
   return i;
 }
 
-// The connected pieces of every colour bit in `colours`, from one scan of the label image: runs of each bit along
-// each row, joined with the runs of the row above that touch them (diagonals included), by union-find. A label image
-// is mostly zero, so the scan skips eight zero pixels at a time; this is what keeps it to a fraction of a
-// millisecond, where one cv::connectedComponentsWithStats per colour costs about 0.6 ms each at 640 x 480.
-std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<std::uint8_t>& colours)
+// One row's pixels carrying any bit of each of `colours`, as bits of 64-bit words (bit x % 64 of word c * nw + x / 64:
+// pixel x has colour c), from one pass over the row; false where it has none of them. Eight label bytes at a time:
+// a zero word (most of a label image) costs one test; otherwise each byte is folded to its low bit (any of the
+// colour's bits set) and the eight low bits gathered into one byte by a multiply (the eight products land on
+// distinct bits of the top byte).
+bool rowMasks(const std::uint8_t* row, int cols, const std::vector<std::uint8_t>& colours, std::uint64_t* words)
+{
+  constexpr std::uint64_t kLow = 0x0101010101010101ULL, kGather = 0x0102040810204080ULL;
+  const std::size_t nc = colours.size();
+  const int nw = (cols + 63) / 64;
+  std::fill(words, words + nc * static_cast<std::size_t>(nw), 0);
+  bool any = false;
+  int x = 0;
+#if defined(__SSE2__)
+  // 64 pixels at a time: per colour, (label & colour) == 0 per byte, its sign bits gathered (movemask).
+  const __m128i zero = _mm_setzero_si128();
+  for (; x + 64 <= cols; x += 64)
+  {
+    __m128i v[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      v[k] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x + 16 * k));
+    }
+    const __m128i all = _mm_or_si128(_mm_or_si128(v[0], v[1]), _mm_or_si128(v[2], v[3]));
+    if (_mm_movemask_epi8(_mm_cmpeq_epi8(all, zero)) == 0xFFFF)
+    {
+      continue;
+    }
+    for (std::size_t c = 0; c < nc; ++c)
+    {
+      const __m128i bit = _mm_set1_epi8(static_cast<char>(colours[c]));
+      std::uint64_t m = 0;
+      for (int k = 0; k < 4; ++k)
+      {
+        const int none = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_and_si128(v[k], bit), zero));
+        m |= static_cast<std::uint64_t>(~none & 0xFFFF) << (16 * k);
+      }
+      words[c * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 64)] = m;
+      any = any || m != 0;
+    }
+  }
+#endif
+  for (; x + 8 <= cols; x += 8)
+  {
+    std::uint64_t w = 0;
+    std::memcpy(&w, row + x, 8);
+    if (w == 0)
+    {
+      continue;
+    }
+    for (std::size_t c = 0; c < nc; ++c)
+    {
+      std::uint64_t v = w & (kLow * colours[c]);
+      if (v == 0)
+      {
+        continue;
+      }
+      v |= v >> 4;
+      v |= v >> 2;
+      v |= v >> 1;
+      v &= kLow;
+      words[c * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 64)] |= ((v * kGather) >> 56) << (x % 64);
+      any = true;
+    }
+  }
+  for (; x < cols; ++x)
+  {
+    for (std::size_t c = 0; c < nc; ++c)
+    {
+      if ((row[x] & colours[c]) != 0)
+      {
+        words[c * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 64)] |= std::uint64_t{1} << (x % 64);
+        any = true;
+      }
+    }
+  }
+  return any;
+}
+
+int lowestBit(std::uint64_t v)
+{
+  return __builtin_ctzll(v);  // v != 0
+}
+
+// The connected pieces (8-connected) of every colour bit in `colours` with at least `min_area` pixels, from one scan
+// of the label image: each row's runs of each bit, found a word of 64 pixels at a time, joined by union-find with
+// the runs of the row above that touch them (diagonals included; both rows' runs are in order, so one merge walk
+// finds every touching pair). Smaller pieces (sensor noise, texture) are not kept.
+std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<std::uint8_t>& colours, int min_area)
 {
   const std::size_t nc = colours.size();
+  const int cols = bits.cols, nw = (cols + 63) / 64;
+  std::vector<std::uint64_t> words(nc * static_cast<std::size_t>(nw));
   std::vector<std::vector<Run>> runs(nc);
   std::vector<std::vector<int>> parent(nc);
   std::vector<std::size_t> prev_begin(nc, 0), prev_end(nc, 0);
-  std::vector<int> open(nc, -1);
-  std::vector<std::size_t> row_begin(nc);
   for (int y = 0; y < bits.rows; ++y)
   {
-    const std::uint8_t* row = bits.ptr<std::uint8_t>(y);
+    if (!rowMasks(bits.ptr<std::uint8_t>(y), cols, colours, words.data()))
+    {
+      std::copy(prev_end.begin(), prev_end.end(), prev_begin.begin());  // no runs on this row: none above the next
+      continue;
+    }
     for (std::size_t c = 0; c < nc; ++c)
     {
-      row_begin[c] = runs[c].size();
-    }
-    int n_open = 0;  // runs open on this row: none, and zero words need no look at the colours
-    const auto close = [&](std::size_t c, int x1)
-    {
-      const int id = static_cast<int>(runs[c].size());
-      runs[c].push_back({y, open[c], x1});
-      parent[c].push_back(id);
-      open[c] = -1;
-      --n_open;
-      // Join with the runs above it that touch it, x ranges overlapping by at least a diagonal.
-      for (std::size_t k = prev_begin[c]; k < prev_end[c]; ++k)
+      std::vector<Run>& rc = runs[c];
+      std::vector<int>& pc = parent[c];
+      const std::size_t row_begin = rc.size(), above_end = prev_end[c];
+      std::size_t up = prev_begin[c];  // the first run above that can still touch this row's next run
+      const auto close = [&](int x0, int x1)
       {
-        const Run& up = runs[c][k];
-        if (up.x1 >= runs[c][static_cast<std::size_t>(id)].x0 && up.x0 <= x1)
+        const int id = static_cast<int>(rc.size());
+        rc.push_back({y, x0, x1});
+        pc.push_back(id);
+        while (up < above_end && rc[up].x1 < x0)
         {
-          const int ra = findRoot(parent[c], id), rb = findRoot(parent[c], static_cast<int>(k));
-          parent[c][static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+          ++up;
         }
-      }
-    };
-    int x = 0;
-    const int cols = bits.cols;
-    while (x < bits.cols)
-    {
-      if (n_open == 0)
-      {
-        std::uint64_t w = 0;
-        while (x + 8 <= cols && (std::memcpy(&w, row + x, 8), w == 0))
+        for (std::size_t k = up; k < above_end && rc[k].x0 <= x1; ++k)
         {
-          x += 8;
+          const int ra = findRoot(pc, id), rb = findRoot(pc, static_cast<int>(k));
+          pc[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
         }
-        if (x >= cols)
-        {
-          break;
-        }
-      }
-      std::uint64_t word = 0;
-      if (x + 8 <= bits.cols)
+      };
+      int open = -1;
+      const std::uint64_t* mine = words.data() + c * static_cast<std::size_t>(nw);
+      for (int wi = 0; wi < nw; ++wi)
       {
-        std::memcpy(&word, row + x, 8);
-      }
-      if (x + 8 <= bits.cols && word == 0)
-      {
-        for (std::size_t c = 0; c < nc; ++c)
+        const std::uint64_t m = mine[wi];
+        const int base = 64 * wi;
+        int pos = 0;
+        while (pos < 64)
         {
-          if (open[c] >= 0)
+          if (open >= 0)
           {
-            close(c, x);
+            const std::uint64_t off = ~m >> pos;  // not of the colour from pos on (the bits shifted in read as of it)
+            if (off == 0)
+            {
+              break;  // the run goes on into the next word
+            }
+            pos += lowestBit(off);
+            close(open, base + pos);
+            open = -1;
+          }
+          else
+          {
+            const std::uint64_t on = m >> pos;
+            if (on == 0)
+            {
+              break;
+            }
+            pos += lowestBit(on);
+            open = base + pos;
           }
         }
-        x += 8;
-        continue;
       }
-      const std::uint8_t v = row[x];
-      for (std::size_t c = 0; c < nc; ++c)
+      if (open >= 0)
       {
-        const bool on = (v & colours[c]) != 0;
-        if (on && open[c] < 0)
-        {
-          open[c] = x;
-          ++n_open;
-        }
-        else if (!on && open[c] >= 0)
-        {
-          close(c, x);
-        }
+        close(open, cols);
       }
-      ++x;
-    }
-    for (std::size_t c = 0; c < nc; ++c)
-    {
-      if (open[c] >= 0)
-      {
-        close(c, bits.cols);
-      }
-      prev_begin[c] = row_begin[c];
-      prev_end[c] = runs[c].size();
+      prev_begin[c] = row_begin;
+      prev_end[c] = rc.size();
     }
   }
+  // Each piece's area first, from its runs' roots; then the pieces large enough, with their runs.
+
   std::vector<std::vector<Group>> out(nc);
   for (std::size_t c = 0; c < nc; ++c)
   {
-    std::vector<int> slot(runs[c].size(), -1);
-    for (std::size_t k = 0; k < runs[c].size(); ++k)
+    const std::vector<Run>& rc = runs[c];
+    std::vector<double> area(rc.size(), 0.0);
+    std::vector<int> root(rc.size());
+    for (std::size_t k = 0; k < rc.size(); ++k)
     {
-      const int root = findRoot(parent[c], static_cast<int>(k));
-      int& g = slot[static_cast<std::size_t>(root)];
+      root[k] = findRoot(parent[c], static_cast<int>(k));
+      area[static_cast<std::size_t>(root[k])] += rc[k].x1 - rc[k].x0;
+    }
+    std::vector<int> slot(rc.size(), -1);
+    for (std::size_t k = 0; k < rc.size(); ++k)
+    {
+      const std::size_t r = static_cast<std::size_t>(root[k]);
+      if (area[r] < min_area)
+      {
+        continue;
+      }
+      int& g = slot[r];
       if (g < 0)
       {
         g = static_cast<int>(out[c].size());
         out[c].emplace_back();
       }
       Group& grp = out[c][static_cast<std::size_t>(g)];
-      const Run& r = runs[c][k];
-      const double len = r.x1 - r.x0;
-      const cv::Rect box(r.x0, r.y, r.x1 - r.x0, 1);
+      const Run& run = rc[k];
+      const double len = run.x1 - run.x0;
+      const cv::Rect box(run.x0, run.y, run.x1 - run.x0, 1);
       grp.box = grp.runs.empty() ? box : (grp.box | box);
       grp.area += len;
-      grp.sum += Eigen::Vector2d(len * 0.5 * (r.x0 + r.x1 - 1), len * r.y);
-      grp.runs.push_back(r);
+      grp.sum += Eigen::Vector2d(len * 0.5 * (run.x0 + run.x1 - 1), len * run.y);
+      grp.runs.push_back(run);
     }
   }
   return out;
@@ -413,6 +497,7 @@ bool align(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& 
 // distances and the GA's fitness sort them out.
 constexpr std::size_t kMaxMergedPieces = 3;  // per colour and image, the largest
 constexpr int kMaxCirclesPerPiece = 4;
+constexpr int kMaxCirclesPredicted = 2;      // where a pose puts a ball: its circle, or one inside or around it
 constexpr int kMaxPieceSide = 160;           // px: larger pieces (a sky, a wall of the colour) are not searched
 constexpr double kMinCircleSupport = 0.45;   // detail::outlineSupport of a circle kept
 constexpr double kMinCircleRadius = 5.0;     // px, where nothing says where a ball is
@@ -420,7 +505,7 @@ constexpr double kMinPredictedRadius = 3.0;  // px, around where a pose puts it
 constexpr double kPredictedReach = 1.5;      // radii around there
 
 void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, std::uint8_t bit, double r_lo,
-                       double r_hi, std::vector<Blob>* blobs)
+                       double r_hi, int max_circles, std::vector<Blob>* blobs)
 {
   box = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & cv::Rect(0, 0, bits.cols, bits.rows);
   r_hi = std::min(r_hi, 0.5 * std::max(box.width, box.height));
@@ -430,7 +515,7 @@ void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, 
     return;
   }
   for (const detail::OutlineCircle& k :
-       detail::findOutlineCircles(image, bits, bit, box, r_lo, r_hi, kMinCircleSupport, kMaxCirclesPerPiece))
+       detail::findOutlineCircles(image, bits, bit, box, r_lo, r_hi, kMinCircleSupport, max_circles))
   {
     blobs->push_back({k.c, k.radius_px});
   }
@@ -698,64 +783,85 @@ std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std
 
 }  // namespace
 
-std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
+// What the outline search needs of the blob stage: the blobs, the pieces a merged ball can hide in, the best
+// assignment and its poses.
+struct BlobSeeder::State
 {
-  const int ns = static_cast<int>(setup.spheres.size());
-  if (o.max_seeds <= 0 || ns < 3 || labels[0].bits.empty() || labels[1].bits.empty())
-  {
-    return {};
-  }
-  // Each sphere's colour bit by index, and per bit the largest image radius of one of its balls: its sphere at
-  // the near end of the depth range.
-  std::vector<std::uint8_t> bits;
-  std::vector<int> colour_of(static_cast<std::size_t>(ns));
-  std::vector<double> max_radius;
-  const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
-  for (int i = 0; i < ns; ++i)
-  {
-    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
-    const auto at = std::find(bits.begin(), bits.end(), s.color_bit);
-    const std::size_t c = static_cast<std::size_t>(at - bits.begin());
-    if (at == bits.end())
-    {
-      bits.push_back(s.color_bit);
-      max_radius.push_back(0.0);
-    }
-    colour_of[static_cast<std::size_t>(i)] = static_cast<int>(c);
-    const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
-    max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
-  }
-  // The radii a ball can have in the depth range, for the circles in its outline (kMinCircleRadius at least: a
-  // smaller circle's outline is a few pixels, which texture matches anywhere).
-  double r_lo = 0.0, r_hi = 0.0;
-  for (const auto& s : setup.spheres)
-  {
-    const double reach = s.center.norm() + s.radius;
-    const double lo = 0.8 * f * s.radius / (o.z_max + reach);
-    r_lo = r_lo > 0.0 ? std::min(r_lo, lo) : lo;
-    r_hi = std::max(r_hi, f * s.radius / std::max(o.z_min - reach, 2.0 * s.radius));
-  }
-  r_lo = std::max(r_lo, kMinCircleRadius);
-  // Blobs per colour bit and image, from one scan of each image, and the boxes of each colour's largest pieces:
-  // where a ball merged with its colour's background can be.
+  const EvaluationSetup& setup;
+  const LabelImage* labels;
+  BlobSeedOptions o;
+  int ns = 0;
+  std::vector<std::uint8_t> bits;  // the colour bits, each once
+  std::vector<int> colour_of;      // each sphere's index into bits
+  double r_lo = 0.0, r_hi = 0.0;   // px: the radii a ball can have in the depth range
   std::vector<std::vector<Blob>> blobs[2];
   struct Piece
   {
     cv::Rect box;
     bool round;
   };
-  std::vector<std::vector<Piece>> boxes[2];
+  std::vector<std::vector<Piece>> boxes[2];  // per image and colour: its largest pieces, largest first
+  Assignment best;
+  std::vector<Pose> poses;  // the blobs' own
+
+  State(const EvaluationSetup& s, const LabelImage l[2], const BlobSeedOptions& options)
+      : setup(s), labels(l), o(options)
+  {
+  }
+};
+
+BlobSeeder::BlobSeeder(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
+    : state_(std::make_unique<State>(setup, labels, o))
+{
+  State& st = *state_;
+  const int ns = st.ns = static_cast<int>(setup.spheres.size());
+  if (o.max_seeds <= 0 || ns < 3 || labels[0].bits.empty() || labels[1].bits.empty())
+  {
+    st.ns = 0;
+    return;
+  }
+  // Each sphere's colour bit by index, and per bit the largest image radius of one of its balls: its sphere at
+  // the near end of the depth range.
+  std::vector<double> max_radius;
+  st.colour_of.resize(static_cast<std::size_t>(ns));
+  const double f = std::max(setup.rig.fx(0), setup.rig.fx(1));
+  for (int i = 0; i < ns; ++i)
+  {
+    const auto& s = setup.spheres[static_cast<std::size_t>(i)];
+    const auto at = std::find(st.bits.begin(), st.bits.end(), s.color_bit);
+    const std::size_t c = static_cast<std::size_t>(at - st.bits.begin());
+    if (at == st.bits.end())
+    {
+      st.bits.push_back(s.color_bit);
+      max_radius.push_back(0.0);
+    }
+    st.colour_of[static_cast<std::size_t>(i)] = static_cast<int>(c);
+    const double near = std::max(o.z_min - (s.center.norm() + s.radius), 2.0 * s.radius);
+    max_radius[c] = std::max(max_radius[c], kMaxRadiusRatio * f * s.radius / near + 2.0);
+  }
+  // The radii a ball can have in the depth range, for the circles in its outline (kMinCircleRadius at least: a
+  // smaller circle's outline is a few pixels, which texture matches anywhere).
+  for (const auto& s : setup.spheres)
+  {
+    const double reach = s.center.norm() + s.radius;
+    const double lo = 0.8 * f * s.radius / (o.z_max + reach);
+    st.r_lo = st.r_lo > 0.0 ? std::min(st.r_lo, lo) : lo;
+    st.r_hi = std::max(st.r_hi, f * s.radius / std::max(o.z_min - reach, 2.0 * s.radius));
+  }
+  st.r_lo = std::max(st.r_lo, kMinCircleRadius);
+  // Blobs per colour bit and image, from one scan of each image, and the boxes of each colour's largest pieces:
+  // where a ball merged with its colour's background can be.
   for (int cam = 0; cam < 2; ++cam)
   {
     std::size_t c = 0;
-    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, bits))
+    for (std::vector<Group>& pieces : piecesOf(labels[cam].bits, st.bits, o.min_pixels))
     {
       // Where a ball can have merged with background of its colour: the largest pieces not smaller than the
       // smallest ball.
       std::vector<std::size_t> order;
       for (std::size_t k = 0; k < pieces.size(); ++k)
       {
-        if (pieces[k].area >= M_PI * r_lo * r_lo)
+        if (pieces[k].area >= M_PI * st.r_lo * st.r_lo)
         {
           order.push_back(k);
         }
@@ -763,32 +869,54 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
       const std::size_t largest = std::min(order.size(), kMaxMergedPieces);
       std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(largest), order.end(),
                         [&](std::size_t a, std::size_t b) { return pieces[a].area > pieces[b].area; });
-      boxes[cam].emplace_back();
+      st.boxes[cam].emplace_back();
       for (std::size_t k = 0; k < largest; ++k)
       {
-        boxes[cam].back().push_back({pieces[order[k]].box, isRound(pieces[order[k]])});
+        st.boxes[cam].back().push_back({pieces[order[k]].box, isRound(pieces[order[k]])});
       }
-      blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
+      st.blobs[cam].push_back(blobsOf(std::move(pieces), o, max_radius[c++]));
     }
   }
-  Assignment best;
-  std::vector<Pose> seeds = posesOf(setup, spherePoints(setup, blobs, colour_of, o), colour_of, o, &best);
-  if (best.present == ns || o.images[0].empty() || o.images[1].empty())
+  st.poses = posesOf(setup, spherePoints(setup, st.blobs, st.colour_of, o), st.colour_of, o, &st.best);
+}
+
+BlobSeeder::~BlobSeeder() = default;
+
+const std::vector<Pose>& BlobSeeder::blobPoses() const { return state_->poses; }
+
+bool BlobSeeder::canSearchOutlines() const
+{
+  const State& st = *state_;
+  if (st.ns == 0 || st.best.present == st.ns)
   {
-    return seeds;
+    return false;
   }
-  // No pose from the blobs, or none with every sphere: the outlines' circles join them.
   for (int cam = 0; cam < 2; ++cam)
   {
-    const cv::Mat& image = o.images[cam];
-    if (image.size() != labels[cam].bits.size() || image.depth() != CV_8U ||
+    const cv::Mat& image = st.o.images[cam];
+    if (image.empty() || image.size() != st.labels[cam].bits.size() || image.depth() != CV_8U ||
         (image.channels() != 3 && image.channels() != 4))
     {
-      return seeds;
+      return false;
     }
   }
+  return true;
+}
+
+std::vector<Pose> BlobSeeder::withOutlines()
+{
+  if (!canSearchOutlines())
+  {
+    return blobPoses();
+  }
+  State& st = *state_;
+  const EvaluationSetup& setup = st.setup;
+  const BlobSeedOptions& o = st.o;
+  const LabelImage* labels = st.labels;
+  const int ns = st.ns;
+  auto& blobs = st.blobs;
   // Where three or more spheres' blobs agree, each sphere's image where their pose puts it (centre, mean radius).
-  const bool agreed = best.present >= 3 && !seeds.empty();
+  const bool agreed = st.best.present >= 3 && !st.poses.empty();
   std::vector<std::array<Eigen::Vector3d, 2>> image_of(static_cast<std::size_t>(ns));
   for (int i = 0; i < ns && agreed; ++i)
   {
@@ -797,7 +925,7 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     {
       Eigen::Vector2d uv;
       double rx = 0.0, ry = 0.0;
-      const bool seen = setup.rig.projectSphere(cam, seeds.front().apply(s.center), s.radius, &uv, &rx, &ry);
+      const bool seen = setup.rig.projectSphere(cam, st.poses.front().apply(s.center), s.radius, &uv, &rx, &ry);
       image_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(cam)] =
           seen ? Eigen::Vector3d(uv.x(), uv.y(), 0.5 * (rx + ry)) : Eigen::Vector3d::Zero();
     }
@@ -806,8 +934,8 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
   // there first, of about the size the pose predicts.
   for (int i = 0; i < ns && agreed; ++i)
   {
-    const std::size_t c = static_cast<std::size_t>(colour_of[static_cast<std::size_t>(i)]);
-    for (int cam = 0; cam < 2 && best.point[static_cast<std::size_t>(i)] < 0; ++cam)
+    const std::size_t c = static_cast<std::size_t>(st.colour_of[static_cast<std::size_t>(i)]);
+    for (int cam = 0; cam < 2 && st.best.point[static_cast<std::size_t>(i)] < 0; ++cam)
     {
       const Eigen::Vector3d& at = image_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(cam)];
       const double r = at.z();
@@ -816,29 +944,36 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
         const int reach = static_cast<int>(std::ceil(kPredictedReach * r));
         const cv::Rect box(static_cast<int>(at.x()) - reach, static_cast<int>(at.y()) - reach, 2 * reach + 1,
                            2 * reach + 1);
-        addOutlineCircles(o.images[cam], labels[cam].bits, box, bits[c], std::max(kMinPredictedRadius, 0.75 * r),
-                          1.3 * r, &blobs[cam][c]);
+        addOutlineCircles(o.images[cam], labels[cam].bits, box, st.bits[c], std::max(kMinPredictedRadius, 0.75 * r),
+                          1.3 * r, kMaxCirclesPredicted, &blobs[cam][c]);
       }
     }
   }
   // Then, while spheres are still missing, a round piece of a ball's predicted size in the colour of a sphere
   // they found is that ball: only the rest can hide a merged one.
-  std::vector<double> predicted[2] = {std::vector<double>(bits.size(), 0.0), std::vector<double>(bits.size(), 0.0)};
+  std::vector<double> predicted[2] = {std::vector<double>(st.bits.size(), 0.0),
+                                      std::vector<double>(st.bits.size(), 0.0)};
   bool whole = !agreed;
   if (agreed)
   {
-    posesOf(setup, spherePoints(setup, blobs, colour_of, o), colour_of, o, &best);
+    Assignment best;
+    std::vector<Pose> completed = posesOf(setup, spherePoints(setup, blobs, st.colour_of, o), st.colour_of, o, &best);
+    // With every sphere now, those are the poses.
+    if (best.present == ns && !completed.empty())
+    {
+      return completed;
+    }
     whole = best.present < ns;
     // (The circles can push a blob's point out of a sphere's few, so the assignment may now be another, or none.)
     for (std::size_t i = 0; i < best.point.size(); ++i)
     {
       for (int cam = 0; cam < 2 && best.point[i] >= 0; ++cam)
       {
-        predicted[cam][static_cast<std::size_t>(colour_of[i])] = image_of[i][static_cast<std::size_t>(cam)].z();
+        predicted[cam][static_cast<std::size_t>(st.colour_of[i])] = image_of[i][static_cast<std::size_t>(cam)].z();
       }
     }
   }
-  const auto ball = [&](int cam, std::size_t c, const Piece& p)
+  const auto ball = [&](int cam, std::size_t c, const State::Piece& p)
   {
     const double r = predicted[cam][c], half = 0.5 * std::max(p.box.width, p.box.height);
     return p.round && r > 0.0 && half > 0.7 * r && half < 1.4 * r;
@@ -847,20 +982,21 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
   // largest, ..., until the time share is spent.
   for (std::size_t k = 0; k < kMaxMergedPieces && whole; ++k)
   {
-    for (std::size_t c = 0; c < bits.size(); ++c)
+    for (std::size_t c = 0; c < st.bits.size(); ++c)
     {
       for (int cam = 0; cam < 2; ++cam)
       {
-        if (k < boxes[cam][c].size() && !ball(cam, c, boxes[cam][c][k]) && !(o.out_of_time && o.out_of_time()))
+        if (k < st.boxes[cam][c].size() && !ball(cam, c, st.boxes[cam][c][k]) && !(o.out_of_time && o.out_of_time()))
         {
-          addOutlineCircles(o.images[cam], labels[cam].bits, boxes[cam][c][k].box, bits[c], r_lo, r_hi, &blobs[cam][c]);
+          addOutlineCircles(o.images[cam], labels[cam].bits, st.boxes[cam][c][k].box, st.bits[c], st.r_lo, st.r_hi,
+                            kMaxCirclesPerPiece, &blobs[cam][c]);
         }
       }
     }
   }
-  const std::vector<std::vector<Point>> pts = spherePoints(setup, blobs, colour_of, o);
-  seeds = sweepSeeds(setup, pts, colour_of, labels, o);
-  for (const Pose& p : posesOf(setup, pts, colour_of, o))
+  const std::vector<std::vector<Point>> pts = spherePoints(setup, blobs, st.colour_of, o);
+  std::vector<Pose> seeds = sweepSeeds(setup, pts, st.colour_of, labels, o);
+  for (const Pose& p : posesOf(setup, pts, st.colour_of, o))
   {
     if (static_cast<int>(seeds.size()) < o.max_seeds)
     {
@@ -868,6 +1004,12 @@ std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage label
     }
   }
   return seeds;
+}
+
+std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
+{
+  BlobSeeder seeder(setup, labels, o);
+  return seeder.canSearchOutlines() ? seeder.withOutlines() : seeder.blobPoses();
 }
 
 }  // namespace stereo_ga_pose

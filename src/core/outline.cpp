@@ -12,8 +12,8 @@ namespace detail
 namespace
 {
 constexpr int kRays = 16;
-constexpr double kStepCap = 45.0;
-constexpr double kStepPx = 1.5;  // a limb's step is sharp: a wider straddle reads shading and texture
+constexpr double kStepCap = 45.0;  // a whole number: the steps are summed as integers
+constexpr double kStepPx = 1.5;    // a limb's step is sharp: a wider straddle reads shading and texture
 
 const std::array<Eigen::Vector2d, kRays>& rays()
 {
@@ -52,24 +52,28 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
   const int ch = image.channels();
   const double step = kStepPx;
   int in = 0, on = 0, crossings = 0;
-  double contrast = 0.0;
+  int contrast = 0;
+  // Every point inside both images (the usual case): no test per point.
+  const double reach = std::max(rx, ry) + step + 1.0;
+  const bool inside = c.x() - reach >= 0.0 && c.y() - reach >= 0.0 && c.x() + reach < bits.cols - 1 &&
+                      c.y() + reach < bits.rows - 1 && c.x() + reach < image.cols - 1 && c.y() + reach < image.rows - 1;
   for (const Eigen::Vector2d& e : rays())
   {
     const int xi = (nearest(c.x() + 0.5 * rx * e.x())), yi = (nearest(c.y() + 0.5 * ry * e.y()));
-    if (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows)
+    const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
+    const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
+    if (inside || (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows))
     {
       ++in;
       on += (bits.ptr<std::uint8_t>(yi)[xi] & bit) != 0 ? 1 : 0;
     }
-    const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
-    const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
-    if (x0 >= 0 && y0 >= 0 && x0 < image.cols && y0 < image.rows && x1 >= 0 && y1 >= 0 && x1 < image.cols &&
-        y1 < image.rows)
+    if (inside || (x0 >= 0 && y0 >= 0 && x0 < image.cols && y0 < image.rows && x1 >= 0 && y1 >= 0 && x1 < image.cols &&
+                   y1 < image.rows))
     {
       const std::uint8_t* p0 = image.ptr<std::uint8_t>(y0) + x0 * ch;
       const std::uint8_t* p1 = image.ptr<std::uint8_t>(y1) + x1 * ch;
-      contrast += std::min(
-          kStepCap, static_cast<double>(std::abs(p0[0] - p1[0]) + std::abs(p0[1] - p1[1]) + std::abs(p0[2] - p1[2])));
+      contrast += std::min(static_cast<int>(kStepCap),
+                           std::abs(p0[0] - p1[0]) + std::abs(p0[1] - p1[1]) + std::abs(p0[2] - p1[2]));
       ++crossings;
     }
   }

@@ -256,30 +256,19 @@ bool better(const EstimatorParams& params, bool a_refined, double a_fitness, boo
   return a_fitness > b_fitness;
 }
 
-BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine_ms)
+// Blob poses scored as aligned, then the best few refined (each fit costs about 0.25 ms, and the seeds of one frame
+// mostly agree); the GA gets every seed, the refined ones as refined. Scored on the host with the reference (the
+// counts every backend gives, bit for bit), so that a device moves nothing more per frame for them.
+BlobStart judgeBlobPoses(SearchContext& ctx, const StereoFrame& frame, const LabelImage labels[2],
+                         std::vector<Pose> poses, double* refine_ms)
 {
   BlobStart out;
-  BlobSeedOptions o;
-  o.max_seeds = std::min(ctx.params.blob_seeds, ctx.params.ga.population);
-  o.z_min = ctx.params.z_min;
-  o.z_max = ctx.params.z_max;
-  o.images[0] = frame.colourImage(0);
-  o.images[1] = frame.colourImage(1);
-  if (ctx.params.ga.max_frame_ms > 0.0 && ctx.frame_ms)
-  {
-    // The circles may take half the frame's budget; the GA's first attempt needs the rest.
-    o.out_of_time = [&ctx] { return ctx.frame_ms() > 0.5 * ctx.params.ga.max_frame_ms; };
-  }
-  const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
-  out.poses = blobSeeds(ctx.setup, labels, o);
+  out.poses = std::move(poses);
   if (out.poses.empty())
   {
     return out;
   }
   const auto t1 = Clock::now();
-  // Scored as aligned, then the best few refined (each fit costs about 0.25 ms, and the seeds of one frame mostly
-  // agree); the GA gets every seed, the refined ones as refined. Scored on the host with the reference (the counts
-  // every backend gives, bit for bit), so that a device moves nothing more per frame for them.
   std::vector<StereoCounts> counts;
   std::vector<double> fitness;
   for (const Pose& p : out.poses)
@@ -352,18 +341,6 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   *refine_ms += msSince(t1);
   return out;
 }
-// The frame's budget as GaRequest::out_of_time (checked before each generation): null when the frame has none
-// (ga.max_frame_ms 0, or no clock). It holds inside an attempt too, so any population or generation count ends at
-// the budget plus one generation, with the best found so far.
-std::function<bool()> outOfTime(const SearchContext& ctx)
-{
-  if (!(ctx.params.ga.max_frame_ms > 0.0) || !ctx.frame_ms)
-  {
-    return nullptr;
-  }
-  return [&ctx] { return ctx.frame_ms() > ctx.params.ga.max_frame_ms; };
-}
-
 // What search.seed_stop makes of the best blob pose, refined. Complete (every sphere fitted in both images by one
 // rigid pose), unrivalled (no other blob pose far from it reaches min_fitness) and at search.seed_stop_fitness, it
 // explains the image as a GA run that reached the stop fitness would: the search ends there. Complete and
@@ -403,6 +380,47 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
   }
   return c.fitness >= ctx.params.seed_stop_fitness ? SeedVerdict::Explains : SeedVerdict::Stands;
 }
+
+// The blob stage: the blobs' own poses first; where they lack a ball and do not explain the image, the outlines'
+// circles and sweeps too (BlobSeeder), judged again. Most frames whose blobs lack a ball (merged with background of
+// its colour, or grazing an edge) are explained by the other balls' pose once it is refined, at a fraction of the
+// outline search's cost.
+BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine_ms)
+{
+  BlobSeedOptions o;
+  o.max_seeds = std::min(ctx.params.blob_seeds, ctx.params.ga.population);
+  o.z_min = ctx.params.z_min;
+  o.z_max = ctx.params.z_max;
+  o.images[0] = frame.colourImage(0);
+  o.images[1] = frame.colourImage(1);
+  if (ctx.params.ga.max_frame_ms > 0.0 && ctx.frame_ms)
+  {
+    // The circles may take half the frame's budget; the GA's first attempt needs the rest.
+    o.out_of_time = [&ctx] { return ctx.frame_ms() > 0.5 * ctx.params.ga.max_frame_ms; };
+  }
+  const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
+  BlobSeeder seeder(ctx.setup, labels, o);
+  BlobStart out = judgeBlobPoses(ctx, frame, labels, seeder.blobPoses(), refine_ms);
+  if (!seeder.canSearchOutlines() || judgeSeed(ctx, out) == SeedVerdict::Explains)
+  {
+    return out;
+  }
+  BlobStart more = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(), refine_ms);
+  return more.found || !out.found ? more : out;
+}
+
+// The frame's budget as GaRequest::out_of_time (checked before each generation): null when the frame has none
+// (ga.max_frame_ms 0, or no clock). It holds inside an attempt too, so any population or generation count ends at
+// the budget plus one generation, with the best found so far.
+std::function<bool()> outOfTime(const SearchContext& ctx)
+{
+  if (!(ctx.params.ga.max_frame_ms > 0.0) || !ctx.frame_ms)
+  {
+    return nullptr;
+  }
+  return [&ctx] { return ctx.frame_ms() > ctx.params.ga.max_frame_ms; };
+}
+
 }  // namespace
 
 SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
@@ -487,12 +505,13 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
     const bool agrees = confirms || (attempt > 0 && ga.agreement_m > 0.0 &&
                                      std::max(c.fitness, out.best.fitness) >= ctx.params.validityFloor() &&
                                      sphereDistance(ctx.setup, c.pose, out.best.pose) <= ga.agreement_m);
-    if (attempt == 0 || c.fitness > out.best.fitness)
+    if (attempt == 0 || better(ctx.params, c.refined, c.fitness, out.best.refined, out.best.fitness))
     {
       out.best = c;
       out.from_blobs = from_blobs;
     }
-    if (out.best.fitness >= ga.stop_fitness)
+    // With refinement on, a pose it cannot fit is not valid, whatever its fitness: it ends nothing.
+    if (out.best.fitness >= ga.stop_fitness && (!ctx.params.refine.enabled || out.best.refined))
     {
       out.stop = StopReason::StopFitness;
       break;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -33,8 +34,35 @@ struct BlobSeedOptions
   std::function<bool()> out_of_time;
 };
 
+/// The blob stage in two steps, so that a search can stop after the cheap one. The constructor scans both label
+/// images once and pairs the blobs (blobPoses()). Where no assignment holds every sphere, withOutlines() looks for
+/// the missing balls' circles in the colour images (where the blobs' pose puts them, then in their colour's largest
+/// pieces) and sweeps poses through two spheres' points: several times the cost, for balls merged with background
+/// of their own colour. `labels` must outlive the seeder.
+class BlobSeeder
+{
+ public:
+  BlobSeeder(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& options);
+  ~BlobSeeder();
+  BlobSeeder(const BlobSeeder&) = delete;
+  BlobSeeder& operator=(const BlobSeeder&) = delete;
+
+  /// The poses of the blobs alone, as blobSeeds() describes.
+  const std::vector<Pose>& blobPoses() const;
+  /// True where the blobs' best assignment lacks a sphere and both colour images are usable: withOutlines() can
+  /// add to blobPoses().
+  bool canSearchOutlines() const;
+  /// The poses with the outlines' circles as blobs (blobPoses() where canSearchOutlines() is false). Call it once.
+  std::vector<Pose> withOutlines();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 /// Up to `max_seeds` distinct poses, the most spheres and the best-matching distances first. Empty for a model
 /// without spheres, fewer than three spheres in view of both cameras, or no consistent assignment.
+/// (BlobSeeder's withOutlines() where it can search outlines, else its blobPoses().)
 std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& options);
 
 }  // namespace stereo_ga_pose
