@@ -164,6 +164,7 @@ add_library(stereo_ga_pose_core
   src/core/blob_seeds.cpp
   src/core/color_adaptation.cpp
   src/core/blob.cpp
+  src/core/colour_pieces.cpp
   src/core/outline.cpp
   src/core/edges.cpp
   src/core/pose_fit.cpp
@@ -371,6 +372,7 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
   sgp_add_gtest(test_core
     test/test_color.cpp
     test/test_color_calibration.cpp
+    test/test_colour_pieces.cpp
     test/test_devices.cpp
     test/test_device_ga.cpp
     test/test_fitness.cpp

@@ -9,17 +9,19 @@
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include "blob.h"
+#include "colour_pieces.h"
 #include "outline.h"
 
 namespace stereo_ga_pose
 {
 namespace
 {
+using detail::Group;
+using detail::piecesOf;
+using detail::Run;
+
 struct Blob
 {
   Eigen::Vector2d c;
@@ -42,234 +44,6 @@ constexpr double kJoinReach = 2.0;
 constexpr double kJoinAspect = 1.3;
 constexpr double kJoinFill = 0.3;
 constexpr double kMaxRadiusRatio = 1.4;
-struct Run
-{
-  int y, x0, x1;  // pixels [x0, x1) of row y
-};
-
-// A connected piece of one colour (8-connected), or several joined.
-struct Group
-{
-  cv::Rect box;
-  double area = 0.0;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  std::vector<Run> runs;
-};
-
-int findRoot(std::vector<int>& parent, int i)
-{
-  while (parent[static_cast<std::size_t>(i)] != i)
-  {
-    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-    i = parent[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
-
-// One row's pixels carrying any bit of each of `colours`, as bits of 64-bit words (bit x % 64 of word c * nw + x / 64:
-// pixel x has colour c), from one pass over the row; false where it has none of them. Eight label bytes at a time:
-// a zero word (most of a label image) costs one test; otherwise each byte is folded to its low bit (any of the
-// colour's bits set) and the eight low bits gathered into one byte by a multiply (the eight products land on
-// distinct bits of the top byte).
-bool rowMasks(const std::uint8_t* row, int cols, const std::vector<std::uint8_t>& colours, std::uint64_t* words)
-{
-  constexpr std::uint64_t kLow = 0x0101010101010101ULL, kGather = 0x0102040810204080ULL;
-  const std::size_t nc = colours.size();
-  const int nw = (cols + 63) / 64;
-  std::fill(words, words + nc * static_cast<std::size_t>(nw), 0);
-  bool any = false;
-  int x = 0;
-#if defined(__SSE2__)
-  // 64 pixels at a time: per colour, (label & colour) == 0 per byte, its sign bits gathered (movemask).
-  const __m128i zero = _mm_setzero_si128();
-  for (; x + 64 <= cols; x += 64)
-  {
-    __m128i v[4];
-    for (int k = 0; k < 4; ++k)
-    {
-      v[k] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x + 16 * k));
-    }
-    const __m128i all = _mm_or_si128(_mm_or_si128(v[0], v[1]), _mm_or_si128(v[2], v[3]));
-    if (_mm_movemask_epi8(_mm_cmpeq_epi8(all, zero)) == 0xFFFF)
-    {
-      continue;
-    }
-    for (std::size_t c = 0; c < nc; ++c)
-    {
-      const __m128i bit = _mm_set1_epi8(static_cast<char>(colours[c]));
-      std::uint64_t m = 0;
-      for (int k = 0; k < 4; ++k)
-      {
-        const int none = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_and_si128(v[k], bit), zero));
-        m |= static_cast<std::uint64_t>(~none & 0xFFFF) << (16 * k);
-      }
-      words[c * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 64)] = m;
-      any = any || m != 0;
-    }
-  }
-#endif
-  for (; x + 8 <= cols; x += 8)
-  {
-    std::uint64_t w = 0;
-    std::memcpy(&w, row + x, 8);
-    if (w == 0)
-    {
-      continue;
-    }
-    for (std::size_t c = 0; c < nc; ++c)
-    {
-      std::uint64_t v = w & (kLow * colours[c]);
-      if (v == 0)
-      {
-        continue;
-      }
-      v |= v >> 4;
-      v |= v >> 2;
-      v |= v >> 1;
-      v &= kLow;
-      words[c * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 64)] |= ((v * kGather) >> 56) << (x % 64);
-      any = true;
-    }
-  }
-  for (; x < cols; ++x)
-  {
-    for (std::size_t c = 0; c < nc; ++c)
-    {
-      if ((row[x] & colours[c]) != 0)
-      {
-        words[c * static_cast<std::size_t>(nw) + static_cast<std::size_t>(x / 64)] |= std::uint64_t{1} << (x % 64);
-        any = true;
-      }
-    }
-  }
-  return any;
-}
-
-int lowestBit(std::uint64_t v)
-{
-  return __builtin_ctzll(v);  // v != 0
-}
-
-// The connected pieces (8-connected) of every colour bit in `colours` with at least `min_area` pixels, from one scan
-// of the label image: each row's runs of each bit, found a word of 64 pixels at a time, joined by union-find with
-// the runs of the row above that touch them (diagonals included; both rows' runs are in order, so one merge walk
-// finds every touching pair). Smaller pieces (sensor noise, texture) are not kept.
-std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<std::uint8_t>& colours, int min_area)
-{
-  const std::size_t nc = colours.size();
-  const int cols = bits.cols, nw = (cols + 63) / 64;
-  std::vector<std::uint64_t> words(nc * static_cast<std::size_t>(nw));
-  std::vector<std::vector<Run>> runs(nc);
-  std::vector<std::vector<int>> parent(nc);
-  std::vector<std::size_t> prev_begin(nc, 0), prev_end(nc, 0);
-  for (int y = 0; y < bits.rows; ++y)
-  {
-    if (!rowMasks(bits.ptr<std::uint8_t>(y), cols, colours, words.data()))
-    {
-      std::copy(prev_end.begin(), prev_end.end(), prev_begin.begin());  // no runs on this row: none above the next
-      continue;
-    }
-    for (std::size_t c = 0; c < nc; ++c)
-    {
-      std::vector<Run>& rc = runs[c];
-      std::vector<int>& pc = parent[c];
-      const std::size_t row_begin = rc.size(), above_end = prev_end[c];
-      std::size_t up = prev_begin[c];  // the first run above that can still touch this row's next run
-      const auto close = [&](int x0, int x1)
-      {
-        const int id = static_cast<int>(rc.size());
-        rc.push_back({y, x0, x1});
-        pc.push_back(id);
-        while (up < above_end && rc[up].x1 < x0)
-        {
-          ++up;
-        }
-        for (std::size_t k = up; k < above_end && rc[k].x0 <= x1; ++k)
-        {
-          const int ra = findRoot(pc, id), rb = findRoot(pc, static_cast<int>(k));
-          pc[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
-        }
-      };
-      int open = -1;
-      const std::uint64_t* mine = words.data() + c * static_cast<std::size_t>(nw);
-      for (int wi = 0; wi < nw; ++wi)
-      {
-        const std::uint64_t m = mine[wi];
-        const int base = 64 * wi;
-        int pos = 0;
-        while (pos < 64)
-        {
-          if (open >= 0)
-          {
-            const std::uint64_t off = ~m >> pos;  // not of the colour from pos on (the bits shifted in read as of it)
-            if (off == 0)
-            {
-              break;  // the run goes on into the next word
-            }
-            pos += lowestBit(off);
-            close(open, base + pos);
-            open = -1;
-          }
-          else
-          {
-            const std::uint64_t on = m >> pos;
-            if (on == 0)
-            {
-              break;
-            }
-            pos += lowestBit(on);
-            open = base + pos;
-          }
-        }
-      }
-      if (open >= 0)
-      {
-        close(open, cols);
-      }
-      prev_begin[c] = row_begin;
-      prev_end[c] = rc.size();
-    }
-  }
-  // Each piece's area first, from its runs' roots; then the pieces large enough, with their runs.
-
-  std::vector<std::vector<Group>> out(nc);
-  for (std::size_t c = 0; c < nc; ++c)
-  {
-    const std::vector<Run>& rc = runs[c];
-    std::vector<double> area(rc.size(), 0.0);
-    std::vector<int> root(rc.size());
-    for (std::size_t k = 0; k < rc.size(); ++k)
-    {
-      root[k] = findRoot(parent[c], static_cast<int>(k));
-      area[static_cast<std::size_t>(root[k])] += rc[k].x1 - rc[k].x0;
-    }
-    std::vector<int> slot(rc.size(), -1);
-    for (std::size_t k = 0; k < rc.size(); ++k)
-    {
-      const std::size_t r = static_cast<std::size_t>(root[k]);
-      if (area[r] < min_area)
-      {
-        continue;
-      }
-      int& g = slot[r];
-      if (g < 0)
-      {
-        g = static_cast<int>(out[c].size());
-        out[c].emplace_back();
-      }
-      Group& grp = out[c][static_cast<std::size_t>(g)];
-      const Run& run = rc[k];
-      const double len = run.x1 - run.x0;
-      const cv::Rect box(run.x0, run.y, run.x1 - run.x0, 1);
-      grp.box = grp.runs.empty() ? box : (grp.box | box);
-      grp.area += len;
-      grp.sum += Eigen::Vector2d(len * 0.5 * (run.x0 + run.x1 - 1), len * run.y);
-      grp.runs.push_back(run);
-    }
-  }
-  return out;
-}
-
 // A piece that fills its box's ellipse and is about square: a whole ball's disc.
 bool isRound(const Group& g)
 {

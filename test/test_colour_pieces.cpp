@@ -1,0 +1,122 @@
+// The colour pieces behind the blob seeds (src/core/colour_pieces.h) against OpenCV's connected components, on
+// label images of widths that are and are not whole words of 64 pixels, with noise and blobs of several colours.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "colour_pieces.h"
+
+namespace stereo_ga_pose
+{
+namespace
+{
+// A label image: per colour bit, discs and bars at random, then single-pixel noise of random bits.
+cv::Mat randomLabels(int cols, int rows, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  cv::Mat bits = cv::Mat::zeros(rows, cols, CV_8U);
+  std::uniform_int_distribution<int> x(0, cols - 1), y(0, rows - 1), r(1, 9), bit(0, 3);
+  for (int k = 0; k < 40; ++k)
+  {
+    cv::Mat layer = cv::Mat::zeros(rows, cols, CV_8U);
+    const cv::Point c(x(rng), y(rng));
+    if (k % 3 == 0)
+    {
+      cv::rectangle(layer, c, c + cv::Point(r(rng) * 7, r(rng)), 255, cv::FILLED);  // runs across word boundaries
+    }
+    else
+    {
+      cv::circle(layer, c, r(rng), 255, cv::FILLED);
+    }
+    bits.setTo(cv::Scalar(1 << bit(rng)), layer & ~(bits > 0));
+  }
+  for (int k = 0; k < cols * rows / 20; ++k)
+  {
+    bits.at<std::uint8_t>(y(rng), x(rng)) |= static_cast<std::uint8_t>(1 << bit(rng));
+  }
+  return bits;
+}
+
+using Stats = std::tuple<int, int, int, int, int, long, long>;  // area, box x y w h, sums of x and y
+
+std::vector<Stats> expected(const cv::Mat& bits, std::uint8_t colour, int min_area)
+{
+  cv::Mat mask = (bits & colour) > 0, labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<long> sx(static_cast<std::size_t>(n), 0), sy(static_cast<std::size_t>(n), 0);
+  for (int v = 0; v < labels.rows; ++v)
+  {
+    for (int u = 0; u < labels.cols; ++u)
+    {
+      sx[static_cast<std::size_t>(labels.at<int>(v, u))] += u;
+      sy[static_cast<std::size_t>(labels.at<int>(v, u))] += v;
+    }
+  }
+  std::vector<Stats> out;
+  for (int i = 1; i < n; ++i)
+  {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area >= min_area)
+    {
+      out.emplace_back(area, stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT),
+                       sx[static_cast<std::size_t>(i)], sy[static_cast<std::size_t>(i)]);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(ColourPieces, MatchOpenCvConnectedComponentsAtAnyWidth)
+{
+  const std::vector<std::uint8_t> colours = {1, 2, 4, 8, 1 | 8};
+  for (const cv::Size size :
+       {cv::Size(640, 48), cv::Size(641, 37), cv::Size(100, 40), cv::Size(200, 31), cv::Size(67, 50), cv::Size(7, 9)})
+  {
+    for (unsigned seed = 1; seed <= 3; ++seed)
+    {
+      const cv::Mat bits = randomLabels(size.width, size.height, seed);
+      for (const int min_area : {1, 4})
+      {
+        const auto pieces = detail::piecesOf(bits, colours, min_area);
+        ASSERT_EQ(pieces.size(), colours.size());
+        for (std::size_t c = 0; c < colours.size(); ++c)
+        {
+          std::vector<Stats> got;
+          for (const detail::Group& g : pieces[c])
+          {
+            int run_area = 0;
+            for (const detail::Run& r : g.runs)
+            {
+              run_area += r.x1 - r.x0;
+            }
+            EXPECT_EQ(run_area, static_cast<int>(g.area));
+            got.emplace_back(static_cast<int>(g.area), g.box.x, g.box.y, g.box.width, g.box.height,
+                             std::lround(g.sum.x()), std::lround(g.sum.y()));
+          }
+          std::sort(got.begin(), got.end());
+          EXPECT_EQ(got, expected(bits, colours[c], min_area))
+              << size.width << " x " << size.height << ", seed " << seed << ", colour " << int(colours[c]);
+        }
+      }
+    }
+  }
+}
+
+TEST(ColourPieces, EmptyAndFullImages)
+{
+  const std::vector<std::uint8_t> colours = {2};
+  EXPECT_TRUE(detail::piecesOf(cv::Mat::zeros(30, 130, CV_8U), colours, 1)[0].empty());
+  const auto full = detail::piecesOf(cv::Mat(30, 130, CV_8U, cv::Scalar(2)), colours, 1);
+  ASSERT_EQ(full[0].size(), 1u);
+  EXPECT_EQ(full[0][0].area, 30.0 * 130.0);
+  EXPECT_EQ(full[0][0].box, cv::Rect(0, 0, 130, 30));
+  EXPECT_EQ(full[0][0].runs.size(), 30u);
+}
+
+}  // namespace
+}  // namespace stereo_ga_pose
