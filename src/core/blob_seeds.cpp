@@ -658,10 +658,10 @@ BlobSeeder::~BlobSeeder() = default;
 
 const std::vector<Pose>& BlobSeeder::blobPoses() const { return state_->poses; }
 
-bool BlobSeeder::canSearchOutlines() const
+bool BlobSeeder::canSearchOutlines(bool trust_blobs) const
 {
   const State& st = *state_;
-  if (st.ns == 0 || st.best.present == st.ns)
+  if (st.ns == 0 || (trust_blobs && st.best.present == st.ns))
   {
     return false;
   }
@@ -677,9 +677,9 @@ bool BlobSeeder::canSearchOutlines() const
   return true;
 }
 
-std::vector<Pose> BlobSeeder::withOutlines()
+std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs)
 {
-  if (!canSearchOutlines())
+  if (!canSearchOutlines(trust_blobs))
   {
     return blobPoses();
   }
@@ -689,8 +689,9 @@ std::vector<Pose> BlobSeeder::withOutlines()
   const LabelImage* labels = st.labels;
   const int ns = st.ns;
   auto& blobs = st.blobs;
-  // Where three or more spheres' blobs agree, each sphere's image where their pose puts it (centre, mean radius).
-  const bool agreed = st.best.present >= 3 && !st.poses.empty();
+  // Where three or more spheres' blobs agree (and their poses are trusted), each sphere's image where their pose
+  // puts it (centre, mean radius).
+  const bool agreed = trust_blobs && st.best.present >= 3 && !st.poses.empty();
   std::vector<std::array<Eigen::Vector3d, 2>> image_of(static_cast<std::size_t>(ns));
   for (int i = 0; i < ns && agreed; ++i)
   {

@@ -101,6 +101,15 @@ bool rowMasks(const std::uint8_t* row, int cols, const std::vector<std::uint8_t>
   return any;
 }
 
+struct Scratch
+{
+  std::vector<std::uint64_t> words;
+  std::vector<std::vector<Run>> runs;
+  std::vector<std::vector<int>> parent;
+  std::vector<double> area;
+  std::vector<int> root, slot;
+};
+
 int lowestBit(std::uint64_t v)
 {
   return __builtin_ctzll(v);  // v != 0
@@ -116,9 +125,20 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
 {
   const std::size_t nc = colours.size();
   const int cols = bits.cols, nw = (cols + 63) / 64;
-  std::vector<std::uint64_t> words(nc * static_cast<std::size_t>(nw));
-  std::vector<std::vector<Run>> runs(nc);
-  std::vector<std::vector<int>> parent(nc);
+  // Scratch kept from call to call (per thread): a photo's labels give tens of thousands of runs, and fresh buffers
+  // that large come from the system page by page, each page a fault, every frame.
+  thread_local Scratch scratch;
+  std::vector<std::uint64_t>& words = scratch.words;
+  words.assign(nc * static_cast<std::size_t>(nw), 0);
+  std::vector<std::vector<Run>>& runs = scratch.runs;
+  std::vector<std::vector<int>>& parent = scratch.parent;
+  runs.resize(std::max(runs.size(), nc));
+  parent.resize(std::max(parent.size(), nc));
+  for (std::size_t c = 0; c < nc; ++c)
+  {
+    runs[c].clear();
+    parent[c].clear();
+  }
   std::vector<std::size_t> prev_begin(nc, 0), prev_end(nc, 0);
   for (int y = 0; y < bits.rows; ++y)
   {
@@ -194,14 +214,17 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
   for (std::size_t c = 0; c < nc; ++c)
   {
     const std::vector<Run>& rc = runs[c];
-    std::vector<double> area(rc.size(), 0.0);
-    std::vector<int> root(rc.size());
+    std::vector<double>& area = scratch.area;
+    std::vector<int>& root = scratch.root;
+    area.assign(rc.size(), 0.0);
+    root.resize(rc.size());
     for (std::size_t k = 0; k < rc.size(); ++k)
     {
       root[k] = findRoot(parent[c], static_cast<int>(k));
       area[static_cast<std::size_t>(root[k])] += rc[k].x1 - rc[k].x0;
     }
-    std::vector<int> slot(rc.size(), -1);
+    std::vector<int>& slot = scratch.slot;
+    slot.assign(rc.size(), -1);
     for (std::size_t k = 0; k < rc.size(); ++k)
     {
       const std::size_t r = static_cast<std::size_t>(root[k]);

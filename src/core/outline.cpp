@@ -44,6 +44,7 @@ constexpr double kApartRadii = 0.7;
 constexpr double kSameRadius = 0.25;
 constexpr double kNestedRatio = 1.25;
 constexpr double kNestedShare = 0.8;
+constexpr unsigned kVoteShift = 1024;  // px: more than any radius voted for
 }  // namespace
 
 double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
@@ -51,22 +52,30 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
 {
   const int ch = image.channels();
   const double step = kStepPx;
-  int in = 0, on = 0, crossings = 0;
-  int contrast = 0;
   // Every point inside both images (the usual case): no test per point.
   const double reach = std::max(rx, ry) + step + 1.0;
   const bool inside = c.x() - reach >= 0.0 && c.y() - reach >= 0.0 && c.x() + reach < bits.cols - 1 &&
                       c.y() + reach < bits.rows - 1 && c.x() + reach < image.cols - 1 && c.y() + reach < image.rows - 1;
+  // The colour's share halfway in first: most ellipses a search tries lie off the colour, and end here.
+  int in = 0, on = 0;
   for (const Eigen::Vector2d& e : rays())
   {
-    const int xi = (nearest(c.x() + 0.5 * rx * e.x())), yi = (nearest(c.y() + 0.5 * ry * e.y()));
-    const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
-    const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
+    const int xi = nearest(c.x() + 0.5 * rx * e.x()), yi = nearest(c.y() + 0.5 * ry * e.y());
     if (inside || (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows))
     {
       ++in;
       on += (bits.ptr<std::uint8_t>(yi)[xi] & bit) != 0 ? 1 : 0;
     }
+  }
+  if (2 * in < kRays || 2 * on < in)
+  {
+    return 0.0;
+  }
+  int crossings = 0, contrast = 0;
+  for (const Eigen::Vector2d& e : rays())
+  {
+    const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
+    const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
     if (inside || (x0 >= 0 && y0 >= 0 && x0 < image.cols && y0 < image.rows && x1 >= 0 && y1 >= 0 && x1 < image.cols &&
                    y1 < image.rows))
     {
@@ -77,7 +86,7 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
       ++crossings;
     }
   }
-  if (2 * in < kRays || 2 * on < in || crossings == 0)
+  if (crossings == 0)
   {
     return 0.0;
   }
@@ -104,7 +113,13 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
   const cv::Rect grad_box =
       cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(1, 1, bits.cols - 2, bits.rows - 2);
   const int gw = grad_box.width, gh = grad_box.height;
-  std::vector<int> gxs(static_cast<std::size_t>(gw * gh)), gys(gxs.size()), mags(gxs.size());
+  // Scratch kept from call to call (per thread): a large piece's box takes a few hundred kB, which fresh buffers
+  // would fault in page by page every time.
+  thread_local std::vector<int> gxs, gys, mags;
+  thread_local cv::Mat votes, smooth;
+  gxs.resize(static_cast<std::size_t>(gw * gh));
+  gys.resize(gxs.size());
+  mags.resize(gxs.size());
   for (int y = grad_box.y; y < grad_box.y + gh; ++y)
   {
     const std::uint8_t* up = image.ptr<std::uint8_t>(y - 1);
@@ -132,7 +147,11 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
       mags[at_k] = best;
     }
   }
-  cv::Mat votes = cv::Mat::zeros(box.size(), CV_32F);
+  votes.create(box.size(), CV_32F);
+  votes.setTo(0.0f);
+  float* const vote_rows = votes.ptr<float>(0);
+  const std::size_t vote_stride = votes.step1();
+  const unsigned width = static_cast<unsigned>(box.width), height = static_cast<unsigned>(box.height);
   const int r0 = static_cast<int>(std::floor(r_lo)), r1 = static_cast<int>(std::ceil(r_hi));
   for (int y = std::max(box.y, grad_box.y + 1); y < std::min(box.y + box.height, grad_box.y + gh - 1); ++y)
   {
@@ -154,22 +173,31 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
       {
         continue;
       }
-      const double norm = std::sqrt(static_cast<double>(m));
-      const double ex = gx / norm, ey = gy / norm;
+      const float norm = std::sqrt(static_cast<float>(m));
+      const float ex = static_cast<float>(gx) / norm, ey = static_cast<float>(gy) / norm;
+      // Offsets from the box's corner, shifted by kVoteShift so that every vote inside the box (and any a few
+      // pixels out) rounds by truncation; the unsigned compare rejects the rest.
+      const float bx = static_cast<float>(x - box.x) + kVoteShift + 0.5f,
+                  by = static_cast<float>(y - box.y) + kVoteShift + 0.5f;
       for (int rho = r0; rho <= r1; ++rho)
       {
-        for (const int sign : {-1, 1})
+        const float dx = static_cast<float>(rho) * ex, dy = static_cast<float>(rho) * ey;
+        for (const float sign : {-1.0f, 1.0f})
         {
-          const int u = nearest(x + sign * rho * ex) - box.x, v = nearest(y + sign * rho * ey) - box.y;
-          if (u >= 0 && v >= 0 && u < box.width && v < box.height)
+          const float fu = bx + sign * dx, fv = by + sign * dy;
+          if (fu < 0.0f || fv < 0.0f)
           {
-            votes.ptr<float>(v)[u] += 1.0f;
+            continue;
+          }
+          const unsigned u = static_cast<unsigned>(fu) - kVoteShift, v = static_cast<unsigned>(fv) - kVoteShift;
+          if (u < width && v < height)
+          {
+            vote_rows[v * vote_stride + u] += 1.0f;
           }
         }
       }
     }
   }
-  cv::Mat smooth;
   cv::blur(votes, smooth, cv::Size(3, 3));
   // The strongest local maxima on pixels of the colour, each given its best radius by the outline's support and
   // brought to its peak by a pattern search (steps in u, v and radius, halved down to a quarter pixel).

@@ -401,11 +401,29 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   BlobSeeder seeder(ctx.setup, labels, o);
   BlobStart out = judgeBlobPoses(ctx, frame, labels, seeder.blobPoses(), refine_ms);
-  if (!seeder.canSearchOutlines() || judgeSeed(ctx, out) == SeedVerdict::Explains)
+  // Blob poses of which none is valid (the best refused by its fit or its fitness) may be blobs of background that
+  // happen to sit at the model's distances. Where they assign every sphere, the outlines are searched as if the
+  // blobs had found nothing; where they lack one, first where their pose puts it (a ball hidden, not merged, leaves
+  // three right ones), and if that holds no valid pose either, everywhere, the GA then getting both stages' poses.
+  const auto none_holds = [&](const BlobStart& b) {
+    return b.found && ((ctx.params.refine.enabled && !b.best.refined) || b.best.fitness < ctx.params.validityFloor());
+  };
+  const bool trust_blobs = !none_holds(out) || seeder.canSearchOutlines(true);
+  if (!seeder.canSearchOutlines(trust_blobs) || judgeSeed(ctx, out) == SeedVerdict::Explains)
   {
     return out;
   }
-  BlobStart more = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(), refine_ms);
+  BlobStart more = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(trust_blobs), refine_ms);
+  if (trust_blobs && none_holds(out) && (none_holds(more) || !more.found))
+  {
+    BlobStart whole = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(false), refine_ms);
+    if (whole.found && (!more.found || better(ctx.params, whole.best.refined, whole.best.fitness, more.best.refined,
+                                              more.best.fitness)))
+    {
+      std::swap(whole, more);
+    }
+    more.poses.insert(more.poses.end(), whole.poses.begin(), whole.poses.end());
+  }
   return more.found || !out.found ? more : out;
 }
 

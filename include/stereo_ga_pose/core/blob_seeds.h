@@ -49,11 +49,15 @@ class BlobSeeder
 
   /// The poses of the blobs alone, as blobSeeds() describes.
   const std::vector<Pose>& blobPoses() const;
-  /// True where the blobs' best assignment lacks a sphere and both colour images are usable: withOutlines() can
-  /// add to blobPoses().
-  bool canSearchOutlines() const;
-  /// The poses with the outlines' circles as blobs (blobPoses() where canSearchOutlines() is false). Call it once.
-  std::vector<Pose> withOutlines();
+  /// True where both colour images are usable and the blobs' best assignment lacks a sphere (or, with
+  /// `trust_blobs` false, whatever it holds): withOutlines() can add to blobPoses().
+  bool canSearchOutlines(bool trust_blobs = true) const;
+  /// The poses with the outlines' circles as blobs (blobPoses() where canSearchOutlines() is false). With
+  /// `trust_blobs` false (the blobs' poses were judged and none holds: blobs of background that happen to sit at
+  /// the model's distances), no circle is looked for where their pose puts a ball: every colour's largest pieces
+  /// are searched. Call it once, or a second time with `trust_blobs` false after a first with it true: the circles
+  /// found the first time stay, and every colour's largest pieces are searched too.
+  std::vector<Pose> withOutlines(bool trust_blobs = true);
 
  private:
   struct State;
