@@ -277,6 +277,8 @@ constexpr double kMinCircleSupport = 0.45;   // detail::outlineSupport of a circ
 constexpr double kMinCircleRadius = 5.0;     // px, where nothing says where a ball is
 constexpr double kMinPredictedRadius = 3.0;  // px, around where a pose puts it
 constexpr double kPredictedReach = 1.5;      // radii around there
+constexpr double kPredictedSupport = 0.6;    // the predicted circle, polished, is the ball's from this support
+constexpr double kPredictedShift = 0.5;      // radii it may have moved
 
 void addOutlineCircles(const cv::Mat& image, const cv::Mat& bits, cv::Rect box, std::uint8_t bit, double r_lo,
                        double r_hi, int max_circles, std::vector<Blob>* blobs)
@@ -677,7 +679,7 @@ bool BlobSeeder::canSearchOutlines(bool trust_blobs) const
   return true;
 }
 
-std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs)
+std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs, const Pose* hint)
 {
   if (!canSearchOutlines(trust_blobs))
   {
@@ -700,7 +702,8 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs)
     {
       Eigen::Vector2d uv;
       double rx = 0.0, ry = 0.0;
-      const bool seen = setup.rig.projectSphere(cam, st.poses.front().apply(s.center), s.radius, &uv, &rx, &ry);
+      const Pose& agreed_pose = hint ? *hint : st.poses.front();
+      const bool seen = setup.rig.projectSphere(cam, agreed_pose.apply(s.center), s.radius, &uv, &rx, &ry);
       image_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(cam)] =
           seen ? Eigen::Vector3d(uv.x(), uv.y(), 0.5 * (rx + ry)) : Eigen::Vector3d::Zero();
     }
@@ -716,11 +719,22 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs)
       const double r = at.z();
       if (r > 0.0)
       {
+        // The predicted circle itself, brought to its best support, where that stays near it; the gradient's votes
+        // over the area around it only where it does not.
+        const double r_lo = std::max(kMinPredictedRadius, 0.75 * r), r_hi = 1.3 * r;
+        const Eigen::Vector2d c0(at.x(), at.y());
+        const detail::OutlineCircle k =
+            detail::polishOutlineCircle(o.images[cam], labels[cam].bits, st.bits[c], {c0, r, 0.0}, r_lo, r_hi);
+        if (k.support >= kPredictedSupport && (k.c - c0).norm() <= kPredictedShift * r)
+        {
+          blobs[cam][c].push_back({k.c, k.radius_px});
+          continue;
+        }
         const int reach = static_cast<int>(std::ceil(kPredictedReach * r));
         const cv::Rect box(static_cast<int>(at.x()) - reach, static_cast<int>(at.y()) - reach, 2 * reach + 1,
                            2 * reach + 1);
-        addOutlineCircles(o.images[cam], labels[cam].bits, box, st.bits[c], std::max(kMinPredictedRadius, 0.75 * r),
-                          1.3 * r, kMaxCirclesPredicted, &blobs[cam][c]);
+        addOutlineCircles(o.images[cam], labels[cam].bits, box, st.bits[c], r_lo, r_hi, kMaxCirclesPredicted,
+                          &blobs[cam][c]);
       }
     }
   }

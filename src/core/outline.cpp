@@ -93,6 +93,39 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
   return (static_cast<double>(on) / in) * contrast / (crossings * kStepCap);
 }
 
+OutlineCircle polishOutlineCircle(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, OutlineCircle s,
+                                  double r_min, double r_max)
+{
+  const auto at = [&](const Eigen::Vector2d& c, double r) { return outlineSupport(image, bits, bit, c, r, r); };
+  s.radius_px = std::clamp(s.radius_px, r_min, r_max);
+  s.support = at(s.c, s.radius_px);
+  for (double step = std::max(1.0, s.radius_px / 8.0); step >= 0.5; step *= 0.5)
+  {
+    for (int moves = 0, moved = 1; moved && moves < 4; ++moves)
+    {
+      moved = 0;
+      const Eigen::Vector2d c = s.c;
+      const double r = s.radius_px;
+      const std::array<std::pair<Eigen::Vector2d, double>, 6> tries = {{{c + Eigen::Vector2d(step, 0), r},
+                                                                        {c - Eigen::Vector2d(step, 0), r},
+                                                                        {c + Eigen::Vector2d(0, step), r},
+                                                                        {c - Eigen::Vector2d(0, step), r},
+                                                                        {c, std::min(r_max, r + step)},
+                                                                        {c, std::max(r_min, r - step)}}};
+      for (const auto& t : tries)
+      {
+        const double v = at(t.first, t.second);
+        if (v > s.support)
+        {
+          s = {t.first, t.second, v};
+          moved = 1;
+        }
+      }
+    }
+  }
+  return s;
+}
+
 std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit,
                                               const cv::Rect& box_in, double r_lo, double r_hi, double min_support,
                                               int max_circles)
@@ -238,35 +271,12 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
                       [](const Peak& a, const Peak& b) { return a.votes > b.votes; });
     peaks.resize(wanted);
   }
-  const auto polish = [&](OutlineCircle s, double r_min)
+  const auto polish = [&](const OutlineCircle& s, double r_min)
   {
-    for (double step = std::max(1.0, s.radius_px / 8.0); step >= 0.5; step *= 0.5)
+    const OutlineCircle best = polishOutlineCircle(image, bits, bit, s, r_min, r_hi);
+    if (best.support >= min_support)
     {
-      for (int moves = 0, moved = 1; moved && moves < 4; ++moves)
-      {
-        moved = 0;
-        const Eigen::Vector2d c = s.c;
-        const double r = s.radius_px;
-        const std::array<std::pair<Eigen::Vector2d, double>, 6> tries = {{{c + Eigen::Vector2d(step, 0), r},
-                                                                          {c - Eigen::Vector2d(step, 0), r},
-                                                                          {c + Eigen::Vector2d(0, step), r},
-                                                                          {c - Eigen::Vector2d(0, step), r},
-                                                                          {c, std::min(r_hi, r + step)},
-                                                                          {c, std::max(r_min, r - step)}}};
-        for (const auto& t : tries)
-        {
-          const double v = at(t.first, t.second);
-          if (v > s.support)
-          {
-            s = {t.first, t.second, v};
-            moved = 1;
-          }
-        }
-      }
-    }
-    if (s.support >= min_support)
-    {
-      out.push_back(s);
+      out.push_back(best);
     }
   };
   for (const Peak& p : peaks)

@@ -27,6 +27,12 @@ struct OutlineCircle
   double support;  // outlineSupport there
 };
 
+/// The circle of highest outline support near `start` (whose support it need not hold): a pattern search by steps
+/// in u, v and radius, from an eighth of its radius (1 px at least) halved down to half a pixel, the radius kept in
+/// [r_min, r_max].
+OutlineCircle polishOutlineCircle(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, OutlineCircle start,
+                                  double r_min, double r_max);
+
 /// Circles of radius [r_lo, r_hi] px centred in `box` whose outline support reaches `min_support`, the best first,
 /// at most `max_circles`, none centred within 0.7 radii of a better one: the colour gradient's votes for centres
 /// (a Hough transform), the strongest peaks on pixels of the colour each given its best radius by the support (and

@@ -413,7 +413,8 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   {
     return out;
   }
-  BlobStart more = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(trust_blobs), refine_ms);
+  const Pose* hint = out.found && out.best.refined ? &out.best.pose : nullptr;
+  BlobStart more = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(trust_blobs, hint), refine_ms);
   if (trust_blobs && none_holds(out) && (none_holds(more) || !more.found))
   {
     BlobStart whole = judgeBlobPoses(ctx, frame, labels, seeder.withOutlines(false), refine_ms);

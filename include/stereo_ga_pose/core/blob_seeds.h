@@ -57,7 +57,9 @@ class BlobSeeder
   /// the model's distances), no circle is looked for where their pose puts a ball: every colour's largest pieces
   /// are searched. Call it once, or a second time with `trust_blobs` false after a first with it true: the circles
   /// found the first time stay, and every colour's largest pieces are searched too.
-  std::vector<Pose> withOutlines(bool trust_blobs = true);
+  /// `hint`: the blobs' best pose as the caller refined it, if it has one, from which the missing balls are
+  /// predicted (else the blobs' own best alignment).
+  std::vector<Pose> withOutlines(bool trust_blobs = true, const Pose* hint = nullptr);
 
  private:
   struct State;
