@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -101,12 +102,20 @@ bool rowMasks(const std::uint8_t* row, int cols, const std::vector<std::uint8_t>
   return any;
 }
 
+// A piece's figures, gathered at its root run.
+struct Stats
+{
+  int area = 0, runs = 0;
+  int x0 = std::numeric_limits<int>::max(), y0 = std::numeric_limits<int>::max(), x1 = 0, y1 = 0;  // box [x0, x1)
+  std::int64_t sx = 0, sy = 0;  // twice the sum of the pixels' x, the sum of their y
+};
+
 struct Scratch
 {
   std::vector<std::uint64_t> words;
   std::vector<std::vector<Run>> runs;
   std::vector<std::vector<int>> parent;
-  std::vector<double> area;
+  std::vector<Stats> stats;
   std::vector<int> root, slot;
 };
 
@@ -208,27 +217,38 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       prev_end[c] = rc.size();
     }
   }
-  // Each piece's area first, from its runs' roots; then the pieces large enough, with their runs.
-
+  // Each piece's figures first, per root over its runs (pixel count, runs, box, coordinate sums); then the pieces
+  // large enough, in the order of their first run, each with its runs.
   std::vector<std::vector<Group>> out(nc);
   for (std::size_t c = 0; c < nc; ++c)
   {
     const std::vector<Run>& rc = runs[c];
-    std::vector<double>& area = scratch.area;
+    std::vector<Stats>& stats = scratch.stats;
     std::vector<int>& root = scratch.root;
-    area.assign(rc.size(), 0.0);
+    stats.assign(rc.size(), Stats());
     root.resize(rc.size());
     for (std::size_t k = 0; k < rc.size(); ++k)
     {
+      const Run& run = rc[k];
       root[k] = findRoot(parent[c], static_cast<int>(k));
-      area[static_cast<std::size_t>(root[k])] += rc[k].x1 - rc[k].x0;
+      Stats& st = stats[static_cast<std::size_t>(root[k])];
+      const int len = run.x1 - run.x0;
+      st.area += len;
+      ++st.runs;
+      st.x0 = std::min(st.x0, run.x0);
+      st.x1 = std::max(st.x1, run.x1);
+      st.y0 = std::min(st.y0, run.y);
+      st.y1 = std::max(st.y1, run.y + 1);
+      st.sx += static_cast<std::int64_t>(len) * (run.x0 + run.x1 - 1);  // twice the sum of x
+      st.sy += static_cast<std::int64_t>(len) * run.y;
     }
     std::vector<int>& slot = scratch.slot;
     slot.assign(rc.size(), -1);
     for (std::size_t k = 0; k < rc.size(); ++k)
     {
       const std::size_t r = static_cast<std::size_t>(root[k]);
-      if (area[r] < min_area)
+      const Stats& st = stats[r];
+      if (st.area < min_area)
       {
         continue;
       }
@@ -236,16 +256,13 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       if (g < 0)
       {
         g = static_cast<int>(out[c].size());
-        out[c].emplace_back();
+        Group& grp = out[c].emplace_back();
+        grp.box = cv::Rect(st.x0, st.y0, st.x1 - st.x0, st.y1 - st.y0);
+        grp.area = st.area;
+        grp.sum = Eigen::Vector2d(0.5 * static_cast<double>(st.sx), static_cast<double>(st.sy));
+        grp.runs.reserve(static_cast<std::size_t>(st.runs));
       }
-      Group& grp = out[c][static_cast<std::size_t>(g)];
-      const Run& run = rc[k];
-      const double len = run.x1 - run.x0;
-      const cv::Rect box(run.x0, run.y, run.x1 - run.x0, 1);
-      grp.box = grp.runs.empty() ? box : (grp.box | box);
-      grp.area += len;
-      grp.sum += Eigen::Vector2d(len * 0.5 * (run.x0 + run.x1 - 1), len * run.y);
-      grp.runs.push_back(run);
+      out[c][static_cast<std::size_t>(g)].runs.push_back(rc[k]);
     }
   }
   return out;
