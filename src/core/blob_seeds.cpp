@@ -695,6 +695,7 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs, const Pose* hint)
   // puts it (centre, mean radius).
   const bool agreed = trust_blobs && st.best.present >= 3 && !st.poses.empty();
   std::vector<std::array<Eigen::Vector3d, 2>> image_of(static_cast<std::size_t>(ns));
+  const Pose* agreed_pose = hint ? hint : (agreed ? &st.poses.front() : nullptr);
   for (int i = 0; i < ns && agreed; ++i)
   {
     const auto& s = setup.spheres[static_cast<std::size_t>(i)];
@@ -702,8 +703,7 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs, const Pose* hint)
     {
       Eigen::Vector2d uv;
       double rx = 0.0, ry = 0.0;
-      const Pose& agreed_pose = hint ? *hint : st.poses.front();
-      const bool seen = setup.rig.projectSphere(cam, agreed_pose.apply(s.center), s.radius, &uv, &rx, &ry);
+      const bool seen = setup.rig.projectSphere(cam, agreed_pose->apply(s.center), s.radius, &uv, &rx, &ry);
       image_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(cam)] =
           seen ? Eigen::Vector3d(uv.x(), uv.y(), 0.5 * (rx + ry)) : Eigen::Vector3d::Zero();
     }

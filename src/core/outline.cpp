@@ -233,7 +233,7 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
   }
   cv::blur(votes, smooth, cv::Size(3, 3));
   // The strongest local maxima on pixels of the colour, each given its best radius by the outline's support and
-  // brought to its peak by a pattern search (steps in u, v and radius, halved down to a quarter pixel).
+  // brought to its peak by polishOutlineCircle.
   struct Peak
   {
     int u, v;
