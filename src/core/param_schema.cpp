@@ -306,7 +306,8 @@ std::vector<ParamSpec> build()
   v.push_back(integer<int>(
       "search.blob_seeds", [](P& p) -> int& { return p.blob_seeds; }, 0, 1000,
       "poses from the colour blobs (paired across the images, triangulated, aligned to the model) put into a cold "
-      "search's first population; 0: a random start, as in the paper"));
+      "search's first population (twice as many where none holds and both outline searches run); 0: a random "
+      "start, as in the paper"));
   v.push_back(boolean(
       "search.seed_stop", [](P& p) -> bool& { return p.seed_stop; },
       "a cold search ends at its best blob pose, refined, without the GA (stop `seed`) when that pose fits every "
