@@ -407,8 +407,9 @@ if(CATKIN_ENABLE_TESTING OR NOT SGP_WITH_ROS)
   target_compile_definitions(test_cli PRIVATE SGP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SGP_ESTIMATE_BIN="$<TARGET_FILE:estimate>" SGP_RENDER_BIN="$<TARGET_FILE:render>"
     SGP_BENCH_BIN="$<TARGET_FILE:bench>" SGP_PAPER_EXPERIMENT_BIN="$<TARGET_FILE:paper_experiment>"
-    SGP_CALIBRATE_COLORS_BIN="$<TARGET_FILE:calibrate_colors>" $<$<BOOL:${SGP_WITH_VISP}>:SGP_HAVE_VISP>)
-  add_dependencies(test_cli estimate render bench paper_experiment calibrate_colors)
+    SGP_CALIBRATE_COLORS_BIN="$<TARGET_FILE:calibrate_colors>" SGP_ACCURACY_BIN="$<TARGET_FILE:accuracy>"
+    $<$<BOOL:${SGP_WITH_VISP}>:SGP_HAVE_VISP>)
+  add_dependencies(test_cli estimate render bench paper_experiment calibrate_colors accuracy)
   target_compile_options(test_cli PRIVATE ${SGP_WARNINGS})
 
   if(SGP_WITH_ROS)

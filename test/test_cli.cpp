@@ -313,6 +313,61 @@ TEST_F(Cli, RenderWritesCalibrationAndGroundTruth)
   EXPECT_EQ(gt["frame_id"], "marker");
 }
 
+// accuracy --save-frames: the pairs as estimated (here through noise, JPEG and, on the verged rig, raw through K and
+// D), which estimate replays to the row's result; frames the row's budget cut are not compared (estimate runs
+// without one).
+TEST(AccuracySaveFrames, EstimateReplaysEachSavedPair)
+{
+  const std::string dir = std::filesystem::temp_directory_path() / ("sgp_acc_" + std::to_string(::getpid()));
+  for (const std::string rig : {"ideal", "verged"})
+  {
+    const std::string out = dir + "/" + rig;
+    const CmdResult a = run(std::string(SGP_ACCURACY_BIN) + " --pairs 3 --noise 3 --jpeg 85 --rig " + rig +
+                            (rig == "verged" ? " --input raw" : "") + " --params " + SGP_SOURCE_DIR +
+                            "/config/stereo_ga_pose.yaml --save-frames " + out);
+    ASSERT_EQ(a.status, 0) << a.err;
+    std::ifstream gtf(out + "/ground_truth.json");
+    ASSERT_TRUE(gtf.good()) << out;
+    const nlohmann::json gt = nlohmann::json::parse(gtf);
+    ASSERT_EQ(gt["frames"].size(), 3u);
+    EXPECT_EQ(gt["input"].get<std::string>(), rig == "verged" ? "raw" : "rectified");
+    int compared = 0;
+    for (const nlohmann::json& f : gt["frames"])
+    {
+      if (f["result"]["stop"] == "budget")
+      {
+        continue;
+      }
+      const CmdResult e =
+          run(std::string(SGP_ESTIMATE_BIN) + " --left-info " + out + "/left.yaml --right-info " + out +
+              "/right.yaml --input " + gt["input"].get<std::string>() + " --model " + SGP_SOURCE_DIR +
+              "/config/model_4ball.yaml --params " + SGP_SOURCE_DIR + "/config/stereo_ga_pose.yaml " + out + "/" +
+              f["left"].get<std::string>() + " " + out + "/" + f["right"].get<std::string>());
+      ASSERT_EQ(e.status, 0) << e.err;
+      const nlohmann::json j = nlohmann::json::parse(e.out);
+      EXPECT_EQ(j["ok"], f["result"]["ok"]) << rig << " frame " << f["frame"];
+      EXPECT_NEAR(j["fitness"].get<double>(), f["result"]["fitness"].get<double>(), 1e-9) << rig << " " << f["frame"];
+      // The truth is in the left camera's frame, as estimate's pose is: the same error as the row's.
+      double err2 = 0.0;
+      for (int k = 0; k < 3; ++k)
+      {
+        err2 += std::pow(j["t_m"][k].get<double>() - f["t_m"][k].get<double>(), 2);
+      }
+      EXPECT_NEAR(1000 * std::sqrt(err2), f["result"]["translation_mm"].get<double>(), 1e-6)
+          << rig << " " << f["frame"];
+      ++compared;
+    }
+    EXPECT_GE(compared, 2) << rig;
+  }
+  // One marker's frames only.
+  const CmdResult two =
+      run(std::string(SGP_ACCURACY_BIN) + " --pairs 1 --model " + SGP_SOURCE_DIR + "/config/model_4ball.yaml --model " +
+          SGP_SOURCE_DIR + "/config/model_4ball_kite.yaml --save-frames " + dir + "/two");
+  EXPECT_NE(two.status, 0);
+  EXPECT_NE(two.err.find("--save-frames"), std::string::npos) << two.err;
+  std::filesystem::remove_all(dir);
+}
+
 // calibrate_colors: a camera with a badly wrong white balance, one pair refitted, the written model
 // finds the marker in every pair; bad input exits 2 naming it, a marker found nowhere exits 3 saying why.
 TEST(CalibrateColors, RefitsAWrongWhiteBalanceAndWritesTheModel)

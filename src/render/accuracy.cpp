@@ -169,6 +169,10 @@ AccuracyReport measureOnScenes(const ObjectModel& model, const EstimatorParams& 
                                     classify(r, PixelOrder::BGR, model.colors)};
       f.truth_fitness = fitnessFromCounts(countPose(est->setup(), labels, set.truth[i]));
     }
+    if (o.on_pair)
+    {
+      o.on_pair({static_cast<int>(i), &set.rig, l, r, set.truth[i], &e, &f});
+    }
     rep.frames.push_back(f);
   }
   summarize(rep, static_cast<int>(set.left.size()), o.marker);
@@ -245,6 +249,10 @@ AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& 
         centre_z2 += err.cwiseQuotient(m.sigma_px[cam]).squaredNorm();
         rep.centres_measured += 2;
       }
+    }
+    if (o.on_pair)
+    {
+      o.on_pair({i, &rig, l, r, truth, &e, &f});
     }
     rep.frames.push_back(f);
   }

@@ -32,6 +32,8 @@ void summarizeLast(diagnostic_updater::DiagnosticStatusWrapper& stat, const std:
     stat.summary(DiagnosticStatus::OK, tracked ? "tracking" : "found");
   }
 }
+/// The "tracking" field: off, or whether the last frame held the track.
+const char* trackingWord(bool enabled, bool tracked) { return enabled ? (tracked ? "locked" : "searching") : "off"; }
 }  // namespace
 
 NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name, double expected_hz,
@@ -235,7 +237,7 @@ void NodeDiagnostics::run(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("processing time p99 (ms)", percentile(ms, 0.99));
   stat.add("fitness", s.last_fitness);
   stat.add("search stopped by", s.last_stop);
-  stat.add("tracking", s.tracking_enabled ? (s.last_tracked ? "locked" : "searching") : "off");
+  stat.add("tracking", trackingWord(s.tracking_enabled, s.last_tracked));
   stat.add("backend", s.backend);
   stat.add("backend reason", s.backend_reason);
   stat.add("debug image", s.debug_active ? "on" : "off");
@@ -269,7 +271,7 @@ void NodeDiagnostics::runModel(std::size_t i, diagnostic_updater::DiagnosticStat
   stat.add("valid estimates", m.valid);
   stat.add("fitness", m.last_fitness);
   stat.add("search stopped by", m.last_stop);
-  stat.add("tracking", state_.tracking_enabled ? (m.last_tracked ? "locked" : "searching") : "off");
+  stat.add("tracking", trackingWord(state_.tracking_enabled, m.last_tracked));
   stat.add("searched again without another model's balls", m.last_excluded ? "yes" : "no");
 }
 

@@ -163,6 +163,13 @@ void PbvsServoNodelet::onInit()
       NODELET_WARN("~start_enabled is true: the servo is enabled and will command the robot on the first pose");
     }
   }
+  if (!param_error_.empty())
+  {
+    // No goal to report: the one in the controller is a placeholder that the servo never drives to.
+    NODELET_ERROR("servo NOT ready on %s -> %s: %s; fix the parameters and restart", inputs.c_str(),
+                  cmd_pub_.getTopic().c_str(), param_error_.c_str());
+    return;
+  }
   NODELET_INFO("servo ready (%s) on %s -> %s; desired %s at [%.3f %.3f %.3f] m; enable with %s",
                controller_->enabled() ? "ENABLED" : "disabled", inputs.c_str(), cmd_pub_.getTopic().c_str(),
                eye_to_hand_ ? "target in the tool's frame" : "marker", params.desired.t.x(), params.desired.t.y(),
@@ -244,7 +251,8 @@ bool PbvsServoNodelet::enableCallback(std_srvs::SetBool::Request& req, std_srvs:
   const ServoOutput out = controller_->setEnabled(req.data, nowSeconds());
   emit(out, ros::Time::now());
   res.success = true;
-  res.message = std::string(req.data ? "enabled" : "disabled") + " (" + toString(out.state) + ")";
+  // Disabling always ends in `disabled`; enabling says where the servo stands now (servoing, or lost and why).
+  res.message = req.data ? std::string("enabled, state ") + toString(out.state) : std::string("disabled");
   if (!out.reason.empty() && req.data)
   {
     res.message += ": " + out.reason;

@@ -4,12 +4,81 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "common.h"
 #include "stereo_ga_pose/core/errors.h"
 
 using namespace stereo_ga_pose;
+
+namespace
+{
+/// --save-frames: each pair as it was estimated, in `render`'s layout (left_NNNN.png, right_NNNN.png, left.yaml,
+/// right.yaml, ground_truth.json), each frame's result beside its truth, so that `estimate` replays a miss.
+class PairSaver
+{
+ public:
+  explicit PairSaver(std::filesystem::path dir, const std::string& frame_id) : dir_(std::move(dir))
+  {
+    std::filesystem::create_directories(dir_);
+    gt_["frame_id"] = frame_id;
+    gt_["frames"] = nlohmann::json::array();
+  }
+  void operator()(const AccuracyPair& p)
+  {
+    if (gt_["frames"].empty())
+    {
+      for (int cam = 0; cam < 2; ++cam)
+      {
+        const std::filesystem::path yaml = dir_ / (cam == 0 ? "left.yaml" : "right.yaml");
+        if (!(std::ofstream(yaml) << p.rig->camera(cam).toYamlString()))
+        {
+          throw std::runtime_error("--save-frames: cannot write '" + yaml.string() + "'");
+        }
+      }
+      gt_["input"] = p.rig->isRaw() ? "raw" : "rectified";  // estimate --input
+    }
+    char name[2][32];
+    std::snprintf(name[0], sizeof name[0], "left_%04d.png", p.index);
+    std::snprintf(name[1], sizeof name[1], "right_%04d.png", p.index);
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      const std::filesystem::path png = dir_ / name[cam];
+      if (!cv::imwrite(png.string(), cam == 0 ? p.left : p.right))
+      {
+        throw std::runtime_error("--save-frames: cannot write '" + png.string() + "'");
+      }
+    }
+    nlohmann::json f = tools::poseJson(p.truth);
+    f["frame"] = p.index;
+    f["left"] = name[0];
+    f["right"] = name[1];
+    f["result"] = {{"ok", p.estimate->valid},
+                   {"success", p.error->success},
+                   {"fitness", p.estimate->fitness},
+                   {"stop", stopReasonName(p.estimate->stop)},
+                   {"translation_mm", 1000 * p.error->translation_m},
+                   {"rotation_deg", p.error->rotation_deg}};
+    gt_["frames"].push_back(f);
+  }
+  void finish() const
+  {
+    const std::filesystem::path json = dir_ / "ground_truth.json";
+    if (!(std::ofstream(json) << gt_.dump(2) << "\n"))
+    {
+      throw std::runtime_error("--save-frames: cannot write '" + json.string() + "'");
+    }
+  }
+
+ private:
+  std::filesystem::path dir_;
+  nlohmann::json gt_;
+};
+}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -51,6 +120,11 @@ int main(int argc, char** argv)
   std::string only;
   app.add_option("--condition", only, "with --conditions: only this row (e.g. far)");
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
+  std::string save_dir;
+  app.add_option("--save-frames", save_dir,
+                 "write every pair as it was estimated (noise, JPEG and rectification done) into this folder, in "
+                 "render's layout with each frame's result beside its truth; with --conditions one folder per row, "
+                 "with two configurations one per configuration; estimate on a pair then replays it");
   std::string rig_kind = "ideal";
   app.add_option(
          "--rig", rig_kind,
@@ -100,8 +174,15 @@ int main(int argc, char** argv)
     {
       configs = {{params_path, EstimatorParams::loadFile(params_path)}};
     }
+    // With both configurations, each gets its own folder.
+    const auto saveFolder = [&](const std::string& config)
+    { return configs.size() > 1 ? std::filesystem::path(save_dir) / config : std::filesystem::path(save_dir); };
     if (models.size() > 1)
     {
+      if (!save_dir.empty())
+      {
+        throw ConfigError("--save-frames writes one marker's frames: give one --model");
+      }
       if (conditions || rig_kind != "ideal" || !scene_model_path.empty())
       {
         throw ConfigError(
@@ -195,9 +276,16 @@ int main(int argc, char** argv)
             continue;
           }
           AccuracyReport r;
+          std::optional<PairSaver> saver;
+          AccuracyOptions run = co;
+          if (!save_dir.empty())
+          {
+            saver.emplace(saveFolder(name) / condition, model.frame_id);
+            run.on_pair = std::ref(*saver);
+          }
           try
           {
-            r = measureAccuracy(model, params, co);
+            r = measureAccuracy(model, params, run);
           }
           catch (const std::runtime_error& e)
           {
@@ -207,6 +295,10 @@ int main(int argc, char** argv)
             }
             std::fprintf(stderr, "accuracy: %s skipped: %s\n", condition.c_str(), e.what());
             continue;
+          }
+          if (saver)
+          {
+            saver->finish();
           }
           if (verbose)
           {
@@ -254,7 +346,18 @@ int main(int argc, char** argv)
     }
     for (const auto& [name, params] : configs)
     {
-      const AccuracyReport r = measureAccuracy(model, params, o);
+      std::optional<PairSaver> saver;
+      AccuracyOptions run = o;
+      if (!save_dir.empty())
+      {
+        saver.emplace(saveFolder(name), model.frame_id);
+        run.on_pair = std::ref(*saver);
+      }
+      const AccuracyReport r = measureAccuracy(model, params, run);
+      if (saver)
+      {
+        saver->finish();
+      }
       if (verbose)
       {
         printFrames(r);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -14,6 +15,19 @@
 
 namespace stereo_ga_pose
 {
+struct FrameError;
+
+/// One pair as the estimator was given it, for AccuracyOptions::on_pair.
+struct AccuracyPair
+{
+  int index = 0;
+  const StereoRig* rig = nullptr;  // what it was estimated through (raw: through K and D, see StereoRig::isRaw)
+  cv::Mat left, right;             // BGR, after every degradation and any rectification
+  Pose truth;                      // the marker's pose in the left camera's optical frame
+  const PoseEstimate* estimate = nullptr;
+  const FrameError* error = nullptr;  // its score against the truth
+};
+
 struct AccuracyOptions
 {
   int pairs = 30;
@@ -41,6 +55,9 @@ struct AccuracyOptions
   /// With povray_background: false renders the scenes without the marker; a frame then succeeds by refusing
   /// (not valid), and a valid pose counts as valid but wrong.
   bool marker = true;
+  /// Called after each pair is estimated (null: not called): `accuracy --save-frames` writes the pairs with it, so
+  /// that `estimate` can replay a row's frame exactly, noise and JPEG included.
+  std::function<void(const AccuracyPair&)> on_pair;
 };
 
 struct FrameError
