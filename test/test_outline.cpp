@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <vector>
 
 #include "outline.h"
 
@@ -69,6 +70,31 @@ TEST(Outline, SupportPeaksAtTheBallsOwnOutline)
       << "too large, it lies on the patch";
   EXPECT_EQ(detail::outlineSupport(s.image, cv::Mat::zeros(s.bits.size(), CV_8U), kBit, kCentre, kRadius, kRadius), 0.0)
       << "a circle not of the colour inside is no ball of it";
+}
+
+// A nearer ball of another colour hides the right part of the ball: its rays there cross the nearer ball's outline,
+// not the ball's own. Told where the nearer ball is, the support judges the outline that shows.
+TEST(Outline, SupportLeavesOutTheRaysANearerBallHides)
+{
+  Scene s = patch(true, kCentre, kRadius, 4);
+  const double whole = detail::outlineSupport(s.image, s.bits, kBit, kCentre, kRadius, kRadius);
+  const Eigen::Vector3d nearer(kCentre.x() + 0.9 * kRadius, kCentre.y() - 0.2 * kRadius, 1.05 * kRadius);
+  cv::circle(s.image, cv::Point(static_cast<int>(nearer.x()), static_cast<int>(nearer.y())),
+             static_cast<int>(nearer.z()), cv::Scalar(200, 90, 40), cv::FILLED);
+  cv::circle(s.bits, cv::Point(static_cast<int>(nearer.x()), static_cast<int>(nearer.y())),
+             static_cast<int>(nearer.z()), cv::Scalar(0), cv::FILLED);
+  const double hidden = detail::outlineSupport(s.image, s.bits, kBit, kCentre, kRadius, kRadius);
+  const std::vector<Eigen::Vector3d> in_front = {nearer};
+  const double shown = detail::outlineSupport(s.image, s.bits, kBit, kCentre, kRadius, kRadius, &in_front);
+  EXPECT_LT(hidden, 0.5) << "half its inside is not of its colour";
+  EXPECT_GE(shown, 0.5) << "the arc that shows is a clear outline";
+  EXPECT_NEAR(shown, whole, 0.15);
+  const std::vector<Eigen::Vector3d> far = {Eigen::Vector3d(20.0, 20.0, 8.0)};
+  EXPECT_EQ(detail::outlineSupport(s.image, s.bits, kBit, kCentre, kRadius, kRadius, &far), hidden)
+      << "a disc away from it changes nothing";
+  const std::vector<Eigen::Vector3d> all = {Eigen::Vector3d(kCentre.x(), kCentre.y(), 3.0 * kRadius)};
+  EXPECT_EQ(detail::outlineSupport(s.image, s.bits, kBit, kCentre, kRadius, kRadius, &all), 0.0)
+      << "wholly hidden, no evidence";
 }
 
 TEST(Outline, FindsAMergedBallAndNothingOnThePatchAlone)

@@ -529,3 +529,94 @@ TEST(Refinement, PoleAcrossTwoBallsIsFoundAndNothingWrongIsValid)
   const AccuracyReport hidden = measureAccuracy(defaultModel(), unbudgeted(), o);
   EXPECT_EQ(hidden.valid_but_wrong, 0);
 }
+
+// A ball half hidden behind a nearer one of the marker (the yellow ball in front of the green): its blob is the
+// crescent that shows, whose centroid is pulled off. Refined from a pose a centimetre off, the fit drops the
+// sphere whose absence leaves the others fitting best, which need not be the one that misses most with all four,
+// and keeps three right ones; at the truth, the hidden ball's outline support counts only the arc that shows.
+TEST(Refinement, ABallHalfHiddenByANearerOneKeepsTheFit)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  Pose truth;
+  truth.t = Eigen::Vector3d(-0.0696, 0.0522, 0.6983);
+  truth.q = Eigen::Quaterniond(0.9595, 0.2253, 0.1638, 0.0427).normalized();
+  cv::Mat l, r;
+  renderer.render(truth, SceneExtras(), 24, &l, &r);
+  const LabelClassifier classifier(model.colors);
+  StereoFrame frame;
+  frame.images[0] = l;
+  frame.images[1] = r;
+  frame.labels = StereoLabels(classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR));
+  const RefineParams params;
+  for (const SphereMeasurement& m : measureSpheres(setup, frame, truth, params))
+  {
+    EXPECT_GE(std::min(m.outline_support[0], m.outline_support[1]), 0.5) << "sphere " << m.sphere;
+  }
+  for (const Eigen::Vector3d& off : {Eigen::Vector3d(-0.004, 0.0006, 0.012), Eigen::Vector3d(0.01, 0.0036, -0.0026)})
+  {
+    Pose start = truth;
+    start.t += off;
+    const RefineResult fit = refinePose(setup, frame, start, params);
+    ASSERT_TRUE(fit.ok) << off.transpose();
+    EXPECT_GE(fit.spheres_kept.size(), 3u);
+    EXPECT_LT((fit.pose.t - truth.t).norm(), 0.002) << off.transpose();
+    EXPECT_LT(degBetween(fit.pose, truth), 1.0) << off.transpose();
+  }
+}
+
+// The fit drops the sphere whose absence leaves the others consistent, not the one that misses most with all of
+// them: a centre pulled aside (a ball half hidden behind a nearer one, whose crescent's centre moves in both views)
+// pulls the fit, and a right sphere can then miss more than it. Dropping the worst miss first lost 16 of these 192
+// fits (two right spheres dropped) and kept the wrong sphere in 74 more.
+TEST(Refinement, FitDropsTheSphereThatDisagrees)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  int cases = 0, dropped_bad = 0;
+  for (const Pose& truth : {makePose(-0.07, 0.05, 0.7, 2, 1, 0, 26), makePose(0.04, -0.02, 0.9, 0, 1, 1, 40),
+                            makePose(0.0, 0.0, 0.6, 1, 0, 0, 45)})
+  {
+    for (std::size_t bad = 0; bad < model.spheres.size(); ++bad)
+    {
+      for (int k = 0; k < 16; ++k)
+      {
+        std::vector<SphereMeasurement> m;
+        for (std::size_t s = 0; s < model.spheres.size(); ++s)
+        {
+          SphereMeasurement sm;
+          sm.sphere = static_cast<int>(s);
+          sm.center = model.spheres[s].center;
+          for (int cam = 0; cam < 2; ++cam)
+          {
+            sm.uv[cam] = setup.rig.project(cam, truth.apply(sm.center));
+            sm.sigma_px[cam] = Eigen::Vector2d(0.2, 0.2);
+            if (s == bad)
+            {
+              const double a = M_PI * k / 8.0;
+              sm.uv[cam] += 12.0 * Eigen::Vector2d(std::cos(a), std::sin(a));
+            }
+          }
+          m.push_back(sm);
+        }
+        Pose fit;
+        double rms = 0.0;
+        ++cases;
+        ASSERT_TRUE(detail::fitConsistent(setup.rig, &m, truth, 0.002, &fit, &rms)) << bad << " " << k;
+        ASSERT_GE(m.size(), 3u) << bad << " " << k;
+        const bool bad_kept = std::any_of(
+            m.begin(), m.end(), [&](const SphereMeasurement& x) { return x.sphere == static_cast<int>(bad); });
+        if (!bad_kept)
+        {
+          ++dropped_bad;
+          EXPECT_LT((fit.t - truth.t).norm(), 1e-4);
+          EXPECT_LT(rms, 1e-5);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 192);
+  EXPECT_GE(dropped_bad, 180) << "of " << cases;
+}

@@ -48,18 +48,42 @@ constexpr unsigned kVoteShift = 1024;  // px: more than any radius voted for
 }  // namespace
 
 double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
-                      double ry)
+                      double ry, const std::vector<Eigen::Vector3d>* occluders)
 {
   const int ch = image.channels();
   const double step = kStepPx;
+  // One bit per ray whose outline crossing (with its straddle) or halfway point lies under an occluder.
+  static_assert(kRays <= 32, "one bit per ray");
+  unsigned hidden = 0;
+  for (std::size_t k = 0; occluders && k < rays().size(); ++k)
+  {
+    const Eigen::Vector2d& e = rays()[k];
+    for (const Eigen::Vector3d& o : *occluders)
+    {
+      const double reach = o.z() + step;
+      const Eigen::Vector2d at(c.x() + rx * e.x() - o.x(), c.y() + ry * e.y() - o.y());
+      const Eigen::Vector2d half(c.x() + 0.5 * rx * e.x() - o.x(), c.y() + 0.5 * ry * e.y() - o.y());
+      if (at.squaredNorm() < reach * reach || half.squaredNorm() < o.z() * o.z())
+      {
+        hidden |= 1u << k;
+      }
+    }
+  }
   // Every point inside both images (the usual case): no test per point.
   const double reach = std::max(rx, ry) + step + 1.0;
   const bool inside = c.x() - reach >= 0.0 && c.y() - reach >= 0.0 && c.x() + reach < bits.cols - 1 &&
                       c.y() + reach < bits.rows - 1 && c.x() + reach < image.cols - 1 && c.y() + reach < image.rows - 1;
   // The colour's share halfway in first: most ellipses a search tries lie off the colour, and end here.
   int in = 0, on = 0;
-  for (const Eigen::Vector2d& e : rays())
+  int shown = 0;
+  for (std::size_t k = 0; k < rays().size(); ++k)
   {
+    if ((hidden >> k) & 1u)
+    {
+      continue;
+    }
+    ++shown;
+    const Eigen::Vector2d& e = rays()[k];
     const int xi = nearest(c.x() + 0.5 * rx * e.x()), yi = nearest(c.y() + 0.5 * ry * e.y());
     if (inside || (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows))
     {
@@ -67,13 +91,18 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
       on += (bits.ptr<std::uint8_t>(yi)[xi] & bit) != 0 ? 1 : 0;
     }
   }
-  if (2 * in < kRays || 2 * on < in)
+  if (2 * in < shown || 2 * on < in || in == 0)
   {
     return 0.0;
   }
   int crossings = 0, contrast = 0;
-  for (const Eigen::Vector2d& e : rays())
+  for (std::size_t k = 0; k < rays().size(); ++k)
   {
+    if ((hidden >> k) & 1u)
+    {
+      continue;
+    }
+    const Eigen::Vector2d& e = rays()[k];
     const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
     const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
     if (inside || (x0 >= 0 && y0 >= 0 && x0 < image.cols && y0 < image.rows && x1 >= 0 && y1 >= 0 && x1 < image.cols &&

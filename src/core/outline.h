@@ -17,8 +17,11 @@ namespace detail
 /// 1.5 px inside and outside it on each of 16 rays (|dB| + |dG| + |dR|, capped at 45 8-bit units). A ball put
 /// anywhere on background of its colour fills the first; only at its own outline does the second stay high all
 /// round. `image`: 8-bit, 3 or 4 channels, colour first; `bits`: the labels, the image's size.
+/// `occluders` (u, v, radius in px; may be null): discs in front of the ball, such as a nearer ball of the same
+/// object: the rays whose points fall in one are left out, so that a ball half hidden by another is judged by the
+/// outline it shows. Where every ray falls in one, 0.
 double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
-                      double ry);
+                      double ry, const std::vector<Eigen::Vector3d>* occluders = nullptr);
 
 struct OutlineCircle
 {

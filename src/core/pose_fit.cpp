@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "stereo_ga_pose/core/refinement.h"
 
@@ -123,6 +124,91 @@ ReprojectionSystem reprojectionSystem(const StereoRig& rig, const std::vector<Sp
   return s;
 }
 
+namespace
+{
+// The reprojection fit of `m` from `start` (Kabsch first); each sphere's miss across the line of sight, in metres
+// at its depth, in the worse of the two images: the worst sphere, its miss, and the sum of the squared misses over
+// both images. False where the fit fails.
+bool fitAndMiss(const StereoRig& rig, const std::vector<SphereMeasurement>& m, const Pose& start, Pose* fit,
+                std::size_t* worst, double* worst_m, double* sum_m2)
+{
+  *fit = kabschStart(rig, m, start);
+  if (!solveReprojection(rig, m, fit) || !fit->t.allFinite())
+  {
+    return false;
+  }
+  *worst_m = -1.0;
+  *sum_m2 = 0.0;
+  for (std::size_t j = 0; j < m.size(); ++j)
+  {
+    const Eigen::Vector3d p = fit->apply(m[j].center);
+    double miss = 0.0;
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      double depth = 0.0;
+      const double metres = (rig.project(cam, p, &depth) - m[j].uv[cam]).norm() * depth / rig.fx(cam);
+      miss = std::max(miss, metres);
+      *sum_m2 += metres * metres;
+    }
+    if (miss > *worst_m)
+    {
+      *worst_m = miss;
+      *worst = j;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+namespace detail
+{
+bool fitConsistent(const StereoRig& rig, std::vector<SphereMeasurement>* measurements, const Pose& start,
+                   double max_residual_m, Pose* fit, double* rms_m)
+{
+  std::vector<SphereMeasurement>& m = *measurements;
+  for (;;)
+  {
+    if (m.size() < 3)
+    {
+      return false;  // too few spheres seen cleanly: the pose would be ill-posed
+    }
+    double worst_m = 0.0, sum_m2 = 0.0;
+    std::size_t worst = 0;
+    if (!fitAndMiss(rig, m, start, fit, &worst, &worst_m, &sum_m2))
+    {
+      return false;
+    }
+    if (worst_m <= max_residual_m)
+    {
+      *rms_m = std::sqrt(sum_m2 / (2.0 * m.size()));
+      return true;
+    }
+    // Which sphere to drop: the one whose absence leaves the others' worst miss smallest. The worst miss of the
+    // fit with every sphere need not be the wrong one: a ball half hidden by a nearer one has its blob's centre
+    // pulled off, pulls the fit with it, and a right sphere may then miss more. With three left, any drop fails.
+    std::size_t drop = worst;
+    if (m.size() > 3)
+    {
+      double best_m = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < m.size(); ++j)
+      {
+        std::vector<SphereMeasurement> rest = m;
+        rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(j));
+        Pose f;
+        std::size_t w = 0;
+        double miss = 0.0, s2 = 0.0;
+        if (fitAndMiss(rig, rest, start, &f, &w, &miss, &s2) && miss < best_m)
+        {
+          best_m = miss;
+          drop = j;
+        }
+      }
+    }
+    m.erase(m.begin() + static_cast<std::ptrdiff_t>(drop));
+  }
+}
+}  // namespace detail
+
 RefineResult refinePose(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& start,
                         const RefineParams& params)
 {
@@ -136,44 +222,9 @@ RefineResult refinePose(const EvaluationSetup& setup, const StereoFrame& frame, 
   {
     m = measureSpheres(setup, frame, pose, params, it + 1 < params.iterations);
     Pose fit;
-    for (;;)
+    if (!detail::fitConsistent(setup.rig, &m, pose, params.max_residual_m, &fit, &res.rms_m))
     {
-      if (m.size() < 3)
-      {
-        return res;  // too few spheres seen cleanly: the pose would be ill-posed
-      }
-      fit = kabschStart(setup.rig, m, pose);
-      if (!solveReprojection(setup.rig, m, &fit) || !fit.t.allFinite())
-      {
-        return res;
-      }
-      // Each sphere's miss across the line of sight, in metres at its depth, in the worse of the two images.
-      std::size_t worst = 0;
-      double worst_m = -1.0, sum_m2 = 0.0;
-      for (std::size_t j = 0; j < m.size(); ++j)
-      {
-        const Eigen::Vector3d p = fit.apply(m[j].center);
-        double miss = 0.0;
-        for (int cam = 0; cam < 2; ++cam)
-        {
-          double depth = 0.0;
-          const Eigen::Vector2d r = setup.rig.project(cam, p, &depth) - m[j].uv[cam];
-          const double metres = r.norm() * depth / setup.rig.fx(cam);
-          miss = std::max(miss, metres);
-          sum_m2 += metres * metres;
-        }
-        if (miss > worst_m)
-        {
-          worst_m = miss;
-          worst = j;
-        }
-      }
-      if (worst_m <= params.max_residual_m)
-      {
-        res.rms_m = std::sqrt(sum_m2 / (2.0 * m.size()));
-        break;
-      }
-      m.erase(m.begin() + static_cast<std::ptrdiff_t>(worst));
+      return res;
     }
     pose = fit;
   }

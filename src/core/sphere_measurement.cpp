@@ -49,7 +49,23 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
                                               const RefineParams& params, bool coarse)
 {
   std::vector<SphereMeasurement> out;
-  for (std::size_t k = 0; k < setup.spheres.size(); ++k)
+  // Each sphere's disc in each image and its distance from the camera, for the balls in front of it.
+  const std::size_t ns = setup.spheres.size();
+  std::vector<Eigen::Vector3d> disc[2];
+  std::vector<double> range[2];
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    for (const auto& sp : setup.spheres)
+    {
+      const Eigen::Vector3d p = pose.apply(sp.center);
+      Eigen::Vector2d uv;
+      double rx = 0.0, ry = 0.0;
+      const bool seen = setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry);
+      disc[cam].emplace_back(uv.x(), uv.y(), seen ? std::max(rx, ry) : -1.0);
+      range[cam].push_back((p - setup.rig.centre(cam)).norm());
+    }
+  }
+  for (std::size_t k = 0; k < ns; ++k)
   {
     const auto& sp = setup.spheres[k];
     const Eigen::Vector3d p = pose.apply(sp.center);
@@ -59,6 +75,18 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
     bool ok = true;
     for (int cam = 0; cam < 2 && ok; ++cam)
     {
+      // The object's own balls nearer the camera whose discs overlap this one's: their rays are not its outline.
+      std::vector<Eigen::Vector3d> in_front;
+      for (std::size_t j = 0; j < ns; ++j)
+      {
+        const Eigen::Vector3d &a = disc[cam][j], &b = disc[cam][k];
+        if (j != k && a.z() > 0.0 && b.z() > 0.0 && range[cam][j] < range[cam][k] &&
+            (a.head<2>() - b.head<2>()).norm() < a.z() + b.z())
+        {
+          in_front.push_back(a);
+        }
+      }
+      const std::vector<Eigen::Vector3d>* occluders = in_front.empty() ? nullptr : &in_front;
       Eigen::Vector2d uv, conic;
       double rx, ry;
       if (!setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry) || rx < 1.0 || ry < 1.0 ||
@@ -125,7 +153,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
         m.merged = true;
         if (!coarse)  // read from the last pass's measurements only
         {
-          m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, ax, ay);
+          m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, ax, ay, occluders);
         }
         m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
         m.sigma_px[cam] = sigma.cwiseMax(0.02);
@@ -169,7 +197,8 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       }
       if (have_image && !coarse)
       {
-        m.outline_support[cam] = outlineSupport(image, bits, sp.color_bit, centre, rx * equal_area, ry * equal_area);
+        m.outline_support[cam] =
+            outlineSupport(image, bits, sp.color_bit, centre, rx * equal_area, ry * equal_area, occluders);
       }
       m.uv[cam] = centre - (conic - setup.rig.project(cam, p));
       m.sigma_px[cam] = sigma;

@@ -111,9 +111,18 @@ struct RefineResult
   double rms_m = 0.0;  // the final fit's reprojection residual across the line of sight, metres at each sphere's depth
 };
 
-/// refine.iterations passes of measureSpheres and the reprojection fit from `start`, each fit redone without the
-/// sphere it misses most while that miss exceeds refine.max_residual_m; not ok when fewer than three spheres remain
-/// or a fit fails.
+namespace detail
+{
+/// The reprojection fit of `m` from `start` (its Kabsch alignment first) in which every kept sphere misses its
+/// measurement by at most `max_residual_m` across the line of sight: while one misses more, the sphere whose
+/// absence leaves the others' worst miss smallest is dropped from `m`. False where fewer than three remain or a fit
+/// fails; `rms_m`: the kept spheres' RMS miss. (refinePose's fit; here for the tests.)
+bool fitConsistent(const StereoRig& rig, std::vector<SphereMeasurement>* m, const Pose& start, double max_residual_m,
+                   Pose* fit, double* rms_m);
+}  // namespace detail
+
+/// refine.iterations passes of measureSpheres and the reprojection fit from `start` (detail::fitConsistent, with
+/// refine.max_residual_m); not ok when fewer than three spheres remain or a fit fails.
 RefineResult refinePose(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& start,
                         const RefineParams& params);
 
