@@ -113,6 +113,23 @@ TEST_F(Fitness, ColourInTheRingIsPenalized)
   EXPECT_DOUBLE_EQ(fitnessFromCounts(c), 0.5 * -24.0 / 192.0);
 }
 
+// A ball merged with background of its colour: its ring is its colour, which the paper's fitness counts against
+// it. Left out for that ball only, the ring neither counts for nor against; another ball's ring still does.
+TEST_F(Fitness, RingsOfMergedBallsCanBeLeftOut)
+{
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    paintDisc(cam, 0, 0.0, 2.0);  // the red ball merged with red all round it
+    paintDisc(cam, 1, 0.0, 1.0);
+    paintDisc(cam, 2, 1.1, 2.0);  // blue round the blue ball, which is missing
+  }
+  const double paper = fitnessFromCounts(counts());
+  EXPECT_DOUBLE_EQ(paper, (48.0 - 48.0) / 192.0);
+  EXPECT_DOUBLE_EQ(fitnessWithoutRings(setup, labels, pose, {}), paper);
+  EXPECT_DOUBLE_EQ(fitnessWithoutRings(setup, labels, pose, {0}), (48.0 - 24.0) / 192.0);
+  EXPECT_DOUBLE_EQ(fitnessWithoutRings(setup, labels, pose, {0, 2}), 48.0 / 192.0);
+}
+
 TEST_F(Fitness, OtherColoursDoNotCount)
 {
   labels[0].bits.setTo(cv::Scalar(0xF0));  // bits of colours the model does not have

@@ -161,4 +161,19 @@ StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2],
   return countPoseImpl(setup, labels, pose, points);
 }
 
+double fitnessWithoutRings(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                           const std::vector<int>& spheres)
+{
+  std::vector<EvaluationPoint> points;
+  StereoCounts c = countPoseImpl(setup, labels, pose, &points);
+  for (const EvaluationPoint& p : points)
+  {
+    if (!p.inner && p.hit && std::find(spheres.begin(), spheres.end(), p.sphere) != spheres.end())
+    {
+      --c.cam[p.camera].outer_hits;
+    }
+  }
+  return fitnessFromCounts(c);
+}
+
 }  // namespace stereo_ga_pose

@@ -272,7 +272,9 @@ PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions&
   const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   std::vector<EvaluationPoint> points;
   const OcclusionParams& occ = params_.occlusion;
-  const bool occlusion_rule = occ.min_spheres > 0 && e.fitness < params_.min_fitness && e.fitness >= occ.min_fitness;
+  // Balls merged with background of their colour are judged by their outlines, not their rings, against the floor.
+  const bool occlusion_rule = occ.min_spheres > 0 && e.fitness < params_.min_fitness &&
+                              std::max(e.fitness, s.best.evidence_fitness) >= occ.min_fitness;
   if (opt.evaluation_points || occlusion_rule)
   {
     countPose(setup_, labels, s.best.pose, &points);

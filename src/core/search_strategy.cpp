@@ -52,12 +52,32 @@ double sphereDistance(const EvaluationSetup& setup, const Pose& a, const Pose& b
 
 // The search's result as a candidate; refined (on the exact labels) when refinement is on, and the
 // refinement kept when it is complete and valid, or loses at most refine.fitness_tolerance of fitness.
+// Candidate::evidence_fitness of a pose refined with `kept`.
+double evidenceFitness(const SearchContext& ctx, const LabelImage labels[2], const Pose& pose,
+                       const std::vector<SphereMeasurement>& kept, double fitness)
+{
+  std::vector<int> merged;
+  for (const SphereMeasurement& m : kept)
+  {
+    if (m.merged)
+    {
+      merged.push_back(m.sphere);
+    }
+  }
+  if (merged.empty() || evidenceSpheres(kept, ctx.params.occlusion.min_outline_support) < static_cast<int>(kept.size()))
+  {
+    return fitness;
+  }
+  return std::max(fitness, fitnessWithoutRings(ctx.setup, labels, pose, merged));
+}
+
 Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const StereoFrame& frame, double* refine_ms)
 {
   Candidate c;
   c.pose = r.best;
   c.fitness = r.fitness;
   c.counts = r.counts;
+  c.evidence_fitness = c.fitness;
   keepPopulation(ctx.ga, &c);
   if (!ctx.params.refine.enabled)
   {
@@ -82,6 +102,8 @@ Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const Stere
       c.refined = true;
       c.spheres_kept = rr.spheres_kept;
       c.measurements = rr.measurements;
+      const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
+      c.evidence_fitness = evidenceFitness(ctx, labels, c.pose, c.measurements, f);
     }
   }
   *refine_ms += msSince(t1);
@@ -316,6 +338,7 @@ BlobStart judgeBlobPoses(SearchContext& ctx, const StereoFrame& frame, const Lab
   c.refined = fits[best].ok;
   c.spheres_kept = fits[best].spheres_kept;
   c.measurements = fits[best].measurements;
+  c.evidence_fitness = c.refined ? evidenceFitness(ctx, labels, c.pose, c.measurements, c.fitness) : c.fitness;
   out.found = true;
   // A rival: another blob pose far from the best that is valid by fitness and, with refinement on, survives its own
   // fit (an aligned pose's centroids can sit a centimetre off; refined, a variant of the same blobs lands on the
@@ -373,7 +396,7 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
     const bool merged =
         std::any_of(c.measurements.begin(), c.measurements.end(), [](const SphereMeasurement& m) { return m.merged; });
     const int n = static_cast<int>(ctx.setup.spheres.size());
-    return merged && occ.min_spheres > 0 && c.fitness >= occ.min_fitness &&
+    return merged && occ.min_spheres > 0 && c.evidence_fitness >= occ.min_fitness &&
                    evidenceSpheres(c.measurements, occ.min_outline_support) == n
                ? SeedVerdict::Explains
                : SeedVerdict::None;
@@ -405,8 +428,10 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   // happen to sit at the model's distances. Where they assign every sphere, the outlines are searched as if the
   // blobs had found nothing; where they lack one, first where their pose puts it (a ball hidden, not merged, leaves
   // three right ones), and if that holds no valid pose either, everywhere, the GA then getting both stages' poses.
-  const auto none_holds = [&](const BlobStart& b) {
-    return b.found && ((ctx.params.refine.enabled && !b.best.refined) || b.best.fitness < ctx.params.validityFloor());
+  const auto none_holds = [&](const BlobStart& b)
+  {
+    return b.found && ((ctx.params.refine.enabled && !b.best.refined) ||
+                       std::max(b.best.fitness, b.best.evidence_fitness) < ctx.params.validityFloor());
   };
   const bool trust_blobs = !none_holds(out) || seeder.canSearchOutlines(true);
   if (!seeder.canSearchOutlines(trust_blobs) || judgeSeed(ctx, out) == SeedVerdict::Explains)

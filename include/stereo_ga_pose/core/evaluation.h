@@ -222,4 +222,11 @@ inline bool projectTerm(const EvaluationSetup& setup, const Eigen::Matrix3d& R, 
 StereoCounts countPose(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
                        std::vector<EvaluationPoint>* points = nullptr);
 
+/// The paper's fitness at `pose` with the background rings of `spheres` (indices) left out of the penalty: their
+/// outer points count as misses, neither for nor against. For balls merged with background of their own colour,
+/// whose ring is that colour and says nothing of where the ball is (the occlusion rule's floor, with their
+/// outlines as the evidence instead).
+double fitnessWithoutRings(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                           const std::vector<int>& spheres);
+
 }  // namespace stereo_ga_pose

@@ -52,6 +52,10 @@ struct Candidate
   bool refined = false;
   std::vector<int> spheres_kept;                // refined: the spheres the fit used
   std::vector<SphereMeasurement> measurements;  // refined: their blobs, as the fit used them
+  /// What the occlusion rule's floor (occlusion.min_fitness) reads: `fitness`, or, where the fit kept balls merged
+  /// with background of their colour and every kept ball's outline is clear (evidenceSpheres), the fitness without
+  /// those balls' rings (fitnessWithoutRings): a ring of the ball's own colour says nothing, its outline does.
+  double evidence_fitness = -1.0;
   /// The run's final population near its best (best first) and their fitness: the search's own spread.
   std::vector<Pose> population;
   std::vector<double> population_fitness;
