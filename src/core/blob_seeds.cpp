@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -169,10 +170,31 @@ std::vector<Point> pointsOf(const StereoRig& rig, const EvaluationSetup::SphereT
   std::vector<Point> out;
   const double reach = s.center.norm() + s.radius;  // the sphere's distance from the object origin
   const double fb = rig.fx(0) * rig.baseline();
+  // A rectified pair whose P share their second and third rows puts a point on the same row in both images, at a
+  // disparity fx b / Z plus the principal points' offset: a pair of blobs off the row, or at a disparity outside
+  // the depth range, by more than both reprojection tolerances below (their radii at the smallest ratio) cannot
+  // pass them, and is not triangulated.
+  const auto& Pl = rig.termMatrix(0);
+  const auto& Pr = rig.termMatrix(1);
+  const bool rows = !rig.isRaw() && std::equal(Pl.begin() + 4, Pl.end(), Pr.begin() + 4);
+  const bool same_fx = rows && Pl[0] == Pr[0] && Pl[1] == Pr[1];  // and the disparity is fx b / Z + the offset
+  const double inf = std::numeric_limits<double>::infinity();
+  const double d_lo = same_fx ? fb / (o.z_max + reach) + (Pl[2] - Pr[2]) : -inf;
+  const double d_hi = same_fx && o.z_min - reach > 0.0 ? fb / (o.z_min - reach) + (Pl[2] - Pr[2]) : inf;
   for (std::size_t a = 0; a < l.size(); ++a)
   {
     for (std::size_t b = 0; b < r.size(); ++b)
     {
+      if (rows)
+      {
+        const double tol =
+            2.0 * kEpipolarPx + kCentroidShiftRadii * (l[a].radius_px + r[b].radius_px) / kMinRadiusRatio;
+        const double d = l[a].c.x() - r[b].c.x();
+        if (std::abs(l[a].c.y() - r[b].c.y()) > tol || d < d_lo - tol || d > d_hi + tol)
+        {
+          continue;
+        }
+      }
       const Eigen::Vector3d p = rig.triangulate(l[a].c, r[b].c);
       double depth[2] = {0.0, 0.0};
       if (!p.allFinite())
