@@ -218,7 +218,7 @@ TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
   base.povray_script = sourcePath("scripts/povray_scenes.py");
   base.povray_cache = sceneCache();
   const std::map<std::string, int> at_least = {
-      {"photo_wall", 11}, {"photo_card", 11}, {"photo_same_hue", 10}, {"photo_dim", 11}, {"photo_no_marker", 12}};
+      {"photo_wall", 11}, {"photo_card", 11}, {"photo_same_hue", 11}, {"photo_dim", 11}, {"photo_no_marker", 12}};
   for (const auto& [name, o] : photoConditions(base))
   {
     if (testShort() && name != "photo_card" && name != "photo_no_marker")

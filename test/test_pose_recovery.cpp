@@ -22,6 +22,26 @@ Pose makePose(double x, double y, double z, double ax, double ay, double az, dou
 }
 
 double degBetween(const Pose& a, const Pose& b) { return rotationDistance(a.q, b.q) * 180.0 / M_PI; }
+
+// Every sphere measured exactly where `truth` projects it, with the same sigma in both axes of both images.
+std::vector<SphereMeasurement> exactMeasurements(const ObjectModel& model, const EvaluationSetup& setup,
+                                                 const Pose& truth, const Eigen::Vector2d& sigma_px)
+{
+  std::vector<SphereMeasurement> m;
+  for (std::size_t k = 0; k < model.spheres.size(); ++k)
+  {
+    SphereMeasurement sm;
+    sm.sphere = static_cast<int>(k);
+    sm.center = model.spheres[k].center;
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      sm.uv[cam] = setup.rig.project(cam, truth.apply(sm.center));
+      sm.sigma_px[cam] = sigma_px;
+    }
+    m.push_back(sm);
+  }
+  return m;
+}
 }  // namespace
 
 // Tolerances: 3 mm and 2 degrees at 0.5-1.0 m (the defaults reach about 0.5 mm and 0.5 degree median).
@@ -458,19 +478,7 @@ TEST(Refinement, ReprojectionDerivativeMatchesTheConvention)
   StereoRenderer renderer(model, RenderOptions());
   const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
   const Pose truth = makePose(0.05, -0.03, 0.7, 1, 2, 0, 25);
-  std::vector<SphereMeasurement> m;
-  for (std::size_t k = 0; k < model.spheres.size(); ++k)
-  {
-    SphereMeasurement sm;
-    sm.sphere = static_cast<int>(k);
-    sm.center = model.spheres[k].center;
-    for (int cam = 0; cam < 2; ++cam)
-    {
-      sm.uv[cam] = setup.rig.project(cam, truth.apply(sm.center));
-      sm.sigma_px[cam] = Eigen::Vector2d(0.1, 0.2);
-    }
-    m.push_back(sm);
-  }
+  const std::vector<SphereMeasurement> m = exactMeasurements(model, setup, truth, Eigen::Vector2d(0.1, 0.2));
   const ReprojectionSystem at = reprojectionSystem(setup.rig, m, truth);
   EXPECT_LT(at.chi2, 1e-12);
   EXPECT_LT(at.g.norm(), 1e-3);
@@ -583,23 +591,11 @@ TEST(Refinement, FitDropsTheSphereThatDisagrees)
     {
       for (int k = 0; k < 16; ++k)
       {
-        std::vector<SphereMeasurement> m;
-        for (std::size_t s = 0; s < model.spheres.size(); ++s)
+        std::vector<SphereMeasurement> m = exactMeasurements(model, setup, truth, Eigen::Vector2d(0.2, 0.2));
+        const double a = M_PI * k / 8.0;
+        for (Eigen::Vector2d& uv : m[bad].uv)
         {
-          SphereMeasurement sm;
-          sm.sphere = static_cast<int>(s);
-          sm.center = model.spheres[s].center;
-          for (int cam = 0; cam < 2; ++cam)
-          {
-            sm.uv[cam] = setup.rig.project(cam, truth.apply(sm.center));
-            sm.sigma_px[cam] = Eigen::Vector2d(0.2, 0.2);
-            if (s == bad)
-            {
-              const double a = M_PI * k / 8.0;
-              sm.uv[cam] += 12.0 * Eigen::Vector2d(std::cos(a), std::sin(a));
-            }
-          }
-          m.push_back(sm);
+          uv += 12.0 * Eigen::Vector2d(std::cos(a), std::sin(a));
         }
         Pose fit;
         double rms = 0.0;
