@@ -470,25 +470,36 @@ std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std
   };
   std::vector<Candidate> found;
   const int ns = static_cast<int>(setup.spheres.size());
+  // Each pose scored by the other spheres' outline support, leaving out the rays it puts under a nearer sphere (a
+  // ball half hidden behind another scores by the arc that shows, as the refinement judges it).
+  std::vector<Eigen::Vector3d> disc(static_cast<std::size_t>(ns)), in_front;
+  std::vector<Eigen::Vector2d> radii(static_cast<std::size_t>(ns));
+  std::vector<double> ranges(static_cast<std::size_t>(ns));
   const auto score = [&](const Pose& pose, int i, int j)
   {
     double sum = 0.0;
-    for (int k = 0; k < ns; ++k)
+    for (int cam = 0; cam < 2; ++cam)
     {
-      if (k == i || k == j)
+      for (std::size_t k = 0; k < disc.size(); ++k)
       {
-        continue;
-      }
-      const auto& s = setup.spheres[static_cast<std::size_t>(k)];
-      const Eigen::Vector3d p = pose.apply(s.center);
-      for (int cam = 0; cam < 2; ++cam)
-      {
+        const auto& s = setup.spheres[k];
+        const Eigen::Vector3d p = pose.apply(s.center);
         Eigen::Vector2d c;
         double rx = 0.0, ry = 0.0;
-        if (setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry))
+        const bool seen = setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry);
+        disc[k] = Eigen::Vector3d(c.x(), c.y(), seen ? std::max(rx, ry) : -1.0);
+        radii[k] = Eigen::Vector2d(rx, ry);
+        ranges[k] = (p - setup.rig.centre(cam)).norm();
+      }
+      for (std::size_t k = 0; k < disc.size(); ++k)
+      {
+        if (static_cast<int>(k) == i || static_cast<int>(k) == j || !(disc[k].z() > 0.0))
         {
-          sum += detail::outlineSupport(o.images[cam], labels[cam].bits, s.color_bit, c, rx, ry);
+          continue;
         }
+        detail::discsInFront(disc, ranges, k, &in_front);
+        sum += detail::outlineSupport(o.images[cam], labels[cam].bits, setup.spheres[k].color_bit, disc[k].head<2>(),
+                                      radii[k].x(), radii[k].y(), in_front.empty() ? nullptr : &in_front);
       }
     }
     return sum;

@@ -122,6 +122,21 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
   return (static_cast<double>(on) / in) * contrast / (crossings * kStepCap);
 }
 
+void discsInFront(const std::vector<Eigen::Vector3d>& discs, const std::vector<double>& ranges, std::size_t k,
+                  std::vector<Eigen::Vector3d>* out)
+{
+  out->clear();
+  const Eigen::Vector3d& b = discs[k];
+  for (std::size_t j = 0; j < discs.size() && b.z() > 0.0; ++j)
+  {
+    const Eigen::Vector3d& a = discs[j];
+    if (j != k && a.z() > 0.0 && ranges[j] < ranges[k] && (a.head<2>() - b.head<2>()).norm() < a.z() + b.z())
+    {
+      out->push_back(a);
+    }
+  }
+}
+
 OutlineCircle polishOutlineCircle(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, OutlineCircle s,
                                   double r_min, double r_max)
 {

@@ -23,6 +23,12 @@ namespace detail
 double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
                       double ry, const std::vector<Eigen::Vector3d>* occluders = nullptr);
 
+/// Into `out` (cleared first): the discs of `discs` (u, v, radius in px; a radius <= 0: not in view) nearer the camera
+/// than disc `k` (`ranges`: each one's distance from it) that overlap that disc: the balls that hide part of its
+/// outline, as outlineSupport's occluders.
+void discsInFront(const std::vector<Eigen::Vector3d>& discs, const std::vector<double>& ranges, std::size_t k,
+                  std::vector<Eigen::Vector3d>* out);
+
 struct OutlineCircle
 {
   Eigen::Vector2d c;

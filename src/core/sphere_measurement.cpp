@@ -77,15 +77,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
     {
       // The object's own balls nearer the camera whose discs overlap this one's: their rays are not its outline.
       std::vector<Eigen::Vector3d> in_front;
-      for (std::size_t j = 0; j < ns; ++j)
-      {
-        const Eigen::Vector3d &a = disc[cam][j], &b = disc[cam][k];
-        if (j != k && a.z() > 0.0 && b.z() > 0.0 && range[cam][j] < range[cam][k] &&
-            (a.head<2>() - b.head<2>()).norm() < a.z() + b.z())
-        {
-          in_front.push_back(a);
-        }
-      }
+      detail::discsInFront(disc[cam], range[cam], k, &in_front);
       const std::vector<Eigen::Vector3d>* occluders = in_front.empty() ? nullptr : &in_front;
       Eigen::Vector2d uv, conic;
       double rx, ry;
