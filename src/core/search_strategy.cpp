@@ -50,8 +50,6 @@ double sphereDistance(const EvaluationSetup& setup, const Pose& a, const Pose& b
   return d;
 }
 
-// The search's result as a candidate; refined (on the exact labels) when refinement is on, and the
-// refinement kept when it is complete and valid, or loses at most refine.fitness_tolerance of fitness.
 // Candidate::evidence_fitness of a pose refined with `kept`.
 double evidenceFitness(const SearchContext& ctx, const LabelImage labels[2], const Pose& pose,
                        const std::vector<SphereMeasurement>& kept, double fitness)
@@ -71,6 +69,8 @@ double evidenceFitness(const SearchContext& ctx, const LabelImage labels[2], con
   return std::max(fitness, fitnessWithoutRings(ctx.setup, labels, pose, merged));
 }
 
+// The search's result as a candidate; refined (on the exact labels) when refinement is on, and the
+// refinement kept when it is complete and valid, or loses at most refine.fitness_tolerance of fitness.
 Candidate finish(SearchContext& ctx, const GeneticSearch::Result& r, const StereoFrame& frame, double* refine_ms)
 {
   Candidate c;

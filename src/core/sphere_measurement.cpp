@@ -65,6 +65,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       range[cam].push_back((p - setup.rig.centre(cam)).norm());
     }
   }
+  std::vector<Eigen::Vector3d> in_front;
   for (std::size_t k = 0; k < ns; ++k)
   {
     const auto& sp = setup.spheres[k];
@@ -76,7 +77,6 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
     for (int cam = 0; cam < 2 && ok; ++cam)
     {
       // The object's own balls nearer the camera whose discs overlap this one's: their rays are not its outline.
-      std::vector<Eigen::Vector3d> in_front;
       detail::discsInFront(disc[cam], range[cam], k, &in_front);
       const std::vector<Eigen::Vector3d>* occluders = in_front.empty() ? nullptr : &in_front;
       Eigen::Vector2d uv, conic;
