@@ -616,3 +616,50 @@ TEST(Refinement, FitDropsTheSphereThatDisagrees)
   EXPECT_EQ(cases, 192);
   EXPECT_GE(dropped_bad, 180) << "of " << cases;
 }
+
+// Cards of their own colour just behind three of the four balls: those balls' blobs merge with the cards, and the
+// paper's fitness at the truth is under occlusion.min_fitness, because each of their rings reads its own colour.
+// Found by the outline search and judged by the fitness without those rings, the pose is valid. That evidence is
+// weaker than the rings', so where the frame's budget cut the search short (the clock below spends it before the
+// outline search is done) no rival the whole search would have found can be ruled out, and the frame is refused:
+// in the photo_same_hue row, such a cut search once accepted a pose 13 mm and 12 degrees off.
+TEST(PoseEstimator, OutlineEvidenceAloneNeedsAWholeSearch)
+{
+  const ObjectModel model = defaultModel();
+  for (const double tilt : {0.0, 15.0})
+  {
+    const Pose truth = makePose(0.02, -0.01, 0.7, 1, 1, 0, tilt);
+    RenderOptions ro;
+    ro.background_depth_m = truth.t.z() + 0.03;
+    StereoRenderer renderer(model, ro);
+    SceneExtras cards;
+    const double hues[] = {0.0, 120.0, 228.0};  // the model's red, green and blue
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+      // On the background plane, 3.5 mm to the side of where the ball's ray from the left camera meets it: most
+      // of its rings in both views.
+      const Eigen::Vector3d c = truth.apply(model.spheres[k].center);
+      const double s = ro.background_depth_m / c.z();
+      cards.distractors.push_back(
+          {Eigen::Vector3d(s * c.x() + 0.0035, s * c.y(), ro.background_depth_m), 0.036, hues[k]});
+    }
+    cv::Mat l, r;
+    renderer.render(truth, cards, 3, &l, &r);
+    const auto whole = makePoseEstimator(model, renderer.rig(), unbudgeted());
+    const PoseEstimate e = whole->estimate(l, r, PixelOrder::BGR);
+    ASSERT_TRUE(e.valid) << "tilt " << tilt << ": fitness " << e.fitness << ", stop " << stopReasonName(e.stop);
+    EXPECT_LT(e.fitness, whole->params().occlusion.min_fitness) << "the rings of the merged balls cost it";
+    EXPECT_LT((e.pose.t - truth.t).norm(), 0.002);
+    EXPECT_LT(degBetween(e.pose, truth), 1.0);
+
+    EstimatorParams params = unbudgeted();
+    params.ga.max_frame_ms = 15.0;
+    const auto cut = makePoseEstimator(model, renderer.rig(), params);
+    double now = 0.0;
+    cut->setClock([&now] { return (now += 2.0) - 2.0; });
+    const PoseEstimate c = cut->estimate(l, r, PixelOrder::BGR);
+    EXPECT_FALSE(c.valid) << "tilt " << tilt << ": fitness " << c.fitness;
+    EXPECT_EQ(c.stop, StopReason::Budget) << stopReasonName(c.stop);
+    EXPECT_TRUE(c.pose.t.allFinite());
+  }
+}

@@ -612,6 +612,7 @@ struct BlobSeeder::State
   std::vector<std::vector<Piece>> boxes[2];  // per image and colour: its largest pieces, largest first
   Assignment best;
   std::vector<Pose> poses;  // the blobs' own
+  bool cut = false;         // out_of_time left a piece unsearched
 
   State(const EvaluationSetup& s, const LabelImage l[2], const BlobSeedOptions& options)
       : setup(s), labels(l), o(options)
@@ -692,6 +693,8 @@ BlobSeeder::BlobSeeder(const EvaluationSetup& setup, const LabelImage labels[2],
 BlobSeeder::~BlobSeeder() = default;
 
 const std::vector<Pose>& BlobSeeder::blobPoses() const { return state_->poses; }
+
+bool BlobSeeder::cut() const { return state_->cut; }
 
 bool BlobSeeder::canSearchOutlines(bool trust_blobs) const
 {
@@ -808,11 +811,17 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs, const Pose* hint)
     {
       for (int cam = 0; cam < 2; ++cam)
       {
-        if (k < st.boxes[cam][c].size() && !ball(cam, c, st.boxes[cam][c][k]) && !(o.out_of_time && o.out_of_time()))
+        if (k >= st.boxes[cam][c].size() || ball(cam, c, st.boxes[cam][c][k]))
         {
-          addOutlineCircles(o.images[cam], labels[cam].bits, st.boxes[cam][c][k].box, st.bits[c], st.r_lo, st.r_hi,
-                            kMaxCirclesPerPiece, &blobs[cam][c]);
+          continue;
         }
+        if (st.cut || (o.out_of_time && o.out_of_time()))
+        {
+          st.cut = true;
+          continue;
+        }
+        addOutlineCircles(o.images[cam], labels[cam].bits, st.boxes[cam][c][k].box, st.bits[c], st.r_lo, st.r_hi,
+                          kMaxCirclesPerPiece, &blobs[cam][c]);
       }
     }
   }

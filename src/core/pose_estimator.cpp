@@ -272,9 +272,11 @@ PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions&
   const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   std::vector<EvaluationPoint> points;
   const OcclusionParams& occ = params_.occlusion;
-  // Balls merged with background of their colour are judged by their outlines, not their rings, against the floor.
+  // Balls merged with background of their colour are judged by their outlines, not their rings, against the floor:
+  // weaker evidence than the rings', so only where the budget did not cut the search short (SearchResult::cut), so
+  // that no rival the whole search would have found is missing. Cut short, such a frame is refused.
   const bool occlusion_rule = occ.min_spheres > 0 && e.fitness < params_.min_fitness &&
-                              std::max(e.fitness, s.best.evidence_fitness) >= occ.min_fitness;
+                              (e.fitness >= occ.min_fitness || (!s.cut && s.best.evidence_fitness >= occ.min_fitness));
   if (opt.evaluation_points || occlusion_rule)
   {
     countPose(setup_, labels, s.best.pose, &points);

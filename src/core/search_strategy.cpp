@@ -263,6 +263,7 @@ struct BlobStart
   Candidate best;
   bool found = false;
   bool rivalled = false;  // another blob pose, far from the best, reaches min_fitness: the blobs are ambiguous
+  bool cut = false;       // the frame's budget cut the outline search short: a rival may be missing
 };
 
 // Blob poses nearer than this to the best are the same hypothesis (another pairing or subset of the same blobs).
@@ -396,7 +397,8 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
     const bool merged =
         std::any_of(c.measurements.begin(), c.measurements.end(), [](const SphereMeasurement& m) { return m.merged; });
     const int n = static_cast<int>(ctx.setup.spheres.size());
-    return merged && occ.min_spheres > 0 && c.evidence_fitness >= occ.min_fitness &&
+    // Its evidence is weaker than the paper's fitness, so it needs the whole outline search to have found no rival.
+    return merged && !blobs.cut && occ.min_spheres > 0 && c.evidence_fitness >= occ.min_fitness &&
                    evidenceSpheres(c.measurements, occ.min_outline_support) == n
                ? SeedVerdict::Explains
                : SeedVerdict::None;
@@ -450,6 +452,7 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
     }
     more.poses.insert(more.poses.end(), whole.poses.begin(), whole.poses.end());
   }
+  more.cut = seeder.cut();
   return more.found || !out.found ? more : out;
 }
 
@@ -588,6 +591,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
       break;
     }
   }
+  out.cut = blobs.cut || out.stop == StopReason::Budget;
   return out;
 }
 

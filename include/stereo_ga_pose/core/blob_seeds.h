@@ -60,6 +60,9 @@ class BlobSeeder
   /// `hint`: the blobs' best pose as the caller refined it, if it has one, from which the missing balls are
   /// predicted (else the blobs' own best alignment).
   std::vector<Pose> withOutlines(bool trust_blobs = true, const Pose* hint = nullptr);
+  /// True once out_of_time has left one of the pieces withOutlines() searches unsearched: its poses may lack a
+  /// rival that the whole search would have found.
+  bool cut() const;
 
  private:
   struct State;

@@ -86,6 +86,9 @@ struct SearchResult
   bool from_blobs = false;  // the best is a blob pose, refined, which the GA's first attempt did not beat
   StopReason stop = StopReason::Generations;
   double refine_ms = 0.0;
+  /// The frame's budget (ga.max_frame_ms) cut a cold search short: its outline search left pieces unsearched, or
+  /// a restart was due (stop Budget). A rival the whole search would have found may be missing.
+  bool cut = false;
 };
 
 /// The GA, its scorer and the refinement settings, shared by both strategies.
