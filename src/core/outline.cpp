@@ -15,20 +15,20 @@ constexpr int kRays = 16;
 constexpr double kStepCap = 45.0;  // a whole number: the steps are summed as integers
 constexpr double kStepPx = 1.5;    // a limb's step is sharp: a wider straddle reads shading and texture
 
-const std::array<Eigen::Vector2d, kRays>& rays()
+// The rays' directions, at namespace scope: a function's static would test its guard at every read, and the
+// support reads them in its inner loops.
+std::array<Eigen::Vector2d, kRays> makeRays()
 {
-  static const std::array<Eigen::Vector2d, kRays> r = []
+  std::array<Eigen::Vector2d, kRays> out;
+  for (int k = 0; k < kRays; ++k)
   {
-    std::array<Eigen::Vector2d, kRays> out;
-    for (int k = 0; k < kRays; ++k)
-    {
-      const double a = 2.0 * M_PI * (k + 0.5) / kRays;
-      out[static_cast<std::size_t>(k)] = Eigen::Vector2d(std::cos(a), std::sin(a));
-    }
-    return out;
-  }();
-  return r;
+    const double a = 2.0 * M_PI * (k + 0.5) / kRays;
+    out[static_cast<std::size_t>(k)] = Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+  return out;
 }
+const std::array<Eigen::Vector2d, kRays> kRayDirs = makeRays();
+const std::array<Eigen::Vector2d, kRays>& rays() { return kRayDirs; }
 
 // The nearest integer of a pixel coordinate (> -1024): std::lround is a library call, and this is in the inner loops.
 inline int nearest(double v) { return static_cast<int>(v + 1024.5) - 1024; }
@@ -73,22 +73,26 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
   const double reach = std::max(rx, ry) + step + 1.0;
   const bool inside = c.x() - reach >= 0.0 && c.y() - reach >= 0.0 && c.x() + reach < bits.cols - 1 &&
                       c.y() + reach < bits.rows - 1 && c.x() + reach < image.cols - 1 && c.y() + reach < image.rows - 1;
-  // The colour's share halfway in first: most ellipses a search tries lie off the colour, and end here.
+  // The colour's share halfway in first: most ellipses a search tries lie off the colour, and end here, as soon as
+  // more than half the rays shown are off it (in <= shown, so on < in / 2 whatever the rest read).
+  const int shown = kRays - __builtin_popcount(hidden);
   int in = 0, on = 0;
-  int shown = 0;
   for (std::size_t k = 0; k < rays().size(); ++k)
   {
     if ((hidden >> k) & 1u)
     {
       continue;
     }
-    ++shown;
     const Eigen::Vector2d& e = rays()[k];
     const int xi = nearest(c.x() + 0.5 * rx * e.x()), yi = nearest(c.y() + 0.5 * ry * e.y());
     if (inside || (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows))
     {
       ++in;
       on += (bits.ptr<std::uint8_t>(yi)[xi] & bit) != 0 ? 1 : 0;
+      if (2 * (in - on) > shown)
+      {
+        return 0.0;
+      }
     }
   }
   if (2 * in < shown || 2 * on < in || in == 0)
