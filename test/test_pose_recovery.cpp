@@ -42,6 +42,23 @@ std::vector<SphereMeasurement> exactMeasurements(const ObjectModel& model, const
   }
   return m;
 }
+// Cards of their own colour on the background plane, just behind the default marker's balls `balls` at `truth`,
+// each 3.5 mm to the side of where the ball's ray from the left camera meets the plane: most of its rings in both
+// views read its colour, so its blob merges with the card.
+SceneExtras cardsBehind(const ObjectModel& model, const Pose& truth, const RenderOptions& ro,
+                        const std::vector<std::size_t>& balls)
+{
+  const double hues[] = {0.0, 120.0, 228.0, 55.0};  // the default marker's red, green, blue and yellow
+  SceneExtras cards;
+  for (const std::size_t k : balls)
+  {
+    const Eigen::Vector3d c = truth.apply(model.spheres[k].center);
+    const double s = ro.background_depth_m / c.z();
+    cards.distractors.push_back(
+        {Eigen::Vector3d(s * c.x() + 0.0035, s * c.y(), ro.background_depth_m), 0.036, hues[k]});
+  }
+  return cards;
+}
 }  // namespace
 
 // Tolerances: 3 mm and 2 degrees at 0.5-1.0 m (the defaults reach about 0.5 mm and 0.5 degree median).
@@ -632,19 +649,8 @@ TEST(PoseEstimator, OutlineEvidenceAloneNeedsAWholeSearch)
     RenderOptions ro;
     ro.background_depth_m = truth.t.z() + 0.03;
     StereoRenderer renderer(model, ro);
-    SceneExtras cards;
-    const double hues[] = {0.0, 120.0, 228.0};  // the model's red, green and blue
-    for (std::size_t k = 0; k < 3; ++k)
-    {
-      // On the background plane, 3.5 mm to the side of where the ball's ray from the left camera meets it: most
-      // of its rings in both views.
-      const Eigen::Vector3d c = truth.apply(model.spheres[k].center);
-      const double s = ro.background_depth_m / c.z();
-      cards.distractors.push_back(
-          {Eigen::Vector3d(s * c.x() + 0.0035, s * c.y(), ro.background_depth_m), 0.036, hues[k]});
-    }
     cv::Mat l, r;
-    renderer.render(truth, cards, 3, &l, &r);
+    renderer.render(truth, cardsBehind(model, truth, ro, {0, 1, 2}), 3, &l, &r);
     const auto whole = makePoseEstimator(model, renderer.rig(), unbudgeted());
     const PoseEstimate e = whole->estimate(l, r, PixelOrder::BGR);
     ASSERT_TRUE(e.valid) << "tilt " << tilt << ": fitness " << e.fitness << ", stop " << stopReasonName(e.stop);
@@ -661,5 +667,59 @@ TEST(PoseEstimator, OutlineEvidenceAloneNeedsAWholeSearch)
     EXPECT_FALSE(c.valid) << "tilt " << tilt << ": fitness " << c.fitness;
     EXPECT_EQ(c.stop, StopReason::Budget) << stopReasonName(c.stop);
     EXPECT_TRUE(c.pose.t.allFinite());
+  }
+}
+
+// Where two balls still form blobs and the others merged with cards of their colour, the sweep about the two
+// settles the pose by the others' outlines before any piece is searched; where only one forms a blob, the pieces
+// are searched (the budget's clock is read before each), and their circles complete it.
+TEST(BlobSeeds, TwoBlobsAndClearOutlinesNeedNoPieceSearch)
+{
+  const ObjectModel model = defaultModel();
+  const Pose truth = makePose(0.02, -0.01, 0.7, 1, 1, 0, 15);
+  RenderOptions ro;
+  ro.background_depth_m = truth.t.z() + 0.03;
+  StereoRenderer renderer(model, ro);
+  const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  const LabelClassifier classifier(model.colors);
+  for (const std::vector<std::size_t>& merged : {std::vector<std::size_t>{0, 1}, std::vector<std::size_t>{0, 1, 2}})
+  {
+    cv::Mat l, r;
+    renderer.render(truth, cardsBehind(model, truth, ro, merged), 3, &l, &r);
+    const LabelImage labels[2] = {classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR)};
+    BlobSeedOptions o;
+    o.images[0] = l;
+    o.images[1] = r;
+    int clock_reads = 0;
+    o.out_of_time = [&clock_reads]
+    {
+      ++clock_reads;
+      return false;
+    };
+    BlobSeeder seeder(setup, labels, o);
+    ASSERT_TRUE(seeder.canSearchOutlines()) << merged.size() << " merged";
+    EXPECT_TRUE(seeder.blobPoses().empty()) << "fewer than three balls form blobs";
+    const std::vector<Pose> seeds = seeder.withOutlines();
+    ASSERT_FALSE(seeds.empty());
+    double best_mm = 1e9, best_deg = 1e9;
+    for (const Pose& s : seeds)
+    {
+      if ((s.t - truth.t).norm() * 1e3 < best_mm)
+      {
+        best_mm = (s.t - truth.t).norm() * 1e3;
+        best_deg = degBetween(s, truth);
+      }
+    }
+    EXPECT_LT(best_mm, 10.0) << merged.size() << " merged";  // a seed, refined later
+    EXPECT_LT(best_deg, 10.0) << merged.size() << " merged";
+    if (merged.size() == 2)
+    {
+      EXPECT_EQ(clock_reads, 0) << "the sweep about the two blobs settled it";
+    }
+    else
+    {
+      EXPECT_GT(clock_reads, 0) << "one blob: the pieces were searched";
+    }
+    EXPECT_FALSE(seeder.cut());
   }
 }

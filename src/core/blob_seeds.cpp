@@ -459,9 +459,12 @@ std::vector<Pose> posesOf(const EvaluationSetup& setup, const std::vector<std::v
 // then halved twice about the best, scored by the other spheres' support in both images; each pair of points
 // consistent with the model's distance gives its best turn, and the best-supported of those are the seeds.
 constexpr int kSweepSteps = 36;
+// The mean outline support, over the other balls and both images, from which a sweep's best pose is clear.
+constexpr double kSweepClear = 0.6;
 
 std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& pts,
-                             const std::vector<int>& colour_of, const LabelImage labels[2], const BlobSeedOptions& o)
+                             const std::vector<int>& colour_of, const LabelImage labels[2], const BlobSeedOptions& o,
+                             double* best_score = nullptr)
 {
   struct Candidate
   {
@@ -572,6 +575,10 @@ std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std
     }
   }
   std::sort(found.begin(), found.end(), [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
+  if (best_score)
+  {
+    *best_score = found.empty() ? 0.0 : found.front().score;
+  }
   std::vector<Pose> seeds;
   for (const Candidate& c : found)
   {
@@ -798,6 +805,31 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs, const Pose* hint)
       }
     }
   }
+  // The sweep's poses, then the assignments' of the same points, up to max_seeds.
+  const auto withAssignments = [&](std::vector<Pose> seeds, const std::vector<std::vector<Point>>& pts)
+  {
+    for (const Pose& p : posesOf(setup, pts, st.colour_of, o))
+    {
+      if (static_cast<int>(seeds.size()) < o.max_seeds)
+      {
+        seeds.push_back(p);
+      }
+    }
+    return seeds;
+  };
+  // Two balls that still form blobs fix the pose but for a turn about the line through them, which the other
+  // balls' outlines settle: where that sweep over the points so far finds a pose whose other balls stand out
+  // clearly in both images, the pieces need no search.
+  if (whole && trust_blobs)
+  {
+    double best_score = 0.0;
+    const std::vector<std::vector<Point>> pts = spherePoints(setup, blobs, st.colour_of, o);
+    std::vector<Pose> seeds = sweepSeeds(setup, pts, st.colour_of, labels, o, &best_score);
+    if (best_score >= kSweepClear * 2 * (ns - 2))
+    {
+      return withAssignments(std::move(seeds), pts);
+    }
+  }
   const auto ball = [&](int cam, std::size_t c, const State::Piece& p)
   {
     const double r = predicted[cam][c], half = 0.5 * std::max(p.box.width, p.box.height);
@@ -826,15 +858,7 @@ std::vector<Pose> BlobSeeder::withOutlines(bool trust_blobs, const Pose* hint)
     }
   }
   const std::vector<std::vector<Point>> pts = spherePoints(setup, blobs, st.colour_of, o);
-  std::vector<Pose> seeds = sweepSeeds(setup, pts, st.colour_of, labels, o);
-  for (const Pose& p : posesOf(setup, pts, st.colour_of, o))
-  {
-    if (static_cast<int>(seeds.size()) < o.max_seeds)
-    {
-      seeds.push_back(p);
-    }
-  }
-  return seeds;
+  return withAssignments(sweepSeeds(setup, pts, st.colour_of, labels, o), pts);
 }
 
 std::vector<Pose> blobSeeds(const EvaluationSetup& setup, const LabelImage labels[2], const BlobSeedOptions& o)
