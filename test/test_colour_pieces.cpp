@@ -41,30 +41,40 @@ cv::Mat randomLabels(int cols, int rows, unsigned seed)
   return bits;
 }
 
-using Stats = std::tuple<int, int, int, int, int, long, long>;  // area, box x y w h, sums of x and y
+// area, box x y w h, sums of x and y, pixels on the box's left and right columns, top and bottom rows
+using Stats = std::tuple<int, int, int, int, int, long, long, int, int, int, int>;
 
 std::vector<Stats> expected(const cv::Mat& bits, std::uint8_t colour, int min_area)
 {
   cv::Mat mask = (bits & colour) > 0, labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  std::vector<long> sx(static_cast<std::size_t>(n), 0), sy(static_cast<std::size_t>(n), 0);
+  const std::size_t m = static_cast<std::size_t>(n);
+  std::vector<long> sx(m, 0), sy(m, 0);
+  std::vector<int> left(m, 0), right(m, 0), top(m, 0), bottom(m, 0);
   for (int v = 0; v < labels.rows; ++v)
   {
     for (int u = 0; u < labels.cols; ++u)
     {
-      sx[static_cast<std::size_t>(labels.at<int>(v, u))] += u;
-      sy[static_cast<std::size_t>(labels.at<int>(v, u))] += v;
+      const int i = labels.at<int>(v, u);
+      const std::size_t k = static_cast<std::size_t>(i);
+      sx[k] += u;
+      sy[k] += v;
+      left[k] += u == stats.at<int>(i, cv::CC_STAT_LEFT) ? 1 : 0;
+      right[k] += u == stats.at<int>(i, cv::CC_STAT_LEFT) + stats.at<int>(i, cv::CC_STAT_WIDTH) - 1 ? 1 : 0;
+      top[k] += v == stats.at<int>(i, cv::CC_STAT_TOP) ? 1 : 0;
+      bottom[k] += v == stats.at<int>(i, cv::CC_STAT_TOP) + stats.at<int>(i, cv::CC_STAT_HEIGHT) - 1 ? 1 : 0;
     }
   }
   std::vector<Stats> out;
   for (int i = 1; i < n; ++i)
   {
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    const std::size_t k = static_cast<std::size_t>(i);
     if (area >= min_area)
     {
       out.emplace_back(area, stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT),
-                       sx[static_cast<std::size_t>(i)], sy[static_cast<std::size_t>(i)]);
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT), sx[k], sy[k], left[k],
+                       right[k], top[k], bottom[k]);
     }
   }
   std::sort(out.begin(), out.end());
@@ -89,14 +99,8 @@ TEST(ColourPieces, MatchOpenCvConnectedComponentsAtAnyWidth)
           std::vector<Stats> got;
           for (const detail::Group& g : pieces[c])
           {
-            int run_area = 0;
-            for (const detail::Run& r : g.runs)
-            {
-              run_area += r.x1 - r.x0;
-            }
-            EXPECT_EQ(run_area, static_cast<int>(g.area));
             got.emplace_back(static_cast<int>(g.area), g.box.x, g.box.y, g.box.width, g.box.height,
-                             std::lround(g.sum.x()), std::lround(g.sum.y()));
+                             std::lround(g.sum.x()), std::lround(g.sum.y()), g.left, g.right, g.top, g.bottom);
           }
           std::sort(got.begin(), got.end());
           EXPECT_EQ(got, expected(bits, colours[c], min_area))
@@ -115,7 +119,10 @@ TEST(ColourPieces, EmptyAndFullImages)
   ASSERT_EQ(full[0].size(), 1u);
   EXPECT_EQ(full[0][0].area, 30.0 * 130.0);
   EXPECT_EQ(full[0][0].box, cv::Rect(0, 0, 130, 30));
-  EXPECT_EQ(full[0][0].runs.size(), 30u);
+  EXPECT_EQ(full[0][0].left, 30);
+  EXPECT_EQ(full[0][0].right, 30);
+  EXPECT_EQ(full[0][0].top, 130);
+  EXPECT_EQ(full[0][0].bottom, 130);
 }
 
 }  // namespace

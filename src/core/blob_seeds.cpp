@@ -21,7 +21,6 @@ namespace
 {
 using detail::Group;
 using detail::piecesOf;
-using detail::Run;
 
 struct Blob
 {
@@ -70,33 +69,80 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
   {
     groups.resize(kMaxPieces);
   }
-  std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.area > b.area; });
+  // Joined, pair by pair: the first pair that joins (a before b, each in order of area) is joined, a taking b in,
+  // and the pairs are looked at again from the first. A pair that did not join and whose pieces have not changed
+  // since will not join now: such pairs are marked (per piece, a bit per other piece) and passed over.
+  const std::size_t n = groups.size();
+  static_assert(kMaxPieces <= 64, "a bit per piece in one word");
+  std::vector<std::uint64_t> failed(n, 0);  // bit b of failed[a]: the pair (a, b) did not join
+  std::vector<bool> gone(n, false);         // joined into an earlier piece
+  const auto joins = [&](std::size_t a, std::size_t b)
+  {
+    const Group &ga = groups[a], &gb = groups[b];
+    const int reach = static_cast<int>(std::ceil(kJoinReach * std::sqrt(ga.area / M_PI)));
+    const cv::Rect grown(gb.box.x - reach, gb.box.y - reach, gb.box.width + 2 * reach, gb.box.height + 2 * reach);
+    if ((grown & ga.box).area() <= 0)
+    {
+      return false;
+    }
+    const cv::Rect joined = ga.box | gb.box;
+    const double aspect =
+        static_cast<double>(std::max(joined.width, joined.height)) / std::max(1, std::min(joined.width, joined.height));
+    const double fill = (ga.area + gb.area) / (0.25 * M_PI * joined.width * joined.height);
+    return aspect <= kJoinAspect && fill >= kJoinFill;
+  };
   for (bool merged = true; merged;)
   {
     merged = false;
-    for (std::size_t a = 0; a < groups.size() && !merged; ++a)
+    for (std::size_t a = 0; a < n && !merged; ++a)
     {
-      for (std::size_t b = a + 1; b < groups.size() && !merged; ++b)
+      for (std::size_t b = a + 1; b < n && !merged && !gone[a]; ++b)
       {
-        const int reach = static_cast<int>(std::ceil(kJoinReach * std::sqrt(groups[a].area / M_PI)));
-        const cv::Rect grown(groups[b].box.x - reach, groups[b].box.y - reach, groups[b].box.width + 2 * reach,
-                             groups[b].box.height + 2 * reach);
-        const cv::Rect joined = groups[a].box | groups[b].box;
-        const double aspect = static_cast<double>(std::max(joined.width, joined.height)) /
-                              std::max(1, std::min(joined.width, joined.height));
-        const double fill = (groups[a].area + groups[b].area) / (0.25 * M_PI * joined.width * joined.height);
-        if ((grown & groups[a].box).area() > 0 && aspect <= kJoinAspect && fill >= kJoinFill)
+        if (gone[b] || (failed[a] >> b & 1) != 0)
         {
-          groups[a].box = joined;
-          groups[a].area += groups[b].area;
-          groups[a].sum += groups[b].sum;
-          groups[a].runs.insert(groups[a].runs.end(), groups[b].runs.begin(), groups[b].runs.end());
-          groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(b));
-          merged = true;
+          continue;
         }
+        if (!joins(a, b))
+        {
+          failed[a] |= std::uint64_t{1} << b;
+          continue;
+        }
+        Group &ga = groups[a], &gb = groups[b];
+        const cv::Rect joined = ga.box | gb.box;
+        // The pixels on a side of the joined box: those of the pieces whose own box reaches it (the pieces do not
+        // share pixels).
+        const auto side = [](int at_a, int at_b, int edge, int na, int nb)
+        { return (at_a == edge ? na : 0) + (at_b == edge ? nb : 0); };
+        ga.left = side(ga.box.x, gb.box.x, joined.x, ga.left, gb.left);
+        ga.right = side(ga.box.br().x, gb.box.br().x, joined.br().x, ga.right, gb.right);
+        ga.top = side(ga.box.y, gb.box.y, joined.y, ga.top, gb.top);
+        ga.bottom = side(ga.box.br().y, gb.box.br().y, joined.br().y, ga.bottom, gb.bottom);
+        ga.box = joined;
+        ga.area += gb.area;
+        ga.sum += gb.sum;
+        gone[b] = true;
+        failed[a] = 0;  // a has changed: every pair with it is to be looked at again
+        for (std::size_t k = 0; k < a; ++k)
+        {
+          failed[k] &= ~(std::uint64_t{1} << a);
+        }
+        merged = true;
       }
     }
   }
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    if (!gone[k])
+    {
+      if (kept != k)
+      {
+        groups[kept] = std::move(groups[k]);
+      }
+      ++kept;
+    }
+  }
+  groups.resize(kept);
   // The largest few, the round ones (a whole ball's disc) first: leaves, stripes and lettering of a ball's colour
   // behind it are often larger than the ball, rarely round.
   std::sort(groups.begin(), groups.end(),
@@ -128,18 +174,10 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
     if (aspect > kCutAspect)
     {
       const bool vertical_cut = w < h;
-      const auto count = [&](int at)
-      {
-        int k = 0;
-        for (const Run& r : g.runs)
-        {
-          k += vertical_cut ? (r.x0 <= at && at < r.x1 ? 1 : 0) : (r.y == at ? r.x1 - r.x0 : 0);
-        }
-        return k;
-      };
       const int lo = vertical_cut ? g.box.x : g.box.y;
       const int hi = lo + (vertical_cut ? g.box.width : g.box.height) - 1;
-      const double centre = count(lo) > count(hi) ? hi - (r - 0.5) : lo + (r - 0.5);
+      const int on_lo = vertical_cut ? g.left : g.top, on_hi = vertical_cut ? g.right : g.bottom;
+      const double centre = on_lo > on_hi ? hi - (r - 0.5) : lo + (r - 0.5);
       c[vertical_cut ? 0 : 1] = centre;
     }
     out.push_back({c, r});

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -13,6 +12,12 @@ namespace detail
 {
 namespace
 {
+// Pixels [x0, x1) of row y.
+struct Run
+{
+  int y, x0, x1;
+};
+
 int findRoot(std::vector<int>& parent, int i)
 {
   while (parent[static_cast<std::size_t>(i)] != i)
@@ -105,9 +110,10 @@ bool rowMasks(const std::uint8_t* row, int cols, const std::vector<std::uint8_t>
 // A piece's figures, gathered at its root run.
 struct Stats
 {
-  int area = 0, runs = 0;
-  int x0 = std::numeric_limits<int>::max(), y0 = std::numeric_limits<int>::max(), x1 = 0, y1 = 0;  // box [x0, x1)
-  std::int64_t sx = 0, sy = 0;  // twice the sum of the pixels' x, the sum of their y
+  int area;
+  int x0, y0, x1, y1;            // box [x0, x1) x [y0, y1)
+  int left, right, top, bottom;  // pixels on the box's left and right columns, top and bottom rows
+  std::int64_t sx, sy;           // twice the sum of the pixels' x, the sum of their y
 };
 
 struct Scratch
@@ -116,7 +122,7 @@ struct Scratch
   std::vector<std::vector<Run>> runs;
   std::vector<std::vector<int>> parent;
   std::vector<Stats> stats;
-  std::vector<int> root, slot;
+  std::vector<int> piece;
 };
 
 int lowestBit(std::uint64_t v)
@@ -162,50 +168,53 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       std::vector<int>& pc = parent[c];
       const std::size_t row_begin = rc.size(), above_end = prev_end[c];
       std::size_t up = prev_begin[c];  // the first run above that can still touch this row's next run
+      // A run [x0, x1) joins every run above that touches it: its first such run's piece (its parent at once, a
+      // new run being its own root), then each other one's, by union (the lower index the root).
       const auto close = [&](int x0, int x1)
       {
         const int id = static_cast<int>(rc.size());
         rc.push_back({y, x0, x1});
-        pc.push_back(id);
         while (up < above_end && rc[up].x1 < x0)
         {
           ++up;
         }
+        int root = id;
         for (std::size_t k = up; k < above_end && rc[k].x0 <= x1; ++k)
         {
-          const int ra = findRoot(pc, id), rb = findRoot(pc, static_cast<int>(k));
-          pc[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+          const int other = findRoot(pc, static_cast<int>(k));
+          if (root == id)
+          {
+            root = other;
+          }
+          else if (other != root)
+          {
+            pc[static_cast<std::size_t>(std::max(root, other))] = std::min(root, other);
+            root = std::min(root, other);
+          }
         }
+        pc.push_back(root);
       };
-      int open = -1;
+      // The row's runs from its transitions (a bit set where a pixel differs from the one before it), in pairs.
       const std::uint64_t* mine = words.data() + c * static_cast<std::size_t>(nw);
+      std::uint64_t carry = 0;  // the last pixel of the word before: of the colour or not
+      int open = -1;
       for (int wi = 0; wi < nw; ++wi)
       {
         const std::uint64_t m = mine[wi];
-        const int base = 64 * wi;
-        int pos = 0;
-        while (pos < 64)
+        std::uint64_t edges = m ^ ((m << 1) | carry);
+        carry = m >> 63;
+        while (edges != 0)
         {
-          if (open >= 0)
+          const int x = 64 * wi + lowestBit(edges);
+          edges &= edges - 1;
+          if (open < 0)
           {
-            const std::uint64_t off = ~m >> pos;  // not of the colour from pos on (the bits shifted in read as of it)
-            if (off == 0)
-            {
-              break;  // the run goes on into the next word
-            }
-            pos += lowestBit(off);
-            close(open, base + pos);
-            open = -1;
+            open = x;
           }
           else
           {
-            const std::uint64_t on = m >> pos;
-            if (on == 0)
-            {
-              break;
-            }
-            pos += lowestBit(on);
-            open = base + pos;
+            close(open, x);
+            open = -1;
           }
         }
       }
@@ -217,52 +226,70 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       prev_end[c] = rc.size();
     }
   }
-  // Each piece's figures first, per root over its runs (pixel count, runs, box, coordinate sums); then the pieces
-  // large enough, in the order of their first run, each with its runs.
+  // Each piece's figures, from its runs in order: a run whose parent is itself is a piece's first (its root, the
+  // lowest index of its piece), any other has its parent's piece (a parent's index is lower). Then the pieces large
+  // enough, in the order of their first run.
   std::vector<std::vector<Group>> out(nc);
   for (std::size_t c = 0; c < nc; ++c)
   {
     const std::vector<Run>& rc = runs[c];
+    const std::vector<int>& pc = parent[c];
     std::vector<Stats>& stats = scratch.stats;
-    std::vector<int>& root = scratch.root;
-    stats.assign(rc.size(), Stats());
-    root.resize(rc.size());
+    std::vector<int>& piece = scratch.piece;
+    stats.clear();
+    piece.resize(rc.size());
     for (std::size_t k = 0; k < rc.size(); ++k)
     {
       const Run& run = rc[k];
-      root[k] = findRoot(parent[c], static_cast<int>(k));
-      Stats& st = stats[static_cast<std::size_t>(root[k])];
+      const std::size_t up = static_cast<std::size_t>(pc[k]);
+      if (up == k)
+      {
+        piece[k] = static_cast<int>(stats.size());
+        stats.push_back({0, run.x0, run.y, run.x1, run.y + 1, 0, 0, 0, 0, 0, 0});
+      }
+      else
+      {
+        piece[k] = piece[up];
+      }
+      Stats& st = stats[static_cast<std::size_t>(piece[k])];
       const int len = run.x1 - run.x0;
       st.area += len;
-      ++st.runs;
-      st.x0 = std::min(st.x0, run.x0);
-      st.x1 = std::max(st.x1, run.x1);
-      st.y0 = std::min(st.y0, run.y);
-      st.y1 = std::max(st.y1, run.y + 1);
+      // The box, and the pixels on its sides: only runs that start on its left column cover that column.
+      if (run.x0 < st.x0)
+      {
+        st.x0 = run.x0;
+        st.left = 0;
+      }
+      st.left += run.x0 == st.x0 ? 1 : 0;
+      if (run.x1 > st.x1)
+      {
+        st.x1 = run.x1;
+        st.right = 0;
+      }
+      st.right += run.x1 == st.x1 ? 1 : 0;
+      st.top += run.y == st.y0 ? len : 0;  // rows come in order: the first is the top one
+      if (run.y >= st.y1)
+      {
+        st.y1 = run.y + 1;
+        st.bottom = 0;
+      }
+      st.bottom += len;                                                 // (a run on an earlier row was cleared above)
       st.sx += static_cast<std::int64_t>(len) * (run.x0 + run.x1 - 1);  // twice the sum of x
       st.sy += static_cast<std::int64_t>(len) * run.y;
     }
-    std::vector<int>& slot = scratch.slot;
-    slot.assign(rc.size(), -1);
-    for (std::size_t k = 0; k < rc.size(); ++k)
+    for (const Stats& st : stats)
     {
-      const std::size_t r = static_cast<std::size_t>(root[k]);
-      const Stats& st = stats[r];
-      if (st.area < min_area)
+      if (st.area >= min_area)
       {
-        continue;
+        Group& g = out[c].emplace_back();
+        g.box = cv::Rect(st.x0, st.y0, st.x1 - st.x0, st.y1 - st.y0);
+        g.area = st.area;
+        g.sum = Eigen::Vector2d(0.5 * static_cast<double>(st.sx), static_cast<double>(st.sy));
+        g.left = st.left;
+        g.right = st.right;
+        g.top = st.top;
+        g.bottom = st.bottom;
       }
-      int& g = slot[r];
-      if (g < 0)
-      {
-        g = static_cast<int>(out[c].size());
-        Group& grp = out[c].emplace_back();
-        grp.box = cv::Rect(st.x0, st.y0, st.x1 - st.x0, st.y1 - st.y0);
-        grp.area = st.area;
-        grp.sum = Eigen::Vector2d(0.5 * static_cast<double>(st.sx), static_cast<double>(st.sy));
-        grp.runs.reserve(static_cast<std::size_t>(st.runs));
-      }
-      out[c][static_cast<std::size_t>(g)].runs.push_back(rc[k]);
     }
   }
   return out;

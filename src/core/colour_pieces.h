@@ -11,20 +11,15 @@ namespace stereo_ga_pose
 {
 namespace detail
 {
-/// Pixels [x0, x1) of row y.
-struct Run
-{
-  int y, x0, x1;
-};
-
 /// A connected piece of one colour (8-connected), or several joined: its box, pixel count, sum of pixel
-/// coordinates (the centroid times the area) and runs, row by row.
+/// coordinates (the centroid times the area), and how many of its pixels lie on each side of its box (the left and
+/// right columns, the top and bottom rows): a piece cut straight by an occluder has many on the cut side.
 struct Group
 {
   cv::Rect box;
   double area = 0.0;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  std::vector<Run> runs;
+  int left = 0, right = 0, top = 0, bottom = 0;
 };
 
 /// Per colour of `colours` (each a mask of label bits: a pixel is of it when it carries any of them), its pieces of
