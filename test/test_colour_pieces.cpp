@@ -111,6 +111,36 @@ TEST(ColourPieces, MatchOpenCvConnectedComponentsAtAnyWidth)
   }
 }
 
+// Pieces that start apart and join further down (a U, a V joined only diagonally, a comb), so that a piece's figures
+// are those of several pieces taken together: its box's sides count the pixels of each part that reaches them.
+TEST(ColourPieces, PiecesJoinedLowerDownKeepEveryPartsFigures)
+{
+  cv::Mat bits = cv::Mat::zeros(40, 140, CV_8U);
+  cv::rectangle(bits, cv::Rect(2, 5, 3, 20), cv::Scalar(1), cv::FILLED);   // U: left arm from row 5
+  cv::rectangle(bits, cv::Rect(12, 2, 2, 23), cv::Scalar(1), cv::FILLED);  // right arm from row 2, taller
+  cv::rectangle(bits, cv::Rect(2, 25, 12, 2), cv::Scalar(1), cv::FILLED);  // the bottom that joins them
+  cv::line(bits, cv::Point(30, 3), cv::Point(40, 13), cv::Scalar(1));      // V: two diagonals meeting at a corner
+  cv::line(bits, cv::Point(50, 3), cv::Point(41, 12), cv::Scalar(1));
+  for (int x = 70; x < 130; x += 4)
+  {
+    cv::line(bits, cv::Point(x, 4 + x % 7), cv::Point(x, 30), cv::Scalar(1));  // comb: teeth of several heights
+  }
+  cv::line(bits, cv::Point(70, 31), cv::Point(126, 31), cv::Scalar(1));
+  for (const int min_area : {1, 4})
+  {
+    std::vector<Stats> got;
+    const auto pieces = detail::piecesOf(bits, {1}, min_area);
+    for (const detail::Group& g : pieces[0])
+    {
+      got.emplace_back(static_cast<int>(g.area), g.box.x, g.box.y, g.box.width, g.box.height, std::lround(g.sum.x()),
+                       std::lround(g.sum.y()), g.left, g.right, g.top, g.bottom);
+    }
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, expected(bits, 1, min_area));
+    EXPECT_EQ(got.size(), 3u);
+  }
+}
+
 TEST(ColourPieces, EmptyAndFullImages)
 {
   const std::vector<std::uint8_t> colours = {2};

@@ -12,22 +12,6 @@ namespace detail
 {
 namespace
 {
-// Pixels [x0, x1) of row y.
-struct Run
-{
-  int y, x0, x1;
-};
-
-int findRoot(std::vector<int>& parent, int i)
-{
-  while (parent[static_cast<std::size_t>(i)] != i)
-  {
-    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-    i = parent[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
-
 // One row's pixels carrying any bit of each of `colours`, as bits of 64-bit words (bit x % 64 of word c * nw + x / 64:
 // pixel x has colour c), from one pass over the row; false where it has none of them. Eight label bytes at a time:
 // a zero word (most of a label image) costs one test; otherwise each byte is folded to its low bit (any of the
@@ -107,7 +91,7 @@ bool rowMasks(const std::uint8_t* row, int cols, const std::vector<std::uint8_t>
   return any;
 }
 
-// A piece's figures, gathered at its root run.
+// A piece's figures: of one label, or of every label joined to it while it is their root.
 struct Stats
 {
   int area;
@@ -116,14 +100,49 @@ struct Stats
   std::int64_t sx, sy;           // twice the sum of the pixels' x, the sum of their y
 };
 
-struct Scratch
+// Piece b's figures taken into piece a's (the pieces share no pixel): a side of the joined box has the pixels of
+// each piece whose own box reaches it.
+void join(Stats& a, const Stats& b)
 {
-  std::vector<std::uint64_t> words;
-  std::vector<std::vector<Run>> runs;
-  std::vector<std::vector<int>> parent;
-  std::vector<Stats> stats;
-  std::vector<int> piece;
+  const auto side = [](int at_a, int at_b, int edge, int na, int nb)
+  { return (at_a == edge ? na : 0) + (at_b == edge ? nb : 0); };
+  const int x0 = std::min(a.x0, b.x0), x1 = std::max(a.x1, b.x1), y0 = std::min(a.y0, b.y0), y1 = std::max(a.y1, b.y1);
+  a.left = side(a.x0, b.x0, x0, a.left, b.left);
+  a.right = side(a.x1, b.x1, x1, a.right, b.right);
+  a.top = side(a.y0, b.y0, y0, a.top, b.top);
+  a.bottom = side(a.y1, b.y1, y1, a.bottom, b.bottom);
+  a.x0 = x0;
+  a.x1 = x1;
+  a.y0 = y0;
+  a.y1 = y1;
+  a.area += b.area;
+  a.sx += b.sx;
+  a.sy += b.sy;
+}
+
+// A run of the row before: its pixels [x0, x1) and its piece's label when it was found.
+struct Run
+{
+  int x0, x1, label;
 };
+
+// Per colour: the runs of the row before and of this one, and the labels' union-find and figures.
+struct Colour
+{
+  std::vector<Run> above, here;
+  std::vector<int> parent;
+  std::vector<Stats> stats;
+};
+
+int findRoot(std::vector<int>& parent, int i)
+{
+  while (parent[static_cast<std::size_t>(i)] != i)
+  {
+    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    i = parent[static_cast<std::size_t>(i)];
+  }
+  return i;
+}
 
 int lowestBit(std::uint64_t v)
 {
@@ -133,66 +152,105 @@ int lowestBit(std::uint64_t v)
 }  // namespace
 
 // The connected pieces (8-connected) of every colour bit in `colours` with at least `min_area` pixels, from one scan
-// of the label image: each row's runs of each bit, found a word of 64 pixels at a time, joined by union-find with
-// the runs of the row above that touch them (diagonals included; both rows' runs are in order, so one merge walk
-// finds every touching pair). Smaller pieces (sensor noise, texture) are not kept.
+// of the label image: each row's runs of each bit, found a word of 64 pixels at a time from its transitions, each
+// joined to the pieces of the runs above that touch it (diagonals included; both rows' runs are in order, so one
+// walk finds every touching pair). A run touching none starts a piece, with a new label; a run touching several
+// joins their pieces (union-find on labels, the lower label the root, which takes the other's figures). Each
+// piece's figures grow run by run, so no run is kept past the next row. Smaller pieces (sensor noise, texture) are
+// not kept.
 std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<std::uint8_t>& colours, int min_area)
 {
   const std::size_t nc = colours.size();
   const int cols = bits.cols, nw = (cols + 63) / 64;
-  // Scratch kept from call to call (per thread): a photo's labels give tens of thousands of runs, and fresh buffers
-  // that large come from the system page by page, each page a fault, every frame.
-  thread_local Scratch scratch;
-  std::vector<std::uint64_t>& words = scratch.words;
+  // Scratch kept from call to call (per thread): a photo's labels give thousands of pieces, and fresh buffers come
+  // from the system page by page, each page a fault, every frame.
+  thread_local std::vector<std::uint64_t> words;
+  thread_local std::vector<Colour> per;
   words.assign(nc * static_cast<std::size_t>(nw), 0);
-  std::vector<std::vector<Run>>& runs = scratch.runs;
-  std::vector<std::vector<int>>& parent = scratch.parent;
-  runs.resize(std::max(runs.size(), nc));
-  parent.resize(std::max(parent.size(), nc));
+  per.resize(std::max(per.size(), nc));
   for (std::size_t c = 0; c < nc; ++c)
   {
-    runs[c].clear();
-    parent[c].clear();
+    per[c].above.clear();
+    per[c].parent.clear();
+    per[c].stats.clear();
   }
-  std::vector<std::size_t> prev_begin(nc, 0), prev_end(nc, 0);
   for (int y = 0; y < bits.rows; ++y)
   {
     if (!rowMasks(bits.ptr<std::uint8_t>(y), cols, colours, words.data()))
     {
-      std::copy(prev_end.begin(), prev_end.end(), prev_begin.begin());  // no runs on this row: none above the next
+      for (std::size_t c = 0; c < nc; ++c)
+      {
+        per[c].above.clear();  // no runs on this row: none above the next
+      }
       continue;
     }
     for (std::size_t c = 0; c < nc; ++c)
     {
-      std::vector<Run>& rc = runs[c];
-      std::vector<int>& pc = parent[c];
-      const std::size_t row_begin = rc.size(), above_end = prev_end[c];
-      std::size_t up = prev_begin[c];  // the first run above that can still touch this row's next run
-      // A run [x0, x1) joins every run above that touches it: its first such run's piece (its parent at once, a
-      // new run being its own root), then each other one's, by union (the lower index the root).
+      Colour& col = per[c];
+      std::vector<int>& parent = col.parent;
+      std::vector<Stats>& stats = col.stats;
+      const std::vector<Run>& above = col.above;
+      std::vector<Run>& here = col.here;
+      here.clear();
+      std::size_t up = 0;  // the first run above that can still touch this row's next run
       const auto close = [&](int x0, int x1)
       {
-        const int id = static_cast<int>(rc.size());
-        rc.push_back({y, x0, x1});
-        while (up < above_end && rc[up].x1 < x0)
+        while (up < above.size() && above[up].x1 < x0)
         {
           ++up;
         }
-        int root = id;
-        for (std::size_t k = up; k < above_end && rc[k].x0 <= x1; ++k)
+        int label = -1;
+        for (std::size_t k = up; k < above.size() && above[k].x0 <= x1; ++k)
         {
-          const int other = findRoot(pc, static_cast<int>(k));
-          if (root == id)
+          const int other = findRoot(parent, above[k].label);
+          if (label < 0)
           {
-            root = other;
+            label = other;
           }
-          else if (other != root)
+          else if (other != label)
           {
-            pc[static_cast<std::size_t>(std::max(root, other))] = std::min(root, other);
-            root = std::min(root, other);
+            const int root = std::min(label, other), child = std::max(label, other);
+            parent[static_cast<std::size_t>(child)] = root;
+            join(stats[static_cast<std::size_t>(root)], stats[static_cast<std::size_t>(child)]);
+            label = root;
           }
         }
-        pc.push_back(root);
+        const int len = x1 - x0;
+        if (label < 0)
+        {
+          label = static_cast<int>(stats.size());
+          parent.push_back(label);
+          stats.push_back({len, x0, y, x1, y + 1, 1, 1, len, len, static_cast<std::int64_t>(len) * (x0 + x1 - 1),
+                           static_cast<std::int64_t>(len) * y});
+        }
+        else
+        {
+          // The rows come in order: this run is on the piece's last row or below it, never above its top.
+          Stats& st = stats[static_cast<std::size_t>(label)];
+          st.area += len;
+          if (x0 < st.x0)
+          {
+            st.x0 = x0;
+            st.left = 0;
+          }
+          st.left += x0 == st.x0 ? 1 : 0;  // only a run that starts on the box's left column covers it
+          if (x1 > st.x1)
+          {
+            st.x1 = x1;
+            st.right = 0;
+          }
+          st.right += x1 == st.x1 ? 1 : 0;
+          st.top += y == st.y0 ? len : 0;
+          if (y >= st.y1)
+          {
+            st.y1 = y + 1;
+            st.bottom = 0;
+          }
+          st.bottom += len;
+          st.sx += static_cast<std::int64_t>(len) * (x0 + x1 - 1);  // twice the sum of x
+          st.sy += static_cast<std::int64_t>(len) * y;
+        }
+        here.push_back({x0, x1, label});
       };
       // The row's runs from its transitions (a bit set where a pixel differs from the one before it), in pairs.
       const std::uint64_t* mine = words.data() + c * static_cast<std::size_t>(nw);
@@ -222,64 +280,18 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       {
         close(open, cols);
       }
-      prev_begin[c] = row_begin;
-      prev_end[c] = rc.size();
+      std::swap(col.above, col.here);
     }
   }
-  // Each piece's figures, from its runs in order: a run whose parent is itself is a piece's first (its root, the
-  // lowest index of its piece), any other has its parent's piece (a parent's index is lower). Then the pieces large
-  // enough, in the order of their first run.
+  // The pieces large enough, in the order of their labels: of their first runs.
   std::vector<std::vector<Group>> out(nc);
   for (std::size_t c = 0; c < nc; ++c)
   {
-    const std::vector<Run>& rc = runs[c];
-    const std::vector<int>& pc = parent[c];
-    std::vector<Stats>& stats = scratch.stats;
-    std::vector<int>& piece = scratch.piece;
-    stats.clear();
-    piece.resize(rc.size());
-    for (std::size_t k = 0; k < rc.size(); ++k)
+    const Colour& col = per[c];
+    for (std::size_t k = 0; k < col.stats.size(); ++k)
     {
-      const Run& run = rc[k];
-      const std::size_t up = static_cast<std::size_t>(pc[k]);
-      if (up == k)
-      {
-        piece[k] = static_cast<int>(stats.size());
-        stats.push_back({0, run.x0, run.y, run.x1, run.y + 1, 0, 0, 0, 0, 0, 0});
-      }
-      else
-      {
-        piece[k] = piece[up];
-      }
-      Stats& st = stats[static_cast<std::size_t>(piece[k])];
-      const int len = run.x1 - run.x0;
-      st.area += len;
-      // The box, and the pixels on its sides: only runs that start on its left column cover that column.
-      if (run.x0 < st.x0)
-      {
-        st.x0 = run.x0;
-        st.left = 0;
-      }
-      st.left += run.x0 == st.x0 ? 1 : 0;
-      if (run.x1 > st.x1)
-      {
-        st.x1 = run.x1;
-        st.right = 0;
-      }
-      st.right += run.x1 == st.x1 ? 1 : 0;
-      st.top += run.y == st.y0 ? len : 0;  // rows come in order: the first is the top one
-      if (run.y >= st.y1)
-      {
-        st.y1 = run.y + 1;
-        st.bottom = 0;
-      }
-      st.bottom += len;                                                 // (a run on an earlier row was cleared above)
-      st.sx += static_cast<std::int64_t>(len) * (run.x0 + run.x1 - 1);  // twice the sum of x
-      st.sy += static_cast<std::int64_t>(len) * run.y;
-    }
-    for (const Stats& st : stats)
-    {
-      if (st.area >= min_area)
+      const Stats& st = col.stats[k];
+      if (col.parent[k] == static_cast<int>(k) && st.area >= min_area)
       {
         Group& g = out[c].emplace_back();
         g.box = cv::Rect(st.x0, st.y0, st.x1 - st.x0, st.y1 - st.y0);
