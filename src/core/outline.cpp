@@ -260,21 +260,24 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
       // pixels out) rounds by truncation; the unsigned compare rejects the rest.
       const float bx = static_cast<float>(x - box.x) + kVoteShift + 0.5f,
                   by = static_cast<float>(y - box.y) + kVoteShift + 0.5f;
-      for (int rho = r0; rho <= r1; ++rho)
+      // Each way along the gradient, out to the largest radius or until the votes leave the box: the pixel is in
+      // the box, so a vote that leaves it never comes back (the votes move away monotonically, rounding too).
+      for (const float sign : {-1.0f, 1.0f})
       {
-        const float dx = static_cast<float>(rho) * ex, dy = static_cast<float>(rho) * ey;
-        for (const float sign : {-1.0f, 1.0f})
+        for (int rho = r0; rho <= r1; ++rho)
         {
+          const float dx = static_cast<float>(rho) * ex, dy = static_cast<float>(rho) * ey;
           const float fu = bx + sign * dx, fv = by + sign * dy;
           if (fu < 0.0f || fv < 0.0f)
           {
-            continue;
+            break;
           }
           const unsigned u = static_cast<unsigned>(fu) - kVoteShift, v = static_cast<unsigned>(fv) - kVoteShift;
-          if (u < width && v < height)
+          if (u >= width || v >= height)
           {
-            vote_rows[v * vote_stride + u] += 1.0f;
+            break;
           }
+          vote_rows[v * vote_stride + u] += 1.0f;
         }
       }
     }
