@@ -330,13 +330,14 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
       out.push_back(best);
     }
   };
+  std::vector<std::pair<double, double>> scan;  // (radius, support), one peak's
   for (const Peak& p : peaks)
   {
     // The best radius about the peak, and the best of those well outside it: a shaded ball's shading can step as
     // sharply as its limb on the lit side, so the circle inside it may score as well as its outline.
     const Eigen::Vector2d c(box.x + p.u, box.y + p.v);
     OutlineCircle best{c, r_lo, -1.0};
-    std::vector<std::pair<double, double>> scan;
+    scan.clear();
     for (double r = r_lo; r <= r_hi * 1.0001; r *= kRadiusStep)
     {
       scan.emplace_back(r, at(c, r));
