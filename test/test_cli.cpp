@@ -368,6 +368,35 @@ TEST(AccuracySaveFrames, EstimateReplaysEachSavedPair)
   std::filesystem::remove_all(dir);
 }
 
+// accuracy --paired-timing: a row's median against the clean row's, both rows' pairs estimated in turn; its keys
+// beside the row's own, and an error naming the flag without --conditions.
+TEST(AccuracyPairedTiming, RatioOfTheTwoRowsMediansInTurn)
+{
+  const std::string acc = std::string(SGP_ACCURACY_BIN) + " --pairs 3 --params " + SGP_SOURCE_DIR +
+                          "/config/stereo_ga_pose.yaml --conditions --paired-timing ";
+  const CmdResult a = run(acc + "--condition warm_cast --json");
+  ASSERT_EQ(a.status, 0) << a.err;
+  const nlohmann::json j = nlohmann::json::parse(a.out);
+  EXPECT_EQ(j["condition"], "warm_cast");
+  ASSERT_TRUE(j.contains("paired_median_ms") && j.contains("paired_clean_median_ms") && j.contains("ms_vs_clean"))
+      << a.out;
+  const double row = j["paired_median_ms"].get<double>(), clean = j["paired_clean_median_ms"].get<double>();
+  EXPECT_GT(row, 0.0);
+  EXPECT_GT(clean, 0.0);
+  EXPECT_NEAR(j["ms_vs_clean"].get<double>(), row / clean, 1e-9);
+  // The clean row is the reference: no ratio of its own; the text prints the second table.
+  const CmdResult c = run(acc + "--condition clean --json");
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_FALSE(nlohmann::json::parse(c.out).contains("ms_vs_clean")) << c.out;
+  const CmdResult t = run(acc + "--condition warm_cast");
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("| warm_cast | "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("clean row's median ms"), std::string::npos) << t.out;
+  const CmdResult bad = run(std::string(SGP_ACCURACY_BIN) + " --pairs 1 --paired-timing");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--paired-timing"), std::string::npos) << bad.err;
+}
+
 // calibrate_colors: a camera with a badly wrong white balance, one pair refitted, the written model
 // finds the marker in every pair; bad input exits 2 naming it, a marker found nowhere exits 3 saying why.
 TEST(CalibrateColors, RefitsAWrongWhiteBalanceAndWritesTheModel)

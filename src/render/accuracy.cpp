@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <functional>
+#include <limits>
+#include <optional>
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
@@ -401,6 +403,72 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
   rep.extra_cold = median(extra_cold);
   rep.extra_tracked = median(extra_tracked);
   return rep;
+}
+
+namespace
+{
+// A row's pairs as its estimator was given them (AccuracyOptions::on_pair), and the rig they go through.
+struct RowPairs
+{
+  std::optional<StereoRig> rig;
+  std::vector<std::pair<cv::Mat, cv::Mat>> pairs;
+};
+
+RowPairs rowPairs(const ObjectModel& model, const EstimatorParams& params, AccuracyOptions o)
+{
+  RowPairs out;
+  o.on_pair = [&out](const AccuracyPair& p)
+  {
+    if (!out.rig)
+    {
+      out.rig.emplace(*p.rig);
+    }
+    out.pairs.emplace_back(p.left.clone(), p.right.clone());
+  };
+  measureAccuracy(model, params, o);
+  return out;
+}
+}  // namespace
+
+PairedTiming timeAgainst(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& row,
+                         const AccuracyOptions& other, int runs)
+{
+  if (runs < 1)
+  {
+    throw ConfigError("paired timing needs at least one run, got " + std::to_string(runs));
+  }
+  const RowPairs a = rowPairs(model, params, row), b = rowPairs(model, params, other);
+  if (a.pairs.empty() || b.pairs.empty())
+  {
+    return {};
+  }
+  const std::unique_ptr<PoseEstimator> ea = makePoseEstimator(model, *a.rig, params),
+                                       eb = makePoseEstimator(model, *b.rig, params);
+  const auto ms = [](PoseEstimator& e, const std::pair<cv::Mat, cv::Mat>& p)
+  {
+    e.reset();
+    return e.estimate(p.first, p.second, PixelOrder::BGR).timing.total_ms;
+  };
+  std::vector<double> ta(a.pairs.size(), std::numeric_limits<double>::infinity()), tb(b.pairs.size(), ta.front());
+  for (int k = 0; k < runs; ++k)
+  {
+    for (std::size_t i = 0; i < std::max(ta.size(), tb.size()); ++i)
+    {
+      if (i < ta.size())
+      {
+        ta[i] = std::min(ta[i], ms(*ea, a.pairs[i]));
+      }
+      if (i < tb.size())
+      {
+        tb[i] = std::min(tb[i], ms(*eb, b.pairs[i]));
+      }
+    }
+  }
+  PairedTiming t;
+  t.row_ms = median(ta);
+  t.other_ms = median(tb);
+  t.ratio = t.other_ms > 0.0 ? t.row_ms / t.other_ms : 0.0;
+  return t;
 }
 
 }  // namespace stereo_ga_pose

@@ -80,6 +80,26 @@ class PairSaver
 };
 }  // namespace
 
+namespace
+{
+// The figures every JSON line of a set of pairs carries (a row of --conditions, or the one set).
+nlohmann::json reportJson(const stereo_ga_pose::AccuracyReport& r)
+{
+  return {{"success_rate", r.success_rate},
+          {"median_translation_mm", 1000 * r.median_translation_m},
+          {"median_rotation_deg", r.median_rotation_deg},
+          {"median_ms", r.median_ms},
+          {"p90_translation_mm", 1000 * r.p90_translation_m},
+          {"mean_error_mm", {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z()}},
+          {"nees_position_mean", r.nees_position_mean},
+          {"nees_position_above95", r.nees_position_above95},
+          {"nees_rotation_mean", r.nees_rotation_mean},
+          {"nees_rotation_above95", r.nees_rotation_above95},
+          {"centre_rms_px", r.centre_rms_px},
+          {"centre_normalized_rms", r.centre_normalized_rms}};
+}
+}  // namespace
+
 int main(int argc, char** argv)
 {
   CLI::App app{"Accuracy of the estimator on rendered stereo pairs at random poses."};
@@ -119,6 +139,11 @@ int main(int argc, char** argv)
                "photo_no_marker; needs povray and plasma-workspace-wallpapers), --pairs each, instead of one set");
   std::string only;
   app.add_option("--condition", only, "with --conditions: only this row (e.g. far)");
+  bool paired = false;
+  app.add_flag("--paired-timing", paired,
+               "with --conditions: time each row's pairs again against the clean row's, in turn pair by pair, the "
+               "fastest of 3 runs each (JSON paired_median_ms, paired_clean_median_ms, ms_vs_clean): a ratio the "
+               "machine's drift between rows does not move");
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
   std::string save_dir;
   app.add_option("--save-frames", save_dir,
@@ -173,6 +198,10 @@ int main(int argc, char** argv)
     else
     {
       configs = {{params_path, EstimatorParams::loadFile(params_path)}};
+    }
+    if (paired && !conditions)
+    {
+      throw ConfigError("--paired-timing times --conditions rows against the clean row: give --conditions");
     }
     // With both configurations, each gets its own folder.
     const auto saveFolder = [&](const std::string& config)
@@ -269,6 +298,7 @@ int main(int argc, char** argv)
           const auto photo = photoConditions(o);
           rows.insert(rows.end(), photo.begin(), photo.end());
         }
+        std::vector<std::pair<std::string, PairedTiming>> timed;  // --paired-timing, for the text's second table
         for (const auto& [condition, co] : rows)
         {
           if (!only.empty() && condition != only)
@@ -304,29 +334,27 @@ int main(int argc, char** argv)
           {
             printFrames(r);
           }
+          std::optional<PairedTiming> pt;
+          if (paired && condition != rows.front().first)
+          {
+            pt = timeAgainst(model, params, co, rows.front().second);
+            timed.emplace_back(condition, *pt);
+          }
           const int ok = static_cast<int>(std::lround(r.success_rate * co.pairs));
           if (json)
           {
-            std::cout << nlohmann::json{{"config", name},
-                                        {"condition", condition},
-                                        {"pairs", co.pairs},
-                                        {"success_rate", r.success_rate},
-                                        {"valid_but_wrong", r.valid_but_wrong},
-                                        {"median_translation_mm", 1000 * r.median_translation_m},
-                                        {"median_rotation_deg", r.median_rotation_deg},
-                                        {"p90_translation_mm", 1000 * r.p90_translation_m},
-                                        {"mean_error_mm",
-                                         {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(),
-                                          1000 * r.mean_error_m.z()}},
-                                        {"nees_position_mean", r.nees_position_mean},
-                                        {"nees_position_above95", r.nees_position_above95},
-                                        {"nees_rotation_mean", r.nees_rotation_mean},
-                                        {"nees_rotation_above95", r.nees_rotation_above95},
-                                        {"centre_rms_px", r.centre_rms_px},
-                                        {"centre_normalized_rms", r.centre_normalized_rms},
-                                        {"median_ms", r.median_ms}}
-                             .dump()
-                      << std::endl;
+            nlohmann::json j = reportJson(r);
+            j["config"] = name;
+            j["condition"] = condition;
+            j["pairs"] = co.pairs;
+            j["valid_but_wrong"] = r.valid_but_wrong;
+            if (pt)
+            {
+              j["paired_median_ms"] = pt->row_ms;
+              j["paired_clean_median_ms"] = pt->other_ms;
+              j["ms_vs_clean"] = pt->ratio;
+            }
+            std::cout << j.dump() << std::endl;
           }
           else
           {
@@ -339,6 +367,16 @@ int main(int argc, char** argv)
                 100 * r.nees_position_above95, r.nees_rotation_mean, 100 * r.nees_rotation_above95, r.centre_rms_px,
                 r.centre_normalized_rms, r.median_ms);
             std::fflush(stdout);
+          }
+        }
+        if (!json && !timed.empty())
+        {
+          std::printf(
+              "\nmedian cold frame, each row's pairs and the clean row's estimated in turn (fastest of 3 runs "
+              "each)\n| condition | median ms | clean row's median ms | ratio |\n|---|---|---|---|\n");
+          for (const auto& [condition, t] : timed)
+          {
+            std::printf("| %s | %.2f | %.2f | %.2f |\n", condition.c_str(), t.row_ms, t.other_ms, t.ratio);
           }
         }
       }
@@ -364,28 +402,14 @@ int main(int argc, char** argv)
       }
       if (json)
       {
-        std::cout << nlohmann::json{{"config", name},
-                                    {"rig", rig_kind},
-                                    {"input", o.input},
-                                    {"pairs", o.pairs},
-                                    {"success_rate", r.success_rate},
-                                    {"median_translation_mm", 1000 * r.median_translation_m},
-                                    {"median_rotation_deg", r.median_rotation_deg},
-                                    {"median_ms", r.median_ms},
-                                    {"p90_translation_mm", 1000 * r.p90_translation_m},
-                                    {"p90_rotation_deg", r.p90_rotation_deg},
-                                    {"mean_error_mm",
-                                     {1000 * r.mean_error_m.x(), 1000 * r.mean_error_m.y(), 1000 * r.mean_error_m.z()}},
-                                    {"spread_mm",
-                                     {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()}},
-                                    {"nees_position_mean", r.nees_position_mean},
-                                    {"nees_position_above95", r.nees_position_above95},
-                                    {"nees_rotation_mean", r.nees_rotation_mean},
-                                    {"nees_rotation_above95", r.nees_rotation_above95},
-                                    {"centre_rms_px", r.centre_rms_px},
-                                    {"centre_normalized_rms", r.centre_normalized_rms}}
-                         .dump()
-                  << std::endl;
+        nlohmann::json j = reportJson(r);
+        j["config"] = name;
+        j["rig"] = rig_kind;
+        j["input"] = o.input;
+        j["pairs"] = o.pairs;
+        j["p90_rotation_deg"] = r.p90_rotation_deg;
+        j["spread_mm"] = {1000 * r.spread_m.x(), 1000 * r.spread_m.y(), 1000 * r.spread_m.z()};
+        std::cout << j.dump() << std::endl;
       }
       else
       {
