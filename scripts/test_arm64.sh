@@ -57,12 +57,13 @@ filter+='-Fitness.BackendsMatchTheReferenceOnRenderedFrames'
 [ -z "${SGP_ARM64_FULL:-}" ] || filter='*'
 mkdir -p "$WS/test_results_arm64"
 # test_core and test_cli at once (each mostly one emulated thread; CI has two cores). test_cli without the bench
-# summary (minutes under emulation): the bench runs below, as the instruction probe.
+# summary (minutes under emulation): the bench runs below, as the instruction probe; nor the paired timing of
+# accuracy rows (portable code, minutes under emulation), which the native job runs.
 run_one() {  # test filter
   (cd "$REPO" && $WRAP "$BUILD/lib/stereo_ga_pose/$1" --gtest_filter="$2" --gtest_output="xml:$WS/test_results_arm64/$1.xml" \
     >"$WS/arm64_$1.log" 2>&1)
 }
-cli_filter='-BenchSummary.*'
+cli_filter='-BenchSummary.*:AccuracyPairedTiming.*'
 [ -z "${SGP_ARM64_FULL:-}" ] || cli_filter='*'
 step "test_core and test_cli under qemu-aarch64"
 run_one test_core "$filter" &

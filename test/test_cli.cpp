@@ -372,9 +372,9 @@ TEST(AccuracySaveFrames, EstimateReplaysEachSavedPair)
 // beside the row's own, and an error naming the flag without --conditions.
 TEST(AccuracyPairedTiming, RatioOfTheTwoRowsMediansInTurn)
 {
-  const std::string acc = std::string(SGP_ACCURACY_BIN) + " --pairs 3 --params " + SGP_SOURCE_DIR +
+  const std::string acc = std::string(SGP_ACCURACY_BIN) + " --params " + SGP_SOURCE_DIR +
                           "/config/stereo_ga_pose.yaml --conditions --paired-timing ";
-  const CmdResult a = run(acc + "--condition warm_cast --json");
+  const CmdResult a = run(acc + "--pairs 2 --condition warm_cast --json");
   ASSERT_EQ(a.status, 0) << a.err;
   const nlohmann::json j = nlohmann::json::parse(a.out);
   EXPECT_EQ(j["condition"], "warm_cast");
@@ -385,10 +385,10 @@ TEST(AccuracyPairedTiming, RatioOfTheTwoRowsMediansInTurn)
   EXPECT_GT(clean, 0.0);
   EXPECT_NEAR(j["ms_vs_clean"].get<double>(), row / clean, 1e-9);
   // The clean row is the reference: no ratio of its own; the text prints the second table.
-  const CmdResult c = run(acc + "--condition clean --json");
+  const CmdResult c = run(acc + "--pairs 1 --condition clean --json");
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_FALSE(nlohmann::json::parse(c.out).contains("ms_vs_clean")) << c.out;
-  const CmdResult t = run(acc + "--condition warm_cast");
+  const CmdResult t = run(acc + "--pairs 1 --condition warm_cast");
   ASSERT_EQ(t.status, 0) << t.err;
   EXPECT_NE(t.out.find("| warm_cast | "), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("clean row's median ms"), std::string::npos) << t.out;
