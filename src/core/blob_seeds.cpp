@@ -107,19 +107,7 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
           failed[a] |= std::uint64_t{1} << b;
           continue;
         }
-        Group &ga = groups[a], &gb = groups[b];
-        const cv::Rect joined = ga.box | gb.box;
-        // The pixels on a side of the joined box: those of the pieces whose own box reaches it (the pieces do not
-        // share pixels).
-        const auto side = [](int at_a, int at_b, int edge, int na, int nb)
-        { return (at_a == edge ? na : 0) + (at_b == edge ? nb : 0); };
-        ga.left = side(ga.box.x, gb.box.x, joined.x, ga.left, gb.left);
-        ga.right = side(ga.box.br().x, gb.box.br().x, joined.br().x, ga.right, gb.right);
-        ga.top = side(ga.box.y, gb.box.y, joined.y, ga.top, gb.top);
-        ga.bottom = side(ga.box.br().y, gb.box.br().y, joined.br().y, ga.bottom, gb.bottom);
-        ga.box = joined;
-        ga.area += gb.area;
-        ga.sum += gb.sum;
+        detail::join(groups[a], groups[b]);
         gone[b] = true;
         failed[a] = 0;  // a has changed: every pair with it is to be looked at again
         for (std::size_t k = 0; k < a; ++k)

@@ -100,12 +100,12 @@ struct Stats
   std::int64_t sx, sy;           // twice the sum of the pixels' x, the sum of their y
 };
 
-// Piece b's figures taken into piece a's (the pieces share no pixel): a side of the joined box has the pixels of
-// each piece whose own box reaches it.
+// The pixels on a side of two pieces' joined box (at `edge`): those of each piece whose own box reaches it.
+int side(int at_a, int at_b, int edge, int na, int nb) { return (at_a == edge ? na : 0) + (at_b == edge ? nb : 0); }
+
+// Piece b's figures taken into piece a's, as join(Group&, const Group&) does.
 void join(Stats& a, const Stats& b)
 {
-  const auto side = [](int at_a, int at_b, int edge, int na, int nb)
-  { return (at_a == edge ? na : 0) + (at_b == edge ? nb : 0); };
   const int x0 = std::min(a.x0, b.x0), x1 = std::max(a.x1, b.x1), y0 = std::min(a.y0, b.y0), y1 = std::max(a.y1, b.y1);
   a.left = side(a.x0, b.x0, x0, a.left, b.left);
   a.right = side(a.x1, b.x1, x1, a.right, b.right);
@@ -305,6 +305,18 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
     }
   }
   return out;
+}
+
+void join(Group& a, const Group& b)
+{
+  const cv::Rect box = a.box | b.box;
+  a.left = side(a.box.x, b.box.x, box.x, a.left, b.left);
+  a.right = side(a.box.br().x, b.box.br().x, box.br().x, a.right, b.right);
+  a.top = side(a.box.y, b.box.y, box.y, a.top, b.top);
+  a.bottom = side(a.box.br().y, b.box.br().y, box.br().y, a.bottom, b.bottom);
+  a.box = box;
+  a.area += b.area;
+  a.sum += b.sum;
 }
 
 }  // namespace detail

@@ -22,6 +22,10 @@ struct Group
   int left = 0, right = 0, top = 0, bottom = 0;
 };
 
+/// Piece b taken into piece a (the pieces share no pixel): the box of both, their pixels and sums, and on each side
+/// of the joined box the pixels of each piece whose own box reaches that side.
+void join(Group& a, const Group& b);
+
 /// Per colour of `colours` (each a mask of label bits: a pixel is of it when it carries any of them), its pieces of
 /// `min_area` pixels or more, in the order of their first pixel (rows top down, each left to right). `bits`: CV_8U.
 std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<std::uint8_t>& colours, int min_area);
