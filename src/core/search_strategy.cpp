@@ -406,6 +406,12 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
   return c.fitness >= ctx.params.seed_stop_fitness ? SeedVerdict::Explains : SeedVerdict::Stands;
 }
 
+// The share of the frame's budget the outline search may use. Where it runs, the balls it looks for have merged with
+// background of their colour, whose rings fail the fitness at any pose: the GA's random search rarely finds them,
+// the circles do (docs/accuracy.md, "Real photographs behind the marker": at half the budget, 54 of 60
+// `photo_same_hue` frames at 10 ms and 57 at 15 ms; at 0.7, 58-60 and 60, the other rows unchanged).
+constexpr double kOutlineBudgetShare = 0.7;
+
 // The blob stage: the blobs' own poses first; where they lack a ball and do not explain the image, the outlines'
 // circles and sweeps too (BlobSeeder), judged again. Most frames whose blobs lack a ball (merged with background of
 // its colour, or grazing an edge) are explained by the other balls' pose once it is refined, at a fraction of the
@@ -420,8 +426,8 @@ BlobStart blobStart(SearchContext& ctx, const StereoFrame& frame, double* refine
   o.images[1] = frame.colourImage(1);
   if (ctx.params.ga.max_frame_ms > 0.0 && ctx.frame_ms)
   {
-    // The circles may take half the frame's budget; the GA's first attempt needs the rest.
-    o.out_of_time = [&ctx] { return ctx.frame_ms() > 0.5 * ctx.params.ga.max_frame_ms; };
+    // The circles may take kOutlineBudgetShare of the frame's budget; the GA's first attempt gets the rest.
+    o.out_of_time = [&ctx] { return ctx.frame_ms() > kOutlineBudgetShare * ctx.params.ga.max_frame_ms; };
   }
   const LabelImage labels[2] = {frame.labels.left, frame.labels.right};
   BlobSeeder seeder(ctx.setup, labels, o);
