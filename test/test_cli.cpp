@@ -392,6 +392,13 @@ TEST(AccuracyPairedTiming, RatioOfTheTwoRowsMediansInTurn)
   ASSERT_EQ(t.status, 0) << t.err;
   EXPECT_NE(t.out.find("| warm_cast | "), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("clean row's median ms"), std::string::npos) << t.out;
+  // With --save-frames too: the row's pairs are saved and timed from the one measurement.
+  const std::string dir = std::filesystem::temp_directory_path() / ("sgp_paired_" + std::to_string(::getpid()));
+  const CmdResult s = run(acc + "--pairs 2 --condition warm_cast --json --save-frames " + dir);
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_GT(nlohmann::json::parse(s.out).value("ms_vs_clean", 0.0), 0.0) << s.out;
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "warm_cast" / "right_0001.png"));
+  std::filesystem::remove_all(dir);
   const CmdResult bad = run(std::string(SGP_ACCURACY_BIN) + " --pairs 1 --paired-timing");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("--paired-timing"), std::string::npos) << bad.err;

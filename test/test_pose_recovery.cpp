@@ -207,6 +207,36 @@ TEST(PoseRecovery, RandomPosesMeetTheTarget)
   EXPECT_LE(r.median_rotation_deg, 1.0);
 }
 
+// A row measured once is timed from its captured pairs: each pair a copy of what the estimator was given, through
+// the row's rig; timePairs times two such rows in turn and refuses fewer than one run.
+TEST(AccuracyCapture, APairedTimingNeedsNoSecondMeasurement)
+{
+  AccuracyOptions o;
+  o.pairs = 3;
+  CapturedPairs a, b;
+  std::vector<cv::Mat> seen;
+  o.on_pair = [&](const AccuracyPair& p)
+  {
+    a(p);
+    seen.push_back(p.left);
+  };
+  measureAccuracy(defaultModel(), unbudgeted(), o);
+  ASSERT_EQ(a.pairs.size(), 3u);
+  ASSERT_TRUE(a.rig.has_value());
+  for (std::size_t i = 0; i < a.pairs.size(); ++i)
+  {
+    EXPECT_EQ(cv::norm(a.pairs[i].first, seen[i], cv::NORM_INF), 0.0);
+    EXPECT_NE(a.pairs[i].first.data, seen[i].data);  // a copy, not a view of the tool's buffer
+  }
+  EXPECT_THROW(timePairs(defaultModel(), unbudgeted(), a, a, 0), ConfigError);
+  const PairedTiming none = timePairs(defaultModel(), unbudgeted(), a, b);
+  EXPECT_EQ(none.ratio, 0.0);
+  const PairedTiming t = timePairs(defaultModel(), unbudgeted(), a, a, 1);
+  EXPECT_GT(t.row_ms, 0.0);
+  EXPECT_GT(t.other_ms, 0.0);
+  EXPECT_DOUBLE_EQ(t.ratio, t.row_ms / t.other_ms);
+}
+
 // Occluded spheres, and clutter combined with dim light, are known weak points (docs/accuracy.md).
 TEST(PoseRecovery, SameHueDistractors)
 {

@@ -405,39 +405,34 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
   return rep;
 }
 
-namespace
+void CapturedPairs::operator()(const AccuracyPair& p)
 {
-// A row's pairs as its estimator was given them (AccuracyOptions::on_pair), and the rig they go through.
-struct RowPairs
-{
-  std::optional<StereoRig> rig;
-  std::vector<std::pair<cv::Mat, cv::Mat>> pairs;
-};
-
-RowPairs rowPairs(const ObjectModel& model, const EstimatorParams& params, AccuracyOptions o)
-{
-  RowPairs out;
-  o.on_pair = [&out](const AccuracyPair& p)
+  if (!rig)
   {
-    if (!out.rig)
-    {
-      out.rig.emplace(*p.rig);
-    }
-    out.pairs.emplace_back(p.left.clone(), p.right.clone());
-  };
-  measureAccuracy(model, params, o);
-  return out;
+    rig.emplace(*p.rig);
+  }
+  pairs.emplace_back(p.left.clone(), p.right.clone());
 }
-}  // namespace
 
 PairedTiming timeAgainst(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& row,
                          const AccuracyOptions& other, int runs)
+{
+  CapturedPairs a, b;
+  AccuracyOptions ro = row, oo = other;
+  ro.on_pair = std::ref(a);
+  oo.on_pair = std::ref(b);
+  measureAccuracy(model, params, ro);
+  measureAccuracy(model, params, oo);
+  return timePairs(model, params, a, b, runs);
+}
+
+PairedTiming timePairs(const ObjectModel& model, const EstimatorParams& params, const CapturedPairs& a,
+                       const CapturedPairs& b, int runs)
 {
   if (runs < 1)
   {
     throw ConfigError("paired timing needs at least one run, got " + std::to_string(runs));
   }
-  const RowPairs a = rowPairs(model, params, row), b = rowPairs(model, params, other);
   if (a.pairs.empty() || b.pairs.empty())
   {
     return {};

@@ -299,6 +299,7 @@ int main(int argc, char** argv)
           rows.insert(rows.end(), photo.begin(), photo.end());
         }
         std::vector<std::pair<std::string, PairedTiming>> timed;  // --paired-timing, for the text's second table
+        CapturedPairs clean_pairs;                                // --paired-timing: the clean row's pairs, once
         for (const auto& [condition, co] : rows)
         {
           if (!only.empty() && condition != only)
@@ -311,7 +312,25 @@ int main(int argc, char** argv)
           if (!save_dir.empty())
           {
             saver.emplace(saveFolder(name) / condition, model.frame_id);
-            run.on_pair = std::ref(*saver);
+          }
+          // --paired-timing times the pairs this measurement makes, against the clean row's (the first row),
+          // captured when it was measured, or measured once for it when --condition left it out.
+          const bool first_row = condition == rows.front().first;
+          CapturedPairs captured;
+          CapturedPairs* const capture = paired ? (first_row ? &clean_pairs : &captured) : nullptr;
+          if (saver || capture)
+          {
+            run.on_pair = [&saver, capture](const AccuracyPair& p)
+            {
+              if (saver)
+              {
+                (*saver)(p);
+              }
+              if (capture)
+              {
+                (*capture)(p);
+              }
+            };
           }
           try
           {
@@ -335,9 +354,15 @@ int main(int argc, char** argv)
             printFrames(r);
           }
           std::optional<PairedTiming> pt;
-          if (paired && condition != rows.front().first)
+          if (paired && !first_row)
           {
-            pt = timeAgainst(model, params, co, rows.front().second);
+            if (!clean_pairs.rig)
+            {
+              AccuracyOptions clean = rows.front().second;
+              clean.on_pair = std::ref(clean_pairs);
+              measureAccuracy(model, params, clean);
+            }
+            pt = timePairs(model, params, captured, clean_pairs);
             timed.emplace_back(condition, *pt);
           }
           const int ok = static_cast<int>(std::lround(r.success_rate * co.pairs));

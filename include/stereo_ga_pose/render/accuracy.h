@@ -148,7 +148,18 @@ struct PairedTiming
   double row_ms = 0.0, other_ms = 0.0;  // medians over each row's pairs of their fastest run
   double ratio = 0.0;                   // row_ms / other_ms
 };
+/// A row's pairs as its estimator was given them, and the rig they went through: an AccuracyOptions::on_pair
+/// that copies each pair, so that a row measured once can be timed again without being rendered again.
+struct CapturedPairs
+{
+  std::optional<StereoRig> rig;
+  std::vector<std::pair<cv::Mat, cv::Mat>> pairs;
+  void operator()(const AccuracyPair& p);
+};
 /// Throws ConfigError for runs < 1; rows without pairs give zeros.
+PairedTiming timePairs(const ObjectModel& model, const EstimatorParams& params, const CapturedPairs& row,
+                       const CapturedPairs& other, int runs = 3);
+/// timePairs on both rows' pairs, each row measured (measureAccuracy) to capture them.
 PairedTiming timeAgainst(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& row,
                          const AccuracyOptions& other, int runs = 3);
 
