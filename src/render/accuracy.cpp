@@ -445,18 +445,17 @@ PairedTiming timePairs(const ObjectModel& model, const EstimatorParams& params, 
     return e.estimate(p.first, p.second, PixelOrder::BGR).timing.total_ms;
   };
   std::vector<double> ta(a.pairs.size(), std::numeric_limits<double>::infinity()), tb(b.pairs.size(), ta.front());
+  // Pass by pass, each row's pairs one after another as a camera's frames come (pair by pair, each frame found
+  // the caches full of the other row's, and both rows ran about 30 % slower).
   for (int k = 0; k < runs; ++k)
   {
-    for (std::size_t i = 0; i < std::max(ta.size(), tb.size()); ++i)
+    for (std::size_t i = 0; i < ta.size(); ++i)
     {
-      if (i < ta.size())
-      {
-        ta[i] = std::min(ta[i], ms(*ea, a.pairs[i]));
-      }
-      if (i < tb.size())
-      {
-        tb[i] = std::min(tb[i], ms(*eb, b.pairs[i]));
-      }
+      ta[i] = std::min(ta[i], ms(*ea, a.pairs[i]));
+    }
+    for (std::size_t i = 0; i < tb.size(); ++i)
+    {
+      tb[i] = std::min(tb[i], ms(*eb, b.pairs[i]));
     }
   }
   PairedTiming t;

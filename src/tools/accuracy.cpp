@@ -141,7 +141,7 @@ int main(int argc, char** argv)
   app.add_option("--condition", only, "with --conditions: only this row (e.g. far)");
   bool paired = false;
   app.add_flag("--paired-timing", paired,
-               "with --conditions: time each row's pairs again against the clean row's, in turn pair by pair, the "
+               "with --conditions: time each row's pairs again against the clean row's, in turn pass by pass, the "
                "fastest of 3 runs each (JSON paired_median_ms, paired_clean_median_ms, ms_vs_clean): a ratio the "
                "machine's drift between rows does not move");
   app.add_flag("--json", json, "one JSON object per configuration instead of text");
@@ -397,7 +397,7 @@ int main(int argc, char** argv)
         if (!json && !timed.empty())
         {
           std::printf(
-              "\nmedian cold frame, each row's pairs and the clean row's estimated in turn (fastest of 3 runs "
+              "\nmedian cold frame, each row's pairs and the clean row's estimated in turn, pass by pass (fastest of 3 runs "
               "each)\n| condition | median ms | clean row's median ms | ratio |\n|---|---|---|---|\n");
           for (const auto& [condition, t] : timed)
           {

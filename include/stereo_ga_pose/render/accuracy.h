@@ -139,10 +139,10 @@ MultiAccuracyReport measureMultiAccuracy(const std::vector<ObjectModel>& models,
 FrameError compareToTruth(const PoseEstimate& e, const Pose& truth, const AccuracyOptions& o);
 AccuracyReport measureAccuracy(const ObjectModel& model, const EstimatorParams& params, const AccuracyOptions& o);
 
-/// A row's cold frame time against another row's (the clean one), measured in the same minutes: both rows' pairs,
-/// as measureAccuracy makes them, are estimated again in turn (the row's pair i, then the other's), `runs` times,
-/// and each pair's time is its fastest run. One row timed after the other takes in whatever the machine's speed
-/// did in between; this ratio does not.
+/// A row's cold frame time against another row's (the clean one), measured in the same seconds: both rows' pairs,
+/// as measureAccuracy makes them, are estimated again in turn, pass by pass (every pair of the row, then every pair
+/// of the other), `runs` times, and each pair's time is its fastest run. One row timed after the other takes in
+/// whatever the machine's speed did in between; this ratio does not.
 struct PairedTiming
 {
   double row_ms = 0.0, other_ms = 0.0;  // medians over each row's pairs of their fastest run
