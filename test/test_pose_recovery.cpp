@@ -621,6 +621,46 @@ TEST(Refinement, ABallHalfHiddenByANearerOneKeepsTheFit)
   }
 }
 
+// Seen along the line through its red and yellow balls at 2 m, the yellow ball hides the red one all but entirely,
+// and the three balls in view fit about as well at a pose 9 degrees off, which turns the red ball partly out from
+// behind the yellow one (a frame of `accuracy --conditions`' far row gave that pose as valid). There the image shows
+// no red: that pose is not valid; at the truth the red ball stays hidden, and a pose that leaves nothing of a
+// dropped ball beside a nearer one is not judged by it.
+TEST(Refinement, APoseThatTurnsAHiddenBallIntoViewIsNotValid)
+{
+  const ObjectModel model = defaultModel();
+  StereoRenderer renderer(model, RenderOptions());
+  const EvaluationSetup setup = EvaluationSetup::build(model, renderer.rig());
+  Pose truth, turned;
+  truth.t = Eigen::Vector3d(0.62700, 0.25688, 1.98048);
+  truth.q = Eigen::Quaterniond(0.949676, -0.033404, -0.307273, 0.050825).normalized();
+  turned.t = Eigen::Vector3d(0.62376, 0.25659, 1.98363);
+  turned.q = Eigen::Quaterniond(0.922422, -0.024732, -0.382240, 0.049184).normalized();
+  cv::Mat l, r;
+  renderer.render(truth, SceneExtras(), 42, &l, &r);
+  const LabelClassifier classifier(model.colors);
+  const LabelImage labels[2] = {classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR)};
+  const std::vector<int> without_red = {1, 2, 3};
+  EXPECT_FALSE(leavesDroppedBallInView(setup, labels, truth, without_red));
+  EXPECT_TRUE(leavesDroppedBallInView(setup, labels, turned, without_red));
+  EXPECT_FALSE(leavesDroppedBallInView(setup, labels, turned, {0, 1, 2, 3}));  // nothing dropped
+  // A marker seen face on: the red ball dropped has no nearer ball beside it.
+  Pose face_on;
+  face_on.t = Eigen::Vector3d(0.0, 0.0, 0.7);
+  renderer.render(face_on, SceneExtras(), 42, &l, &r);
+  const LabelImage face[2] = {classifier.classify(l, PixelOrder::BGR), classifier.classify(r, PixelOrder::BGR)};
+  EXPECT_FALSE(leavesDroppedBallInView(setup, face, face_on, without_red));
+  // The whole estimator on the first pair: right, or not valid.
+  renderer.render(truth, SceneExtras(), 42, &l, &r);
+  const auto est = makePoseEstimator(model, renderer.rig(), unbudgeted());
+  const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+  if (e.valid)
+  {
+    EXPECT_LT((e.pose.t - truth.t).norm(), 0.010);
+    EXPECT_LT(degBetween(e.pose, truth), 5.0);
+  }
+}
+
 // The fit drops the sphere whose absence leaves the others consistent, not the one that misses most with all of
 // them: a centre pulled aside (a ball half hidden behind a nearer one, whose crescent's centre moves in both views)
 // pulls the fit, and a right sphere can then miss more than it. Dropping the worst miss first lost 16 of these 192

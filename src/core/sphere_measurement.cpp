@@ -24,6 +24,14 @@ using detail::measureBlob;
 using detail::outlineSupport;
 using detail::visibleArea;
 
+// leavesDroppedBallInView: the share of a dropped ball's disc left in view beside nearer kept balls that it judges,
+// the fewest pixels, the share of them of its colour below which the image contradicts the pose, and the margin
+// (px) around a nearer disc that its anti-aliased rim takes.
+constexpr double kInViewLow = 0.2, kInViewHigh = 0.5;
+constexpr int kInViewMinPixels = 6;
+constexpr double kInViewColourShare = 0.25;
+constexpr double kNearerRimPx = 1.0;
+
 // A ball mostly outside the image is left out: its arc is too short to say where its centre is.
 constexpr double kMinVisibleShare = 0.4;
 constexpr int kMergedRays = 48;
@@ -207,6 +215,78 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
     }
   }
   return out;
+}
+
+bool leavesDroppedBallInView(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                             const std::vector<int>& kept)
+{
+  for (std::size_t j = 0; j < setup.spheres.size(); ++j)
+  {
+    if (std::find(kept.begin(), kept.end(), static_cast<int>(j)) != kept.end())
+    {
+      continue;
+    }
+    const auto& sj = setup.spheres[j];
+    const Eigen::Vector3d pj = pose.apply(sj.center);
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      const cv::Mat& bits = labels[cam].bits;
+      Eigen::Vector2d uj;
+      double rx = 0.0, ry = 0.0;
+      if (bits.empty() || !setup.rig.projectSphere(cam, pj, sj.radius, &uj, &rx, &ry))
+      {
+        continue;
+      }
+      const double rj = std::max(rx, ry), range = (pj - setup.rig.centre(cam)).norm();
+      // The kept balls nearer the camera whose discs overlap this one's.
+      std::vector<Eigen::Vector3d> nearer;
+      for (const int k : kept)
+      {
+        const auto& sk = setup.spheres[static_cast<std::size_t>(k)];
+        const Eigen::Vector3d pk = pose.apply(sk.center);
+        Eigen::Vector2d uk;
+        double kx = 0.0, ky = 0.0;
+        if (setup.rig.projectSphere(cam, pk, sk.radius, &uk, &kx, &ky) && (pk - setup.rig.centre(cam)).norm() < range &&
+            (uk - uj).norm() < rj + std::max(kx, ky))
+        {
+          nearer.emplace_back(uk.x(), uk.y(), std::max(kx, ky) + kNearerRimPx);
+        }
+      }
+      if (nearer.empty())
+      {
+        continue;
+      }
+      // The disc's pixels (centres at integer coordinates) outside the nearer discs, and those of its colour.
+      int in_view = 0, coloured = 0;
+      const int x0 = std::max(0, static_cast<int>(std::floor(uj.x() - rj))),
+                x1 = std::min(bits.cols - 1, static_cast<int>(std::ceil(uj.x() + rj)));
+      const int y0 = std::max(0, static_cast<int>(std::floor(uj.y() - rj))),
+                y1 = std::min(bits.rows - 1, static_cast<int>(std::ceil(uj.y() + rj)));
+      for (int y = y0; y <= y1; ++y)
+      {
+        const std::uint8_t* row = bits.ptr<std::uint8_t>(y);
+        for (int x = x0; x <= x1; ++x)
+        {
+          const Eigen::Vector2d q(x, y);
+          if ((q - uj).norm() > rj ||
+              std::any_of(nearer.begin(), nearer.end(),
+                          [&](const Eigen::Vector3d& n) { return (q - n.head<2>()).norm() < n.z(); }))
+          {
+            continue;
+          }
+          ++in_view;
+          coloured += (row[x] & sj.color_bit) != 0 ? 1 : 0;
+        }
+      }
+      const double area = M_PI * rj * rj;
+      if (in_view >= std::max<double>(kInViewMinPixels, kInViewLow * area) && in_view <= kInViewHigh * area &&
+          coloured < kInViewColourShare * in_view)
+      {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 int evidenceSpheres(const std::vector<SphereMeasurement>& kept, double min_outline_support)

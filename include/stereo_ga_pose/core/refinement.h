@@ -67,6 +67,16 @@ struct SphereMeasurement
 /// background or half hidden can pull the fit a few degrees, and the rule leans on the fit.
 int evidenceSpheres(const std::vector<SphereMeasurement>& kept, double min_outline_support);
 
+/// Whether `pose` leaves part of a sphere the fit dropped (not in `kept`) in view beside a nearer kept sphere where
+/// the image shows none of its colour: in either image, the part of its disc outside the nearer kept discs is
+/// 20-50 % of it (at least 6 pixels) and under a quarter of that part's labels carry its colour. Seen along the line
+/// through two of its balls, a marker whose nearer ball hides the other all but entirely is fitted by the three
+/// balls that show about as well at a pose some degrees off, which turns the hidden ball partly out from behind;
+/// at the true pose it stays hidden. A ball hidden by something else and predicted mostly in view (above half of
+/// its disc) is the occlusion rule's, not this.
+bool leavesDroppedBallInView(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
+                             const std::vector<int>& kept);
+
 /// The evidence of every sphere near its projection at `pose`, in both images of `frame`: its outline's sub-pixel
 /// edges in the colour image (refine.edges, where the frame has its images), else its blob's centroid or visible
 /// arc in the labels. Spheres whose blob is missing, mostly outside the image or of the wrong size
