@@ -397,7 +397,8 @@ int main(int argc, char** argv)
         if (!json && !timed.empty())
         {
           std::printf(
-              "\nmedian cold frame, each row's pairs and the clean row's estimated in turn, pass by pass (fastest of 3 runs "
+              "\nmedian cold frame, each row's pairs and the clean row's estimated in turn, pass by pass (fastest of 3 "
+              "runs "
               "each)\n| condition | median ms | clean row's median ms | ratio |\n|---|---|---|---|\n");
           for (const auto& [condition, t] : timed)
           {
