@@ -409,7 +409,8 @@ SeedVerdict judgeSeed(const SearchContext& ctx, const BlobStart& blobs)
 // The share of the frame's budget the outline search may use. Where it runs, the balls it looks for have merged with
 // background of their colour, whose rings fail the fitness at any pose: the GA's random search rarely finds them,
 // the circles do (docs/accuracy.md, "Real photographs behind the marker": at half the budget, 54 of 60
-// `photo_same_hue` frames at 10 ms and 57 at 15 ms; at 0.7, 58-60 and 60, the other rows unchanged).
+// `photo_same_hue` frames at 10 ms and 57 at 15 ms; at 0.7, 58-60 and 60 at the machine's usual speed, the other
+// rows unchanged).
 constexpr double kOutlineBudgetShare = 0.7;
 
 // The blob stage: the blobs' own poses first; where they lack a ball and do not explain the image, the outlines'
