@@ -290,11 +290,11 @@ PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions&
   const int evidence =
       params_.refine.enabled ? evidenceSpheres(s.best.measurements, occ.min_outline_support) : e.spheres_seen;
   // A pose that turns a ball the fit dropped partly out from behind a nearer one, where the image shows none of it,
-  // is one of two that the balls in view fit alike (leavesDroppedBallInView): not valid.
-  const bool dropped_in_view =
-      params_.refine.enabled && e.refined && leavesDroppedBallInView(setup_, labels, s.best.pose, s.best.spheres_kept);
-  e.valid = finite && !dropped_in_view && (!params_.refine.enabled || e.refined) &&
-            (e.fitness >= params_.min_fitness || (occlusion_rule && evidence >= occ.min_spheres));
+  // is one of two that the balls in view fit alike (leavesDroppedBallInView): not valid. Looked at last, only for a
+  // pose valid otherwise.
+  e.valid = finite && (!params_.refine.enabled || e.refined) &&
+            (e.fitness >= params_.min_fitness || (occlusion_rule && evidence >= occ.min_spheres)) &&
+            !(params_.refine.enabled && leavesDroppedBallInView(setup_, labels, s.best.pose, s.best.spheres_kept));
   if (opt.evaluation_points)
   {
     e.points = std::move(points);

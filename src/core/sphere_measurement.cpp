@@ -51,6 +51,24 @@ double ellipseAreaFactor(const StereoRig& rig, int cam, const Eigen::Vector3d& p
   const double denom = cos_theta * cos_theta - sin_alpha * sin_alpha;
   return denom > 0.0 ? std::pow(cos2_alpha / denom, 1.5) : 1.0;
 }
+
+// Each sphere's disc in image `cam` at `pose` (u, v, radius in px; radius -1 where it is not in view) and its distance
+// from the camera: which balls of the marker hide part of which (detail::discsInFront).
+void sphereDiscs(const EvaluationSetup& setup, const Pose& pose, int cam, std::vector<Eigen::Vector3d>* disc,
+                 std::vector<double>* range)
+{
+  disc->clear();
+  range->clear();
+  for (const auto& sp : setup.spheres)
+  {
+    const Eigen::Vector3d p = pose.apply(sp.center);
+    Eigen::Vector2d uv;
+    double rx = 0.0, ry = 0.0;
+    const bool seen = setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry);
+    disc->emplace_back(uv.x(), uv.y(), seen ? std::max(rx, ry) : -1.0);
+    range->push_back((p - setup.rig.centre(cam)).norm());
+  }
+}
 }  // namespace
 
 std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, const StereoFrame& frame, const Pose& pose,
@@ -63,15 +81,7 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
   std::vector<double> range[2];
   for (int cam = 0; cam < 2; ++cam)
   {
-    for (const auto& sp : setup.spheres)
-    {
-      const Eigen::Vector3d p = pose.apply(sp.center);
-      Eigen::Vector2d uv;
-      double rx = 0.0, ry = 0.0;
-      const bool seen = setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry);
-      disc[cam].emplace_back(uv.x(), uv.y(), seen ? std::max(rx, ry) : -1.0);
-      range[cam].push_back((p - setup.rig.centre(cam)).norm());
-    }
+    sphereDiscs(setup, pose, cam, &disc[cam], &range[cam]);
   }
   std::vector<Eigen::Vector3d> in_front;
   for (std::size_t k = 0; k < ns; ++k)
@@ -220,43 +230,51 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
 bool leavesDroppedBallInView(const EvaluationSetup& setup, const LabelImage labels[2], const Pose& pose,
                              const std::vector<int>& kept)
 {
-  for (std::size_t j = 0; j < setup.spheres.size(); ++j)
+  const std::size_t ns = setup.spheres.size();
+  const auto is_kept = [&](std::size_t i)
+  { return std::find(kept.begin(), kept.end(), static_cast<int>(i)) != kept.end(); };
+  if (kept.size() >= ns)
   {
-    if (std::find(kept.begin(), kept.end(), static_cast<int>(j)) != kept.end())
+    return false;
+  }
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    const cv::Mat& bits = labels[cam].bits;
+    if (bits.empty())
     {
       continue;
     }
-    const auto& sj = setup.spheres[j];
-    const Eigen::Vector3d pj = pose.apply(sj.center);
-    for (int cam = 0; cam < 2; ++cam)
+    std::vector<Eigen::Vector3d> disc;
+    std::vector<double> range;
+    sphereDiscs(setup, pose, cam, &disc, &range);
+    // Only the kept balls can hide a dropped one here: the other dropped ones are out of the discs' view.
+    std::vector<Eigen::Vector3d> shown = disc, nearer;
+    for (std::size_t i = 0; i < ns; ++i)
     {
-      const cv::Mat& bits = labels[cam].bits;
-      Eigen::Vector2d uj;
-      double rx = 0.0, ry = 0.0;
-      if (bits.empty() || !setup.rig.projectSphere(cam, pj, sj.radius, &uj, &rx, &ry))
+      shown[i].z() = is_kept(i) ? disc[i].z() : -1.0;
+    }
+    for (std::size_t j = 0; j < ns; ++j)
+    {
+      if (is_kept(j) || disc[j].z() <= 0.0)
       {
         continue;
       }
-      const double rj = std::max(rx, ry), range = (pj - setup.rig.centre(cam)).norm();
-      // The kept balls nearer the camera whose discs overlap this one's.
-      std::vector<Eigen::Vector3d> nearer;
-      for (const int k : kept)
+      // The kept balls nearer the camera whose discs overlap this one's, each with its anti-aliased rim.
+      shown[j].z() = disc[j].z();
+      detail::discsInFront(shown, range, j, &nearer);
+      shown[j].z() = -1.0;
+      for (Eigen::Vector3d& n : nearer)
       {
-        const auto& sk = setup.spheres[static_cast<std::size_t>(k)];
-        const Eigen::Vector3d pk = pose.apply(sk.center);
-        Eigen::Vector2d uk;
-        double kx = 0.0, ky = 0.0;
-        if (setup.rig.projectSphere(cam, pk, sk.radius, &uk, &kx, &ky) && (pk - setup.rig.centre(cam)).norm() < range &&
-            (uk - uj).norm() < rj + std::max(kx, ky))
-        {
-          nearer.emplace_back(uk.x(), uk.y(), std::max(kx, ky) + kNearerRimPx);
-        }
+        n.z() += kNearerRimPx;
       }
       if (nearer.empty())
       {
         continue;
       }
       // The disc's pixels (centres at integer coordinates) outside the nearer discs, and those of its colour.
+      const Eigen::Vector2d uj = disc[j].head<2>();
+      const double rj = disc[j].z();
+      const std::uint8_t bit = setup.spheres[j].color_bit;
       int in_view = 0, coloured = 0;
       const int x0 = std::max(0, static_cast<int>(std::floor(uj.x() - rj))),
                 x1 = std::min(bits.cols - 1, static_cast<int>(std::ceil(uj.x() + rj)));
@@ -275,7 +293,7 @@ bool leavesDroppedBallInView(const EvaluationSetup& setup, const LabelImage labe
             continue;
           }
           ++in_view;
-          coloured += (row[x] & sj.color_bit) != 0 ? 1 : 0;
+          coloured += (row[x] & bit) != 0 ? 1 : 0;
         }
       }
       const double area = M_PI * rj * rj;

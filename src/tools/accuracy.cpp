@@ -398,8 +398,7 @@ int main(int argc, char** argv)
         {
           std::printf(
               "\nmedian cold frame, each row's pairs and the clean row's estimated in turn, pass by pass (fastest of 3 "
-              "runs "
-              "each)\n| condition | median ms | clean row's median ms | ratio |\n|---|---|---|---|\n");
+              "runs each)\n| condition | median ms | clean row's median ms | ratio |\n|---|---|---|---|\n");
           for (const auto& [condition, t] : timed)
           {
             std::printf("| %s | %.2f | %.2f | %.2f |\n", condition.c_str(), t.row_ms, t.other_ms, t.ratio);
