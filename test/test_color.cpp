@@ -4,6 +4,7 @@
 
 #include "stereo_ga_pose/core/color.h"
 #include "stereo_ga_pose/core/label_image.h"
+#include "stereo_ga_pose/core/search_strategy.h"
 #include "test_util.h"
 
 using namespace stereo_ga_pose;
@@ -374,4 +375,37 @@ TEST(Classify, ErosionKeepsOnlyWholeNeighbourhoods)
   EXPECT_EQ(e.bits.at<std::uint8_t>(5, 5), 0);
   EXPECT_EQ(e.bits.at<std::uint8_t>(25, 25), 2);
   EXPECT_EQ(dilateLabels(e, 1, 2).bits.at<std::uint8_t>(25, 29), 2) << "the opening gives the blob back";
+}
+
+// The cold search's levels against the frame's budget, on a clock that advances 1 ms per reading: each step (the
+// opening, then a level) "costs" 1 ms, and no level begins that the longest step so far says would end past the
+// budget. Then no levels at all come back, so that the GA does not start on half a pyramid.
+TEST(Classify, ThePyramidBeginsNoLevelThatWouldEndPastTheBudget)
+{
+  LabelImage l;
+  l.bits = cv::Mat::zeros(60, 80, CV_8UC1);
+  cv::circle(l.bits, cv::Point(30, 30), 6, cv::Scalar(1), -1);
+  cv::circle(l.bits, cv::Point(50, 30), 6, cv::Scalar(4), -1);
+  LabelIds ids;
+  const StereoLabels exact(l, l, ids.next());
+  const std::vector<int> dilation = {12, 4, 0};
+  const std::vector<StereoLabels> whole = buildLabelPyramid(exact, dilation, 3, ids);
+  ASSERT_EQ(whole.size(), 3u);
+  double now = 0.0;
+  const auto clock = [&now] { return (now += 1.0) - 1.0; };
+  // Readings at 0 (start), 1 (opened), 2 (first level), 3 (second level): a budget of 3 holds the whole pyramid.
+  const std::vector<StereoLabels> held = buildLabelPyramid(exact, dilation, 3, ids, {clock, 3.0});
+  ASSERT_EQ(held.size(), whole.size());
+  for (std::size_t k = 0; k < whole.size(); ++k)
+  {
+    EXPECT_EQ(cv::countNonZero(held[k].left.bits != whole[k].left.bits), 0) << "level " << k;
+    EXPECT_EQ(cv::countNonZero(held[k].right.bits != whole[k].right.bits), 0) << "level " << k;
+  }
+  // At 2.5 the second level, begun at 2 and expected to take 1 ms, would end past it.
+  now = 0.0;
+  EXPECT_TRUE(buildLabelPyramid(exact, dilation, 3, ids, {clock, 2.5}).empty());
+  EXPECT_EQ(now, 3.0) << "the clock was read once after the first level, and no second level was built";
+  // A single level (no dilation) is the labels themselves, whatever the budget.
+  now = 0.0;
+  EXPECT_EQ(buildLabelPyramid(exact, {0}, 3, ids, {clock, 0.5}).size(), 1u);
 }

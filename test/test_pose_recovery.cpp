@@ -737,6 +737,10 @@ TEST(PoseEstimator, OutlineEvidenceAloneNeedsAWholeSearch)
     EXPECT_FALSE(c.valid) << "tilt " << tilt << ": fitness " << c.fitness;
     EXPECT_EQ(c.stop, StopReason::Budget) << stopReasonName(c.stop);
     EXPECT_TRUE(c.pose.t.allFinite());
+    // The blob stage spent the budget: no label pyramid, no GA attempt; the frame ends at its best blob pose.
+    EXPECT_EQ(c.attempts, 0);
+    EXPECT_EQ(c.generations, 0);
+    EXPECT_TRUE(c.from_blobs);
   }
 }
 

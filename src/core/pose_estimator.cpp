@@ -231,14 +231,16 @@ PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions&
   const auto t0 = Clock::now();
   SearchContext ctx{setup_, params_, *search_, *scorer_, [this, frame_start_ms] { return clock_() - frame_start_ms; }};
   const bool tracked = params_.tracking.enabled && have_track_;
-  const SearchResult s = tracked ? trackingSearch(ctx, frame, last_pose_)
-                                 : coldSearch(
-                                       ctx, frame,
-                                       [&] {
-                                         return buildLabelPyramid(frame.labels, params_.dilation_px,
-                                                                  static_cast<int>(model_.colors.size()), label_ids_);
-                                       },
-                                       coldSpace());
+  const SearchResult s =
+      tracked ? trackingSearch(ctx, frame, last_pose_)
+              : coldSearch(
+                    ctx, frame,
+                    [&](const PyramidBudget& budget)
+                    {
+                      return buildLabelPyramid(frame.labels, params_.dilation_px,
+                                               static_cast<int>(model_.colors.size()), label_ids_, budget);
+                    },
+                    coldSpace());
   PoseEstimate e;
   e.pose = s.best.pose;
   e.search_pose = s.best.pose;

@@ -136,18 +136,32 @@ const char* stopReasonName(StopReason r)
 }
 
 std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors,
-                                            LabelIds& ids)
+                                            LabelIds& ids, const PyramidBudget& budget)
 {
   std::vector<StereoLabels> levels;
   if (dilation_px.size() > 1)
   {
+    const bool budgeted = budget.max_ms > 0.0 && budget.frame_ms;
+    const double t0 = budgeted ? budget.frame_ms() : 0.0;
     // The coarse levels grow the labels after an opening: isolated pixels (noise) are not grown into blobs that a
     // small, far pose could match.
     const LabelImage opened[2] = {erodeLabels3(exact.left), erodeLabels3(exact.right)};
+    double now = budgeted ? budget.frame_ms() : 0.0;
+    double longest_ms = now - t0;  // the longest step so far (the opening is one)
     for (std::size_t level = 0; level + 1 < dilation_px.size(); ++level)
     {
+      if (budgeted && now + longest_ms > budget.max_ms)
+      {
+        return {};
+      }
       const int d = dilation_px[level] + 1;
       levels.emplace_back(dilateLabels(opened[0], d, colors), dilateLabels(opened[1], d, colors), ids.next());
+      if (budgeted)
+      {
+        const double before = now;
+        now = budget.frame_ms();
+        longest_ms = std::max(longest_ms, now - before);
+      }
     }
   }
   levels.push_back(exact);
@@ -478,7 +492,8 @@ std::function<bool()> outOfTime(const SearchContext& ctx)
 }  // namespace
 
 SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
-                        const std::function<std::vector<StereoLabels>()>& make_pyramid, const SearchSpace& space)
+                        const std::function<std::vector<StereoLabels>(const PyramidBudget&)>& make_pyramid,
+                        const SearchSpace& space)
 {
   const GaParams& ga = ctx.params.ga;
   SearchResult out;
@@ -495,10 +510,28 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
     return out;
   }
   const Pose standing = blobs.best.pose;  // SeedVerdict::Stands: what the first attempt may confirm
-  const std::vector<StereoLabels> pyramid = make_pyramid();
+  const std::function<bool()> out_of_time = outOfTime(ctx);
+  const bool budgeted = static_cast<bool>(out_of_time);
+  // The GA needs its levels and one generation: where the blob stage left no time for them, the frame ends at the
+  // best blob pose (as an attempt that runs no generation would, its population the blob poses, unimproved).
+  const std::vector<StereoLabels> pyramid =
+      budgeted && out_of_time()
+          ? std::vector<StereoLabels>()
+          : make_pyramid(budgeted ? PyramidBudget{ctx.frame_ms, ga.max_frame_ms} : PyramidBudget());
+  if (pyramid.empty() || (budgeted && out_of_time()))
+  {
+    if (blobs.found)
+    {
+      ctx.ga.carry({blobs.best.pose}, {blobs.best.fitness});
+      out.best = std::move(blobs.best);
+      out.from_blobs = true;
+    }
+    out.stop = StopReason::Budget;
+    out.cut = true;
+    return out;
+  }
   const int levels = static_cast<int>(pyramid.size());
   const PackedSpace packed = packSpace(space);
-  const bool budgeted = static_cast<bool>(outOfTime(ctx));
   double longest_ms = 0.0;  // the longest attempt so far: what the next one is expected to cost
   for (int attempt = 0; attempt <= ga.max_restarts; ++attempt)
   {

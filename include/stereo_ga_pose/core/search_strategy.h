@@ -16,10 +16,19 @@
 
 namespace stereo_ga_pose
 {
+/// A frame's budget as the label pyramid reads it: the frame's clock (ms since it began) and its end; none when
+/// `max_ms` is 0 or there is no clock.
+struct PyramidBudget
+{
+  std::function<double()> frame_ms;
+  double max_ms = 0.0;
+};
+
 /// The levels of a cold search, coarse to fine: labels dilated by each radius of `dilation_px`, each with an
-/// identity from `ids`; the last level is `exact` itself.
+/// identity from `ids`; the last level is `exact` itself. With a `budget`, no level is begun that the longest step
+/// so far (the opening is the first) says would end past it, and then no levels are returned: the GA cannot run.
 std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std::vector<int>& dilation_px, int colors,
-                                            LabelIds& ids);
+                                            LabelIds& ids, const PyramidBudget& budget = PyramidBudget());
 
 /// A backend bound to the labels it scores: every call names its labels, uploaded only when they change.
 class LabelledScorer
@@ -112,10 +121,13 @@ double fitnessBound(const EvaluationSetup& setup, const StereoLabels& labels);
 /// Coarse to fine over `pyramid`, the population carried from level to level; an attempt that ends below
 /// ga.stop_fitness restarts from a fresh population, the best attempt wins. With ga.max_frame_ms and
 /// ctx.frame_ms, no attempt starts that would end past the budget by the longest attempt so far.
-/// `make_pyramid` gives buildLabelPyramid of `frame.labels`, called only when the GA runs; candidates are refined
-/// on `frame`. With search.seed_stop, a blob pose that explains the image unrivalled ends the search first.
+/// `make_pyramid(budget)` gives buildLabelPyramid of `frame.labels` with `budget`, called only when the GA runs;
+/// where the budget leaves no time for the levels and a generation, the search ends at the best blob pose (stop
+/// Budget, no attempt). Candidates are refined on `frame`. With search.seed_stop, a blob pose that explains the image
+/// unrivalled ends the search first.
 SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
-                        const std::function<std::vector<StereoLabels>()>& make_pyramid, const SearchSpace& space);
+                        const std::function<std::vector<StereoLabels>(const PyramidBudget&)>& make_pyramid,
+                        const SearchSpace& space);
 
 /// tracking.generations generations in a box around `last`, seeded with `last` and the carried population.
 SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const Pose& last);
