@@ -501,34 +501,58 @@ std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std
   const int ns = static_cast<int>(setup.spheres.size());
   // Each pose scored by the other spheres' outline support, leaving out the rays it puts under a nearer sphere (a
   // ball half hidden behind another scores by the arc that shows, as the refinement judges it).
-  std::vector<Eigen::Vector3d> disc(static_cast<std::size_t>(ns)), in_front;
-  std::vector<Eigen::Vector2d> radii(static_cast<std::size_t>(ns));
-  std::vector<double> ranges(static_cast<std::size_t>(ns));
+  // Per camera, each sphere's disc (centre, largest semi-axis or -1 where not seen), semi-axes and range. The two
+  // spheres on the axis stay put as the pose turns about it: theirs are projected once per pair (`fixAxis`).
+  std::vector<Eigen::Vector3d> disc[2], in_front;
+  std::vector<Eigen::Vector2d> radii[2];
+  std::vector<double> ranges[2];
+  for (int cam = 0; cam < 2; ++cam)
+  {
+    disc[cam].resize(static_cast<std::size_t>(ns));
+    radii[cam].resize(static_cast<std::size_t>(ns));
+    ranges[cam].resize(static_cast<std::size_t>(ns));
+  }
+  const auto project = [&](const Pose& pose, int cam, std::size_t k)
+  {
+    const auto& s = setup.spheres[k];
+    const Eigen::Vector3d p = pose.apply(s.center);
+    Eigen::Vector2d c;
+    double rx = 0.0, ry = 0.0;
+    const bool seen = setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry);
+    disc[cam][k] = Eigen::Vector3d(c.x(), c.y(), seen ? std::max(rx, ry) : -1.0);
+    radii[cam][k] = Eigen::Vector2d(rx, ry);
+    ranges[cam][k] = (p - setup.rig.centre(cam)).norm();
+  };
+  const auto fixAxis = [&](const Pose& pose, int i, int j)
+  {
+    for (int cam = 0; cam < 2; ++cam)
+    {
+      project(pose, cam, static_cast<std::size_t>(i));
+      project(pose, cam, static_cast<std::size_t>(j));
+    }
+  };
   const auto score = [&](const Pose& pose, int i, int j)
   {
     double sum = 0.0;
     for (int cam = 0; cam < 2; ++cam)
     {
-      for (std::size_t k = 0; k < disc.size(); ++k)
+      for (std::size_t k = 0; k < disc[cam].size(); ++k)
       {
-        const auto& s = setup.spheres[k];
-        const Eigen::Vector3d p = pose.apply(s.center);
-        Eigen::Vector2d c;
-        double rx = 0.0, ry = 0.0;
-        const bool seen = setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry);
-        disc[k] = Eigen::Vector3d(c.x(), c.y(), seen ? std::max(rx, ry) : -1.0);
-        radii[k] = Eigen::Vector2d(rx, ry);
-        ranges[k] = (p - setup.rig.centre(cam)).norm();
+        if (static_cast<int>(k) != i && static_cast<int>(k) != j)
+        {
+          project(pose, cam, k);
+        }
       }
-      for (std::size_t k = 0; k < disc.size(); ++k)
+      for (std::size_t k = 0; k < disc[cam].size(); ++k)
       {
-        if (static_cast<int>(k) == i || static_cast<int>(k) == j || !(disc[k].z() > 0.0))
+        if (static_cast<int>(k) == i || static_cast<int>(k) == j || !(disc[cam][k].z() > 0.0))
         {
           continue;
         }
-        detail::discsInFront(disc, ranges, k, &in_front);
-        sum += detail::outlineSupport(o.images[cam], labels[cam].bits, setup.spheres[k].color_bit, disc[k].head<2>(),
-                                      radii[k].x(), radii[k].y(), in_front.empty() ? nullptr : &in_front);
+        detail::discsInFront(disc[cam], ranges[cam], k, &in_front);
+        sum +=
+            detail::outlineSupport(o.images[cam], labels[cam].bits, setup.spheres[k].color_bit, disc[cam][k].head<2>(),
+                                   radii[cam][k].x(), radii[cam][k].y(), in_front.empty() ? nullptr : &in_front);
       }
     }
     return sum;
@@ -568,6 +592,7 @@ std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std
             p.t = mid_w - p.q * mid_m;
             return p;
           };
+          fixAxis(at(0.0), i, j);
           double best_theta = 0.0, best = -1.0;
           for (int k = 0; k < kSweepSteps; ++k)
           {
