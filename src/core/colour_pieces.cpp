@@ -193,7 +193,8 @@ std::vector<std::vector<Group>> piecesOf(const cv::Mat& bits, const std::vector<
       std::vector<Run>& here = col.here;
       here.clear();
       std::size_t up = 0;  // the first run above that can still touch this row's next run
-      const auto close = [&](int x0, int x1)
+      // Inlined: a call per run was 9 % of the scan's instructions (a photo's labels have thousands of runs).
+      const auto close = [&](int x0, int x1) __attribute__((always_inline))
       {
         while (up < above.size() && above[up].x1 < x0)
         {
