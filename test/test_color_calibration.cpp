@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <utility>
+#include <vector>
 
 #include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/color_adaptation.h"
@@ -247,6 +249,20 @@ TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
   const int frames = testShort() ? 20 : 40;  // short: the same cast reached in half the frames
   const std::vector<Pose> seq = neutral.movingSequence(frames, 30.0, 3);
   const std::array<double, 3> cast{kRampRed, kRampGreen, kRampBlue};
+  // The ramp's frames, rendered once for both runs (the renderer's shading is most of the test's time).
+  std::vector<std::pair<cv::Mat, cv::Mat>> images(static_cast<std::size_t>(frames));
+  for (int i = 0; i < frames; ++i)
+  {
+    const double t = static_cast<double>(i) / (frames - 1);
+    RenderOptions ro;
+    for (int c = 0; c < 3; ++c)
+    {
+      ro.channel_gain[static_cast<std::size_t>(c)] = 1.0 + t * (cast[static_cast<std::size_t>(c)] - 1.0);
+    }
+    auto& [l, r] = images[static_cast<std::size_t>(i)];
+    StereoRenderer(model, ro).render(seq[static_cast<std::size_t>(i)], SceneExtras(), static_cast<std::uint64_t>(i), &l,
+                                     &r);
+  }
   int good_last[2] = {0, 0};
   double shift[2] = {0.0, 0.0};
   for (int adapt = 0; adapt < 2; ++adapt)
@@ -260,15 +276,7 @@ TEST(ColorAdaptation, HoldsTheTrackThroughASlowWhiteBalanceRamp)
     const auto est = makePoseEstimator(model, neutral.rig(), p);
     for (int i = 0; i < frames; ++i)
     {
-      const double t = static_cast<double>(i) / (frames - 1);
-      RenderOptions ro;
-      for (int c = 0; c < 3; ++c)
-      {
-        ro.channel_gain[static_cast<std::size_t>(c)] = 1.0 + t * (cast[static_cast<std::size_t>(c)] - 1.0);
-      }
-      cv::Mat l, r;
-      StereoRenderer(model, ro).render(seq[static_cast<std::size_t>(i)], SceneExtras(), static_cast<std::uint64_t>(i),
-                                       &l, &r);
+      const auto& [l, r] = images[static_cast<std::size_t>(i)];
       const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
       if (i >= frames - 10)
       {
