@@ -143,6 +143,10 @@ std::vector<StereoLabels> buildLabelPyramid(const StereoLabels& exact, const std
   {
     const bool budgeted = budget.max_ms > 0.0 && budget.frame_ms;
     const double t0 = budgeted ? budget.frame_ms() : 0.0;
+    if (budgeted && t0 > budget.max_ms)
+    {
+      return {};  // spent before the opening
+    }
     // The coarse levels grow the labels after an opening: isolated pixels (noise) are not grown into blobs that a
     // small, far pose could match.
     const LabelImage opened[2] = {erodeLabels3(exact.left), erodeLabels3(exact.right)};
@@ -514,10 +518,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
   const bool budgeted = static_cast<bool>(out_of_time);
   // The GA needs its levels and one generation: where the blob stage left no time for them, the frame ends at the
   // best blob pose (as an attempt that runs no generation would, its population the blob poses, unimproved).
-  const std::vector<StereoLabels> pyramid =
-      budgeted && out_of_time()
-          ? std::vector<StereoLabels>()
-          : make_pyramid(budgeted ? PyramidBudget{ctx.frame_ms, ga.max_frame_ms} : PyramidBudget());
+  const std::vector<StereoLabels> pyramid = make_pyramid(PyramidBudget{ctx.frame_ms, ga.max_frame_ms});
   if (pyramid.empty() || (budgeted && out_of_time()))
   {
     if (blobs.found)
