@@ -513,16 +513,7 @@ std::vector<Pose> sweepSeeds(const EvaluationSetup& setup, const std::vector<std
     ranges[cam].resize(static_cast<std::size_t>(ns));
   }
   const auto project = [&](const Pose& pose, int cam, std::size_t k)
-  {
-    const auto& s = setup.spheres[k];
-    const Eigen::Vector3d p = pose.apply(s.center);
-    Eigen::Vector2d c;
-    double rx = 0.0, ry = 0.0;
-    const bool seen = setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry);
-    disc[cam][k] = Eigen::Vector3d(c.x(), c.y(), seen ? std::max(rx, ry) : -1.0);
-    radii[cam][k] = Eigen::Vector2d(rx, ry);
-    ranges[cam][k] = (p - setup.rig.centre(cam)).norm();
-  };
+  { detail::sphereDisc(setup, pose, cam, k, &disc[cam][k], &radii[cam][k], &ranges[cam][k]); };
   const auto fixAxis = [&](const Pose& pose, int i, int j)
   {
     for (int cam = 0; cam < 2; ++cam)

@@ -141,6 +141,19 @@ void discsInFront(const std::vector<Eigen::Vector3d>& discs, const std::vector<d
   }
 }
 
+void sphereDisc(const EvaluationSetup& setup, const Pose& pose, int cam, std::size_t k, Eigen::Vector3d* disc,
+                Eigen::Vector2d* radii, double* range)
+{
+  const auto& s = setup.spheres[k];
+  const Eigen::Vector3d p = pose.apply(s.center);
+  Eigen::Vector2d c;
+  double rx = 0.0, ry = 0.0;
+  const bool seen = setup.rig.projectSphere(cam, p, s.radius, &c, &rx, &ry);
+  *disc = Eigen::Vector3d(c.x(), c.y(), seen ? std::max(rx, ry) : -1.0);
+  *radii = Eigen::Vector2d(rx, ry);
+  *range = (p - setup.rig.centre(cam)).norm();
+}
+
 OutlineCircle polishOutlineCircle(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, OutlineCircle s,
                                   double r_min, double r_max)
 {

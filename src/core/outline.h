@@ -8,6 +8,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "stereo_ga_pose/core/evaluation.h"
+
 namespace stereo_ga_pose
 {
 namespace detail
@@ -28,6 +30,11 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
 /// outline, as outlineSupport's occluders.
 void discsInFront(const std::vector<Eigen::Vector3d>& discs, const std::vector<double>& ranges, std::size_t k,
                   std::vector<Eigen::Vector3d>* out);
+
+/// Sphere `k` of `setup` at `pose` in image `cam`: its disc as discsInFront reads it (u, v, the larger semi-axis in
+/// px; -1 where it is not in view), its semi-axes (rx, ry) and its distance from the camera.
+void sphereDisc(const EvaluationSetup& setup, const Pose& pose, int cam, std::size_t k, Eigen::Vector3d* disc,
+                Eigen::Vector2d* radii, double* range);
 
 struct OutlineCircle
 {

@@ -52,21 +52,24 @@ double ellipseAreaFactor(const StereoRig& rig, int cam, const Eigen::Vector3d& p
   return denom > 0.0 ? std::pow(cos2_alpha / denom, 1.5) : 1.0;
 }
 
-// Each sphere's disc in image `cam` at `pose` (u, v, radius in px; radius -1 where it is not in view) and its distance
-// from the camera: which balls of the marker hide part of which (detail::discsInFront).
+// Each sphere's disc in image `cam` at `pose` (u, v, radius in px; radius -1 where it is not in view), its semi-axes
+// (`radii`, when given) and its distance from the camera: which balls of the marker hide part of which
+// (detail::discsInFront).
 void sphereDiscs(const EvaluationSetup& setup, const Pose& pose, int cam, std::vector<Eigen::Vector3d>* disc,
-                 std::vector<double>* range)
+                 std::vector<double>* range, std::vector<Eigen::Vector2d>* radii = nullptr)
 {
-  disc->clear();
-  range->clear();
-  for (const auto& sp : setup.spheres)
+  const std::size_t ns = setup.spheres.size();
+  disc->resize(ns);
+  range->resize(ns);
+  Eigen::Vector2d r;
+  for (std::size_t k = 0; k < ns; ++k)
   {
-    const Eigen::Vector3d p = pose.apply(sp.center);
-    Eigen::Vector2d uv;
-    double rx = 0.0, ry = 0.0;
-    const bool seen = setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry);
-    disc->emplace_back(uv.x(), uv.y(), seen ? std::max(rx, ry) : -1.0);
-    range->push_back((p - setup.rig.centre(cam)).norm());
+    detail::sphereDisc(setup, pose, cam, k, &(*disc)[k], &r, &(*range)[k]);
+    if (radii)
+    {
+      radii->resize(ns);
+      (*radii)[k] = r;
+    }
   }
 }
 }  // namespace
@@ -78,10 +81,11 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
   // Each sphere's disc in each image and its distance from the camera, for the balls in front of it.
   const std::size_t ns = setup.spheres.size();
   std::vector<Eigen::Vector3d> disc[2];
+  std::vector<Eigen::Vector2d> radii[2];
   std::vector<double> range[2];
   for (int cam = 0; cam < 2; ++cam)
   {
-    sphereDiscs(setup, pose, cam, &disc[cam], &range[cam]);
+    sphereDiscs(setup, pose, cam, &disc[cam], &range[cam], &radii[cam]);
   }
   std::vector<Eigen::Vector3d> in_front;
   for (std::size_t k = 0; k < ns; ++k)
@@ -97,10 +101,11 @@ std::vector<SphereMeasurement> measureSpheres(const EvaluationSetup& setup, cons
       // The object's own balls nearer the camera whose discs overlap this one's: their rays are not its outline.
       detail::discsInFront(disc[cam], range[cam], k, &in_front);
       const std::vector<Eigen::Vector3d>* occluders = in_front.empty() ? nullptr : &in_front;
-      Eigen::Vector2d uv, conic;
-      double rx, ry;
-      if (!setup.rig.projectSphere(cam, p, sp.radius, &uv, &rx, &ry) || rx < 1.0 || ry < 1.0 ||
-          !setup.rig.silhouetteCentre(cam, p, sp.radius, &conic))
+      // Its disc from sphereDiscs (radius -1: not in view).
+      const Eigen::Vector2d uv = disc[cam][k].head<2>();
+      const double rx = radii[cam][k].x(), ry = radii[cam][k].y();
+      Eigen::Vector2d conic;
+      if (disc[cam][k].z() < 0.0 || rx < 1.0 || ry < 1.0 || !setup.rig.silhouetteCentre(cam, p, sp.radius, &conic))
       {
         ok = false;
         break;
