@@ -15,23 +15,44 @@ constexpr int kRays = 16;
 constexpr double kStepCap = 45.0;  // a whole number: the steps are summed as integers
 constexpr double kStepPx = 1.5;    // a limb's step is sharp: a wider straddle reads shading and texture
 
-// The rays' directions, at namespace scope: a function's static would test its guard at every read, and the
-// support reads them in its inner loops.
-std::array<Eigen::Vector2d, kRays> makeRays()
+// The rays' directions, at namespace scope (a function's static would test its guard at every read), each
+// coordinate in an array of its own: the ray points are computed 16 at a time, in vector registers.
+struct Rays
 {
-  std::array<Eigen::Vector2d, kRays> out;
+  alignas(64) double x[kRays];
+  alignas(64) double y[kRays];
+};
+Rays makeRays()
+{
+  Rays out;
   for (int k = 0; k < kRays; ++k)
   {
     const double a = 2.0 * M_PI * (k + 0.5) / kRays;
-    out[static_cast<std::size_t>(k)] = Eigen::Vector2d(std::cos(a), std::sin(a));
+    out.x[k] = std::cos(a);
+    out.y[k] = std::sin(a);
   }
   return out;
 }
-const std::array<Eigen::Vector2d, kRays> kRayDirs = makeRays();
-const std::array<Eigen::Vector2d, kRays>& rays() { return kRayDirs; }
+const Rays kRayDirs = makeRays();
 
 // The nearest integer of a pixel coordinate (> -1024): std::lround is a library call, and this is in the inner loops.
 inline int nearest(double v) { return static_cast<int>(v + 1024.5) - 1024; }
+
+// The nearest pixel of each ray's point (c.x + ax e.x, c.y + ay e.y): one loop the compiler turns into vector
+// operations (the same IEEE multiplies, adds and truncations as one point at a time).
+struct RayPixels
+{
+  alignas(64) int x[kRays];
+  alignas(64) int y[kRays];
+};
+inline void rayPixels(double cx, double cy, double ax, double ay, RayPixels* out)
+{
+  for (int k = 0; k < kRays; ++k)
+  {
+    out->x[k] = nearest(cx + ax * kRayDirs.x[k]);
+    out->y[k] = nearest(cy + ay * kRayDirs.y[k]);
+  }
+}
 
 // Vote peaks examined per wanted circle; radii tried at each, 8 % apart; the weakest gradient that votes (3 x 3
 // Sobel, 4 times the step: a step of 15 in one channel).
@@ -45,24 +66,78 @@ constexpr double kSameRadius = 0.25;
 constexpr double kNestedRatio = 1.25;
 constexpr double kNestedShare = 0.8;
 constexpr unsigned kVoteShift = 1024;  // px: more than any radius voted for
+
+// The ray and vote loops, compiled for the widest vectors the CPU has (on AArch64 the compiler's NEON loops:
+// every arm64 CPU has them).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SGP_RAY_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define SGP_RAY_CLONES
+#endif
+
+// The vote cells (offsets into the votes, whose rows are `stride` apart) of radii r0, r0 + 1, ... (n of them) from
+// (bx, by) along (ex, ey), -1 where a vote falls off the width x height votes: bx, by are offsets from the box's
+// corner shifted by kVoteShift, so that the truncations round down. One loop of vector operations.
+SGP_RAY_CLONES void voteCells(float bx, float by, float ex, float ey, int r0, int n, unsigned width, unsigned height,
+                              unsigned stride, int* cells)
+{
+  for (int i = 0; i < n; ++i)
+  {
+    const float rho = static_cast<float>(r0 + i);
+    const float fu = bx + rho * ex, fv = by + rho * ey;
+    const unsigned u = static_cast<unsigned>(static_cast<int>(fu)) - kVoteShift,
+                   v = static_cast<unsigned>(static_cast<int>(fv)) - kVoteShift;
+    const bool in = (fu >= 0.0f) & (fv >= 0.0f) & (u < width) & (v < height);  // no branch: one vector mask
+    cells[i] = in ? static_cast<int>(v * stride + u) : -1;
+  }
+}
+// The strongest channel's 3 x 3 Sobel gradient (gx, gy, gx^2 + gy^2; the first channel of the largest) of the n
+// pixels from x0 on the row `mid` (CH bytes a pixel, colour first), between rows `up` and `down`: one loop of
+// vector operations, the channel picked by masks instead of branches.
+template <int CH>
+SGP_RAY_CLONES void gradientRow(const std::uint8_t* __restrict up, const std::uint8_t* __restrict mid,
+                                const std::uint8_t* __restrict down, int x0, int n, int* __restrict gxs,
+                                int* __restrict gys, int* __restrict mags)
+{
+  for (int i = 0; i < n; ++i)
+  {
+    const int x = x0 + i;
+    int best_gx = 0, best_gy = 0, best = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      const int l = (x - 1) * CH + k, c = x * CH + k, r = (x + 1) * CH + k;
+      const int gx = (up[r] + 2 * mid[r] + down[r]) - (up[l] + 2 * mid[l] + down[l]);
+      const int gy = (down[l] + 2 * down[c] + down[r]) - (up[l] + 2 * up[c] + up[r]);
+      const int m = gx * gx + gy * gy;
+      const bool take = m > best;
+      best = take ? m : best;
+      best_gx = take ? gx : best_gx;
+      best_gy = take ? gy : best_gy;
+    }
+    gxs[i] = best_gx;
+    gys[i] = best_gy;
+    mags[i] = best;
+  }
+}
 }  // namespace
 
-double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit, const Eigen::Vector2d& c, double rx,
-                      double ry, const std::vector<Eigen::Vector3d>* occluders)
+SGP_RAY_CLONES double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit,
+                                     const Eigen::Vector2d& c, double rx, double ry,
+                                     const std::vector<Eigen::Vector3d>* occluders)
 {
   const int ch = image.channels();
   const double step = kStepPx;
   // One bit per ray whose outline crossing (with its straddle) or halfway point lies under an occluder.
   static_assert(kRays <= 32, "one bit per ray");
   unsigned hidden = 0;
-  for (std::size_t k = 0; occluders && k < rays().size(); ++k)
+  for (int k = 0; occluders && k < kRays; ++k)
   {
-    const Eigen::Vector2d& e = rays()[k];
+    const double ex = kRayDirs.x[k], ey = kRayDirs.y[k];
     for (const Eigen::Vector3d& o : *occluders)
     {
       const double reach = o.z() + step;
-      const Eigen::Vector2d at(c.x() + rx * e.x() - o.x(), c.y() + ry * e.y() - o.y());
-      const Eigen::Vector2d half(c.x() + 0.5 * rx * e.x() - o.x(), c.y() + 0.5 * ry * e.y() - o.y());
+      const Eigen::Vector2d at(c.x() + rx * ex - o.x(), c.y() + ry * ey - o.y());
+      const Eigen::Vector2d half(c.x() + 0.5 * rx * ex - o.x(), c.y() + 0.5 * ry * ey - o.y());
       if (at.squaredNorm() < reach * reach || half.squaredNorm() < o.z() * o.z())
       {
         hidden |= 1u << k;
@@ -76,15 +151,16 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
   // The colour's share halfway in first: most ellipses a search tries lie off the colour, and end here, as soon as
   // more than half the rays shown are off it (in <= shown, so on < in / 2 whatever the rest read).
   const int shown = kRays - __builtin_popcount(hidden);
+  RayPixels half;
+  rayPixels(c.x(), c.y(), 0.5 * rx, 0.5 * ry, &half);
   int in = 0, on = 0;
-  for (std::size_t k = 0; k < rays().size(); ++k)
+  for (int k = 0; k < kRays; ++k)
   {
     if ((hidden >> k) & 1u)
     {
       continue;
     }
-    const Eigen::Vector2d& e = rays()[k];
-    const int xi = nearest(c.x() + 0.5 * rx * e.x()), yi = nearest(c.y() + 0.5 * ry * e.y());
+    const int xi = half.x[k], yi = half.y[k];
     if (inside || (xi >= 0 && yi >= 0 && xi < bits.cols && yi < bits.rows))
     {
       ++in;
@@ -99,16 +175,17 @@ double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bi
   {
     return 0.0;
   }
+  RayPixels p0s, p1s;
+  rayPixels(c.x(), c.y(), rx - step, ry - step, &p0s);
+  rayPixels(c.x(), c.y(), rx + step, ry + step, &p1s);
   int crossings = 0, contrast = 0;
-  for (std::size_t k = 0; k < rays().size(); ++k)
+  for (int k = 0; k < kRays; ++k)
   {
     if ((hidden >> k) & 1u)
     {
       continue;
     }
-    const Eigen::Vector2d& e = rays()[k];
-    const int x0 = nearest(c.x() + (rx - step) * e.x()), y0 = nearest(c.y() + (ry - step) * e.y());
-    const int x1 = nearest(c.x() + (rx + step) * e.x()), y1 = nearest(c.y() + (ry + step) * e.y());
+    const int x0 = p0s.x[k], y0 = p0s.y[k], x1 = p1s.x[k], y1 = p1s.y[k];
     if (inside || (x0 >= 0 && y0 >= 0 && x0 < image.cols && y0 < image.rows && x1 >= 0 && y1 >= 0 && x1 < image.cols &&
                    y1 < image.rows))
     {
@@ -216,37 +293,20 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
   mags.resize(gxs.size());
   for (int y = grad_box.y; y < grad_box.y + gh; ++y)
   {
-    const std::uint8_t* up = image.ptr<std::uint8_t>(y - 1);
-    const std::uint8_t* mid = image.ptr<std::uint8_t>(y);
-    const std::uint8_t* down = image.ptr<std::uint8_t>(y + 1);
-    for (int x = grad_box.x; x < grad_box.x + gw; ++x)
-    {
-      int best_gx = 0, best_gy = 0, best = 0;
-      for (int k = 0; k < 3; ++k)
-      {
-        const int l = (x - 1) * ch + k, c = x * ch + k, r = (x + 1) * ch + k;
-        const int gx = (up[r] + 2 * mid[r] + down[r]) - (up[l] + 2 * mid[l] + down[l]);
-        const int gy = (down[l] + 2 * down[c] + down[r]) - (up[l] + 2 * up[c] + up[r]);
-        const int m = gx * gx + gy * gy;
-        if (m > best)
-        {
-          best = m;
-          best_gx = gx;
-          best_gy = gy;
-        }
-      }
-      const std::size_t at_k = static_cast<std::size_t>((y - grad_box.y) * gw + (x - grad_box.x));
-      gxs[at_k] = best_gx;
-      gys[at_k] = best_gy;
-      mags[at_k] = best;
-    }
+    const std::size_t at = static_cast<std::size_t>((y - grad_box.y) * gw);
+    (ch == 4 ? gradientRow<4> : gradientRow<3>)(image.ptr<std::uint8_t>(y - 1), image.ptr<std::uint8_t>(y),
+                                                image.ptr<std::uint8_t>(y + 1), grad_box.x, gw, gxs.data() + at,
+                                                gys.data() + at, mags.data() + at);
   }
   votes.create(box.size(), CV_32F);
   votes.setTo(0.0f);
   float* const vote_rows = votes.ptr<float>(0);
-  const std::size_t vote_stride = votes.step1();
+  const unsigned vote_stride = static_cast<unsigned>(votes.step1());
   const unsigned width = static_cast<unsigned>(box.width), height = static_cast<unsigned>(box.height);
   const int r0 = static_cast<int>(std::floor(r_lo)), r1 = static_cast<int>(std::ceil(r_hi));
+  const int n_radii = r1 - r0 + 1;
+  thread_local std::vector<int> cells;
+  cells.resize(static_cast<std::size_t>(n_radii));
   for (int y = std::max(box.y, grad_box.y + 1); y < std::min(box.y + box.height, grad_box.y + gh - 1); ++y)
   {
     for (int x = std::max(box.x, grad_box.x + 1); x < std::min(box.x + box.width, grad_box.x + gw - 1); ++x)
@@ -277,20 +337,10 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
       // the box, so a vote that leaves it never comes back (the votes move away monotonically, rounding too).
       for (const float sign : {-1.0f, 1.0f})
       {
-        for (int rho = r0; rho <= r1; ++rho)
+        voteCells(bx, by, sign * ex, sign * ey, r0, n_radii, width, height, vote_stride, cells.data());
+        for (int i = 0; i < n_radii && cells[static_cast<std::size_t>(i)] >= 0; ++i)
         {
-          const float dx = static_cast<float>(rho) * ex, dy = static_cast<float>(rho) * ey;
-          const float fu = bx + sign * dx, fv = by + sign * dy;
-          if (fu < 0.0f || fv < 0.0f)
-          {
-            break;
-          }
-          const unsigned u = static_cast<unsigned>(fu) - kVoteShift, v = static_cast<unsigned>(fv) - kVoteShift;
-          if (u >= width || v >= height)
-          {
-            break;
-          }
-          vote_rows[v * vote_stride + u] += 1.0f;
+          vote_rows[cells[static_cast<std::size_t>(i)]] += 1.0f;
         }
       }
     }
