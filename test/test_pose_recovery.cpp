@@ -744,6 +744,63 @@ TEST(PoseEstimator, OutlineEvidenceAloneNeedsAWholeSearch)
   }
 }
 
+// A pose below min_fitness is valid by its fitted spheres (the occlusion rule) only once a whole GA attempt judged
+// it. A budget that ends the frame sooner, at its blob pose or at the first attempt's best so far, leaves it to the
+// fitness alone (a photo_same_hue frame, cut two generations before its first attempt's end, gave a pose 18 mm and
+// 31 degrees off as valid; another, cut before the GA, a three-ball blob pose 7.6 degrees off). Hidden-ball
+// frames, valid below min_fitness unbudgeted, on a clock that advances per reading, at every budget from one that
+// leaves no GA to one that leaves a whole attempt.
+TEST(PoseEstimator, APoseValidByItsSpheresNeedsAWholeAttempt)
+{
+  const ObjectModel model = defaultModel();
+  const EstimatorParams whole = unbudgeted();
+  AccuracyOptions o;
+  o.pairs = 8;  // the eighth of the row's pairs needs the rule
+  o.render.hidden_balls = 1;
+  CapturedPairs frames;
+  std::vector<std::size_t> below;  // the pairs valid below min_fitness
+  o.on_pair = [&](const AccuracyPair& p)
+  {
+    if (p.estimate->valid && p.estimate->fitness < whole.min_fitness)
+    {
+      below.push_back(frames.pairs.size());
+    }
+    frames(p);
+  };
+  measureAccuracy(model, whole, o);
+  ASSERT_FALSE(below.empty()) << "no hidden-ball pair needed the occlusion rule";
+  int refused_cut = 0, valid_whole = 0;
+  for (const std::size_t i : below)
+  {
+    const cv::Mat& l = frames.pairs[i].first;
+    const cv::Mat& r = frames.pairs[i].second;
+    EstimatorParams params = whole;
+    for (double budget = 1.0; budget <= 60.0; budget += testShort() ? 3.0 : 1.0)
+    {
+      params.ga.max_frame_ms = budget;
+      const auto est = makePoseEstimator(model, *frames.rig, params);
+      double now = 0.0;
+      est->setClock([&now] { return (now += 0.25) - 0.25; });
+      const PoseEstimate e = est->estimate(l, r, PixelOrder::BGR);
+      const bool attempt_done = e.generations >= params.ga.generations;
+      if (e.fitness < params.min_fitness)
+      {
+        EXPECT_TRUE(!e.valid || attempt_done) << "pair " << i << ", " << budget << " ms: fitness " << e.fitness << ", "
+                                              << e.generations << " generations, stop " << stopReasonName(e.stop);
+        refused_cut += !e.valid && !attempt_done;
+        valid_whole += e.valid && attempt_done;
+      }
+      // Cut inside the first attempt, the attempt's best so far below min_fitness displaces no blob pose.
+      if (e.attempts == 1 && !attempt_done && e.seeds > 0 && e.fitness < params.min_fitness)
+      {
+        EXPECT_TRUE(e.from_blobs) << "pair " << i << ", " << budget << " ms";
+      }
+    }
+  }
+  EXPECT_GT(refused_cut, 0) << "no budget cut a frame before its first attempt ended";
+  EXPECT_GT(valid_whole, 0) << "no budget left a whole attempt";
+}
+
 // Where two balls still form blobs and the others merged with cards of their colour, the sweep about the two
 // settles the pose by the others' outlines before any piece is searched; where only one forms a blob, the pieces
 // are searched (the budget's clock is read before each), and their circles complete it.

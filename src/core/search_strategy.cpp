@@ -511,6 +511,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
     out.best = std::move(blobs.best);
     out.from_blobs = true;
     out.stop = StopReason::Seed;
+    out.settled = true;
     return out;
   }
   const Pose standing = blobs.best.pose;  // SeedVerdict::Stands: what the first attempt may confirm
@@ -573,8 +574,14 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
       out.generations += lo.generations;
     }
     Candidate c = finish(ctx, resultOf(ctx.ga, o), frame, &out.refine_ms);
+    // An attempt the budget cut is a search half done: its best so far, below min_fitness, may be a three-ball match
+    // on background of a ball's colour that the rest of the attempt would have left (a photo_same_hue frame, cut
+    // two generations before the attempt's end, had one 18 mm and 31 degrees off, at 0.002 above the blob pose). It
+    // displaces no pose the search already holds.
+    const bool unsettled = o.cut && c.fitness < ctx.params.min_fitness;
     const bool from_blobs =
-        attempt == 0 && blobs.found && better(ctx.params, blobs.best.refined, blobs.best.fitness, c.refined, c.fitness);
+        attempt == 0 && blobs.found &&
+        (unsettled || better(ctx.params, blobs.best.refined, blobs.best.fitness, c.refined, c.fitness));
     if (from_blobs)
     {
       std::swap(c.population, blobs.best.population);  // the search's spread is the GA's
@@ -593,10 +600,11 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
     const bool agrees = confirms || (attempt > 0 && ga.agreement_m > 0.0 &&
                                      std::max(c.fitness, out.best.fitness) >= ctx.params.validityFloor() &&
                                      sphereDistance(ctx.setup, c.pose, out.best.pose) <= ga.agreement_m);
-    if (attempt == 0 || better(ctx.params, c.refined, c.fitness, out.best.refined, out.best.fitness))
+    if (attempt == 0 || (!unsettled && better(ctx.params, c.refined, c.fitness, out.best.refined, out.best.fitness)))
     {
       out.best = c;
       out.from_blobs = from_blobs;
+      out.settled = !o.cut;
     }
     // With refinement on, a pose it cannot fit is not valid, whatever its fitness: it ends nothing.
     if (out.best.fitness >= ga.stop_fitness && (!ctx.params.refine.enabled || out.best.refined))
@@ -674,6 +682,7 @@ SearchResult trackingSearch(SearchContext& ctx, const StereoFrame& frame, const 
   // A tracked frame has no stop fitness: it refines the track to the end (or to the budget).
   out.stop = o.cut ? StopReason::Budget : StopReason::Generations;
   out.best = finish(ctx, resultOf(ctx.ga, o), frame, &out.refine_ms);
+  out.settled = true;  // near the last frame's pose, which was
   return out;
 }
 
