@@ -242,3 +242,65 @@ TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
     EXPECT_GE(ok, at_least.at(name)) << name;
   }
 }
+
+// A frame cut short by the budget is valid below min_fitness by its fitted spheres (the occlusion rule) only where
+// a search step ran to its end (SearchResult::settled): replayed at tight budgets on a clock that advances per
+// reading, photo_same_hue frames had given a cut attempt's best so far (18 mm, 31 degrees off) and a cut blob
+// stage's three-ball pose (7.6 degrees off) as valid. Every frame of the row at every budget from one that
+// leaves no GA to one that leaves whole attempts: none valid but wrong (on these held-out frames none was before
+// either; the same replay of docs/accuracy.md's row found both).
+TEST(PhotoScenes, NoBudgetCutsAPhotoFrameToAWrongPose)
+{
+  AccuracyOptions base;
+  base.pairs = 12;
+  base.seed = 3;
+  base.povray_script = sourcePath("scripts/povray_scenes.py");
+  base.povray_cache = sceneCache();
+  const ObjectModel model = defaultModel();
+  for (const auto& [name, o_row] : photoConditions(base))
+  {
+    if (name != "photo_same_hue")
+    {
+      continue;
+    }
+    AccuracyOptions o = o_row;
+    CapturedPairs frames;
+    std::vector<Pose> truths;
+    o.on_pair = [&](const AccuracyPair& p)
+    {
+      frames(p);
+      truths.push_back(p.truth);
+    };
+    try
+    {
+      measureAccuracy(model, unbudgeted(), o);
+    }
+    catch (const std::exception& e)
+    {
+      ADD_FAILURE() << name << ": " << e.what();
+      continue;
+    }
+    ASSERT_EQ(frames.pairs.size(), truths.size());
+    EstimatorParams params = unbudgeted();
+    int valid = 0, refused = 0;
+    for (std::size_t i = 0; i < frames.pairs.size(); ++i)
+    {
+      for (double budget = 1.0; budget <= 40.0; budget += testShort() ? 3.0 : 1.0)
+      {
+        params.ga.max_frame_ms = budget;
+        const auto est = makePoseEstimator(model, *frames.rig, params);
+        double now = 0.0;
+        est->setClock([&now] { return (now += 0.2) - 0.2; });
+        const PoseEstimate e = est->estimate(frames.pairs[i].first, frames.pairs[i].second, PixelOrder::BGR);
+        const double mm = 1000.0 * (e.pose.t - truths[i].t).norm(), deg = degBetween(e.pose, truths[i]);
+        EXPECT_TRUE(!e.valid || (mm <= 10.0 && deg <= 5.0))
+            << name << " pair " << i << ", " << budget << " ms: " << mm << " mm, " << deg << " deg, fitness "
+            << e.fitness << ", stop " << stopReasonName(e.stop) << ", " << e.generations << " generations";
+        valid += e.valid;
+        refused += !e.valid;
+      }
+    }
+    std::printf("%s: %d valid, %d refused\n", name.c_str(), valid, refused);
+    EXPECT_GT(valid, refused) << name;
+  }
+}

@@ -11,8 +11,6 @@ namespace stereo_ga_pose
 {
 namespace
 {
-double degBetween(const Pose& a, const Pose& b) { return rotationDistance(a.q, b.q) * 180.0 / M_PI; }
-
 MultiPoseEstimator makeMulti(const std::vector<ObjectModel>& models, const StereoRig& rig, const EstimatorParams& p)
 {
   std::vector<std::unique_ptr<PoseEstimator>> est;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <random>
 #include <string>
@@ -32,6 +33,9 @@ inline EstimatorParams unbudgeted(EstimatorParams p = EstimatorParams())
   p.ga.max_frame_ms = 0.0;
   return p;
 }
+
+/// The angle between two poses' rotations, degrees.
+inline double degBetween(const Pose& a, const Pose& b) { return rotationDistance(a.q, b.q) * 180.0 / M_PI; }
 
 inline ObjectModel defaultModel() { return ObjectModel::loadFile(sourcePath("config/model_4ball.yaml")); }
 

@@ -378,8 +378,8 @@ std::vector<ParamSpec> build()
       "occlusion.min_spheres", [](P& p) -> int& { return p.occlusion.min_spheres; }, 0, 64,
       "a pose below min_fitness is still valid when the refinement's fit kept this many spheres (with refinement "
       "off: this many seen in both images), as when a box or pole hides part of the marker, once the search "
-      "settled on it (a whole GA attempt judged it, or stop seed; a frame ga.max_frame_ms ended sooner: min_fitness "
-      "alone); 0: min_fitness alone decides"));
+      "settled on it (a whole GA attempt, or a blob stage ga.max_frame_ms did not cut; else min_fitness alone); 0: "
+      "min_fitness alone decides"));
   v.push_back(real(
       "occlusion.min_fitness", [](P& p) -> double& { return p.occlusion.min_fitness; }, -0.5, 0.5,
       "...with at least this fitness"));

@@ -278,7 +278,7 @@ PoseEstimate PoseEstimator::search(const StereoFrame& frame, const FrameOptions&
   // weaker evidence than the rings', so only where the budget did not cut the search short (SearchResult::cut), so
   // that no rival the whole search would have found is missing. Cut short, such a frame is refused.
   // And a pose below min_fitness is valid by its fitted spheres only once the search settled on it (a whole GA
-  // attempt judged it, SearchResult::settled): a frame the budget ended sooner is valid by its fitness alone.
+  // attempt, or a blob stage the budget did not cut: SearchResult::settled); else by its fitness alone.
   const bool occlusion_rule = occ.min_spheres > 0 && e.fitness < params_.min_fitness && s.settled &&
                               (e.fitness >= occ.min_fitness || (!s.cut && s.best.evidence_fitness >= occ.min_fitness));
   if (opt.evaluation_points || occlusion_rule)

@@ -527,6 +527,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
       ctx.ga.carry({blobs.best.pose}, {blobs.best.fitness});
       out.best = std::move(blobs.best);
       out.from_blobs = true;
+      out.settled = !blobs.cut;
     }
     out.stop = StopReason::Budget;
     out.cut = true;
@@ -604,7 +605,7 @@ SearchResult coldSearch(SearchContext& ctx, const StereoFrame& frame,
     {
       out.best = c;
       out.from_blobs = from_blobs;
-      out.settled = !o.cut;
+      out.settled = !o.cut || (from_blobs && !blobs.cut);  // a cut attempt leaves a whole blob stage's pose settled
     }
     // With refinement on, a pose it cannot fit is not valid, whatever its fitness: it ends nothing.
     if (out.best.fitness >= ga.stop_fitness && (!ctx.params.refine.enabled || out.best.refined))

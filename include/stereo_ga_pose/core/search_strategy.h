@@ -98,11 +98,10 @@ struct SearchResult
   /// The frame's budget (ga.max_frame_ms) cut a cold search short: its outline search left pieces unsearched, or
   /// a restart was due (stop Budget). A rival the whole search would have found may be missing.
   bool cut = false;
-  /// The best was judged by a whole search step: the blob stage's pose that explained the image (stop seed), the
-  /// best of the GA attempts that ran to their end, or the blob pose the first of them did not beat; tracking:
-  /// always. Not settled: the budget ended the frame before the GA's first attempt did, and the best is the blob
-  /// stage's pose or that attempt's best so far. The occlusion rule (a pose below min_fitness made valid by its
-  /// fitted spheres) takes only a settled pose.
+  /// The best was judged by a search step that ran to its end: the best of the GA attempts that did, the blob pose
+  /// of a blob stage the budget did not cut (its outline search searched every piece it meant to) that no whole
+  /// attempt beat, or one that explained the image (stop seed); tracking: always. The occlusion rule (a pose below
+  /// min_fitness made valid by its fitted spheres) takes only a settled pose.
   bool settled = false;
 };
 
