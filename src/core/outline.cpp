@@ -91,13 +91,15 @@ SGP_RAY_CLONES void voteCells(float bx, float by, float ex, float ey, int r0, in
     cells[i] = in ? static_cast<int>(v * stride + u) : -1;
   }
 }
+
 // The strongest channel's 3 x 3 Sobel gradient (gx, gy, gx^2 + gy^2; the first channel of the largest) of the n
 // pixels from x0 on the row `mid` (CH bytes a pixel, colour first), between rows `up` and `down`: one loop of
 // vector operations, the channel picked by masks instead of branches.
 template <int CH>
-SGP_RAY_CLONES void gradientRow(const std::uint8_t* __restrict up, const std::uint8_t* __restrict mid,
-                                const std::uint8_t* __restrict down, int x0, int n, int* __restrict gxs,
-                                int* __restrict gys, int* __restrict mags)
+__attribute__((always_inline)) inline void gradientRow(const std::uint8_t* __restrict up,
+                                                       const std::uint8_t* __restrict mid,
+                                                       const std::uint8_t* __restrict down, int x0, int n,
+                                                       int* __restrict gxs, int* __restrict gys, int* __restrict mags)
 {
   for (int i = 0; i < n; ++i)
   {
@@ -118,6 +120,18 @@ SGP_RAY_CLONES void gradientRow(const std::uint8_t* __restrict up, const std::ui
     gys[i] = best_gy;
     mags[i] = best;
   }
+}
+
+// The row loop for 3 and 4 bytes a pixel, one function each (target_clones takes no templates).
+SGP_RAY_CLONES void gradientRow3(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int x0,
+                                 int n, int* gxs, int* gys, int* mags)
+{
+  gradientRow<3>(up, mid, down, x0, n, gxs, gys, mags);
+}
+SGP_RAY_CLONES void gradientRow4(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int x0,
+                                 int n, int* gxs, int* gys, int* mags)
+{
+  gradientRow<4>(up, mid, down, x0, n, gxs, gys, mags);
 }
 }  // namespace
 
@@ -294,9 +308,9 @@ std::vector<OutlineCircle> findOutlineCircles(const cv::Mat& image, const cv::Ma
   for (int y = grad_box.y; y < grad_box.y + gh; ++y)
   {
     const std::size_t at = static_cast<std::size_t>((y - grad_box.y) * gw);
-    (ch == 4 ? gradientRow<4> : gradientRow<3>)(image.ptr<std::uint8_t>(y - 1), image.ptr<std::uint8_t>(y),
-                                                image.ptr<std::uint8_t>(y + 1), grad_box.x, gw, gxs.data() + at,
-                                                gys.data() + at, mags.data() + at);
+    (ch == 4 ? gradientRow4 : gradientRow3)(image.ptr<std::uint8_t>(y - 1), image.ptr<std::uint8_t>(y),
+                                            image.ptr<std::uint8_t>(y + 1), grad_box.x, gw, gxs.data() + at,
+                                            gys.data() + at, mags.data() + at);
   }
   votes.create(box.size(), CV_32F);
   votes.setTo(0.0f);
