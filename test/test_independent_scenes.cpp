@@ -30,6 +30,17 @@ std::string sceneCache()
   return cache ? cache : SGP_POVRAY_CACHE;
 }
 
+/// The photo rows' options for held-out frames: 12 pairs, seed 3 (docs/accuracy.md's figures are seed 7).
+AccuracyOptions heldOutPhotos()
+{
+  AccuracyOptions base;
+  base.pairs = 12;
+  base.seed = 3;
+  base.povray_script = sourcePath("scripts/povray_scenes.py");
+  base.povray_cache = sceneCache();
+  return base;
+}
+
 /// The scenes of `scripts/povray_scenes.py --poses kind --count n`, from sceneCache().
 Scenes povrayScenes(const std::string& kind, int count, int seed = 1)
 {
@@ -212,11 +223,7 @@ TEST(IndependentScenes, ColdFramesAreFoundMostlyWithoutTheGa)
 // one), to catch a regression, not the goal.
 TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
 {
-  AccuracyOptions base;
-  base.pairs = 12;
-  base.seed = 3;
-  base.povray_script = sourcePath("scripts/povray_scenes.py");
-  base.povray_cache = sceneCache();
+  const AccuracyOptions base = heldOutPhotos();
   const std::map<std::string, int> at_least = {
       {"photo_wall", 11}, {"photo_card", 11}, {"photo_same_hue", 11}, {"photo_dim", 11}, {"photo_no_marker", 12}};
   for (const auto& [name, o] : photoConditions(base))
@@ -251,11 +258,7 @@ TEST(PhotoScenes, RealPhotographsBehindTheMarkerGiveNoWrongPose)
 // either; the same replay of docs/accuracy.md's row found both).
 TEST(PhotoScenes, NoBudgetCutsAPhotoFrameToAWrongPose)
 {
-  AccuracyOptions base;
-  base.pairs = 12;
-  base.seed = 3;
-  base.povray_script = sourcePath("scripts/povray_scenes.py");
-  base.povray_cache = sceneCache();
+  const AccuracyOptions base = heldOutPhotos();
   const ObjectModel model = defaultModel();
   for (const auto& [name, o_row] : photoConditions(base))
   {
@@ -281,17 +284,13 @@ TEST(PhotoScenes, NoBudgetCutsAPhotoFrameToAWrongPose)
       continue;
     }
     ASSERT_EQ(frames.pairs.size(), truths.size());
-    EstimatorParams params = unbudgeted();
     int valid = 0, refused = 0;
     for (std::size_t i = 0; i < frames.pairs.size(); ++i)
     {
       for (double budget = 1.0; budget <= 40.0; budget += testShort() ? 3.0 : 1.0)
       {
-        params.ga.max_frame_ms = budget;
-        const auto est = makePoseEstimator(model, *frames.rig, params);
-        double now = 0.0;
-        est->setClock([&now] { return (now += 0.2) - 0.2; });
-        const PoseEstimate e = est->estimate(frames.pairs[i].first, frames.pairs[i].second, PixelOrder::BGR);
+        const PoseEstimate e = estimateOnSteppingClock(model, *frames.rig, unbudgeted(), budget, 0.2,
+                                                       frames.pairs[i].first, frames.pairs[i].second);
         const double mm = 1000.0 * (e.pose.t - truths[i].t).norm(), deg = degBetween(e.pose, truths[i]);
         EXPECT_TRUE(!e.valid || (mm <= 10.0 && deg <= 5.0))
             << name << " pair " << i << ", " << budget << " ms: " << mm << " mm, " << deg << " deg, fitness "

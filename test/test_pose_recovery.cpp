@@ -768,22 +768,18 @@ TEST(PoseEstimator, ACutAttemptDisplacesNoPoseBelowMinFitness)
   int cut_attempts = 0, valid_whole = 0;
   for (const std::size_t i : below)
   {
-    EstimatorParams params = whole;
     for (double budget = 1.0; budget <= 60.0; budget += testShort() ? 3.0 : 1.0)
     {
-      params.ga.max_frame_ms = budget;
-      const auto est = makePoseEstimator(model, *frames.rig, params);
-      double now = 0.0;
-      est->setClock([&now] { return (now += 0.25) - 0.25; });
-      const PoseEstimate e = est->estimate(frames.pairs[i].first, frames.pairs[i].second, PixelOrder::BGR);
-      const bool attempt_done = e.generations >= params.ga.generations;
-      if (e.attempts == 1 && !attempt_done && e.fitness < params.min_fitness)
+      const PoseEstimate e = estimateOnSteppingClock(model, *frames.rig, whole, budget, 0.25, frames.pairs[i].first,
+                                                     frames.pairs[i].second);
+      const bool attempt_done = e.generations >= whole.ga.generations;
+      if (e.attempts == 1 && !attempt_done && e.fitness < whole.min_fitness)
       {
         ++cut_attempts;
         EXPECT_TRUE(e.from_blobs || !e.valid) << "pair " << i << ", " << budget << " ms: fitness " << e.fitness;
         EXPECT_EQ(e.from_blobs, e.seeds > 0) << "pair " << i << ", " << budget << " ms";
       }
-      valid_whole += e.valid && attempt_done && e.fitness < params.min_fitness;
+      valid_whole += e.valid && attempt_done && e.fitness < whole.min_fitness;
     }
   }
   EXPECT_GT(cut_attempts, 0) << "no budget cut the first attempt";

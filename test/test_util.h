@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "stereo_ga_pose/backends/cpu_fast.h"
+#include "stereo_ga_pose/backends/registry.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/estimator_params.h"
 #include "stereo_ga_pose/core/evaluation.h"
@@ -36,6 +37,18 @@ inline EstimatorParams unbudgeted(EstimatorParams p = EstimatorParams())
 
 /// The angle between two poses' rotations, degrees.
 inline double degBetween(const Pose& a, const Pose& b) { return rotationDistance(a.q, b.q) * 180.0 / M_PI; }
+
+/// One cold estimate of (l, r), BGR, with ga.max_frame_ms = budget_ms on a clock that advances step_ms per reading:
+/// a budget that cuts the search the same way on any machine.
+inline PoseEstimate estimateOnSteppingClock(const ObjectModel& model, const StereoRig& rig, EstimatorParams params,
+                                            double budget_ms, double step_ms, const cv::Mat& l, const cv::Mat& r)
+{
+  params.ga.max_frame_ms = budget_ms;
+  const auto est = makePoseEstimator(model, rig, params);
+  double now = 0.0;
+  est->setClock([&now, step_ms] { return (now += step_ms) - step_ms; });
+  return est->estimate(l, r, PixelOrder::BGR);
+}
 
 inline ObjectModel defaultModel() { return ObjectModel::loadFile(sourcePath("config/model_4ball.yaml")); }
 
