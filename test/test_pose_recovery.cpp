@@ -726,12 +726,7 @@ TEST(PoseEstimator, OutlineEvidenceAloneNeedsAWholeSearch)
     EXPECT_LT((e.pose.t - truth.t).norm(), 0.002);
     EXPECT_LT(degBetween(e.pose, truth), 1.0);
 
-    EstimatorParams params = unbudgeted();
-    params.ga.max_frame_ms = 15.0;
-    const auto cut = makePoseEstimator(model, renderer.rig(), params);
-    double now = 0.0;
-    cut->setClock([&now] { return (now += 2.0) - 2.0; });
-    const PoseEstimate c = cut->estimate(l, r, PixelOrder::BGR);
+    const PoseEstimate c = estimateOnSteppingClock(model, renderer.rig(), unbudgeted(), 15.0, 2.0, l, r);
     EXPECT_FALSE(c.valid) << "tilt " << tilt << ": fitness " << c.fitness;
     EXPECT_EQ(c.stop, StopReason::Budget) << stopReasonName(c.stop);
     EXPECT_TRUE(c.pose.t.allFinite());

@@ -8,6 +8,7 @@
 #include "label_simd.h"
 #include "stereo_ga_pose/core/errors.h"
 #include "stereo_ga_pose/core/object_model.h"
+#include "vector_clones.h"
 
 namespace stereo_ga_pose
 {
@@ -420,14 +421,8 @@ LabelImage LabelClassifier::classify(const cv::Mat& image, PixelOrder order, con
 
 namespace
 {
-// dst[i] = a[i] | b[i]: the one operation of the dilation, compiled for the widest vectors the CPU has (on
-// AArch64 the compiler's NEON loop: every arm64 CPU has it).
-#if defined(__x86_64__) && defined(__GNUC__)
-#define SGP_OR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SGP_OR_CLONES
-#endif
-SGP_OR_CLONES void orBytes(std::uint8_t* dst, const std::uint8_t* a, const std::uint8_t* b, std::size_t n)
+// dst[i] = a[i] | b[i]: the one operation of the dilation, in vector loops (SGP_VECTOR_CLONES).
+SGP_VECTOR_CLONES void orBytes(std::uint8_t* dst, const std::uint8_t* a, const std::uint8_t* b, std::size_t n)
 {
   for (std::size_t i = 0; i < n; ++i)
   {

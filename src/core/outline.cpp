@@ -5,6 +5,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "vector_clones.h"
+
 namespace stereo_ga_pose
 {
 namespace detail
@@ -67,19 +69,11 @@ constexpr double kNestedRatio = 1.25;
 constexpr double kNestedShare = 0.8;
 constexpr unsigned kVoteShift = 1024;  // px: more than any radius voted for
 
-// The ray and vote loops, compiled for the widest vectors the CPU has (on AArch64 the compiler's NEON loops:
-// every arm64 CPU has them).
-#if defined(__x86_64__) && defined(__GNUC__)
-#define SGP_RAY_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SGP_RAY_CLONES
-#endif
-
 // The vote cells (offsets into the votes, whose rows are `stride` apart) of radii r0, r0 + 1, ... (n of them) from
 // (bx, by) along (ex, ey), -1 where a vote falls off the width x height votes: bx, by are offsets from the box's
 // corner shifted by kVoteShift, so that the truncations round down. One loop of vector operations.
-SGP_RAY_CLONES void voteCells(float bx, float by, float ex, float ey, int r0, int n, unsigned width, unsigned height,
-                              unsigned stride, int* cells)
+SGP_VECTOR_CLONES void voteCells(float bx, float by, float ex, float ey, int r0, int n, unsigned width, unsigned height,
+                                 unsigned stride, int* cells)
 {
   for (int i = 0; i < n; ++i)
   {
@@ -123,21 +117,21 @@ __attribute__((always_inline)) inline void gradientRow(const std::uint8_t* __res
 }
 
 // The row loop for 3 and 4 bytes a pixel, one function each (target_clones takes no templates).
-SGP_RAY_CLONES void gradientRow3(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int x0,
-                                 int n, int* gxs, int* gys, int* mags)
+SGP_VECTOR_CLONES void gradientRow3(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int x0,
+                                    int n, int* gxs, int* gys, int* mags)
 {
   gradientRow<3>(up, mid, down, x0, n, gxs, gys, mags);
 }
-SGP_RAY_CLONES void gradientRow4(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int x0,
-                                 int n, int* gxs, int* gys, int* mags)
+SGP_VECTOR_CLONES void gradientRow4(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int x0,
+                                    int n, int* gxs, int* gys, int* mags)
 {
   gradientRow<4>(up, mid, down, x0, n, gxs, gys, mags);
 }
 }  // namespace
 
-SGP_RAY_CLONES double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit,
-                                     const Eigen::Vector2d& c, double rx, double ry,
-                                     const std::vector<Eigen::Vector3d>* occluders)
+SGP_VECTOR_CLONES double outlineSupport(const cv::Mat& image, const cv::Mat& bits, std::uint8_t bit,
+                                        const Eigen::Vector2d& c, double rx, double ry,
+                                        const std::vector<Eigen::Vector3d>* occluders)
 {
   const int ch = image.channels();
   const double step = kStepPx;

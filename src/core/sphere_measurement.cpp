@@ -61,15 +61,14 @@ void sphereDiscs(const EvaluationSetup& setup, const Pose& pose, int cam, std::v
   const std::size_t ns = setup.spheres.size();
   disc->resize(ns);
   range->resize(ns);
+  if (radii)
+  {
+    radii->resize(ns);
+  }
   Eigen::Vector2d r;
   for (std::size_t k = 0; k < ns; ++k)
   {
-    detail::sphereDisc(setup, pose, cam, k, &(*disc)[k], &r, &(*range)[k]);
-    if (radii)
-    {
-      radii->resize(ns);
-      (*radii)[k] = r;
-    }
+    detail::sphereDisc(setup, pose, cam, k, &(*disc)[k], radii ? &(*radii)[k] : &r, &(*range)[k]);
   }
 }
 }  // namespace
