@@ -76,10 +76,19 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
   static_assert(kMaxPieces <= 64, "a bit per piece in one word");
   std::vector<std::uint64_t> failed(n, 0);  // bit b of failed[a]: the pair (a, b) did not join
   std::vector<bool> gone(n, false);         // joined into an earlier piece
+  // Each piece's reach (px), kept while its area is: a photo of a ball's colour gives the full kMaxPieces, and
+  // their pairs are looked at many times.
+  const auto reachOf = [](const Group& g)
+  { return static_cast<int>(std::ceil(kJoinReach * std::sqrt(g.area / M_PI))); };
+  std::vector<int> reach_of(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    reach_of[k] = reachOf(groups[k]);
+  }
   const auto joins = [&](std::size_t a, std::size_t b)
   {
     const Group &ga = groups[a], &gb = groups[b];
-    const int reach = static_cast<int>(std::ceil(kJoinReach * std::sqrt(ga.area / M_PI)));
+    const int reach = reach_of[a];
     const cv::Rect grown(gb.box.x - reach, gb.box.y - reach, gb.box.width + 2 * reach, gb.box.height + 2 * reach);
     if ((grown & ga.box).area() <= 0)
     {
@@ -108,6 +117,7 @@ std::vector<Blob> blobsOf(std::vector<Group> groups, const BlobSeedOptions& o, d
           continue;
         }
         detail::join(groups[a], groups[b]);
+        reach_of[a] = reachOf(groups[a]);
         gone[b] = true;
         failed[a] = 0;  // a has changed: every pair with it is to be looked at again
         for (std::size_t k = 0; k < a; ++k)
