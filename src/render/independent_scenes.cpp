@@ -82,7 +82,11 @@ SceneSet povraySceneSet(const std::string& script, const std::string& cache, con
     {
       throw std::runtime_error("no scene set in " + dir + " and scripts/povray_scenes.py not found to render it");
     }
-    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "' --poses " + kind + " --count " +
+    // Rendered beside the cache's folder and moved into place whole: test processes side by side (sharded tests,
+    // make -j) that want the same set never read a half-written one. A process that finds the set there once its
+    // own render ends keeps the one there.
+    const std::string part = dir + ".part" + std::to_string(::getpid());
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + part + "' --poses " + kind + " --count " +
                             std::to_string(count) + " --seed " + std::to_string(seed) +
                             (model.empty() ? std::string() : " --model '" + model + "'") + " --background " +
                             background + (marker ? "" : " --no-marker") + " >/dev/null";
@@ -91,6 +95,14 @@ SceneSet povraySceneSet(const std::string& script, const std::string& cache, con
       throw std::runtime_error(cmd + " failed: is POV-Ray installed (Debian's povray)" +
                                (background == "room" ? "?" : ", and plasma-workspace-wallpapers?"));
     }
+    std::error_code ec;
+    std::filesystem::rename(part, dir, ec);  // fails where a set is there: another process's, kept
+    if (ec && !std::filesystem::exists(dir + "/ground_truth.json"))
+    {
+      std::filesystem::remove_all(dir, ec);  // not a set: an unfinished one an older build left
+      std::filesystem::rename(part, dir, ec);
+    }
+    std::filesystem::remove_all(part, ec);  // gone where it was moved into place
   }
   return loadSceneSet(dir);
 }
