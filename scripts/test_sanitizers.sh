@@ -27,17 +27,33 @@ status=0
 # test_cli without BenchSummary: instrumented, the bench's summary alone took 17 of the job's 44 minutes here, and
 # what it runs (the kernels, the estimator on every backend) is test_core's, sanitized above. The bench's own
 # code still runs instrumented: its probe of both kernels, below.
-for t in test_core test_cli; do
-  out="$WS/asan_$t.log"
+# test_core in two shards (gtest's GTEST_TOTAL_SHARDS) and test_cli, side by side: each is mostly one thread, and
+# one after the other they took 14 minutes on two cores, test_core 12 of them.
+runs=("test_core 0" "test_core 1" "test_cli 0")
+pids=()
+for run in "${runs[@]}"; do
+  read -r t shard <<<"$run"
+  shards=1
   filter="*"
+  [ "$t" = test_core ] && shards=2
   [ "$t" = test_cli ] && filter="-BenchSummary.*"
-  (cd "$REPO" && "$WS/devel_asan/lib/stereo_ga_pose/$t" --gtest_filter="$filter" >"$out" 2>&1) || status=1
+  (cd "$REPO" && GTEST_TOTAL_SHARDS=$shards GTEST_SHARD_INDEX=$shard \
+    "$WS/devel_asan/lib/stereo_ga_pose/$t" --gtest_filter="$filter" >"$WS/asan_${t}_$shard.log" 2>&1) &
+  pids+=($!)
+done
+for i in "${!runs[@]}"; do
+  read -r t shard <<<"${runs[$i]}"
+  out="$WS/asan_${t}_$shard.log"
+  wait "${pids[$i]}" || status=1
   if grep -qE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$out"; then
     status=1
     grep -E -m 5 -A 12 "ERROR: (Address|Leak)Sanitizer|runtime error:" "$out" >&2
   fi
-  grep -E "^\[  (PASSED|FAILED)" "$out" | sed "s/^/   sanitizers $t: /" >&2 || true
-  [ "$status" -eq 0 ] || { show_tail "$out" 30; break; }
+  grep -E "^\[  (PASSED|FAILED)" "$out" | sed "s/^/   sanitizers $t (shard $shard): /" >&2 || true
+  if ! grep -qE "^\[  PASSED" "$out" || grep -qE "^\[  FAILED" "$out"; then
+    status=1
+    show_tail "$out" 30
+  fi
 done
 if [ "$status" -eq 0 ]; then
   out="$WS/asan_bench.log"
