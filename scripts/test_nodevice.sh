@@ -27,9 +27,17 @@ fi
 mkdir -p "$WS/test_results_nodevice"
 export SGP_TEST_SHORT=1
 status=0
-for t in test_core test_cli; do
+# Side by side (each mostly one thread; CI has two cores).
+tests=(test_core test_cli)
+pids=()
+for t in "${tests[@]}"; do
   (cd "$REPO" && "$WS/devel_nodevice/lib/stereo_ga_pose/$t" --gtest_output="xml:$WS/test_results_nodevice/$t.xml" \
-    >"$WS/nodevice_$t.log" 2>&1) || { status=1; grep -E "^\[  FAILED|Failure" -A3 "$WS/nodevice_$t.log" >&2 || true; }
+    >"$WS/nodevice_$t.log" 2>&1) &
+  pids+=($!)
+done
+for i in "${!tests[@]}"; do
+  t="${tests[$i]}"
+  wait "${pids[$i]}" || { status=1; grep -E "^\[  FAILED|Failure" -A3 "$WS/nodevice_$t.log" >&2 || true; }
   grep -E "^\[  (PASSED|FAILED)|tests? skipped|SKIPPED \]" "$WS/nodevice_$t.log" | sed "s/^/   no-device $t: /" >&2 || true
 done
 [ "$status" -eq 0 ] || { echo "!! no-device tests failed" >&2; exit 1; }

@@ -8,12 +8,14 @@ install_deps
 ensure_ros_hostname
 prepare_workspace
 flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
+# -g1: line tables, what the reports' stack traces need (file and line); full -g made the instrumented build 13
+# minutes of a fresh run, and a heavy file 40 % slower to compile.
 # GCC's -Wmaybe-uninitialized gives false positives inside libstdc++ (std::regex, std::function) once the
 # sanitizers instrument the code; the warning stays on in the normal build.
 log="$WS/asan_build.log"
 echo ">> sanitizer build (ASan + UBSan) in $WS/build_asan" >&2
 (cd "$WS" && catkin_make -j2 --build build_asan -DCATKIN_DEVEL_PREFIX="$WS/devel_asan" -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_FLAGS="$flags -Wno-maybe-uninitialized" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCMAKE_CXX_FLAGS="$flags -Wno-maybe-uninitialized" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
   -DCMAKE_SHARED_LINKER_FLAGS="$flags" "${CCACHE[@]}" test_core test_cli estimate render bench \
   stereo_ga_pose_node stereo_ga_pose_nodelet stereo_ga_pose_transport test_interface >"$log" 2>&1) ||
   { show_tail "$log" 60; echo "!! sanitizer build failed" >&2; exit 1; }
