@@ -305,10 +305,12 @@ bool align(const EvaluationSetup& setup, const std::vector<std::vector<Point>>& 
     src.col(static_cast<Eigen::Index>(j)) = setup.spheres[used[j]].center;
     dst.col(static_cast<Eigen::Index>(j)) = pts[used[j]][choice[used[j]]].p;
   }
-  // Collinear centres leave the turn about their line open.
+  // Collinear centres leave the turn about their line open: the centred points' second singular value is about
+  // zero. Their scatter's singular values are theirs squared; its fixed-size 3x3 SVD is the one umeyama() uses (a
+  // 3xN SVD costs seconds of every build for no gain).
   const Eigen::Matrix3Xd centred = src.colwise() - src.rowwise().mean();
-  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
-  if (svd.singularValues()(1) < 1e-3 * std::max(1e-9, svd.singularValues()(0)))
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(centred * centred.transpose());
+  if (svd.singularValues()(1) < 1e-6 * std::max(1e-18, svd.singularValues()(0)))
   {
     return false;
   }
