@@ -20,6 +20,22 @@ catkin_lint -W1 --strict "$REPO"  # any warning fails; the notices (-W2) are sty
 
 phase "build"
 build
+# The four other builds (no-device, sanitizers, arm64, fuzz targets), one after the other in the background at the
+# lowest priority, from here on: the rostests, the demos, the instruction counts and the one-thread test runs leave
+# a core idle most of their time, and these builds take it. Each job below first waits for its own build, which
+# then finds nothing left to do. A build that fails fails its job, with the build's log.
+ahead="$WS/builds_ahead"
+rm -rf "$ahead"
+# In its own process group (setsid), so that an early exit stops the whole of it.
+setsid nice -n 19 "$REPO/scripts/build_ahead.sh" "$ahead" &
+ahead_pid=$!
+trap 'kill -- "-$ahead_pid" 2>/dev/null || true' EXIT
+trap 'exit 130' INT TERM
+built() {  # job: waits for its build ahead; fails, with the build's log, when it failed
+  [ -f "$ahead/$1.rc" ] || echo "   waiting for the $1 build (in the background since the main build)" >&2
+  while [ ! -f "$ahead/$1.rc" ]; do sleep 2; done
+  [ "$(cat "$ahead/$1.rc")" -eq 0 ] || { show_tail "$ahead/$1.log" 60; return 1; }
+}
 phase "tests"
 rm -rf "$WS/build/test_results"
 (cd "$WS" && catkin_make run_tests -j2 >"$WS/test.log" 2>&1) || true
@@ -49,16 +65,16 @@ if ! "$REPO/scripts/perf_counts.sh" --bench "$WS/devel/lib/stereo_ga_pose/bench"
 else
   grep "^perf_counts:" "$WS/perf_counts.log" >&2 || true
 fi
-phase "no-device build"
-"$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
 phase "install space"
 "$REPO/scripts/test_install.sh" || failed+=("install space")
+phase "no-device build"
+built test_nodevice && "$REPO/scripts/test_nodevice.sh" || failed+=("no-device build")
 phase "sanitizers"
-"$REPO/scripts/test_sanitizers.sh" || failed+=("sanitizers")
+built test_sanitizers && "$REPO/scripts/test_sanitizers.sh" || failed+=("sanitizers")
 phase "arm64 build under qemu"
-"$REPO/scripts/test_arm64.sh" || failed+=("arm64")
+built test_arm64 && "$REPO/scripts/test_arm64.sh" || failed+=("arm64")
 phase "fuzzing (${SGP_FUZZ_SECONDS:-25} s per target)"
-"$REPO/scripts/fuzz.sh" "${SGP_FUZZ_SECONDS:-25}" || failed+=("fuzzing")
+built fuzz && "$REPO/scripts/fuzz.sh" "${SGP_FUZZ_SECONDS:-25}" || failed+=("fuzzing")
 
 phase "results"
 if ! catkin_test_results --verbose "$WS/build/test_results" >"$WS/test_results.txt" 2>&1; then

@@ -6,7 +6,8 @@
 # (NEON kernels included: the exhaustive colour test and the backend-equality tests). SGP_TEST_SHORT=1
 # (the default here; SGP_ARM64_FULL=1 for everything) shortens the slow tests, as in the sanitizer job.
 # SGP_ARM64_INSN=1 adds the instruction counts, SGP_ARM64_NODELET=1 the nodelet's cross build (both minutes; not in
-# CI). Called by test.sh; runs alone too. Prints each step's time.
+# CI). Called by test.sh; runs alone too. Prints each step's time. --build-only: install, unpack, build, stop
+# (test.sh builds ahead in the background so).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 prepare_workspace
 t0=$SECONDS
@@ -37,6 +38,7 @@ make -C "$BUILD" -j2 "${targets[@]}" >>"$log" 2>&1 || { grep -E "error|Error" "$
 for t in "${targets[@]}"; do
   file -L "$BUILD/lib/stereo_ga_pose/$t" | grep -q "ARM aarch64" || { echo "!! arm64: $t is not an arm64 executable" >&2; exit 1; }
 done
+[ "${1:-}" != --build-only ] || { step "built"; exit 0; }
 # qemu-aarch64 -L: the root is the guest's / (it links the toolchain's C library and loader: arm64_root.sh).
 WRAP="qemu-aarch64 -L $ROOT"
 export SGP_TEST_EXEC_WRAPPER="$WRAP"

@@ -3,7 +3,8 @@
 # SGP_WITH_XRT=OFF and SGP_WITH_VISP=OFF (no servo) in its own build and devel folders, then the core and CLI
 # tests, which must pass (device tests skip and the registry says the backends are not built). Called by test.sh; runs alone too. The tests run
 # in their short mode (SGP_TEST_SHORT=1, as in the sanitizer job): what this job checks is that every path works
-# without the devices; the statistical thresholds are the main build's, on the same code.
+# without the devices; the statistical thresholds are the main build's, on the same code. --build-only: build,
+# check the options, stop (test.sh builds ahead in the background so).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
 prepare_workspace
@@ -14,6 +15,7 @@ echo ">> no-device build (SGP_WITH_OPENCL=OFF SGP_WITH_XRT=OFF SGP_WITH_VISP=OFF
   test_core test_cli estimate >"$log" 2>&1) || { show_tail "$log" 60; echo "!! no-device build failed" >&2; exit 1; }
 grep -q "SGP_WITH_OPENCL:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" && grep -q "SGP_WITH_XRT:BOOL=OFF" "$WS/build_nodevice/CMakeCache.txt" ||
   { show_tail "$log" 60; echo "!! the no-device options were not applied" >&2; exit 1; }
+[ "${1:-}" != --build-only ] || exit 0
 # This build's libraries first: a sourced devel space would otherwise lend its (device-enabled) ones.
 export LD_LIBRARY_PATH="$WS/devel_nodevice/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 if grep -q "libOpenCL\|libxrt" < <(ldd "$WS/devel_nodevice/lib/stereo_ga_pose/estimate"); then

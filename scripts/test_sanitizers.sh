@@ -2,7 +2,8 @@
 # The core, the CLI tools, the gtests and the standalone node (with the nodelet) built with AddressSanitizer and
 # UndefinedBehaviorSanitizer (with float-cast-overflow), in their own build folder, then run (the node under
 # test/sanitizers/sanitized_node.test); any report fails the job. SGP_TEST_SHORT=1 keeps
-# the slowest tests short. Suppressions (test/sanitizers/lsan.supp) cover third-party libraries only.
+# the slowest tests short. Suppressions (test/sanitizers/lsan.supp) cover third-party libraries only. --build-only:
+# build, stop (test.sh builds ahead in the background so).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_deps
 ensure_ros_hostname
@@ -19,6 +20,7 @@ echo ">> sanitizer build (ASan + UBSan) in $WS/build_asan" >&2
   -DCMAKE_SHARED_LINKER_FLAGS="$flags" "${CCACHE[@]}" test_core test_cli estimate render bench \
   stereo_ga_pose_node stereo_ga_pose_nodelet stereo_ga_pose_transport test_interface >"$log" 2>&1) ||
   { show_tail "$log" 60; echo "!! sanitizer build failed" >&2; exit 1; }
+[ "${1:-}" != --build-only ] || exit 0
 # This build's (instrumented) libraries first, not a sourced devel space's.
 export LD_LIBRARY_PATH="$WS/devel_asan/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:exitcode=86"
