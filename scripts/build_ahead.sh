@@ -4,6 +4,11 @@
 # starts it in the background at the lowest priority after the main build, and each job waits for its .rc.
 set -uo pipefail
 dir="$1"
+# test.sh starts this in its own session (setsid), so that an early exit can stop the whole group; with the
+# kernel's autogroups (Debian's default) a session is its own scheduling group, which a process's nice does not
+# reach: CPU time is shared between groups first, and these builds at nice 19 still took half the machine from the
+# tests (their phase 10.3 -> 16.4 minutes on two cores). The group's own nice is set too.
+[ ! -w /proc/self/autogroup ] || echo 19 >/proc/self/autogroup 2>/dev/null || true
 mkdir -p "$dir"
 for job in test_nodevice test_sanitizers test_arm64 fuzz; do
   "$(dirname "${BASH_SOURCE[0]}")/$job.sh" --build-only >"$dir/$job.log" 2>&1
