@@ -4,9 +4,13 @@
 // random poses are found. Real photographs behind the marker (plasma-workspace-wallpapers): never a wrong pose,
 // and a scene without the marker is refused.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 
@@ -120,6 +124,37 @@ TrackStats track(const Scenes& s, int frames, int repeat, bool jpeg)
   return st;
 }
 }  // namespace
+
+TEST(IndependentScenes, UnfinishedRendersOfEndedProcessesAreRemoved)
+{
+  namespace fs = std::filesystem;
+  const fs::path cache = fs::temp_directory_path() / ("sgp_stale_parts_" + std::to_string(::getpid()));
+  fs::remove_all(cache);
+  fs::create_directories(cache);
+  const pid_t child = ::fork();  // a process that has ended: its pid is free
+  ASSERT_GE(child, 0);
+  if (child == 0)
+  {
+    ::_exit(0);
+  }
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  const std::string dead = "random_8.part" + std::to_string(child), live = "random_8.part" + std::to_string(::getpid());
+  for (const std::string& d :
+       {dead, live, std::string("random_8"), std::string("random_8.partial"), std::string("random_8.part")})
+  {
+    fs::create_directories(cache / d);
+    std::ofstream(cache / d / "left_0000.png") << "x";
+  }
+  EXPECT_EQ(removeStaleSceneParts(cache.string()), 1);
+  EXPECT_FALSE(fs::exists(cache / dead));
+  for (const char* kept : {"random_8", "random_8.partial", "random_8.part"})
+  {
+    EXPECT_TRUE(fs::exists(cache / kept)) << kept;
+  }
+  EXPECT_TRUE(fs::exists(cache / live)) << "a running process's render";
+  EXPECT_EQ(removeStaleSceneParts((cache / "missing").string()), 0);
+  fs::remove_all(cache);
+}
 
 TEST(IndependentScenes, TrackingAStaticMarkerStaysValidAndSteady)
 {

@@ -1,7 +1,9 @@
 #include "stereo_ga_pose/render/independent_scenes.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -70,6 +72,29 @@ std::string defaultSceneCache()
   return std::string(home && *home ? home : "/tmp") + "/.cache/stereo_ga_pose/povray";
 }
 
+int removeStaleSceneParts(const std::string& cache)
+{
+  int removed = 0;
+  std::error_code ec;
+  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(cache, ec))
+  {
+    const std::string name = e.path().filename().string();
+    const std::size_t at = name.rfind(".part");
+    const std::string pid = at == std::string::npos ? std::string() : name.substr(at + 5);
+    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos)
+    {
+      continue;
+    }
+    // kill(pid, 0) sends nothing: ESRCH says no such process (a live one, or one of another user, is left alone).
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH)
+    {
+      std::error_code rm;
+      removed += std::filesystem::remove_all(e.path(), rm) > 0 && !rm ? 1 : 0;
+    }
+  }
+  return removed;
+}
+
 SceneSet povraySceneSet(const std::string& script, const std::string& cache, const std::string& kind, int count,
                         int seed, const std::string& model, const std::string& background, bool marker)
 {
@@ -85,6 +110,7 @@ SceneSet povraySceneSet(const std::string& script, const std::string& cache, con
     // Rendered beside the cache's folder and moved into place whole: test processes side by side (sharded tests,
     // make -j) that want the same set never read a half-written one. A process that finds the set there once its
     // own render ends keeps the one there.
+    removeStaleSceneParts(cache);
     const std::string part = dir + ".part" + std::to_string(::getpid());
     const std::string cmd = "/usr/bin/python3 '" + script + "' '" + part + "' --poses " + kind + " --count " +
                             std::to_string(count) + " --seed " + std::to_string(seed) +

@@ -38,6 +38,10 @@ SceneSet povraySceneSet(const std::string& script, const std::string& cache, con
                         int seed = 1, const std::string& model = "", const std::string& background = "room",
                         bool marker = true);
 
+/// Removes the unfinished renders in `cache` (<set>.part<pid> folders) of processes no longer running: a render
+/// killed mid-way leaves one, never read. povraySceneSet() calls it before it renders. Returns how many it removed.
+int removeStaleSceneParts(const std::string& cache);
+
 /// scripts/povray_scenes.py beside this program (install: lib/stereo_ga_pose/, devel: a link there), or "".
 std::string povrayScript();
 
