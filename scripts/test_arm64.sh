@@ -6,8 +6,8 @@
 # (NEON kernels included: the exhaustive colour test and the backend-equality tests). SGP_TEST_SHORT=1
 # (the default here; SGP_ARM64_FULL=1 for everything) shortens the slow tests, as in the sanitizer job.
 # SGP_ARM64_INSN=1 adds the instruction counts, SGP_ARM64_NODELET=1 the nodelet's cross build (both minutes; not in
-# CI). Called by test.sh; runs alone too. Prints each step's time. --build-only: install, unpack, build, stop
-# (test.sh builds ahead in the background so).
+# CI). Called by test.sh; runs alone too. Prints each step's time. --build-only: install, unpack, build, stop;
+# --packages-only: install and unpack, stop (test.sh builds ahead in the background so).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 prepare_workspace
 t0=$SECONDS
@@ -27,6 +27,7 @@ ROOT="$WS/arm64_root"
 BUILD="$WS/build_arm64"
 step "arm64 packages"
 "$REPO/scripts/arm64_root.sh" "$ROOT" ocl-icd-opencl-dev opencl-headers
+[ "${1:-}" != --packages-only ] || { step "unpacked"; exit 0; }
 step "configure"
 log="$WS/arm64_build.log"
 cmake -S "$REPO" -B "$BUILD" -DCMAKE_TOOLCHAIN_FILE="$REPO/cmake/aarch64-linux-gnu.cmake" -DSGP_ARM64_ROOT="$ROOT" \
