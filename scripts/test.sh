@@ -27,13 +27,21 @@ build
 ahead="$WS/builds_ahead"
 rm -rf "$ahead"
 # In its own process group (setsid), so that an early exit stops the whole of it.
-setsid nice -n 19 "$REPO/scripts/build_ahead.sh" "$ahead" &
+# (--wait: were setsid to fork, $! still lives as long as the builds.)
+setsid --wait nice -n 19 "$REPO/scripts/build_ahead.sh" "$ahead" &
 ahead_pid=$!
 trap 'kill -- "-$ahead_pid" 2>/dev/null || true' EXIT
 trap 'exit 130' INT TERM
-built() {  # job: waits for its build ahead; fails, with the build's log, when it failed
+built() {  # job: waits for its build ahead; fails, with the build's log, when it failed or the builds ended without it
   [ -f "$ahead/$1.rc" ] || echo "   waiting for the $1 build (in the background since the main build)" >&2
-  while [ ! -f "$ahead/$1.rc" ]; do sleep 2; done
+  while [ ! -f "$ahead/$1.rc" ]; do
+    if ! kill -0 "$ahead_pid" 2>/dev/null && [ ! -f "$ahead/$1.rc" ]; then
+      show_tail "$ahead/$1.log" 60
+      echo "!! the builds ahead ended without a status for $1 (logs: $ahead)" >&2
+      return 1
+    fi
+    sleep 2
+  done
   [ "$(cat "$ahead/$1.rc")" -eq 0 ] || { show_tail "$ahead/$1.log" 60; return 1; }
 }
 phase "tests"
